@@ -1,0 +1,164 @@
+"""Which parts of a URDF model play which role in a planar point-foot biped.
+
+A :class:`BipedDescription` names the planar base joints, the actuated joints (in URDF
+order), the two foot frames, the leg-swap permutation applied at impact (Eqs. 26/28) and
+the phase variable theta as a linear combination of the stance coordinates (Eq. 8).
+
+Stance coordinates are ``q = (q_J, q_A)``: the actuated joint angles in the order of
+``actuated_joints``, then the absolute trunk angle ``q_A`` (the base pitch). All values are
+URDF joint angles [rad]; for the bundled robot the paper's angles are q_i = hip_i + pi
+(joints) and theta_paper = theta + pi.
+"""
+
+from __future__ import annotations
+
+import re
+from collections.abc import Sequence
+from dataclasses import dataclass
+
+import numpy as np
+
+from robot.exceptions import NotPlanarBipedError
+
+#: Joint names of the planar floating base, in the required order.
+DEFAULT_BASE_JOINTS = ("base_x", "base_z", "base_pitch")
+#: Foot frame names of the naming convention.
+DEFAULT_FEET = ("foot_1", "foot_2")
+
+
+@dataclass(frozen=True)
+class BipedDescription:
+    """Roles of the joints and frames of a planar biped.
+
+    Attributes:
+        base_joints: Names of the prismatic-x, prismatic-z and pitch joints of the base.
+        actuated_joints: Names of the actuated joints, in URDF order.
+        feet: Names of the stance-foot frame (leg 1) and swing-foot frame (leg 2).
+        swap: Permutation of the stance coordinates at impact: ``q_plus = q_minus[swap]``.
+        theta: Coefficients c_theta with ``theta = theta @ q`` on stance coordinates.
+        hips: The trunk-to-leg joints of leg 1 and leg 2, where leg-leg and trunk-leg
+            couplings act; the first actuated joint and its swap partner when empty.
+    """
+
+    base_joints: tuple[str, str, str]
+    actuated_joints: tuple[str, ...]
+    feet: tuple[str, str]
+    swap: tuple[int, ...]
+    theta: tuple[float, ...]
+    hips: tuple[str, ...] = ()
+
+    def __post_init__(self) -> None:
+        n = len(self.actuated_joints) + 1
+        if sorted(self.swap) != list(range(n)):
+            raise NotPlanarBipedError(
+                "leg-swap map", f"{list(self.swap)}", f"a permutation of 0..{n - 1}"
+            )
+        if self.swap[-1] != n - 1:
+            raise NotPlanarBipedError(
+                "leg-swap map", f"trunk angle moved to index {self.swap[-1]}",
+                "the trunk angle (last stance coordinate) mapped to itself",
+            )  # fmt: skip
+        if len(self.theta) != n or not np.all(np.isfinite(self.theta)):
+            raise NotPlanarBipedError(
+                "theta coefficients", f"{list(self.theta)}", f"{n} finite numbers"
+            )
+        if self.theta[-1] == 0.0:
+            raise NotPlanarBipedError(
+                "theta coefficients", "no trunk-angle component",
+                "theta independent of the actuated joints (non-zero last coefficient)",
+            )  # fmt: skip
+
+        if not self.hips:
+            first = self.actuated_joints[0]
+            object.__setattr__(self, "hips", (first, self.actuated_joints[self.swap[0]]))
+        unknown = [h for h in self.hips if h not in self.actuated_joints]
+        if len(self.hips) != 2 or unknown:
+            raise NotPlanarBipedError(
+                "hip joints", f"{list(self.hips)}",
+                f"two of the actuated joints {list(self.actuated_joints)}",
+            )  # fmt: skip
+
+    @property
+    def hip_indices(self) -> tuple[int, int]:
+        """Positions of the two hip joints within q_J."""
+        return (self.actuated_joints.index(self.hips[0]), self.actuated_joints.index(self.hips[1]))
+
+    @property
+    def n_actuated(self) -> int:
+        """Number of actuated joints n_J."""
+        return len(self.actuated_joints)
+
+    @property
+    def swap_matrix(self) -> np.ndarray:
+        """The switching matrix R with ``q_plus = R @ q_minus`` (Eq. 26)."""
+        n = len(self.swap)
+        matrix = np.zeros((n, n))
+        matrix[np.arange(n), self.swap] = 1.0
+        return matrix
+
+    @property
+    def H(self) -> np.ndarray:
+        """Coordinate change ``(q_J, theta) = H q`` (Eq. 9)."""
+        n = len(self.swap)
+        matrix = np.eye(n)
+        matrix[-1] = self.theta
+        return matrix
+
+
+def _partner(name: str, names: Sequence[str]) -> str | None:
+    """The name with leg index 1 and 2 exchanged (``hip_1`` <-> ``hip_2``), if present."""
+    swapped = re.sub(r"(?<![0-9])([12])(?![0-9])", lambda m: "2" if m.group(1) == "1" else "1", name)
+    return swapped if swapped in names and swapped != name else None
+
+
+def description_from_conventions(
+    actuated_joints: Sequence[str],
+    leg_1_joints: Sequence[str],
+    base_joints: tuple[str, str, str] = DEFAULT_BASE_JOINTS,
+    feet: tuple[str, str] = DEFAULT_FEET,
+) -> BipedDescription:
+    """Derive a description from naming conventions.
+
+    Leg indices are the digits 1 and 2 in joint names (``hip_1``/``hip_2``); theta is the
+    absolute angle of the stance leg: the trunk angle plus the actuated joint between
+    trunk and foot 1. A leg with more than one actuated joint (a knee) needs an explicit
+    theta, since its hip-foot line is not a single joint angle.
+
+    Args:
+        actuated_joints: Actuated joint names in URDF order.
+        leg_1_joints: The actuated joints on the chain from the trunk to foot 1.
+        base_joints: Base joint names.
+        feet: Foot frame names.
+
+    Returns:
+        The derived description.
+
+    Raises:
+        NotPlanarBipedError: When a joint has no leg-2 partner or leg 1 has several joints.
+    """
+    names = list(actuated_joints)
+    swap = []
+    for name in names:
+        partner = _partner(name, names)
+        if partner is None:
+            raise NotPlanarBipedError(
+                f"joint {name!r}", "no partner on the other leg",
+                "actuated joints named with leg index 1/2 (hip_1 <-> hip_2)",
+            )  # fmt: skip
+        swap.append(names.index(partner))
+    swap.append(len(names))
+    if len(leg_1_joints) != 1:
+        raise NotPlanarBipedError(
+            "leg 1", f"{len(leg_1_joints)} actuated joints ({', '.join(leg_1_joints)})",
+            "one hip joint per leg for the automatic theta (give theta explicitly otherwise)",
+        )  # fmt: skip
+    theta = [0.0] * (len(names) + 1)
+    theta[names.index(leg_1_joints[0])] = 1.0
+    theta[-1] = 1.0
+    return BipedDescription(
+        base_joints=base_joints,
+        actuated_joints=tuple(names),
+        feet=feet,
+        swap=tuple(swap),
+        theta=tuple(theta),
+    )

@@ -1,0 +1,513 @@
+"""A planar point-foot biped loaded from URDF into Pinocchio.
+
+:class:`PlanarBiped` validates that a Pinocchio model is a planar x-z point-foot biped
+(planar floating base ``base_x``, ``base_z``, ``base_pitch``, then revolute joints about
+``0 -1 0``, two foot frames on disjoint legs) and answers the physics questions of the
+stance and impact phases:
+
+* stance phase with foot 1 pinned (Eqs. 1, 3, 17): reduced mass matrix M (CRBA), bias
+  forces Q incl. gravity (RNEA), input matrix B, CoM, foot positions/velocities, the
+  ground force on foot 1, and the angular momentum L1 about foot 1 (Eq. 11);
+* impact of foot 2 with foot 1 lifting (Eqs. 18-29) on the full 5-coordinate model.
+
+Stance coordinates are ``q = (q_J, q_A)`` (actuated joints in URDF order, then the trunk
+pitch), in URDF joint angles [rad]. Full coordinates ``q_full`` are Pinocchio's ``q``.
+Forces are those of the ground on the robot, in world x (forward) and z (up) [N].
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from robot.biped_description import (
+    DEFAULT_BASE_JOINTS,
+    DEFAULT_FEET,
+    BipedDescription,
+    description_from_conventions,
+)
+from robot.biped_parameters import STANDARD_GRAVITY
+from robot.catalog import resolve_urdf
+from robot.elastic_coupling import ElasticCoupling, PassiveElements
+from robot.exceptions import (
+    InvalidParameterError,
+    MissingFrameError,
+    NotPlanarBipedError,
+    UrdfParseError,
+)
+
+_XZ = (0, 2)  # world x and z rows of a 3D vector
+_LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
+
+
+@dataclass(frozen=True)
+class StanceTerms:
+    """Stance-phase quantities at one state, foot 1 pinned at the origin.
+
+    Attributes:
+        M: Mass matrix in stance coordinates, shape (n, n) [kg m^2].
+        h: Bias forces (Coriolis, centrifugal, gravity) Q of Eq. 1, shape (n,).
+        com: CoM position (x, z) relative to foot 1 [m].
+        com_jacobian: d com / d q, shape (2, n).
+        com_velocity: CoM velocity [m/s].
+        foot_2: Swing-foot position relative to foot 1 [m].
+        foot_2_jacobian: d foot_2 / d q, shape (2, n).
+        foot_2_velocity: Swing-foot velocity [m/s].
+        force_matrix: A in ``F1 = A @ ddq + b``, shape (2, n).
+        force_bias: b in ``F1 = A @ ddq + b``, shape (2,) [N].
+    """
+
+    M: np.ndarray
+    h: np.ndarray
+    com: np.ndarray
+    com_jacobian: np.ndarray
+    com_velocity: np.ndarray
+    foot_2: np.ndarray
+    foot_2_jacobian: np.ndarray
+    foot_2_velocity: np.ndarray
+    force_matrix: np.ndarray
+    force_bias: np.ndarray
+
+
+@dataclass(frozen=True)
+class ImpactResult:
+    """Outcome of the plastic impact of foot 2 (Eqs. 19-29), legs relabeled afterwards.
+
+    Attributes:
+        q_plus: Stance coordinates after relabeling, ``R @ q_minus`` (Eq. 28).
+        dq_plus: Stance velocities after relabeling (Eq. 29) [rad/s].
+        v_full_plus: Full-model velocity just after impact, before relabeling.
+        impulse: Ground-on-robot impulse at foot 2, world (x, z) [N s].
+        velocity_map: Delta_dq of Eq. 29, ``dq_plus = velocity_map @ dq_minus``.
+        impulse_map: Delta_F2 of Eq. 24, ``impulse = impulse_map @ dq_minus``.
+    """
+
+    q_plus: np.ndarray
+    dq_plus: np.ndarray
+    v_full_plus: np.ndarray
+    impulse: np.ndarray
+    velocity_map: np.ndarray
+    impulse_map: np.ndarray
+
+
+def _joint_axis(joint: pin.JointModel) -> np.ndarray | None:
+    """Axis of a 1-DoF revolute/prismatic Pinocchio joint in its frame, or None."""
+    short = joint.shortname()
+    for kind in ("R", "P"):
+        for k, letter in enumerate("XYZ"):
+            if short == f"JointModel{kind}{letter}":
+                return np.eye(3)[k]
+    if short.endswith("Unaligned"):
+        return np.asarray(joint.extract().axis, dtype=float)
+    return None
+
+
+def _is_revolute_minus_y(joint: pin.JointModel) -> bool:
+    axis = _joint_axis(joint)
+    return joint.shortname().startswith("JointModelR") and axis is not None and bool(
+        np.allclose(axis, [0.0, -1.0, 0.0], atol=1e-9)
+    )
+
+
+def _is_prismatic(joint: pin.JointModel, axis_index: int) -> bool:
+    axis = _joint_axis(joint)
+    return joint.shortname().startswith("JointModelP") and axis is not None and bool(
+        np.allclose(axis, np.eye(3)[axis_index], atol=1e-9)
+    )
+
+
+class PlanarBiped:
+    """A validated planar point-foot biped backed by a Pinocchio model.
+
+    Args:
+        model: Pinocchio model with the planar base and revolute joints about -y.
+        description: Roles of joints and frames; derived from naming conventions when None.
+        name: Display name (the bundled name or the URDF path).
+        urdf_path: The URDF the model came from, if any.
+        gravity: Standard gravity g [m/s^2], pointing along -z.
+
+    Raises:
+        NotPlanarBipedError: The model is not a planar x-z point-foot biped.
+        MissingFrameError: A foot frame is absent.
+        InvalidParameterError: A body has a non-finite or negative mass or inertia.
+    """
+
+    def __init__(
+        self,
+        model: pin.Model,
+        description: BipedDescription | None = None,
+        name: str = "",
+        urdf_path: Path | None = None,
+        gravity: float = STANDARD_GRAVITY,
+    ) -> None:
+        self.model = model
+        self.name = name or model.name
+        self.urdf_path = urdf_path
+        self.gravity = float(gravity)
+        model.gravity.linear = np.array([0.0, 0.0, -self.gravity])
+        self.data = model.createData()
+        self._validate_inertias()
+        self.description = self._validate_structure(description)
+        d = self.description
+        self.n = d.n_actuated + 1
+        idx = {model.names[j]: model.joints[j].idx_v for j in range(1, model.njoints)}
+        self.base_x_index, self.base_z_index, self.pitch_index = (idx[j] for j in d.base_joints)
+        self.actuated_index = np.array([idx[j] for j in d.actuated_joints])
+        #: Full-coordinate index of each stance coordinate (q_J..., q_A).
+        self.stance_index = np.append(self.actuated_index, self.pitch_index)
+        self.foot_frame_ids = tuple(model.getFrameId(f) for f in d.feet)
+        self.total_mass = float(sum(inertia.mass for inertia in model.inertias))
+        self.B = np.vstack([np.eye(d.n_actuated), np.zeros((1, d.n_actuated))])
+        self._check_mass_matrix()
+
+    # ------------------------------------------------------------------ loading
+    @classmethod
+    def from_urdf(
+        cls, robot: str | Path, description: BipedDescription | None = None
+    ) -> PlanarBiped:
+        """Load a biped from a bundled name, an example-robot-data name or a URDF path.
+
+        Args:
+            robot: ``bauer2015``, a URDF path, or an example-robot-data robot name.
+            description: Roles of joints/frames; derived from naming conventions when None.
+
+        Returns:
+            The validated biped.
+        """
+        path = resolve_urdf(robot)
+        try:
+            model = pin.buildModelFromUrdf(str(path))
+        except (RuntimeError, ValueError) as error:
+            raise UrdfParseError(str(path), str(error).strip().splitlines()[0]) from None
+        return cls(model, description, name=str(robot), urdf_path=path)
+
+    # --------------------------------------------------------------- validation
+    def _validate_inertias(self) -> None:
+        for j in range(1, self.model.njoints):
+            inertia = self.model.inertias[j]
+            where = f"body of joint {self.model.names[j]!r}"
+            if not np.isfinite(inertia.mass) or inertia.mass < 0:
+                raise InvalidParameterError(f"mass of {where}", inertia.mass, "finite and >= 0")
+            values = np.concatenate([inertia.lever, inertia.inertia.ravel()])
+            if not np.all(np.isfinite(values)):
+                raise InvalidParameterError(f"inertia of {where}", "non-finite", "finite values")
+            if np.min(np.linalg.eigvalsh(inertia.inertia)) < -1e-9:
+                raise InvalidParameterError(
+                    f"rotational inertia of {where}",
+                    np.round(np.linalg.eigvalsh(inertia.inertia), 6).tolist(),
+                    "a positive semi-definite tensor",
+                )
+        if sum(i.mass for i in self.model.inertias) <= 0:
+            raise InvalidParameterError("total mass", 0.0, "> 0")
+
+    def _validate_structure(self, description: BipedDescription | None) -> BipedDescription:
+        model = self.model
+        names = [model.names[j] for j in range(1, model.njoints)]
+        base = description.base_joints if description else DEFAULT_BASE_JOINTS
+        feet = description.feet if description else DEFAULT_FEET
+        kinds = ("prismatic along x (axis 1 0 0)", "prismatic along z (axis 0 0 1)",
+                 "revolute about 0 -1 0 (pitch, counterclockwise)")  # fmt: skip
+        for k, (expected_name, kind) in enumerate(zip(base, kinds, strict=True)):
+            j = k + 1
+            if j >= model.njoints:
+                raise NotPlanarBipedError(f"joint {j}", "nothing", f"{expected_name!r}, {kind}")
+            joint = model.joints[j]
+            found = f"{model.names[j]!r} ({joint.shortname()})"
+            ok_type = _is_prismatic(joint, 0 if k == 0 else 2) if k < 2 else _is_revolute_minus_y(
+                joint
+            )
+            if model.names[j] != expected_name or not ok_type or model.parents[j] != j - 1:
+                raise NotPlanarBipedError(f"joint {j}", found, f"{expected_name!r}, {kind}")
+        for j in range(1, model.njoints):
+            joint = model.joints[j]
+            if joint.nq != 1 or joint.nv != 1:
+                raise NotPlanarBipedError(
+                    f"joint {model.names[j]!r}",
+                    f"{joint.shortname()} with nq={joint.nq}, nv={joint.nv}",
+                    "1-DoF joints only (revolute with limits, not continuous or floating)",
+                )
+            if j > 3 and not _is_revolute_minus_y(joint):
+                axis = _joint_axis(joint)
+                found = joint.shortname() + (
+                    f" axis {np.round(axis, 3).tolist()}" if axis is not None else ""
+                )
+                raise NotPlanarBipedError(
+                    f"joint {model.names[j]!r}", found, "revolute about axis 0 -1 0"
+                )
+            placement = model.jointPlacements[j]
+            planar = abs(placement.translation[1]) < 1e-9 and np.allclose(
+                placement.rotation[1], [0.0, 1.0, 0.0], atol=1e-9
+            )
+            if not planar:
+                raise NotPlanarBipedError(
+                    f"origin of joint {model.names[j]!r}",
+                    f"xyz {np.round(placement.translation, 4).tolist()} with a rotation "
+                    "out of the x-z plane",
+                    "y = 0 and rotation about y only",
+                )
+        frame_names = tuple(f.name for f in model.frames)
+        for foot in feet:
+            if not model.existFrame(foot):
+                raise MissingFrameError(foot, frame_names)
+        chains = []
+        for foot in feet:
+            j = model.frames[model.getFrameId(foot)].parentJoint
+            chain = []
+            while j > 3:
+                chain.append(model.names[j])
+                j = model.parents[j]
+            if j != 3:
+                raise NotPlanarBipedError(
+                    f"frame {foot!r}", "not below the trunk (base_pitch)", "a foot on a leg"
+                )
+            if not chain:
+                raise NotPlanarBipedError(
+                    f"frame {foot!r}", "attached to the trunk", "a foot at the end of a leg"
+                )
+            chains.append(chain[::-1])
+        if set(chains[0]) & set(chains[1]):
+            raise NotPlanarBipedError(
+                "legs", f"feet share joints {sorted(set(chains[0]) & set(chains[1]))}",
+                "two disjoint legs from the trunk to the feet",
+            )  # fmt: skip
+        actuated = tuple(names[3:])
+        if description is None:
+            return description_from_conventions(actuated, chains[0], base, feet)
+        if tuple(description.actuated_joints) != actuated:
+            unknown = [j for j in description.actuated_joints if j not in names]
+            raise NotPlanarBipedError(
+                "actuated joints",
+                f"{list(description.actuated_joints)}"
+                + (f" (unknown: {unknown})" if unknown else ""),
+                f"all non-base joints in URDF order: {list(actuated)}",
+            )
+        return description
+
+    def _check_mass_matrix(self) -> None:
+        q = pin.neutral(self.model)
+        M = pin.crba(self.model, self.data, q)
+        eig = np.linalg.eigvalsh(0.5 * (M + M.T))
+        if eig[0] <= 1e-12:
+            raise NotPlanarBipedError(
+                "mass matrix", f"smallest eigenvalue {eig[0]:.3g} at the zero pose",
+                "positive definite (every joint moves some mass)",
+            )  # fmt: skip
+
+    # --------------------------------------------------------- full coordinates
+    def full_configuration(
+        self, q: np.ndarray, foot_position: Sequence[float] = (0.0, 0.0)
+    ) -> np.ndarray:
+        """Full Pinocchio configuration with foot 1 at ``foot_position``.
+
+        Args:
+            q: Stance coordinates (q_J, q_A) [rad].
+            foot_position: World (x, z) of foot 1 [m].
+
+        Returns:
+            Full configuration ``q_full`` (base x, z, pitch, joints).
+        """
+        q_full = np.zeros(self.model.nq)
+        q_full[self.stance_index] = q
+        pin.framesForwardKinematics(self.model, self.data, q_full)
+        foot = self.data.oMf[self.foot_frame_ids[0]].translation
+        q_full[self.base_x_index] = foot_position[0] - foot[0]
+        q_full[self.base_z_index] = foot_position[1] - foot[2]
+        return q_full
+
+    def stance_embedding(self, q_full: np.ndarray) -> np.ndarray:
+        """T = d q_full / d q with foot 1 pinned, shape (nv, n); ``v_full = T @ dq``."""
+        J1 = self.frame_jacobian(q_full, self.foot_frame_ids[0])
+        T = np.zeros((self.model.nv, self.n))
+        T[self.stance_index, np.arange(self.n)] = 1.0
+        T[[self.base_x_index, self.base_z_index]] = -J1[:, self.stance_index]
+        return T
+
+    def full_velocity(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
+        """Full velocity with foot 1 at rest, for stance coordinates q and rates dq."""
+        return self.stance_embedding(self.full_configuration(q)) @ dq
+
+    def frame_position(self, q_full: np.ndarray, frame_id: int) -> np.ndarray:
+        """World (x, z) of a frame [m]."""
+        pin.framesForwardKinematics(self.model, self.data, q_full)
+        return self.data.oMf[frame_id].translation[list(_XZ)].copy()
+
+    def frame_jacobian(self, q_full: np.ndarray, frame_id: int) -> np.ndarray:
+        """Translational Jacobian (world x, z rows) of a frame origin, shape (2, nv)."""
+        J = pin.computeFrameJacobian(self.model, self.data, q_full, frame_id, _LWA)
+        return J[list(_XZ)].copy()
+
+    def center_of_mass(self, q_full: np.ndarray) -> np.ndarray:
+        """World (x, z) of the CoM [m]."""
+        return pin.centerOfMass(self.model, self.data, q_full)[list(_XZ)].copy()
+
+    def angular_momentum(
+        self, q_full: np.ndarray, v_full: np.ndarray, point: Sequence[float]
+    ) -> float:
+        """Angular momentum about a world point, counterclockwise positive [kg m^2/s].
+
+        Computed from Pinocchio's centroidal momentum (independent of the mass matrix).
+        """
+        pin.computeCentroidalMomentum(self.model, self.data, q_full, v_full)
+        hg = self.data.hg
+        com = self.data.com[0]
+        linear = hg.linear
+        lever = com - np.array([point[0], 0.0, point[1]])
+        about_point = hg.angular + np.cross(lever, linear)
+        return float(-about_point[1])  # ccw in the x-z plane is rotation about -y
+
+    def mass_matrix_full(self, q_full: np.ndarray) -> np.ndarray:
+        """Full-model mass matrix (CRBA), symmetric, shape (nv, nv)."""
+        M = pin.crba(self.model, self.data, q_full)
+        return np.triu(M) + np.triu(M, 1).T
+
+    def bias_full(self, q_full: np.ndarray, v_full: np.ndarray) -> np.ndarray:
+        """Full-model bias forces C v + g (RNEA with zero acceleration), shape (nv,)."""
+        return pin.rnea(self.model, self.data, q_full, v_full, np.zeros(self.model.nv)).copy()
+
+    # -------------------------------------------------------------- stance phase
+    def stance_terms(self, q: np.ndarray, dq: np.ndarray) -> StanceTerms:
+        """All stance-phase quantities at (q, dq) with foot 1 pinned at the origin.
+
+        Args:
+            q: Stance coordinates (q_J, q_A) [rad].
+            dq: Stance velocities [rad/s].
+
+        Returns:
+            The quantities of :class:`StanceTerms`.
+        """
+        model, data = self.model, self.data
+        q_full = self.full_configuration(q)
+        T = self.stance_embedding(q_full)
+        v_full = T @ dq
+        zero = np.zeros(model.nv)
+        pin.forwardKinematics(model, data, q_full, v_full, zero)
+        foot_drift = pin.getFrameClassicalAcceleration(
+            model, data, self.foot_frame_ids[0], _LWA
+        ).linear[list(_XZ)]
+        a_drift = zero.copy()
+        a_drift[[self.base_x_index, self.base_z_index]] = -foot_drift
+        tau_drift = pin.rnea(model, data, q_full, v_full, a_drift)
+        M_full = self.mass_matrix_full(q_full)
+        base_rows = [self.base_x_index, self.base_z_index]
+        com = pin.centerOfMass(model, data, q_full)[list(_XZ)].copy()
+        Jc = pin.jacobianCenterOfMass(model, data, q_full)[list(_XZ)] @ T
+        J2 = self.frame_jacobian(q_full, self.foot_frame_ids[1]) @ T
+        foot_2 = data.oMf[self.foot_frame_ids[1]].translation[list(_XZ)].copy()
+        return StanceTerms(
+            M=T.T @ M_full @ T,
+            h=T.T @ tau_drift,
+            com=com,
+            com_jacobian=Jc,
+            com_velocity=Jc @ dq,
+            foot_2=foot_2,
+            foot_2_jacobian=J2,
+            foot_2_velocity=J2 @ dq,
+            force_matrix=(M_full @ T)[base_rows],
+            force_bias=tau_drift[base_rows].copy(),
+        )
+
+    def stance_mass_matrix(self, q: np.ndarray) -> np.ndarray:
+        """Reduced mass matrix M(q) of Eq. 1 in stance coordinates."""
+        q_full = self.full_configuration(q)
+        T = self.stance_embedding(q_full)
+        return T.T @ self.mass_matrix_full(q_full) @ T
+
+    def stance_accelerations(
+        self, q: np.ndarray, dq: np.ndarray, joint_torque: np.ndarray
+    ) -> np.ndarray:
+        """Forward dynamics ``ddq = M^-1 (B tau - Q)`` in stance coordinates.
+
+        Args:
+            q: Stance coordinates [rad].
+            dq: Stance velocities [rad/s].
+            joint_torque: Total torque on the actuated joints (motor + springs + dampers)
+                [N m].
+
+        Returns:
+            Stance accelerations [rad/s^2].
+        """
+        terms = self.stance_terms(q, dq)
+        return np.linalg.solve(terms.M, self.B @ joint_torque - terms.h)
+
+    def ground_force(self, q: np.ndarray, dq: np.ndarray, ddq: np.ndarray) -> np.ndarray:
+        """Ground-on-robot force at foot 1, world (x, z) [N] (Eq. 17; z > 0 is pushing up)."""
+        terms = self.stance_terms(q, dq)
+        return terms.force_matrix @ ddq + terms.force_bias
+
+    def tilde_mass_matrix(self, q: np.ndarray) -> np.ndarray:
+        """Mass matrix in coordinates (q_J, theta): ``H^-T M H^-1`` (Eq. 10)."""
+        H_inv = np.linalg.inv(self.description.H)
+        return H_inv.T @ self.stance_mass_matrix(q) @ H_inv
+
+    def stance_angular_momentum(self, q: np.ndarray, dq: np.ndarray) -> float:
+        """L1, the angular momentum about foot 1 conjugate to theta (Eq. 11) [kg m^2/s]."""
+        H_inv = np.linalg.inv(self.description.H)
+        return float((H_inv.T @ self.stance_mass_matrix(q) @ dq)[-1])
+
+    def theta(self, q: np.ndarray) -> float:
+        """Phase variable theta = c_theta q (Eq. 8), URDF convention [rad]."""
+        return float(np.dot(self.description.theta, q))
+
+    # -------------------------------------------------------------------- impact
+    def impact(self, q: np.ndarray, dq: np.ndarray) -> ImpactResult:
+        """Plastic impact of foot 2 with foot 1 lifting, then leg relabeling.
+
+        Solves ``M (v+ - v-) = J2^T F2_hat``, ``J2 v+ = 0`` on the full model (Eqs. 19-25)
+        with ``v-`` the stance velocity (foot 1 at rest), and relabels with R (Eqs. 26-29).
+
+        Args:
+            q: Stance coordinates just before impact [rad].
+            dq: Stance velocities just before impact [rad/s].
+
+        Returns:
+            The post-impact state, the impulse and the linear maps.
+        """
+        q_full = self.full_configuration(q)
+        T = self.stance_embedding(q_full)
+        M = self.mass_matrix_full(q_full)
+        J2 = self.frame_jacobian(q_full, self.foot_frame_ids[1])
+        nv = self.model.nv
+        K = np.zeros((nv + 2, nv + 2))
+        K[:nv, :nv] = M
+        K[:nv, nv:] = -J2.T
+        K[nv:, :nv] = J2
+        rhs = np.vstack([M @ T, np.zeros((2, self.n))])
+        solution = np.linalg.solve(K, rhs)
+        v_map, impulse_map = solution[:nv], solution[nv:]
+        R = self.description.swap_matrix
+        velocity_map = R @ v_map[self.stance_index]
+        return ImpactResult(
+            q_plus=R @ q,
+            dq_plus=velocity_map @ dq,
+            v_full_plus=v_map @ dq,
+            impulse=impulse_map @ dq,
+            velocity_map=velocity_map,
+            impulse_map=impulse_map,
+        )
+
+    def passive_elements(
+        self, couplings: Sequence[ElasticCoupling] = (), damping: float = 0.0
+    ) -> PassiveElements:
+        """Springs and joint damping acting on this robot's actuated joints.
+
+        Args:
+            couplings: Elastic couplings (leg-leg and/or trunk-leg).
+            damping: Viscous joint damping d_J [N m s/rad].
+        """
+        return PassiveElements(
+            couplings=tuple(couplings),
+            damping=damping,
+            hip_indices=self.description.hip_indices,
+            n_actuated=self.description.n_actuated,
+        )
+
+    def __repr__(self) -> str:
+        d = self.description
+        return (
+            f"PlanarBiped({self.name!r}, mass={self.total_mass:.3f} kg, "
+            f"actuated={list(d.actuated_joints)}, feet={list(d.feet)})"
+        )

@@ -1,0 +1,38 @@
+"""Shared fixtures: the bundled robot, its closed-form twin and seeded random states."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+sys.path.insert(0, str(Path(__file__).parent))
+
+from closed_form_3link import ThreeLink  # noqa: E402
+
+from robot import PlanarBiped, load_biped  # noqa: E402
+
+
+@pytest.fixture(scope="session")
+def biped() -> PlanarBiped:
+    return load_biped("bauer2015")
+
+
+@pytest.fixture(scope="session")
+def closed_form() -> ThreeLink:
+    return ThreeLink()
+
+
+@pytest.fixture
+def rng() -> np.random.Generator:
+    return np.random.default_rng(20151)
+
+
+def random_states(rng: np.random.Generator, count: int = 8):
+    """Stance states (q, dq) with hips in +-0.8 rad, pitch in +-0.5 rad, rates in +-3 rad/s."""
+    for _ in range(count):
+        q = np.array([rng.uniform(-0.8, 0.8), rng.uniform(-0.8, 0.8), rng.uniform(-0.5, 0.5)])
+        dq = rng.uniform(-3.0, 3.0, size=3)
+        yield q, dq

@@ -1,0 +1,79 @@
+"""Elastic couplings (Eqs. 37-41) and the actuator model (Eqs. 43-44)."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from robot import ActuatorModel, ElasticCoupling, InvalidParameterError, PowerLawSpring
+
+SPRINGS = [
+    ("leg_leg", PowerLawSpring.symmetric(940.0)),
+    ("leg_leg", PowerLawSpring.symmetric(400.0, nu=2.5)),
+    ("trunk_leg", PowerLawSpring(300.0, 80.0, 1.0, 1.0, 3.42 - np.pi)),
+    ("trunk_leg", PowerLawSpring(150.0, 90.0, 1.7, 2.3, 0.1)),
+]
+
+
+@pytest.mark.parametrize("kind,spring", SPRINGS)
+def test_torque_is_minus_energy_gradient(biped, kind, spring, rng):
+    passive = biped.passive_elements([ElasticCoupling(kind, spring)])
+    for _ in range(10):
+        q_J = rng.uniform(-0.9, 0.9, 2)
+        gradient = np.zeros(2)
+        for i in range(2):
+            e = np.zeros(2)
+            e[i] = 1e-6
+            gradient[i] = (passive.spring_energy(q_J + e) - passive.spring_energy(q_J - e)) / 2e-6
+        assert_allclose(passive.spring_torque(q_J), -gradient, rtol=1e-6, atol=1e-6)
+
+
+def test_leg_leg_acts_on_relative_angle(biped):
+    passive = biped.passive_elements([ElasticCoupling("leg_leg", PowerLawSpring.symmetric(940))])
+    # phi = hip_2 - hip_1 = 0.2: torque -940 * 0.2 on hip 2, +188 on hip 1
+    assert_allclose(passive.spring_torque(np.array([0.1, 0.3])), [188.0, -188.0])
+    assert_allclose(passive.spring_energy(np.array([0.1, 0.3])), 0.5 * 940 * 0.2**2)
+
+
+def test_trunk_leg_piecewise_law(biped):
+    spring = PowerLawSpring(200.0, 50.0, 1.0, 2.0, rest_angle=0.1)
+    passive = biped.passive_elements([ElasticCoupling("trunk_leg", spring)])
+    torque = passive.spring_torque(np.array([0.3, -0.1]))
+    assert_allclose(torque, [-200.0 * 0.2, 50.0 * 0.2**2])
+
+
+def test_combination_and_batch(biped, rng):
+    couplings = [ElasticCoupling(k, s) for k, s in SPRINGS[:3:2]]
+    passive = biped.passive_elements(couplings, damping=8.0)
+    q_J = rng.uniform(-0.5, 0.5, (7, 2))
+    dq_J = rng.uniform(-2, 2, (7, 2))
+    batch = passive.torque(q_J, dq_J)
+    for k in range(7):
+        single = sum(biped.passive_elements([c]).spring_torque(q_J[k]) for c in couplings)
+        assert_allclose(batch[k], single - 8.0 * dq_J[k])
+
+
+@pytest.mark.parametrize(
+    "kwargs,name",
+    [({"k_plus": -1.0, "k_minus": 1.0}, "k_plus"), ({"k_plus": 1.0, "k_minus": 1.0,
+      "nu_plus": 0.0}, "nu_plus"), ({"k_plus": float("nan"), "k_minus": 1.0}, "k_plus")],
+)  # fmt: skip
+def test_invalid_spring_parameters(kwargs, name):
+    with pytest.raises(InvalidParameterError, match=name):
+        PowerLawSpring(**kwargs)
+
+
+def test_unknown_coupling_kind():
+    with pytest.raises(InvalidParameterError, match="leg_leg"):
+        ElasticCoupling("knee_knee", PowerLawSpring.symmetric(1.0))
+
+
+def test_actuator_power_positive_part():
+    actuator = ActuatorModel()
+    u = np.array([10.0, -10.0, 10.0])
+    dq = np.array([1.0, 1.0, -2.0])
+    assert_allclose(actuator.electric_power(u, dq), [0.181 + 10, 0.181 - 10, 0.181 - 20])
+    assert_allclose(actuator.consumed_power(u, dq), [10.181, 0.0, 0.0])
+    with pytest.raises(InvalidParameterError, match="c_stat"):
+        ActuatorModel(c_stat=-1.0)

@@ -1,0 +1,113 @@
+"""URDFs that are not planar point-foot bipeds are refused with the documented errors."""
+
+from __future__ import annotations
+
+import re
+
+import pytest
+
+from robot import (
+    BipedDescription,
+    InvalidParameterError,
+    MissingFrameError,
+    NotPlanarBipedError,
+    UrdfNotFoundError,
+    UrdfParseError,
+    bundled_urdf_path,
+    load_biped,
+)
+from robot.catalog import example_robot_data_urdf
+
+BAUER = bundled_urdf_path("bauer2015").read_text()
+
+
+def _variant(tmp_path, old: str, new: str, count: int = 1):
+    assert old in BAUER, old
+    path = tmp_path / "variant.urdf"
+    path.write_text(BAUER.replace(old, new, count))
+    return str(path)
+
+
+def test_example_robot_data_robot_is_not_planar():
+    path = example_robot_data_urdf("ur5")
+    assert path is not None and path.is_file()
+    with pytest.raises(NotPlanarBipedError) as info:
+        load_biped(str(path))
+    assert info.value.item == "joint 1"
+    assert "base_x" in info.value.expected
+
+
+def test_example_robot_data_by_name_resolves():
+    with pytest.raises(NotPlanarBipedError, match="base_x"):
+        load_biped("double_pendulum")
+
+
+def test_missing_foot_frame(tmp_path):
+    path = _variant(tmp_path, 'link name="foot_2"', 'link name="toe_2"')
+    path_text = open(path).read().replace('<child link="foot_2"/>', '<child link="toe_2"/>')
+    open(path, "w").write(path_text)
+    with pytest.raises(MissingFrameError) as info:
+        load_biped(path)
+    assert info.value.frame == "foot_2"
+
+
+def test_axis_plus_y_is_refused(tmp_path):
+    text = BAUER.split('<joint name="hip_2"')
+    head, tail = text[0], text[1].replace('axis xyz="0 -1 0"', 'axis xyz="0 1 0"', 1)
+    path = tmp_path / "plus_y.urdf"
+    path.write_text(head + '<joint name="hip_2"' + tail)
+    with pytest.raises(NotPlanarBipedError, match=re.escape("axis 0 -1 0")) as info:
+        load_biped(str(path))
+    assert info.value.item == "joint 'hip_2'"
+
+
+def test_non_planar_joint_axis(tmp_path):
+    text = BAUER.split('<joint name="hip_1"')
+    tail = text[1].replace('axis xyz="0 -1 0"', 'axis xyz="1 0 0"', 1)
+    path = tmp_path / "roll.urdf"
+    path.write_text(text[0] + '<joint name="hip_1"' + tail)
+    with pytest.raises(NotPlanarBipedError, match="hip_1"):
+        load_biped(str(path))
+
+
+def test_continuous_joint_refused(tmp_path):
+    text = BAUER.split('<joint name="hip_1"')
+    tail = text[1].replace('type="revolute"', 'type="continuous"', 1)
+    path = tmp_path / "continuous.urdf"
+    path.write_text(text[0] + '<joint name="hip_1"' + tail)
+    with pytest.raises(NotPlanarBipedError, match="nq=2"):
+        load_biped(str(path))
+
+
+def test_negative_mass(tmp_path):
+    path = _variant(tmp_path, '<mass value="15.9"/>', '<mass value="-15.9"/>')
+    with pytest.raises((InvalidParameterError, UrdfParseError), match="mass|-15.9"):
+        load_biped(path)
+
+
+def test_unknown_robot_and_bad_xml(tmp_path):
+    with pytest.raises(UrdfNotFoundError, match="bauer2015"):
+        load_biped("no_such_robot")
+    bad = tmp_path / "bad.urdf"
+    bad.write_text("<robot name='x'><link name='a'>")
+    with pytest.raises(UrdfParseError, match="bad.urdf"):
+        load_biped(str(bad))
+
+
+def test_description_naming_unknown_joint(biped):
+    wrong = BipedDescription(
+        base_joints=("base_x", "base_z", "base_pitch"),
+        actuated_joints=("hip_left", "hip_2"),
+        feet=("foot_1", "foot_2"),
+        swap=(1, 0, 2),
+        theta=(1.0, 0.0, 1.0),
+        hips=("hip_left", "hip_2"),
+    )
+    with pytest.raises(NotPlanarBipedError, match="hip_left"):
+        load_biped("bauer2015", wrong)
+
+
+def test_description_theta_must_depend_on_trunk():
+    with pytest.raises(NotPlanarBipedError, match="theta"):
+        BipedDescription(("base_x", "base_z", "base_pitch"), ("hip_1", "hip_2"),
+                         ("foot_1", "foot_2"), (1, 0, 2), (1.0, 0.0, 0.0))  # fmt: skip
