@@ -1,1 +1,92 @@
-def main(argv=None): return 0
+"""The ``biped`` command line: ``main(argv=None) -> int``.
+
+Errors caused by the input (a bad URDF, a bad parameter, ...) print one line
+``biped: error: ...`` on stderr and return exit code 2, without a traceback unless
+``--debug`` is given.
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+import sys
+from collections.abc import Sequence
+
+from robot import RobotError
+
+USER_ERRORS: tuple[type[Exception], ...] = (RobotError,)
+
+
+def _add_info(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "info", help="load a robot, print its model and a physics self-check"
+    )
+    parser.add_argument(
+        "robot",
+        nargs="?",
+        default="bauer2015",
+        help="bundled name (bauer2015), example-robot-data name, or URDF path",
+    )
+    parser.add_argument("--json", action="store_true", help="print one JSON object")
+    parser.set_defaults(handler=_run_info)
+
+
+def _run_info(args: argparse.Namespace) -> int:
+    from biped.report import robot_summary
+
+    summary = robot_summary(args.robot)
+    if args.json:
+        print(json.dumps(summary, indent=2))
+    else:
+        from biped.report import format_summary
+
+        print(format_summary(summary))
+    return 0 if summary["consistency"]["success"] else 1
+
+
+def _add_demo(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser("demo", help="the main job on the local default (make demo)")
+    parser.add_argument("--out", default="out/demo", help="output directory")
+    parser.set_defaults(handler=_run_demo)
+
+
+def _run_demo(args: argparse.Namespace) -> int:
+    from biped.demo import run_demo
+
+    return run_demo(args.out)
+
+
+def build_parser() -> argparse.ArgumentParser:
+    """The argument parser of all subcommands."""
+    parser = argparse.ArgumentParser(
+        prog="biped",
+        description="Energy-efficient walking gaits of underactuated planar bipeds (HZD).",
+    )
+    parser.add_argument("--debug", action="store_true", help="show tracebacks of errors")
+    subparsers = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    for add in (_add_info, _add_demo):
+        add(subparsers)
+    return parser
+
+
+def main(argv: Sequence[str] | None = None) -> int:
+    """Run the command line.
+
+    Args:
+        argv: Arguments without the program name; ``sys.argv[1:]`` when None.
+
+    Returns:
+        Exit code: 0 success, 1 a check failed, 2 bad input, 130 interrupted.
+    """
+    parser = build_parser()
+    args = parser.parse_args(argv)
+    try:
+        return int(args.handler(args))
+    except USER_ERRORS as error:
+        if args.debug:
+            raise
+        print(f"biped: error: {error}", file=sys.stderr)
+        return 2
+    except KeyboardInterrupt:
+        print("biped: interrupted", file=sys.stderr)
+        return 130

@@ -25,7 +25,9 @@ from robot.exceptions import (
 from robot.planar_biped import ImpactResult, PlanarBiped, StanceTerms
 
 
-def load_biped(robot: str = "bauer2015", description: BipedDescription | None = None) -> PlanarBiped:
+def load_biped(
+    robot: str = "bauer2015", description: BipedDescription | None = None
+) -> PlanarBiped:
     """Load and validate a planar biped (bundled name, example-robot-data name or path)."""
     return PlanarBiped.from_urdf(robot, description)
 

@@ -55,18 +55,20 @@ class BipedDescription:
             )
         if self.swap[-1] != n - 1:
             raise NotPlanarBipedError(
-                "leg-swap map", f"trunk angle moved to index {self.swap[-1]}",
+                "leg-swap map",
+                f"trunk angle moved to index {self.swap[-1]}",
                 "the trunk angle (last stance coordinate) mapped to itself",
-            )  # fmt: skip
+            )
         if len(self.theta) != n or not np.all(np.isfinite(self.theta)):
             raise NotPlanarBipedError(
                 "theta coefficients", f"{list(self.theta)}", f"{n} finite numbers"
             )
         if self.theta[-1] == 0.0:
             raise NotPlanarBipedError(
-                "theta coefficients", "no trunk-angle component",
+                "theta coefficients",
+                "no trunk-angle component",
                 "theta independent of the actuated joints (non-zero last coefficient)",
-            )  # fmt: skip
+            )
 
         if not self.hips:
             first = self.actuated_joints[0]
@@ -74,9 +76,10 @@ class BipedDescription:
         unknown = [h for h in self.hips if h not in self.actuated_joints]
         if len(self.hips) != 2 or unknown:
             raise NotPlanarBipedError(
-                "hip joints", f"{list(self.hips)}",
+                "hip joints",
+                f"{list(self.hips)}",
                 f"two of the actuated joints {list(self.actuated_joints)}",
-            )  # fmt: skip
+            )
 
     @property
     def hip_indices(self) -> tuple[int, int]:
@@ -107,7 +110,9 @@ class BipedDescription:
 
 def _partner(name: str, names: Sequence[str]) -> str | None:
     """The name with leg index 1 and 2 exchanged (``hip_1`` <-> ``hip_2``), if present."""
-    swapped = re.sub(r"(?<![0-9])([12])(?![0-9])", lambda m: "2" if m.group(1) == "1" else "1", name)
+    swapped = re.sub(
+        r"(?<![0-9])([12])(?![0-9])", lambda m: "2" if m.group(1) == "1" else "1", name
+    )
     return swapped if swapped in names and swapped != name else None
 
 
@@ -142,16 +147,18 @@ def description_from_conventions(
         partner = _partner(name, names)
         if partner is None:
             raise NotPlanarBipedError(
-                f"joint {name!r}", "no partner on the other leg",
+                f"joint {name!r}",
+                "no partner on the other leg",
                 "actuated joints named with leg index 1/2 (hip_1 <-> hip_2)",
-            )  # fmt: skip
+            )
         swap.append(names.index(partner))
     swap.append(len(names))
     if len(leg_1_joints) != 1:
         raise NotPlanarBipedError(
-            "leg 1", f"{len(leg_1_joints)} actuated joints ({', '.join(leg_1_joints)})",
+            "leg 1",
+            f"{len(leg_1_joints)} actuated joints ({', '.join(leg_1_joints)})",
             "one hip joint per leg for the automatic theta (give theta explicitly otherwise)",
-        )  # fmt: skip
+        )
     theta = [0.0] * (len(names) + 1)
     theta[names.index(leg_1_joints[0])] = 1.0
     theta[-1] = 1.0

@@ -159,13 +159,28 @@ def build_urdf(params: BipedParameters | None = None):  # -> yourdfpy.URDF
         ),
     ]
     joints = [
-        y.Joint("base_x", "prismatic", "world", "base_x_link", _origin(), np.array([1.0, 0, 0]),
-                limit=wide),
-        y.Joint("base_z", "prismatic", "base_x_link", "base_z_link", _origin(),
-                np.array([0, 0, 1.0]), limit=wide),
-        y.Joint("base_pitch", "revolute", "base_z_link", "trunk", _origin(), axis_pitch,
-                limit=angle),
-    ]  # fmt: skip
+        y.Joint(
+            "base_x",
+            "prismatic",
+            "world",
+            "base_x_link",
+            _origin(),
+            np.array([1.0, 0, 0]),
+            limit=wide,
+        ),
+        y.Joint(
+            "base_z",
+            "prismatic",
+            "base_x_link",
+            "base_z_link",
+            _origin(),
+            np.array([0, 0, 1.0]),
+            limit=wide,
+        ),
+        y.Joint(
+            "base_pitch", "revolute", "base_z_link", "trunk", _origin(), axis_pitch, limit=angle
+        ),
+    ]
     for i in (1, 2):
         links.append(
             y.Link(
@@ -201,7 +216,9 @@ def build_urdf(params: BipedParameters | None = None):  # -> yourdfpy.URDF
             )
         )
         joints.append(
-            y.Joint(f"hip_{i}", "revolute", "trunk", f"leg_{i}", _origin(), axis_pitch, limit=angle)
+            y.Joint(
+                f"hip_{i}", "revolute", "trunk", f"leg_{i}", _origin(), axis_pitch, limit=angle
+            )
         )
         joints.append(
             y.Joint(f"foot_{i}_joint", "fixed", f"leg_{i}", f"foot_{i}", _origin(-p.leg_length))

@@ -135,7 +135,9 @@ class PassiveElements:
             raise InvalidParameterError("damping", self.damping, "finite and >= 0 [N m s/rad]")
 
     def _weights(self) -> Sequence[tuple[np.ndarray, PowerLawSpring]]:
-        return [(c.angle_weights(self.hip_indices, self.n_actuated), c.spring) for c in self.couplings]
+        return [
+            (c.angle_weights(self.hip_indices, self.n_actuated), c.spring) for c in self.couplings
+        ]
 
     def spring_torque(self, q_J: np.ndarray) -> np.ndarray:
         """Joint torques of all springs, Eq. 38 [N m]; q_J of shape (..., n_actuated)."""

@@ -73,7 +73,9 @@ class MissingFrameError(NotPlanarBipedError):
         self.frame = frame
         self.available = available
         shown = ", ".join(available[:12]) + (" ..." if len(available) > 12 else "")
-        super().__init__(f"frame {frame!r}", "no such frame", f"one of the model's frames ({shown})")
+        super().__init__(
+            f"frame {frame!r}", "no such frame", f"one of the model's frames ({shown})"
+        )
 
 
 class InvalidParameterError(RobotError, ValueError):

@@ -17,6 +17,10 @@ Forces are those of the ground on the robot, in world x (forward) and z (up) [N]
 
 from __future__ import annotations
 
+import os
+import sys
+import tempfile
+import xml.etree.ElementTree as ET
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
@@ -108,16 +112,43 @@ def _joint_axis(joint: pin.JointModel) -> np.ndarray | None:
 
 def _is_revolute_minus_y(joint: pin.JointModel) -> bool:
     axis = _joint_axis(joint)
-    return joint.shortname().startswith("JointModelR") and axis is not None and bool(
-        np.allclose(axis, [0.0, -1.0, 0.0], atol=1e-9)
+    return (
+        joint.shortname().startswith("JointModelR")
+        and axis is not None
+        and bool(np.allclose(axis, [0.0, -1.0, 0.0], atol=1e-9))
     )
 
 
 def _is_prismatic(joint: pin.JointModel, axis_index: int) -> bool:
     axis = _joint_axis(joint)
-    return joint.shortname().startswith("JointModelP") and axis is not None and bool(
-        np.allclose(axis, np.eye(3)[axis_index], atol=1e-9)
+    return (
+        joint.shortname().startswith("JointModelP")
+        and axis is not None
+        and bool(np.allclose(axis, np.eye(3)[axis_index], atol=1e-9))
     )
+
+
+def _build_model(path: Path) -> pin.Model:
+    """Parse a URDF with Pinocchio; parser chatter on stderr goes into the error instead."""
+    try:
+        root = ET.parse(path).getroot()
+    except (ET.ParseError, OSError) as error:
+        raise UrdfParseError(str(path), f"not readable XML ({error})") from None
+    if root.tag != "robot":
+        raise UrdfParseError(str(path), f"root element is <{root.tag}>, expected <robot>")
+    with tempfile.TemporaryFile(mode="w+b") as captured:
+        sys.stderr.flush()
+        saved = os.dup(2)
+        os.dup2(captured.fileno(), 2)
+        try:
+            model = pin.buildModelFromUrdf(str(path))
+        except (RuntimeError, ValueError) as error:
+            message = str(error).strip().splitlines()[0]
+            raise UrdfParseError(str(path), message) from None
+        finally:
+            os.dup2(saved, 2)
+            os.close(saved)
+    return model
 
 
 class PlanarBiped:
@@ -179,11 +210,7 @@ class PlanarBiped:
             The validated biped.
         """
         path = resolve_urdf(robot)
-        try:
-            model = pin.buildModelFromUrdf(str(path))
-        except (RuntimeError, ValueError) as error:
-            raise UrdfParseError(str(path), str(error).strip().splitlines()[0]) from None
-        return cls(model, description, name=str(robot), urdf_path=path)
+        return cls(_build_model(path), description, name=str(robot), urdf_path=path)
 
     # --------------------------------------------------------------- validation
     def _validate_inertias(self) -> None:
@@ -209,16 +236,19 @@ class PlanarBiped:
         names = [model.names[j] for j in range(1, model.njoints)]
         base = description.base_joints if description else DEFAULT_BASE_JOINTS
         feet = description.feet if description else DEFAULT_FEET
-        kinds = ("prismatic along x (axis 1 0 0)", "prismatic along z (axis 0 0 1)",
-                 "revolute about 0 -1 0 (pitch, counterclockwise)")  # fmt: skip
+        kinds = (
+            "prismatic along x (axis 1 0 0)",
+            "prismatic along z (axis 0 0 1)",
+            "revolute about 0 -1 0 (pitch, counterclockwise)",
+        )
         for k, (expected_name, kind) in enumerate(zip(base, kinds, strict=True)):
             j = k + 1
             if j >= model.njoints:
                 raise NotPlanarBipedError(f"joint {j}", "nothing", f"{expected_name!r}, {kind}")
             joint = model.joints[j]
             found = f"{model.names[j]!r} ({joint.shortname()})"
-            ok_type = _is_prismatic(joint, 0 if k == 0 else 2) if k < 2 else _is_revolute_minus_y(
-                joint
+            ok_type = (
+                _is_prismatic(joint, 0 if k == 0 else 2) if k < 2 else _is_revolute_minus_y(joint)
             )
             if model.names[j] != expected_name or not ok_type or model.parents[j] != j - 1:
                 raise NotPlanarBipedError(f"joint {j}", found, f"{expected_name!r}, {kind}")
@@ -271,9 +301,10 @@ class PlanarBiped:
             chains.append(chain[::-1])
         if set(chains[0]) & set(chains[1]):
             raise NotPlanarBipedError(
-                "legs", f"feet share joints {sorted(set(chains[0]) & set(chains[1]))}",
+                "legs",
+                f"feet share joints {sorted(set(chains[0]) & set(chains[1]))}",
                 "two disjoint legs from the trunk to the feet",
-            )  # fmt: skip
+            )
         actuated = tuple(names[3:])
         if description is None:
             return description_from_conventions(actuated, chains[0], base, feet)
@@ -293,13 +324,14 @@ class PlanarBiped:
         eig = np.linalg.eigvalsh(0.5 * (M + M.T))
         if eig[0] <= 1e-12:
             raise NotPlanarBipedError(
-                "mass matrix", f"smallest eigenvalue {eig[0]:.3g} at the zero pose",
+                "mass matrix",
+                f"smallest eigenvalue {eig[0]:.3g} at the zero pose",
                 "positive definite (every joint moves some mass)",
-            )  # fmt: skip
+            )
 
     # --------------------------------------------------------- full coordinates
     def full_configuration(
-        self, q: np.ndarray, foot_position: Sequence[float] = (0.0, 0.0)
+        self, q: np.ndarray, foot_position: Sequence[float] | np.ndarray = (0.0, 0.0)
     ) -> np.ndarray:
         """Full Pinocchio configuration with foot 1 at ``foot_position``.
 
@@ -345,7 +377,7 @@ class PlanarBiped:
         return pin.centerOfMass(self.model, self.data, q_full)[list(_XZ)].copy()
 
     def angular_momentum(
-        self, q_full: np.ndarray, v_full: np.ndarray, point: Sequence[float]
+        self, q_full: np.ndarray, v_full: np.ndarray, point: Sequence[float] | np.ndarray
     ) -> float:
         """Angular momentum about a world point, counterclockwise positive [kg m^2/s].
 

@@ -24,7 +24,7 @@ class ThreeLink:
     m_l: float = 15.9
     J_l: float = 1.29
     r_l: float = 0.335
-    l: float = 0.892
+    l: float = 0.892  # noqa: E741 (the paper's symbol)
     g: float = 9.81
 
     @property
@@ -133,7 +133,9 @@ class ThreeLink:
         c12 = self.m_l * self.l * self.r_l
         c13 = self.m_t * self.l * self.r_t
         Ma = np.zeros((3, 3))
-        Ma[0, 0] = self.J_l + self.m_l * (self.l - self.r_l) ** 2 + (self.m_l + self.m_t) * self.l**2
+        Ma[0, 0] = (
+            self.J_l + self.m_l * (self.l - self.r_l) ** 2 + (self.m_l + self.m_t) * self.l**2
+        )
         Ma[0, 1] = Ma[1, 0] = -c12 * np.cos(a1 - a2)
         Ma[0, 2] = Ma[2, 0] = c13 * np.cos(a1 - at)
         Ma[1, 1] = self.J_l + self.m_l * self.r_l**2
@@ -154,7 +156,9 @@ class ThreeLink:
         )
         ha += np.array(
             [
-                -self.g * np.sin(a1) * (self.m_l * (self.l - self.r_l) + (self.m_l + self.m_t) * self.l),
+                -self.g
+                * np.sin(a1)
+                * (self.m_l * (self.l - self.r_l) + (self.m_l + self.m_t) * self.l),
                 self.g * self.m_l * self.r_l * np.sin(a2),
                 -self.g * self.m_t * self.r_t * np.sin(at),
             ]

@@ -10,9 +10,9 @@ import pytest
 
 sys.path.insert(0, str(Path(__file__).parent))
 
-from closed_form_3link import ThreeLink  # noqa: E402
+from closed_form_3link import ThreeLink
 
-from robot import PlanarBiped, load_biped  # noqa: E402
+from robot import PlanarBiped, load_biped
 
 
 @pytest.fixture(scope="session")

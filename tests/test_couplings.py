@@ -56,9 +56,12 @@ def test_combination_and_batch(biped, rng):
 
 @pytest.mark.parametrize(
     "kwargs,name",
-    [({"k_plus": -1.0, "k_minus": 1.0}, "k_plus"), ({"k_plus": 1.0, "k_minus": 1.0,
-      "nu_plus": 0.0}, "nu_plus"), ({"k_plus": float("nan"), "k_minus": 1.0}, "k_plus")],
-)  # fmt: skip
+    [
+        ({"k_plus": -1.0, "k_minus": 1.0}, "k_plus"),
+        ({"k_plus": 1.0, "k_minus": 1.0, "nu_plus": 0.0}, "nu_plus"),
+        ({"k_plus": float("nan"), "k_minus": 1.0}, "k_plus"),
+    ],
+)
 def test_invalid_spring_parameters(kwargs, name):
     with pytest.raises(InvalidParameterError, match=name):
         PowerLawSpring(**kwargs)

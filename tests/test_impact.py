@@ -36,8 +36,12 @@ def test_swing_foot_at_rest_and_momentum_about_it_conserved(biped, closed_form, 
         q5, v5 = closed_form.pinned_full_state(q, dq)
         result = biped.impact(q, dq)
         foot_2 = closed_form.foot(q5, 1)
-        assert_allclose(closed_form.foot_jacobian(q5, 1) @ result.v_full_plus, 0.0, atol=1e-10,
-                        err_msg=f"Eq. 21: foot 2 at rest after impact, step {step}")  # fmt: skip
+        assert_allclose(
+            closed_form.foot_jacobian(q5, 1) @ result.v_full_plus,
+            0.0,
+            atol=1e-10,
+            err_msg=f"Eq. 21: foot 2 at rest after impact, step {step}",
+        )
         before = closed_form.angular_momentum(q5, v5, foot_2)
         after = closed_form.angular_momentum(q5, result.v_full_plus, foot_2)
         assert_allclose(after, before, rtol=1e-10, err_msg=f"Eq. 30, step {step}")

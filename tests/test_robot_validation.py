@@ -43,11 +43,11 @@ def test_example_robot_data_by_name_resolves():
 
 
 def test_missing_foot_frame(tmp_path):
-    path = _variant(tmp_path, 'link name="foot_2"', 'link name="toe_2"')
-    path_text = open(path).read().replace('<child link="foot_2"/>', '<child link="toe_2"/>')
-    open(path, "w").write(path_text)
+    path = tmp_path / "toe.urdf"
+    text = BAUER.replace('link name="foot_2"', 'link name="toe_2"')
+    path.write_text(text.replace('<child link="foot_2"/>', '<child link="toe_2"/>'))
     with pytest.raises(MissingFrameError) as info:
-        load_biped(path)
+        load_biped(str(path))
     assert info.value.frame == "foot_2"
 
 
@@ -81,7 +81,7 @@ def test_continuous_joint_refused(tmp_path):
 
 def test_negative_mass(tmp_path):
     path = _variant(tmp_path, '<mass value="15.9"/>', '<mass value="-15.9"/>')
-    with pytest.raises((InvalidParameterError, UrdfParseError), match="mass|-15.9"):
+    with pytest.raises((InvalidParameterError, UrdfParseError), match=r"mass|-15\.9"):
         load_biped(path)
 
 
@@ -90,7 +90,7 @@ def test_unknown_robot_and_bad_xml(tmp_path):
         load_biped("no_such_robot")
     bad = tmp_path / "bad.urdf"
     bad.write_text("<robot name='x'><link name='a'>")
-    with pytest.raises(UrdfParseError, match="bad.urdf"):
+    with pytest.raises(UrdfParseError, match=r"bad\.urdf"):
         load_biped(str(bad))
 
 
@@ -109,5 +109,10 @@ def test_description_naming_unknown_joint(biped):
 
 def test_description_theta_must_depend_on_trunk():
     with pytest.raises(NotPlanarBipedError, match="theta"):
-        BipedDescription(("base_x", "base_z", "base_pitch"), ("hip_1", "hip_2"),
-                         ("foot_1", "foot_2"), (1, 0, 2), (1.0, 0.0, 0.0))  # fmt: skip
+        BipedDescription(
+            ("base_x", "base_z", "base_pitch"),
+            ("hip_1", "hip_2"),
+            ("foot_1", "foot_2"),
+            (1, 0, 2),
+            (1.0, 0.0, 0.0),
+        )

@@ -13,10 +13,20 @@ from robot import ElasticCoupling, PowerLawSpring
 def test_mass_matrix_and_bias_match_closed_form(biped, closed_form, rng):
     for step, (q, dq) in enumerate(random_states(rng, 10)):
         terms = biped.stance_terms(q, dq)
-        assert_allclose(terms.M, closed_form.pinned_mass_matrix(q), rtol=1e-10, atol=1e-10,
-                        err_msg=f"stance M, sample {step}")  # fmt: skip
-        assert_allclose(terms.h, closed_form.pinned_bias(q, dq), rtol=1e-10, atol=1e-9,
-                        err_msg=f"stance Q, sample {step}")  # fmt: skip
+        assert_allclose(
+            terms.M,
+            closed_form.pinned_mass_matrix(q),
+            rtol=1e-10,
+            atol=1e-10,
+            err_msg=f"stance M, sample {step}",
+        )
+        assert_allclose(
+            terms.h,
+            closed_form.pinned_bias(q, dq),
+            rtol=1e-10,
+            atol=1e-9,
+            err_msg=f"stance Q, sample {step}",
+        )
 
 
 def test_mass_matrix_symmetric_positive_definite(biped, rng):
@@ -34,8 +44,12 @@ def test_full_model_matches_closed_form(biped, closed_form, rng):
         for i in (0, 1):
             fid = biped.foot_frame_ids[i]
             assert_allclose(biped.frame_position(q5, fid), closed_form.foot(q5, i), atol=1e-12)
-            assert_allclose(biped.frame_jacobian(q5, fid), closed_form.foot_jacobian(q5, i),
-                            atol=1e-12, err_msg=f"foot {i + 1} Jacobian")  # fmt: skip
+            assert_allclose(
+                biped.frame_jacobian(q5, fid),
+                closed_form.foot_jacobian(q5, i),
+                atol=1e-12,
+                err_msg=f"foot {i + 1} Jacobian",
+            )
 
 
 def test_pinned_kinematics(biped, closed_form, rng):
@@ -98,19 +112,31 @@ def test_energy_conserved_unactuated_with_springs(biped):
 
     def rhs(_t, x):
         q, dq = x[:3], x[3:]
-        return np.concatenate([dq, biped.stance_accelerations(q, dq, passive.torque(q[:2], dq[:2]))])
+        return np.concatenate(
+            [dq, biped.stance_accelerations(q, dq, passive.torque(q[:2], dq[:2]))]
+        )
 
     def energy(x):
         q, dq = x[:3], x[3:]
         terms = biped.stance_terms(q, dq)
         kinetic = 0.5 * dq @ terms.M @ dq
-        return kinetic + biped.total_mass * biped.gravity * terms.com[1] + passive.spring_energy(
-            q[:2]
+        return (
+            kinetic
+            + biped.total_mass * biped.gravity * terms.com[1]
+            + passive.spring_energy(q[:2])
         )
 
     x0 = np.array([0.25, -0.3, 0.05, 0.4, -1.2, 0.3])
-    sol = solve_ivp(rhs, (0.0, 2.0), x0, method="DOP853", rtol=1e-11, atol=1e-11,
-                    dense_output=False, t_eval=np.linspace(0, 2.0, 21))  # fmt: skip
+    sol = solve_ivp(
+        rhs,
+        (0.0, 2.0),
+        x0,
+        method="DOP853",
+        rtol=1e-11,
+        atol=1e-11,
+        dense_output=False,
+        t_eval=np.linspace(0, 2.0, 21),
+    )
     assert sol.success
     energies = np.array([energy(x) for x in sol.y.T])
     scale = np.max(np.abs(energies - energies.min())) + abs(energies[0])

@@ -17,8 +17,12 @@ def test_model_structure(biped):
     model = biped.model
     assert model.nq == 5 and model.nv == 5
     assert [model.names[j] for j in range(1, model.njoints)] == [
-        "base_x", "base_z", "base_pitch", "hip_1", "hip_2",
-    ]  # fmt: skip
+        "base_x",
+        "base_z",
+        "base_pitch",
+        "hip_1",
+        "hip_2",
+    ]
     assert biped.description.feet == ("foot_1", "foot_2")
     assert biped.description.swap == (1, 0, 2)
     assert biped.description.theta == (1.0, 0.0, 1.0)
@@ -68,14 +72,22 @@ def test_zero_pose_and_ccw_convention(biped):
 def _compare_models(a: pin.Model, b: pin.Model) -> None:
     assert a.nq == b.nq and list(a.names) == list(b.names)
     for j in range(a.njoints):
-        assert_allclose(a.inertias[j].toDynamicParameters(), b.inertias[j].toDynamicParameters(),
-                        atol=1e-12, err_msg=f"inertia of joint {a.names[j]}")  # fmt: skip
-        assert_allclose(a.jointPlacements[j].homogeneous, b.jointPlacements[j].homogeneous,
-                        atol=1e-12)  # fmt: skip
+        assert_allclose(
+            a.inertias[j].toDynamicParameters(),
+            b.inertias[j].toDynamicParameters(),
+            atol=1e-12,
+            err_msg=f"inertia of joint {a.names[j]}",
+        )
+        assert_allclose(
+            a.jointPlacements[j].homogeneous, b.jointPlacements[j].homogeneous, atol=1e-12
+        )
         assert a.joints[j].shortname() == b.joints[j].shortname()
     for name in ("foot_1", "foot_2"):
-        assert_allclose(a.frames[a.getFrameId(name)].placement.homogeneous,
-                        b.frames[b.getFrameId(name)].placement.homogeneous, atol=1e-12)  # fmt: skip
+        assert_allclose(
+            a.frames[a.getFrameId(name)].placement.homogeneous,
+            b.frames[b.getFrameId(name)].placement.homogeneous,
+            atol=1e-12,
+        )
     rng = np.random.default_rng(3)
     da, db = a.createData(), b.createData()
     for _ in range(5):
@@ -101,8 +113,9 @@ def test_scaled_leg_parameters(tmp_path):
     assert_allclose(biped.total_mass, 80.0)
 
 
-@pytest.mark.parametrize("field,value", [("leg_mass", -1.0), ("trunk_inertia", float("nan")),
-                                         ("leg_com", 1.0)])  # fmt: skip
+@pytest.mark.parametrize(
+    "field,value", [("leg_mass", -1.0), ("trunk_inertia", float("nan")), ("leg_com", 1.0)]
+)
 def test_invalid_parameters_raise(field, value):
     from robot import InvalidParameterError
 

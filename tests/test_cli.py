@@ -1,0 +1,47 @@
+"""The ``biped`` command line: exit codes and error messages."""
+
+from __future__ import annotations
+
+import json
+import subprocess
+import sys
+
+from biped.cli import main
+from robot.consistency_check import check_consistency
+
+
+def test_info_json(capsys):
+    assert main(["info", "bauer2015", "--json"]) == 0
+    summary = json.loads(capsys.readouterr().out)
+    assert summary["actuated_joints"] == ["hip_1", "hip_2"]
+    assert abs(summary["total_mass"] - 80.0) < 1e-9
+    assert summary["consistency"]["energy_drift"] < 1e-6
+
+
+def test_bad_robot_exit_code_2_without_traceback(tmp_path):
+    bad = tmp_path / "broken.urdf"
+    bad.write_text("this is not xml")
+    result = subprocess.run(
+        [sys.executable, "-m", "biped", "info", str(bad)], capture_output=True, text=True
+    )
+    assert result.returncode == 2
+    assert result.stderr.startswith("biped: error:") and "broken.urdf" in result.stderr
+    assert "Traceback" not in result.stderr
+    assert len(result.stderr.strip().splitlines()) == 1
+
+
+def test_non_planar_example_robot_data_exit_2(capsys):
+    assert main(["info", "ur5"]) == 2
+    assert "base_x" in capsys.readouterr().err
+
+
+def test_consistency_report(biped):
+    report = check_consistency(biped, duration=0.5, seed=4)
+    assert report.success(1e-6), report
+    assert report.min_mass_eigenvalue > 0.1
+
+
+def test_demo_writes_summary(tmp_path, capsys):
+    assert main(["demo", "--out", str(tmp_path)]) == 0
+    data = json.loads((tmp_path / "robot.json").read_text())
+    assert data["consistency"]["success"] is True
