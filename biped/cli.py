@@ -12,9 +12,10 @@ import json
 import sys
 from collections.abc import Sequence
 
+from hzd import HzdError
 from robot import RobotError
 
-USER_ERRORS: tuple[type[Exception], ...] = (RobotError,)
+USER_ERRORS: tuple[type[Exception], ...] = (RobotError, HzdError)
 
 
 def _add_info(subparsers: argparse._SubParsersAction) -> None:
@@ -64,7 +65,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--debug", action="store_true", help="show tracebacks of errors")
     subparsers = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    for add in (_add_info, _add_demo):
+    from biped.gait_commands import add_commands
+
+    for add in (_add_info, _add_demo, add_commands):
         add(subparsers)
     return parser
 
@@ -86,6 +89,12 @@ def main(argv: Sequence[str] | None = None) -> int:
         if args.debug:
             raise
         print(f"biped: error: {error}", file=sys.stderr)
+        return 2
+    except OSError as error:
+        if args.debug:
+            raise
+        target = f" {error.filename!r}" if error.filename else ""
+        print(f"biped: error: cannot access{target}: {error.strerror or error}", file=sys.stderr)
         return 2
     except KeyboardInterrupt:
         print("biped: interrupted", file=sys.stderr)

@@ -36,8 +36,12 @@ def _compare(biped, rng):
         assert_allclose(samples.foot_2[k], ref.foot_2, atol=1e-12)
         assert_allclose(samples.foot_2_jacobian[k], ref.foot_2_jacobian, atol=1e-12)
         assert_allclose(tau[k], ref.M @ ddq[k] + ref.h, atol=1e-8, err_msg=f"tau, sample {k}")
-        assert_allclose(force[k], ref.force_matrix @ ddq[k] + ref.force_bias, atol=1e-8,
-                        err_msg=f"F1, sample {k}")  # fmt: skip
+        assert_allclose(
+            force[k],
+            ref.force_matrix @ ddq[k] + ref.force_bias,
+            atol=1e-8,
+            err_msg=f"F1, sample {k}",
+        )
 
 
 def test_chain_matches_pinocchio_bundled(biped, rng):

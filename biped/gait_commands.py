@@ -1,0 +1,149 @@
+"""``biped evaluate`` and ``biped simulate``: a gait file's metrics and its full-order check."""
+
+from __future__ import annotations
+
+import argparse
+import json
+from typing import Any
+
+from hzd import GaitCase, SimulationResult
+from hzd.gait_evaluation import CONSTRAINT_MEANING, EQUALITY_CONSTRAINTS
+
+_SHOWN = [
+    ("cost_of_transport", "cost of transport c_T (Eq. 75)", "-"),
+    ("speed", "speed", "m/s"),
+    ("step_length", "step length r2x(theta-)", "m"),
+    ("step_time", "step time", "s"),
+    ("double_step_frequency", "double-step frequency", "Hz"),
+    ("swing_leg_eigenfrequency", "swing-leg eigenfrequency (Eq. 89)", "Hz"),
+    ("theta_plus", "theta+ (URDF; paper theta+ - pi)", "rad"),
+    ("theta_minus", "theta- (URDF; paper theta- - pi)", "rad"),
+    ("delta0", "delta0 (Eq. 67)", "-"),
+    ("floquet_multiplier", "Floquet multiplier delta0^2 (Eq. 70)", "-"),
+    ("L1_minus", "L1-* fixed point (Eq. 69)", "kg m^2/s"),
+    ("basin_relative_size", "basin of attraction s_B (Eq. 71)", "-"),
+    ("e_mech_pos", "e+_mech (Eq. 83)", "-"),
+    ("e_mech_neg", "e-_mech (Eq. 84)", "-"),
+    ("e_imp", "e_imp (Eq. 85)", "-"),
+    ("e_ela", "e_ela (Eq. 86)", "-"),
+    ("e_stat", "e_stat (Eq. 87)", "-"),
+]
+
+
+def evaluation_report(case: GaitCase) -> dict[str, Any]:
+    """Metrics of a gait case as a JSON-ready dict."""
+    evaluation = case.evaluate()
+    report = evaluation.metrics()
+    report["alpha_invariance_deviation"] = case.alpha_deviation
+    report["robot"] = case.robot
+    return report
+
+
+def _format(value: Any) -> str:
+    return "-" if value is None else f"{value:.6g}" if isinstance(value, float) else str(value)
+
+
+def run_evaluate(args: argparse.Namespace) -> int:
+    """Print all metrics of a gait file."""
+    case = GaitCase.from_file(args.gait)
+    report = evaluation_report(case)
+    if args.json:
+        print(json.dumps(report, indent=2))
+        return 0
+    print(f"gait {args.gait}  robot {case.robot}")
+    for key, label, unit in _SHOWN:
+        print(f"  {label:<40} {_format(report[key]):>14} {unit}")
+    print(f"  {'alpha_0, alpha_1 vs impact invariance':<40} {case.alpha_deviation:>14.3g} rad")
+    print("  constraints (satisfied: = 0 for equalities, <= 0 otherwise):")
+    for name, value in report["constraints"].items():
+        kind = "=" if name in EQUALITY_CONSTRAINTS else "<="
+        print(f"    {name:<22} {kind:>2} 0 : {value:>12.5g}   {CONSTRAINT_MEANING[name]}")
+    print(f"  feasible: {report['feasible']}")
+    for reason in report["reasons"]:
+        print(f"    - {reason}")
+    return 0
+
+
+def simulation_report(
+    case: GaitCase, result: SimulationResult, hzd: dict[str, Any]
+) -> dict[str, Any]:
+    """JSON-ready summary of a full-order simulation beside the HZD prediction."""
+    weight = case.biped.total_mass * case.biped.gravity
+    steps = []
+    for s in result.steps:
+        distance = weight * s.step_length if s.step_length else float("nan")
+        steps.append(
+            {
+                "index": s.index,
+                "completed": s.completed,
+                "L1_minus": s.L1_minus,
+                "step_time": s.step_time,
+                "step_length": s.step_length,
+                "max_output_error": s.max_output_error,
+                "min_normal_force": s.min_normal_force,
+                "max_friction_ratio": s.max_friction_ratio,
+                "impulse": list(s.impulse),
+                "swing_foot_height_at_impact": s.swing_foot_height,
+                "cost_of_transport": s.energy / distance,
+                "violations": list(s.violations),
+            }
+        )
+    return {
+        "success": result.success,
+        "reason": result.reason,
+        "hzd": {
+            k: hzd[k] for k in ("step_time", "L1_minus", "floquet_multiplier", "cost_of_transport")
+        },
+        "steps": steps,
+    }
+
+
+def run_simulate(args: argparse.Namespace) -> int:
+    """Simulate a gait file in full order and compare with its HZD orbit."""
+    case = GaitCase.from_file(args.gait)
+    evaluation = case.evaluate()
+    result = case.simulate(args.steps, args.perturb, evaluation, kp=args.kp, kd=args.kd)
+    report = simulation_report(case, result, evaluation.metrics())
+    if args.json:
+        print(json.dumps(report, indent=2))
+        return 0 if result.success else 1
+    h = report["hzd"]
+    print(f"gait {args.gait}: {args.steps} steps, L1+ perturbed by {args.perturb:+g} (relative)")
+    print(
+        f"  HZD orbit: step time {h['step_time']:.6g} s, L1-* {h['L1_minus']:.6g} kg m^2/s, "
+        f"Floquet multiplier {h['floquet_multiplier']:.4g}"
+    )
+    print(
+        "  step  L1-         step time  step length  max|y|     min F1z   max|F1x/F1z|  violations"
+    )
+    for s in report["steps"]:
+        violations = ", ".join(s["violations"]) or "-"
+        print(
+            f"  {s['index']:>4}  {s['L1_minus']:<11.6g} {s['step_time']:<10.6g} "
+            f"{s['step_length']:<12.5g} {s['max_output_error']:<10.2e} "
+            f"{s['min_normal_force']:<9.4g} {s['max_friction_ratio']:<13.4g} {violations}"
+        )
+    verdict = "OK" if result.success else "FAILED: " + (result.reason or "contact violated")
+    print(f"  result: {verdict}")
+    return 0 if result.success else 1
+
+
+def add_commands(subparsers: argparse._SubParsersAction) -> None:
+    """Register ``evaluate`` and ``simulate``."""
+    evaluate = subparsers.add_parser("evaluate", help="print all metrics of a gait file")
+    evaluate.add_argument("gait", help="gait file (JSON)")
+    evaluate.add_argument("--json", action="store_true", help="print one JSON object")
+    evaluate.set_defaults(handler=run_evaluate)
+    sim = subparsers.add_parser("simulate", help="full-order closed-loop simulation of a gait")
+    sim.add_argument("gait", help="gait file (JSON)")
+    sim.add_argument("--steps", type=int, default=5, help="number of steps (default 5)")
+    sim.add_argument(
+        "--perturb",
+        type=float,
+        default=0.0,
+        help="relative perturbation of L1 at the start, along the zero dynamics",
+    )
+    sim.add_argument("--kp", type=float, default=400.0, help="K_P of Eq. 55 [1/s^2]")
+    sim.add_argument("--kd", type=float, default=40.0, help="K_D of Eq. 55 [1/s]")
+    sim.add_argument("--json", action="store_true", help="print one JSON object")
+    sim.set_defaults(handler=run_simulate)

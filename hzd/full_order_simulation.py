@@ -1,0 +1,301 @@
+"""Full-order closed-loop simulation: the independent check of the HZD evaluation.
+
+The full stance model ``M q'' + Q = B (u + tau_passive)`` (Pinocchio path, foot 1 pinned)
+is driven by the input-output linearizing controller of Sec. 2.3.2 with PD output dynamics
+``y'' = -K_D y' - K_P y`` (Eq. 55) on ``y = h(theta) - q_J`` (Eq. 52). Each step ends at the
+event ``theta = theta-``, where the impact map (Eqs. 19-29) is applied and the legs swap.
+Nothing of the quadrature is reused: a gait is real when this reproduces it.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+from scipy.integrate import solve_ivp
+
+from hzd.bezier import bernstein
+from hzd.gait_evaluator import ModelSettings
+from hzd.gait_parameters import GaitParameters
+from hzd.quadrature import cumulative_trapezoid, positive_part_integral
+from robot import ActuatorModel, PlanarBiped
+
+
+@dataclass(frozen=True)
+class StepRecord:
+    """What happened in one simulated step.
+
+    Attributes:
+        index: Step number from 0.
+        completed: Whether the step reached theta- (False: it stopped or timed out).
+        step_time: Duration [s].
+        step_length: Swing-foot x at impact relative to the stance foot [m].
+        L1_minus: Angular momentum about the stance foot just before impact [kg m^2/s].
+        max_output_error: max |y| over the step [rad].
+        min_normal_force: min F1z over the step, ground-on-robot [N] (must be > 0).
+        max_friction_ratio: max |F1x| / F1z over the step [-] (must be <= mu0).
+        impulse: Impact impulse at foot 2, ground-on-robot (x, z) [N s].
+        swing_foot_height: Foot 2 height at impact [m] (0 for a closing contact).
+        energy: Electric energy consumed by the actuators in the step [J].
+        mechanical_positive: Positive mechanical work [J]; mechanical_negative likewise.
+        static: Static electric energy c_stat u^2 [J].
+        violations: Contact conditions violated in this step, by name.
+    """
+
+    index: int
+    completed: bool
+    step_time: float
+    step_length: float
+    L1_minus: float
+    max_output_error: float
+    min_normal_force: float
+    max_friction_ratio: float
+    impulse: tuple[float, float]
+    swing_foot_height: float
+    energy: float
+    mechanical_positive: float
+    mechanical_negative: float
+    static: float
+    violations: tuple[str, ...] = ()
+
+
+@dataclass(frozen=True)
+class SimulationResult:
+    """Outcome of :func:`simulate`.
+
+    Attributes:
+        steps: One record per (attempted) step.
+        times: Dense sample times per step [s], from the step start.
+        states: Dense stance states ``(q, dq)`` per step, each of shape (K, 2 n).
+        stance_foot_x: World x of the stance foot of each step [m].
+        reason: Why the simulation ended early ("" when all steps completed).
+    """
+
+    steps: tuple[StepRecord, ...]
+    times: tuple[np.ndarray, ...] = field(repr=False)
+    states: tuple[np.ndarray, ...] = field(repr=False)
+    stance_foot_x: tuple[float, ...] = ()
+    reason: str = ""
+
+    @property
+    def success(self) -> bool:
+        """All steps completed without contact violations."""
+        return not self.reason and all(s.completed and not s.violations for s in self.steps)
+
+
+class ClosedLoopBiped:
+    """The stance dynamics under the input-output linearizing controller.
+
+    Args:
+        biped: The robot.
+        params: Virtual constraints.
+        settings: Springs, damping, actuator, friction.
+        kp: Proportional gain K_P of the output dynamics [1/s^2].
+        kd: Derivative gain K_D [1/s].
+    """
+
+    def __init__(
+        self,
+        biped: PlanarBiped,
+        params: GaitParameters,
+        settings: ModelSettings,
+        kp: float = 400.0,
+        kd: float = 40.0,
+    ) -> None:
+        self.biped = biped
+        self.params = params
+        self.settings = settings
+        self.kp, self.kd = kp, kd
+        self.passive = biped.passive_elements(settings.couplings, settings.damping)
+        self.actuator = ActuatorModel(c_stat=settings.c_stat)
+        d = biped.description
+        self.c_theta = np.asarray(d.theta)
+        self.n_J = d.n_actuated
+        n = params.degree
+        self._D1 = n * (np.eye(n, n + 1, 1) - np.eye(n, n + 1))
+        self._D2 = (n - 1) * (np.eye(n - 1, n, 1) - np.eye(n - 1, n)) @ self._D1
+        self.span = params.theta_minus - params.theta_plus
+
+    def reference(self, theta: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """h, dh/dtheta, d2h/dtheta2 at a phase (Bezier extrapolated outside the step)."""
+        s = np.array([(theta - self.params.theta_plus) / self.span])
+        alpha = self.params.alpha
+        n = self.params.degree
+        h = (bernstein(n, s) @ alpha.T)[0]
+        h1 = (bernstein(n - 1, s) @ (self._D1 @ alpha.T))[0] / self.span
+        h2 = (bernstein(n - 2, s) @ (self._D2 @ alpha.T))[0] / self.span**2
+        return h, h1, h2
+
+    def control(self, q: np.ndarray, dq: np.ndarray) -> tuple[np.ndarray, np.ndarray, object]:
+        """Motor torque u, the resulting accelerations, and the stance terms used."""
+        terms = self.biped.stance_terms(q, dq)
+        theta, theta_dot = self.c_theta @ q, self.c_theta @ dq
+        h, h1, h2 = self.reference(theta)
+        y = h - q[: self.n_J]
+        y_dot = h1 * theta_dot - dq[: self.n_J]
+        Phi = np.outer(h1, self.c_theta)
+        Phi[:, : self.n_J] -= np.eye(self.n_J)
+        tau_p = self.passive.torque(q[: self.n_J], dq[: self.n_J])
+        B = self.biped.B
+        M_inv_B = np.linalg.solve(terms.M, B)
+        drift = np.linalg.solve(terms.M, B @ tau_p - terms.h)
+        target = -self.kd * y_dot - self.kp * y - h2 * theta_dot**2 - Phi @ drift
+        u = np.linalg.solve(Phi @ M_inv_B, target)
+        ddq = M_inv_B @ u + drift
+        return u, ddq, terms
+
+    def output_error(self, q: np.ndarray) -> float:
+        """max |y| at a configuration [rad]."""
+        h, _, _ = self.reference(float(self.c_theta @ q))
+        return float(np.max(np.abs(h - q[: self.n_J])))
+
+
+def orbit_start(
+    biped: PlanarBiped, params: GaitParameters, theta_dot_plus: float
+) -> tuple[np.ndarray, np.ndarray]:
+    """Stance state at theta+ on the zero-dynamics manifold with phase rate dtheta+."""
+    H_inv = np.linalg.inv(biped.description.H)
+    n = params.degree
+    span = params.theta_minus - params.theta_plus
+    q = H_inv @ np.append(params.alpha[:, 0], params.theta_plus)
+    sigma = H_inv @ np.append(n * (params.alpha[:, 1] - params.alpha[:, 0]) / span, 1.0)
+    return q, sigma * theta_dot_plus
+
+
+def simulate(
+    biped: PlanarBiped,
+    params: GaitParameters,
+    settings: ModelSettings,
+    q0: np.ndarray,
+    dq0: np.ndarray,
+    steps: int = 5,
+    kp: float = 400.0,
+    kd: float = 40.0,
+    samples_per_step: int = 1001,
+    max_step_time: float = 5.0,
+    rtol: float = 1e-10,
+    atol: float = 1e-10,
+) -> SimulationResult:
+    """Simulate the full-order closed loop for a number of steps.
+
+    Args:
+        biped: The robot.
+        params: Virtual constraints.
+        settings: Springs, damping, actuator, friction.
+        q0: Initial stance coordinates [rad].
+        dq0: Initial stance velocities [rad/s].
+        steps: Number of steps.
+        kp: K_P of Eq. 55 [1/s^2].
+        kd: K_D of Eq. 55 [1/s].
+        samples_per_step: Dense samples per step used for forces and energies.
+        max_step_time: A step longer than this is reported as stopped [s].
+        rtol: Relative tolerance of the integrator.
+        atol: Absolute tolerance of the integrator.
+
+    Returns:
+        Per-step records and dense trajectories.
+    """
+    loop = ClosedLoopBiped(biped, params, settings, kp, kd)
+    n = biped.n
+    c_theta = loop.c_theta
+    mu0 = settings.mu0
+
+    def rhs(_t: float, x: np.ndarray) -> np.ndarray:
+        _, ddq, _ = loop.control(x[:n], x[n:])
+        return np.concatenate([x[n:], ddq])
+
+    def impact_event(_t: float, x: np.ndarray) -> float:
+        return float(c_theta @ x[:n] - params.theta_minus)
+
+    impact_event.terminal = True  # type: ignore[attr-defined]
+    impact_event.direction = -1.0  # type: ignore[attr-defined]
+
+    def stop_event(_t: float, x: np.ndarray) -> float:
+        return float(c_theta @ x[n:])
+
+    stop_event.terminal = True  # type: ignore[attr-defined]
+    stop_event.direction = 1.0  # type: ignore[attr-defined]
+
+    x = np.concatenate([q0, dq0])
+    records, times, states, feet = [], [], [], []
+    foot_x, reason = 0.0, ""
+    for index in range(steps):
+        sol = solve_ivp(
+            rhs,
+            (0.0, max_step_time),
+            x,
+            method="DOP853",
+            rtol=rtol,
+            atol=atol,
+            events=(impact_event, stop_event),
+            dense_output=True,
+        )
+        completed = sol.status == 1 and len(sol.t_events[0]) > 0
+        t_end = float(sol.t[-1])
+        t = np.linspace(0.0, t_end, samples_per_step)
+        X = sol.sol(t).T
+        X[-1] = sol.y[:, -1]
+        u = np.empty((len(t), loop.n_J))
+        force = np.empty((len(t), 2))
+        errors = np.empty(len(t))
+        for k, xk in enumerate(X):
+            uk, ddq, terms = loop.control(xk[:n], xk[n:])
+            u[k] = uk
+            force[k] = terms.force_matrix @ ddq + terms.force_bias  # type: ignore[attr-defined]
+            errors[k] = loop.output_error(xk[:n])
+        dq_J = X[:, n : n + loop.n_J]
+        electric = loop.actuator.electric_power(u, dq_J)
+        mechanical = u * dq_J
+        q_minus, dq_minus = X[-1, :n], X[-1, n:]
+        terms_minus = biped.stance_terms(q_minus, dq_minus)
+        impact = biped.impact(q_minus, dq_minus)
+        normal = force[:, 1]
+        ratio = np.abs(force[:, 0]) / np.where(normal > 0, normal, np.nan)
+        violations = []
+        if np.min(normal) <= 0:
+            violations.append("unilateral_stance")
+        elif np.nanmax(ratio) > mu0:
+            violations.append("stiction_stance")
+        if impact.impulse[1] <= 0:
+            violations.append("unilateral_impact")
+        elif abs(impact.impulse[0]) > mu0 * impact.impulse[1]:
+            violations.append("stiction_impact")
+        records.append(
+            StepRecord(
+                index=index,
+                completed=completed,
+                step_time=t_end,
+                step_length=float(terms_minus.foot_2[0]),
+                L1_minus=biped.stance_angular_momentum(q_minus, dq_minus),
+                max_output_error=float(np.max(errors)),
+                min_normal_force=float(np.min(normal)),
+                max_friction_ratio=float(np.nanmax(ratio)) if np.any(normal > 0) else math.inf,
+                impulse=(float(impact.impulse[0]), float(impact.impulse[1])),
+                swing_foot_height=float(terms_minus.foot_2[1]),
+                energy=float(np.sum(positive_part_integral(electric, t))),
+                mechanical_positive=float(np.sum(positive_part_integral(mechanical, t))),
+                mechanical_negative=float(np.sum(positive_part_integral(-mechanical, t))),
+                static=float(np.sum(cumulative_trapezoid(settings.c_stat * u**2, t)[-1])),
+                violations=tuple(violations),
+            )
+        )
+        times.append(t)
+        states.append(X)
+        feet.append(foot_x)
+        if not completed:
+            reason = (
+                f"step {index}: dtheta/dt reached 0 before theta- (the robot stopped or fell back)"
+                if len(sol.t_events[1])
+                else f"step {index}: theta- not reached within {max_step_time} s"
+            )
+            break
+        foot_x += float(terms_minus.foot_2[0])
+        x = np.concatenate([impact.q_plus, impact.dq_plus])
+    return SimulationResult(
+        steps=tuple(records),
+        times=tuple(times),
+        states=tuple(states),
+        stance_foot_x=tuple(feet),
+        reason=reason,
+    )

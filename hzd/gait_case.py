@@ -1,0 +1,92 @@
+"""A gait together with its robot and settings: what a gait file describes."""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from hzd.full_order_simulation import SimulationResult, orbit_start, simulate
+from hzd.gait_evaluation import GaitEvaluation
+from hzd.gait_evaluator import GaitEvaluator, ModelSettings
+from hzd.gait_file import load_gait, save_gait
+from hzd.gait_parameters import GaitParameters, impact_invariant
+from robot import PlanarBiped, load_biped
+
+
+@dataclass(frozen=True)
+class GaitCase:
+    """Robot, settings and impact-invariant parameters of one gait.
+
+    Attributes:
+        robot: Robot name or URDF path as written in gait files.
+        biped: The loaded robot.
+        params: Impact-invariant parameters.
+        settings: Couplings, damping, actuator, friction.
+        target_speed: Desired speed, if any [m/s].
+        n_theta: Quadrature samples.
+        alpha_deviation: Max deviation of the stored alpha_0, alpha_1 from the
+            impact-invariance conditions (0 for parameters built here) [rad].
+    """
+
+    robot: str
+    biped: PlanarBiped
+    params: GaitParameters
+    settings: ModelSettings
+    target_speed: float | None = None
+    n_theta: int = 401
+    alpha_deviation: float = 0.0
+
+    @classmethod
+    def from_file(cls, path: str | Path) -> GaitCase:
+        """Load a gait file; alpha_0, alpha_1, theta+ are recomputed from impact invariance."""
+        gait = load_gait(path)
+        biped = load_biped(gait.robot)
+        params = impact_invariant(biped, gait.alpha[:, 2:], gait.theta_minus)
+        deviation = float(np.max(np.abs(params.alpha[:, :2] - gait.alpha[:, :2])))
+        return cls(
+            gait.robot, biped, params, gait.settings, gait.target_speed, gait.n_theta, deviation
+        )
+
+    def evaluator(self) -> GaitEvaluator:
+        """An evaluator for this robot, settings and grid."""
+        return GaitEvaluator(self.biped, self.settings, self.n_theta, self.params.degree)
+
+    def evaluate(self) -> GaitEvaluation:
+        """Evaluate the gait (speed constraint against the target speed, if any)."""
+        return self.evaluator().evaluate(self.params, self.target_speed)
+
+    def simulate(
+        self,
+        steps: int = 5,
+        perturbation: float = 0.0,
+        evaluation: GaitEvaluation | None = None,
+        **options: Any,
+    ) -> SimulationResult:
+        """Full-order simulation from the orbit's start, L1+ scaled by (1 + perturbation).
+
+        Args:
+            steps: Number of steps.
+            perturbation: Relative perturbation of the angular momentum at theta+ (along
+                the zero dynamics) [-].
+            evaluation: The gait's evaluation, if already computed.
+            **options: Passed to :func:`hzd.full_order_simulation.simulate`.
+        """
+        evaluation = evaluation or self.evaluate()
+        theta_dot_plus = float(evaluation.f_theta[0] * evaluation.L1[0]) * (1.0 + perturbation)
+        q0, dq0 = orbit_start(self.biped, self.params, theta_dot_plus)
+        return simulate(self.biped, self.params, self.settings, q0, dq0, steps, **options)
+
+    def save(
+        self,
+        path: str | Path,
+        evaluation: GaitEvaluation | None = None,
+        checks: dict[str, Any] | None = None,
+    ) -> Path:
+        """Write the gait file (atomically) with the metrics of ``evaluation``."""
+        metrics = evaluation.metrics() if evaluation is not None else None
+        return save_gait(
+            path, self.robot, self.params, self.settings, metrics, self.target_speed, checks
+        )

@@ -1,0 +1,269 @@
+"""Gait files: versioned JSON holding one gait, its robot and settings, and its metrics.
+
+Format (version 1), all angles URDF joint angles [rad]::
+
+    {
+      "format": "hzdwalk-gait", "version": 1,
+      "robot": "bauer2015",                  # bundled name or URDF path (relative to the file)
+      "alpha": [[a0, ..., an], ...],         # one row per actuated joint, URDF order
+      "theta_minus": -0.2,                   # URDF phase (paper: theta - pi)
+      "theta_plus": 0.2,                     # derived from the impact (informative)
+      "couplings": [{"kind": "leg_leg", "k_plus": 940, "k_minus": 940,
+                     "nu_plus": 1, "nu_minus": 1, "rest_angle": 0}],
+      "damping": 0.0, "c_stat": 0.00181, "mu0": 0.6,
+      "target_speed": 1.0,                   # optional [m/s]
+      "metrics": {...}                       # of the last evaluation (informative)
+    }
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from hzd.exceptions import GaitFileError, HzdError
+from hzd.gait_evaluator import ModelSettings
+from hzd.gait_parameters import GaitParameters
+from robot import COUPLING_KINDS, ElasticCoupling, PowerLawSpring, RobotError
+
+FORMAT = "hzdwalk-gait"
+VERSION = 1
+_KNOWN = {
+    "format",
+    "version",
+    "robot",
+    "alpha",
+    "theta_minus",
+    "theta_plus",
+    "couplings",
+    "damping",
+    "c_stat",
+    "mu0",
+    "target_speed",
+    "metrics",
+    "n_theta",
+    "notes",
+    "checks",
+}
+
+
+@dataclass(frozen=True)
+class GaitFile:
+    """Contents of a gait file.
+
+    Attributes:
+        robot: Bundled robot name or URDF path.
+        alpha: Bezier coefficients as stored, shape (n_J, n_alpha + 1) [rad].
+        theta_minus: Phase at impact [rad].
+        settings: Couplings, damping, c_stat, mu0.
+        target_speed: Desired speed, if recorded [m/s].
+        n_theta: Quadrature samples to evaluate with.
+        metrics: Metrics of the last evaluation, as stored.
+        checks: Verification records (re-evaluation, simulation), as stored.
+    """
+
+    robot: str
+    alpha: np.ndarray
+    theta_minus: float
+    settings: ModelSettings
+    target_speed: float | None = None
+    n_theta: int = 401
+    metrics: dict[str, Any] = field(default_factory=dict)
+    checks: dict[str, Any] = field(default_factory=dict)
+
+
+def coupling_to_dict(coupling: ElasticCoupling) -> dict[str, Any]:
+    """JSON form of a coupling."""
+    s = coupling.spring
+    return {
+        "kind": coupling.kind,
+        "k_plus": s.k_plus,
+        "k_minus": s.k_minus,
+        "nu_plus": s.nu_plus,
+        "nu_minus": s.nu_minus,
+        "rest_angle": s.rest_angle,
+    }
+
+
+def coupling_from_dict(data: dict[str, Any], path: str = "<config>") -> ElasticCoupling:
+    """Parse one coupling (full form, or ``{"kind", "k", "nu"}`` for symmetric springs)."""
+    where = "couplings"
+    if not isinstance(data, dict):
+        raise GaitFileError(path, where, f"each coupling must be an object, got {data!r}")
+    kind = data.get("kind")
+    if kind not in COUPLING_KINDS:
+        raise GaitFileError(
+            path, where, f"unknown coupling kind {kind!r}; known: {COUPLING_KINDS}"
+        )
+    try:
+        if "k" in data:
+            spring = PowerLawSpring.symmetric(
+                float(data["k"]), float(data.get("nu", 1.0)), float(data.get("rest_angle", 0.0))
+            )
+        else:
+            spring = PowerLawSpring(
+                float(data["k_plus"]),
+                float(data.get("k_minus", data["k_plus"])),
+                float(data.get("nu_plus", 1.0)),
+                float(data.get("nu_minus", data.get("nu_plus", 1.0))),
+                float(data.get("rest_angle", 0.0)),
+            )
+    except KeyError as error:
+        raise GaitFileError(path, where, f"coupling {kind!r} lacks {error}") from None
+    except (TypeError, ValueError, RobotError) as error:
+        raise GaitFileError(path, where, str(error)) from None
+    return ElasticCoupling(kind, spring)
+
+
+def _number(data: dict[str, Any], key: str, path: str, default: float | None = None) -> float:
+    value = data.get(key, default)
+    if isinstance(value, bool) or not isinstance(value, (int, float)) or not math.isfinite(value):
+        raise GaitFileError(path, key, f"must be a finite number, got {value!r}")
+    return float(value)
+
+
+def load_gait(path: str | Path) -> GaitFile:
+    """Read and validate a gait file.
+
+    Raises:
+        GaitFileError: Unreadable, not JSON, wrong format/version, bad shapes or values.
+    """
+    text_path = str(path)
+    try:
+        data = json.loads(Path(path).read_text())
+    except OSError as error:
+        raise GaitFileError(text_path, "", f"cannot read ({error.strerror})") from None
+    except (json.JSONDecodeError, UnicodeDecodeError) as error:
+        raise GaitFileError(text_path, "", f"not JSON ({error})") from None
+    if not isinstance(data, dict):
+        raise GaitFileError(text_path, "", "top level must be a JSON object")
+    if data.get("format") != FORMAT:
+        raise GaitFileError(text_path, "format", f"must be {FORMAT!r}, got {data.get('format')!r}")
+    if data.get("version") != VERSION:
+        raise GaitFileError(
+            text_path,
+            "version",
+            f"unsupported version {data.get('version')!r}; this reads {VERSION}",
+        )
+    unknown = sorted(set(data) - _KNOWN)
+    if unknown:
+        raise GaitFileError(text_path, unknown[0], f"unknown field; known: {sorted(_KNOWN)}")
+    robot = data.get("robot")
+    if not isinstance(robot, str) or not robot:
+        raise GaitFileError(text_path, "robot", "must be a bundled robot name or a URDF path")
+    candidate = Path(path).parent / robot
+    if robot.endswith(".urdf") and not os.path.isabs(robot) and candidate.is_file():
+        robot = str(candidate)
+    try:
+        alpha = np.array(data.get("alpha"), dtype=float)
+    except (TypeError, ValueError):
+        raise GaitFileError(text_path, "alpha", "must be a list of rows of numbers") from None
+    if alpha.ndim != 2 or alpha.shape[1] < 4:
+        raise GaitFileError(
+            text_path,
+            "alpha",
+            f"shape {alpha.shape}: need one row per actuated joint, n_alpha + 1 >= 4 columns",
+        )
+    if not np.all(np.isfinite(alpha)):
+        raise GaitFileError(text_path, "alpha", "contains NaN or infinite values")
+    theta_minus = _number(data, "theta_minus", text_path)
+    couplings = data.get("couplings", [])
+    if not isinstance(couplings, list):
+        raise GaitFileError(text_path, "couplings", "must be a list")
+    try:
+        settings = ModelSettings(
+            couplings=tuple(coupling_from_dict(c, text_path) for c in couplings),
+            damping=_number(data, "damping", text_path, 0.0),
+            c_stat=_number(data, "c_stat", text_path, 1.81e-3),
+            mu0=_number(data, "mu0", text_path, 0.6),
+        )
+    except (HzdError, RobotError) as error:
+        if isinstance(error, GaitFileError):
+            raise
+        raise GaitFileError(text_path, getattr(error, "name", ""), str(error)) from None
+    target = data.get("target_speed")
+    n_theta = data.get("n_theta", 401)
+    if not isinstance(n_theta, int) or n_theta < 3:
+        raise GaitFileError(text_path, "n_theta", f"must be an integer >= 3, got {n_theta!r}")
+    return GaitFile(
+        robot=robot,
+        alpha=alpha,
+        theta_minus=theta_minus,
+        settings=settings,
+        target_speed=None if target is None else _number(data, "target_speed", text_path),
+        n_theta=n_theta,
+        metrics=data.get("metrics", {}) or {},
+        checks=data.get("checks", {}) or {},
+    )
+
+
+def gait_to_dict(
+    robot: str,
+    params: GaitParameters,
+    settings: ModelSettings,
+    metrics: dict[str, Any] | None = None,
+    target_speed: float | None = None,
+    checks: dict[str, Any] | None = None,
+) -> dict[str, Any]:
+    """JSON form of a gait (see the module docstring)."""
+    data: dict[str, Any] = {
+        "format": FORMAT,
+        "version": VERSION,
+        "robot": robot,
+        "alpha": params.alpha.tolist(),
+        "theta_minus": params.theta_minus,
+        "theta_plus": params.theta_plus,
+        "couplings": [coupling_to_dict(c) for c in settings.couplings],
+        "damping": settings.damping,
+        "c_stat": settings.c_stat,
+        "mu0": settings.mu0,
+    }
+    if target_speed is not None:
+        data["target_speed"] = target_speed
+    if metrics is not None:
+        data["metrics"] = metrics
+    if checks:
+        data["checks"] = checks
+    return data
+
+
+def write_json_atomic(path: str | Path, data: Any) -> Path:
+    """Write JSON through a temporary file in the same folder, then rename.
+
+    A crash or a full disk never leaves a half-written file: the previous file stays.
+    """
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    try:
+        with open(tmp, "w") as handle:
+            json.dump(data, handle, indent=2, allow_nan=False)
+            handle.write("\n")
+            handle.flush()
+            os.fsync(handle.fileno())
+        os.replace(tmp, path)
+    finally:
+        if tmp.exists():
+            tmp.unlink()
+    return path
+
+
+def save_gait(
+    path: str | Path,
+    robot: str,
+    params: GaitParameters,
+    settings: ModelSettings,
+    metrics: dict[str, Any] | None = None,
+    target_speed: float | None = None,
+    checks: dict[str, Any] | None = None,
+) -> Path:
+    """Write a gait file atomically."""
+    return write_json_atomic(
+        path, gait_to_dict(robot, params, settings, metrics, target_speed, checks)
+    )

@@ -1,0 +1,93 @@
+"""The full-order closed-loop simulation reproduces the HZD orbit, its stability and energy."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from hzd import GaitCase, ModelSettings, symmetric_gait
+from robot import ElasticCoupling, PowerLawSpring
+
+LEG_SPRING = (ElasticCoupling("leg_leg", PowerLawSpring.symmetric(600.0)),)
+TRUNK_SPRINGS = (ElasticCoupling("trunk_leg", PowerLawSpring(200.0, 120.0, 1.0, 1.5, 0.05)),)
+CASES = {
+    "slow, no spring": (0.15, -0.06, ModelSettings()),
+    "medium, leg-leg spring": (0.2, -0.1, ModelSettings(couplings=LEG_SPRING)),
+    "fast, trunk-leg springs and damping": (
+        0.24,
+        -0.14,
+        ModelSettings(couplings=TRUNK_SPRINGS, damping=8.0, mu0=1.0),
+    ),
+}
+
+
+@pytest.fixture(scope="module", params=list(CASES))
+def case_and_run(request, biped):
+    half, lean, settings = CASES[request.param]
+    case = GaitCase("bauer2015", biped, symmetric_gait(biped, half, lean), settings)
+    evaluation = case.evaluate()
+    assert evaluation.orbit_exists, evaluation.reasons
+    run = case.simulate(steps=2, evaluation=evaluation, samples_per_step=2001)
+    return request.param, case, evaluation, run
+
+
+def test_orbit_reproduced(case_and_run):
+    name, _, e, run = case_and_run
+    assert run.reason == "", run.reason
+    for step in run.steps:
+        assert_allclose(step.step_time, e.step_time, rtol=1e-4, err_msg=f"{name}: step time")
+        assert_allclose(step.L1_minus, e.L1_minus, rtol=1e-4, err_msg=f"{name}: L1-*")
+        assert_allclose(step.step_length, e.step_length, rtol=1e-6, err_msg=f"{name}: step length")
+        assert step.max_output_error < 1e-6, f"{name}: output left the manifold"
+
+
+def test_energies_from_simulated_torques(case_and_run, biped):
+    """c_T and the specific energies recomputed from the simulated u, dq and states."""
+    name, case, e, run = case_and_run
+    step = run.steps[0]
+    distance = biped.total_mass * biped.gravity * step.step_length
+    assert_allclose(step.energy / distance, e.cost_of_transport, rtol=1e-3, err_msg=name)
+    assert_allclose(step.mechanical_positive / distance, e.e_mech_pos, rtol=1e-3, err_msg=name)
+    assert_allclose(
+        step.mechanical_negative / distance, e.e_mech_neg, rtol=1e-3, atol=1e-6, err_msg=name
+    )
+    assert_allclose(step.static / distance, e.e_stat, rtol=1e-3, err_msg=name)
+    # impact loss from the simulated pre-impact state and the impact map
+    states = run.states[0]
+    n = biped.n
+    q_minus, dq_minus = states[-1, :n], states[-1, n:]
+    impact = biped.impact(q_minus, dq_minus)
+    kinetic = [
+        0.5 * v @ biped.stance_mass_matrix(q) @ v
+        for q, v in ((q_minus, dq_minus), (impact.q_plus, impact.dq_plus))
+    ]
+    assert_allclose((kinetic[0] - kinetic[1]) / distance, e.e_imp, rtol=1e-3, err_msg=name)
+    passive = biped.passive_elements(case.settings.couplings, case.settings.damping)
+    elastic = passive.spring_energy(states[:, : n - 1])
+    assert_allclose(np.ptp(elastic) / distance, e.e_ela, rtol=1e-3, atol=1e-9, err_msg=name)
+
+
+def test_perturbation_decays_at_the_floquet_rate(case_and_run):
+    name, case, e, _ = case_and_run
+    run = case.simulate(steps=4, perturbation=0.01, evaluation=e)
+    assert run.reason == "", run.reason
+    errors = np.array([s.L1_minus - e.L1_minus for s in run.steps])
+    ratios = errors[1:] / errors[:-1]
+    assert_allclose(ratios, e.floquet_multiplier, rtol=0.02, err_msg=f"{name}: per-step ratio")
+
+
+def test_contact_violation_is_reported(biped):
+    """A fast gait with mu0 = 0.2 slips: the simulation names the violated condition."""
+    case = GaitCase("bauer2015", biped, symmetric_gait(biped, 0.2, -0.1), ModelSettings(mu0=0.2))
+    evaluation = case.evaluate()
+    assert "stiction_stance" in evaluation.violations()
+    run = case.simulate(steps=1, evaluation=evaluation)
+    assert "stiction_stance" in run.steps[0].violations and not run.success
+
+
+def test_too_slow_start_stops(biped):
+    """Starting far below the orbit's momentum, the robot falls back: reported, not raised."""
+    case = GaitCase("bauer2015", biped, symmetric_gait(biped, 0.2, -0.1), ModelSettings())
+    run = case.simulate(steps=2, perturbation=-0.8)
+    assert not run.success and "dtheta/dt reached 0" in run.reason
