@@ -200,10 +200,13 @@ class GaitEvaluator:
         # Energies (Eqs. 75, 82-87) over the step, in time
         distance = self.weight * step_length
         denominator = distance if abs(distance) > _TINY else _TINY
-        electric = self.actuator.electric_power(u, dq_J)
         mechanical = u * dq_J
-        consumed = float(np.sum(positive_part_integral(electric, time)))
-        static = float(np.sum(cumulative_trapezoid(self.settings.c_stat * u**2, time)[-1]))
+        static_power = self.settings.c_stat * u**2
+        # positive parts of electric power, +mechanical and -mechanical power, in one pass
+        powers = np.concatenate([static_power + mechanical, mechanical, -mechanical], axis=1)
+        consumed, mech_pos, mech_neg = positive_part_integral(powers, time).reshape(3, -1).sum(1)
+        dt = np.diff(time)
+        static = float(dt @ (0.5 * (static_power[1:] + static_power[:-1])).sum(axis=1))
         kinetic = 0.5 * theta_dot**2 * np.einsum("ni,ni->n", sigma, M_sigma)
         elastic = self.passive.spring_energy(q_J)
 
@@ -275,21 +278,18 @@ class GaitEvaluator:
             "basin_L1_max": L1_max,
             "basin_L1_min": L1_min,
             "basin_relative_size": basin,
-            "e_mech_pos": float(np.sum(positive_part_integral(mechanical, time))) / denominator,
-            "e_mech_neg": float(np.sum(positive_part_integral(-mechanical, time))) / denominator,
+            "e_mech_pos": mech_pos / denominator,
+            "e_mech_neg": mech_neg / denominator,
             "e_imp": -(kinetic[0] - kinetic[-1]) / denominator,
             "e_ela": float(np.ptp(elastic)) / denominator,
             "e_stat": static / denominator,
             "energy_per_step": consumed,
             "mean_com_x": float(
-                np.sum(cumulative_trapezoid(samples.com[:, 0], time)[-1]) / step_time
+                dt @ (0.5 * (samples.com[1:, 0] + samples.com[:-1, 0])) / step_time
             )
             if step_time > _TINY
             else 0.0,
             "max_abs_torque": float(np.max(np.abs(u))),
-            "impact_L1_plus_full_map": self.biped.stance_angular_momentum(
-                impact.q_plus, impact.dq_plus
-            ),
         }
         scalars = {
             k: (float(v) if v is not None and math.isfinite(v) else None)

@@ -193,6 +193,7 @@ class PlanarBiped:
         self.foot_frame_ids = tuple(model.getFrameId(f) for f in d.feet)
         self.total_mass = float(sum(inertia.mass for inertia in model.inertias))
         self.B = np.vstack([np.eye(d.n_actuated), np.zeros((1, d.n_actuated))])
+        self._lower = np.tril_indices(model.nv, -1)
         self._check_mass_matrix()
 
     # ------------------------------------------------------------------ loading
@@ -393,8 +394,9 @@ class PlanarBiped:
 
     def mass_matrix_full(self, q_full: np.ndarray) -> np.ndarray:
         """Full-model mass matrix (CRBA), symmetric, shape (nv, nv)."""
-        M = pin.crba(self.model, self.data, q_full)
-        return np.triu(M) + np.triu(M, 1).T
+        M = np.array(pin.crba(self.model, self.data, q_full))
+        M[self._lower] = M.T[self._lower]  # older Pinocchio fills the upper triangle only
+        return M
 
     def bias_full(self, q_full: np.ndarray, v_full: np.ndarray) -> np.ndarray:
         """Full-model bias forces C v + g (RNEA with zero acceleration), shape (nv,)."""
@@ -498,16 +500,26 @@ class PlanarBiped:
         Returns:
             The post-impact state, the impulse and the linear maps.
         """
-        q_full = self.full_configuration(q)
-        T = self.stance_embedding(q_full)
+        # Jacobians and M do not depend on the base translation: evaluate with the base at 0.
+        model, data = self.model, self.data
+        q_full = np.zeros(model.nq)
+        q_full[self.stance_index] = q
+        pin.computeJointJacobians(model, data, q_full)
+        J1, J2 = (
+            pin.getFrameJacobian(model, data, frame, _LWA)[list(_XZ)]
+            for frame in self.foot_frame_ids
+        )
         M = self.mass_matrix_full(q_full)
-        J2 = self.frame_jacobian(q_full, self.foot_frame_ids[1])
+        T = np.zeros((model.nv, self.n))
+        T[self.stance_index, np.arange(self.n)] = 1.0
+        T[[self.base_x_index, self.base_z_index]] = -J1[:, self.stance_index]
         nv = self.model.nv
         K = np.zeros((nv + 2, nv + 2))
         K[:nv, :nv] = M
         K[:nv, nv:] = -J2.T
         K[nv:, :nv] = J2
-        rhs = np.vstack([M @ T, np.zeros((2, self.n))])
+        rhs = np.zeros((nv + 2, self.n))
+        rhs[:nv] = M @ T
         solution = np.linalg.solve(K, rhs)
         v_map, impulse_map = solution[:nv], solution[nv:]
         R = self.description.swap_matrix

@@ -199,7 +199,7 @@ class PlanarChain:
 
     def point_velocities(self, samples: ChainSamples, dq: np.ndarray) -> np.ndarray:
         """Velocities ``J dq`` of all points, shape (2, P, N)."""
-        return np.einsum("kipN,Ni->kpN", samples.jacobians, dq)
+        return np.einsum("kipN,iN->kpN", samples.jacobians, dq.T, optimize=False)
 
     def drift(self, samples: ChainSamples, dq: np.ndarray) -> np.ndarray:
         """Velocity-product accelerations ``J_dot dq`` of all points, shape (2, P, N).

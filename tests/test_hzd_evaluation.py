@@ -84,7 +84,12 @@ def test_orbit_is_consistent(biped, evaluator):
     P = -math.sqrt((e.delta0 * e.L1_minus) ** 2 + 2 * e.V0_minus)
     assert_allclose(P, e.L1_minus, rtol=1e-12)
     # delta0 L1- equals the momentum after the full impact map (feet level at impact)
-    assert_allclose(e.L1_plus, e.impact_L1_plus_full_map, rtol=1e-9)
+    impact = biped.impact(e.q[-1], e.dq[-1])
+    L1_plus_full = biped.stance_angular_momentum(impact.q_plus, impact.dq_plus)
+    assert_allclose(e.L1_plus, L1_plus_full, rtol=1e-9)
+    # and the post-impact state is the orbit's start (impact invariance, Eqs. 49-50)
+    assert_allclose(impact.q_plus, e.q[0], atol=1e-12)
+    assert_allclose(impact.dq_plus, e.dq[0], rtol=1e-7, atol=1e-9)
     # L1 along the orbit equals the momentum computed from the full state
     for k in (0, 100, 400):
         assert_allclose(biped.stance_angular_momentum(e.q[k], e.dq[k]), e.L1[k], rtol=1e-9)
