@@ -15,11 +15,11 @@ from pathlib import Path
 
 sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
-from closed_form_3link import ThreeLink  # noqa: E402
-from closed_form_hzd import ClosedFormGait  # noqa: E402
+from closed_form_3link import ThreeLink
+from closed_form_hzd import ClosedFormGait
 
-from hzd import GaitEvaluator, symmetric_gait  # noqa: E402
-from robot import load_biped  # noqa: E402
+from hzd import GaitEvaluator, symmetric_gait
+from robot import load_biped
 
 
 def per_call(function, repeats: int = 7, number: int = 200) -> float:

@@ -88,7 +88,7 @@ class ClosedFormGait:
         return (r.m_l * (stance + swing) + r.m_t * trunk) / r.m, hip
 
     def evaluate(self, alpha: np.ndarray, theta_minus: float, theta_plus: float) -> dict:
-        r, N = self.r, self.N
+        r = self.r
         n = alpha.shape[1] - 1
         span = theta_minus - theta_plus
         theta = theta_plus + self.s * span
@@ -111,13 +111,10 @@ class ClosedFormGait:
         V0 = _trapz_cumulative(-r.m * r.g * com[0] * L1_gain, theta)
         # delta0 (Eq. 67): total derivative of the CoM height along the constraints
         eps = 1e-7
-        com_p, _ = self._com(
-            a1[-1] + eps * sigma[-1, 0] + eps * sigma[-1, 2],
-            a2[-1] + eps * (sigma[-1, 1] + sigma[-1, 2]),
-            at[-1] + eps * sigma[-1, 2],
-        )
-        com_m, _ = self._com(a1[-1] - eps * sigma[-1, 0] - eps * sigma[-1, 2],
-                             a2[-1] - eps * (sigma[-1, 1] + sigma[-1, 2]), at[-1] - eps * sigma[-1, 2])  # fmt: skip
+        rates = np.array([sigma[-1, 0] + sigma[-1, 2], sigma[-1, 1] + sigma[-1, 2], sigma[-1, 2]])
+        ends = np.array([a1[-1], a2[-1], at[-1]])
+        com_p, _ = self._com(*(ends + eps * rates))
+        com_m, _ = self._com(*(ends - eps * rates))
         dcz = (com_p[1] - com_m[1]) / (2 * eps)
         step = r.l * (np.sin(a2[-1]) - np.sin(a1[-1]))
         delta0 = 1 - step * r.m * dcz / L1_gain[-1]
