@@ -42,6 +42,8 @@ def main() -> None:
     closed = per_call(lambda: reference.evaluate(params.alpha, params.theta_minus,
                                                  params.theta_plus))  # fmt: skip
     e = evaluator.evaluate(params)
+    batch = [params] * 22  # a finite-difference sweep of the 21 free parameters
+    batched = per_call(lambda: evaluator.evaluate_batch(batch), repeats=5, number=20) / 22
     pinocchio_loop = per_call(
         lambda: [biped.stance_terms(q, dq) for q, dq in zip(e.q, e.dq, strict=True)],
         repeats=3,
@@ -51,6 +53,7 @@ def main() -> None:
     print(f"  hzd.GaitEvaluator.evaluate      {ours * 1e3:8.3f} ms")
     print(f"  closed-form numpy reference     {closed * 1e3:8.3f} ms")
     print(f"  ratio ours / closed form        {ours / closed:8.2f}")
+    print(f"  batched, 22 gaits per call      {batched * 1e3:8.3f} ms per gait")
     print(f"  (Pinocchio stance_terms x 401   {pinocchio_loop * 1e3:8.3f} ms, for comparison)")
 
 

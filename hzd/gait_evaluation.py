@@ -79,13 +79,13 @@ class GaitEvaluation:
     f_theta: np.ndarray
     f_L1: np.ndarray
     impulse: np.ndarray
-    scalars: dict[str, float]
+    scalars: dict[str, float | None]
     constraints: dict[str, float]
     orbit_exists: bool
     tolerance: float
     reasons: tuple[str, ...] = field(default=())
 
-    def __getattr__(self, name: str) -> float:
+    def __getattr__(self, name: str) -> Any:
         scalars = self.__dict__.get("scalars", {})
         if name in scalars:
             return scalars[name]

@@ -30,7 +30,6 @@ from hzd.bezier import BezierBasis
 from hzd.exceptions import InvalidGaitError
 from hzd.gait_evaluation import ORBIT_CONSTRAINTS, GaitEvaluation
 from hzd.gait_parameters import GaitParameters
-from hzd.quadrature import cumulative_trapezoid, positive_part_integral
 from robot import C_STAT_BAUER2015, ActuatorModel, ElasticCoupling, PlanarBiped
 from robot.planar_chain import PlanarChain
 
@@ -132,185 +131,239 @@ class GaitEvaluator:
         Returns:
             The orbit, metrics and constraints; infeasible gaits carry their reasons.
         """
-        if params.alpha.shape != (self.n_J, self.degree + 1):
-            raise InvalidGaitError(
-                "alpha shape", params.alpha.shape, f"({self.n_J}, {self.degree + 1})"
-            )
+        return self.evaluate_batch([params], target_speed)[0]
+
+    def evaluate_batch(
+        self, gaits: Sequence[GaitParameters], target_speed: float | None = None
+    ) -> list[GaitEvaluation]:
+        """Evaluate several gaits in one vectorized pass (same results as one by one)."""
+        for params in gaits:
+            if params.alpha.shape != (self.n_J, self.degree + 1):
+                raise InvalidGaitError(
+                    "alpha shape", params.alpha.shape, f"({self.n_J}, {self.degree + 1})"
+                )
+        alpha = np.array([g.alpha for g in gaits])
+        theta_minus = np.array([g.theta_minus for g in gaits])
+        theta_plus = np.array([g.theta_plus for g in gaits])
+        arrays = self.orbit_arrays(alpha, theta_minus, theta_plus)
+        constraints = self.constraint_values(arrays, target_speed)
+        return [self._result(arrays, constraints, k) for k in range(len(gaits))]
+
+    def orbit_arrays(
+        self, alpha: np.ndarray, theta_minus: np.ndarray, theta_plus: np.ndarray
+    ) -> dict[str, np.ndarray]:
+        """The orbit of G gaits as arrays with a leading gait axis (the optimizers' hot path).
+
+        Args:
+            alpha: Shape (G, n_J, n_alpha + 1) [rad].
+            theta_minus: Shape (G,) [rad].
+            theta_plus: Shape (G,) [rad].
+
+        Returns:
+            Named arrays: per-sample quantities of shape (G, N, ...) and scalars of shape (G,).
+        """
         chain, H_inv = self.chain, self._H_inv
-        N = self.n_theta
-        span = params.theta_minus - params.theta_plus
-        theta = params.theta_plus + self.s * span
-        h, h_s, h_ss = self.basis.evaluate(params.alpha)
-        q = np.column_stack([h, theta]) @ H_inv.T
-        sigma = np.column_stack([h_s / span, np.ones(N)]) @ H_inv.T
-        sigma_prime = np.column_stack([h_ss / span**2, np.zeros(N)]) @ H_inv.T
+        G, N, n, A = alpha.shape[0], self.n_theta, self.chain.n, self.n_J
+        span = theta_minus - theta_plus  # (G,)
+        theta = theta_plus[:, None] + self.s[None, :] * span[:, None]  # (G, N)
+        # Bezier values and phase derivatives, (G, N, n_J)
+        rows = alpha.reshape(-1, alpha.shape[2])  # (G n_J, n_alpha + 1), one matrix product each
 
-        samples = chain.samples(q, mass_matrix=False)
-        velocity = chain.point_velocities(samples, sigma)  # per unit dtheta/dt
-        curvature = chain.point_velocities(samples, sigma_prime) + chain.drift(samples, sigma)
-        M_sigma = (
-            chain.generalized_force(samples, velocity[:, :-1]) + sigma @ chain.rotational_mass
-        )
-        K = (
-            chain.generalized_force(samples, curvature[:, :-1])
-            + sigma_prime @ chain.rotational_mass
-        )
-        G = self.weight * samples.com_jacobian[:, 1]
-        momentum_gain = M_sigma @ self._momentum_row  # L1 = momentum_gain * dtheta/dt
+        def curve(basis: np.ndarray) -> np.ndarray:
+            return (rows @ basis.T).reshape(G, A, N).transpose(0, 2, 1)
+
+        h = curve(self.basis.B0)
+        h_s = curve(self.basis.B1) / span[:, None, None]
+        h_ss = curve(self.basis.B2) / span[:, None, None] ** 2
+        q = np.concatenate([h, theta[..., None]], axis=2) @ H_inv.T  # (G, N, n)
+        sigma = np.concatenate([h_s, np.ones((G, N, 1))], axis=2) @ H_inv.T
+        sigma_prime = np.concatenate([h_ss, np.zeros((G, N, 1))], axis=2) @ H_inv.T
+
+        flat = (G * N, n)
+        samples = chain.samples(q.reshape(flat), mass_matrix=False)
+        sig, sig2 = sigma.reshape(flat), sigma_prime.reshape(flat)
+        velocity = chain.point_velocities(samples, sig)  # (2, P, G N), per unit dtheta/dt
+        curvature = chain.point_velocities(samples, sig2) + chain.drift(samples, sig)
+        rot = chain.rotational_mass
+        M_sigma = (chain.generalized_force(samples, velocity[:, :-1]) + sig @ rot).reshape(G, N, n)
+        K = (chain.generalized_force(samples, curvature[:, :-1]) + sig2 @ rot).reshape(G, N, n)
+        com = samples.com.reshape(G, N, 2)
+        G_force = self.weight * samples.com_jacobian[:, 1].reshape(G, N, n)
+        foot_2 = samples.foot_2.reshape(G, N, 2)
+        momentum_gain = M_sigma @ self._momentum_row  # (G, N): L1 = gain * dtheta/dt
         f_theta = 1.0 / np.where(np.abs(momentum_gain) > _TINY, momentum_gain, _TINY)
-        f_L1 = -self.weight * samples.com[:, 0]
-        V0 = cumulative_trapezoid(f_L1 * momentum_gain, theta)
+        f_L1 = -self.weight * com[..., 0]
+        dtheta = np.diff(theta, axis=1)
+        V0 = _cumulative(f_L1 * momentum_gain, dtheta)
 
-        foot_2 = samples.foot_2
-        step_length = float(foot_2[-1, 0])
-        com_rate_minus = float(samples.com_jacobian[-1, 1] @ sigma[-1])  # d r_CoMz / d theta
-        delta0 = 1.0 - step_length * self.mass * com_rate_minus * f_theta[-1]
-        V0_minus = float(V0[-1])
+        step_length = foot_2[:, -1, 0]
+        com_rate = np.einsum("gi,gi->g", samples.com_jacobian[:, 1].reshape(G, N, n)[:, -1],
+                             sigma[:, -1])  # fmt: skip
+        delta0 = 1.0 - step_length * self.mass * com_rate * f_theta[:, -1]
+        V0_minus = V0[:, -1]
         floquet = delta0**2
-        L1_minus = -math.sqrt(max(2.0 * V0_minus, _TINY) / max(1.0 - floquet, _TINY))
+        L1_minus = -np.sqrt(np.maximum(2.0 * V0_minus, _TINY) / np.maximum(1.0 - floquet, _TINY))
         L1_plus = delta0 * L1_minus
-        L1_squared = L1_plus**2 + 2.0 * V0
+        L1_squared = L1_plus[:, None] ** 2 + 2.0 * V0
         L1 = -np.sqrt(np.maximum(L1_squared, _TINY))
         theta_dot = f_theta * L1
-        time = cumulative_trapezoid(1.0 / theta_dot, theta)
-        step_time = float(time[-1])
+        time = _cumulative(1.0 / theta_dot, dtheta)
 
-        # Full state, accelerations, torques and ground force (Eqs. 58-60, 4, 5, 17)
-        A = self.n_J  # the unactuated row (trunk angle)
-        theta_ddot = -(theta_dot**2 * K[:, A] + G[:, A]) / M_sigma[:, A]
-        dq = sigma * theta_dot[:, None]
-        ddq = sigma * theta_ddot[:, None] + sigma_prime * theta_dot[:, None] ** 2
-        tau = M_sigma * theta_ddot[:, None] + K * theta_dot[:, None] ** 2 + G
-        q_J, dq_J = q[:, :A], dq[:, :A]
-        passive = self.passive.torque(q_J, dq_J)
-        u = tau[:, :A] - passive
-        # sum_b m_b (dr_b/dtheta) and sum_b m_b (d2r_b/dtheta2), shape (N, 2)
-        body_velocity = np.einsum("b,kbn->nk", chain.masses, velocity[:, :-1])
-        body_curvature = np.einsum("b,kbn->nk", chain.masses, curvature[:, :-1])
+        # Full state, accelerations, torques, ground force (Eqs. 58-60, 4, 5, 17)
+        theta_ddot = -(theta_dot**2 * K[..., A] + G_force[..., A]) / M_sigma[..., A]
+        dq = sigma * theta_dot[..., None]
+        ddq = sigma * theta_ddot[..., None] + sigma_prime * theta_dot[..., None] ** 2
+        tau = M_sigma * theta_ddot[..., None] + K * theta_dot[..., None] ** 2 + G_force
+        passive = self.passive.torque(q[..., :A], dq[..., :A])
+        u = tau[..., :A] - passive
+        body_velocity = np.einsum("b,kbm->mk", chain.masses, velocity[:, :-1]).reshape(G, N, 2)
+        body_curvature = np.einsum("b,kbm->mk", chain.masses, curvature[:, :-1]).reshape(G, N, 2)
         ground_force = (
-            body_velocity * theta_ddot[:, None] + body_curvature * theta_dot[:, None] ** 2
+            body_velocity * theta_ddot[..., None] + body_curvature * theta_dot[..., None] ** 2
         )
-        ground_force[:, 1] += self.weight
-        swing_velocity = velocity[:, -1].T * theta_dot[:, None]
+        ground_force[..., 1] += self.weight
+        swing_velocity = velocity[:, -1].T.reshape(G, N, 2) * theta_dot[..., None]
+        _, impulse = chain.impact(q[:, -1], dq[:, -1])
 
-        # Impact at theta- on the Pinocchio model (Eqs. 19-25)
-        impact = self.biped.impact(q[-1], dq[-1])
-        impulse = impact.impulse
-
-        # Energies (Eqs. 75, 82-87) over the step, in time
-        distance = self.weight * step_length
-        denominator = distance if abs(distance) > _TINY else _TINY
+        # Energies (Eqs. 75, 82-87) in time
+        dq_J = dq[..., :A]
         mechanical = u * dq_J
         static_power = self.settings.c_stat * u**2
-        # positive parts of electric power, +mechanical and -mechanical power, in one pass
-        powers = np.concatenate([static_power + mechanical, mechanical, -mechanical], axis=1)
-        consumed, mech_pos, mech_neg = positive_part_integral(powers, time).reshape(3, -1).sum(1)
-        dt = np.diff(time)
-        static = float(dt @ (0.5 * (static_power[1:] + static_power[:-1])).sum(axis=1))
-        kinetic = 0.5 * theta_dot**2 * np.einsum("ni,ni->n", sigma, M_sigma)
-        elastic = self.passive.spring_energy(q_J)
+        powers = np.concatenate([static_power + mechanical, mechanical, -mechanical], axis=2)
+        integrals = _positive_integral(powers, np.diff(time, axis=1)).reshape(G, 3, A).sum(2)
+        dt = np.diff(time, axis=1)
+        static = np.einsum(
+            "gn,gn->g", dt, 0.5 * (static_power[:, 1:] + static_power[:, :-1]).sum(2)
+        )
+        kinetic = 0.5 * theta_dot**2 * np.einsum("gni,gni->gn", sigma, M_sigma)
+        elastic = self.passive.spring_energy(q[..., :A])
 
         # Basin of attraction (Eqs. 71-74): F1 is affine in lambda = (L1-)^2
         mu0 = self.settings.mu0
-        rate_gain = f_theta**2  # dtheta/dt^2 = f_theta^2 L1^2
-        quadratic = body_curvature - (K[:, A] / M_sigma[:, A])[:, None] * body_velocity
-        constant = -(G[:, A] / M_sigma[:, A])[:, None] * body_velocity
-        constant[:, 1] += self.weight
-        P = constant + quadratic * (rate_gain * 2.0 * V0)[:, None]
-        Q = quadratic * (rate_gain * floquet)[:, None]
-        bounds = []
-        conditions = (  # a + c lambda <= 0: unilateral, then stiction on both sides
-            (-P[:, 1], -Q[:, 1]),
-            (P[:, 0] - mu0 * P[:, 1], Q[:, 0] - mu0 * Q[:, 1]),
-            (-P[:, 0] - mu0 * P[:, 1], -Q[:, 0] - mu0 * Q[:, 1]),
-        )
-        for a, c in conditions:
-            upper = c > _TINY  # a + c lambda <= 0  ->  lambda <= -a / c
-            if np.any(upper):
-                bounds.append(float(np.min(-a[upper] / c[upper])))
-        lambda_max = min(bounds) if bounds else math.inf
-        L1_min = -math.sqrt(lambda_max) if math.isfinite(lambda_max) and lambda_max >= 0 else None
-        V0_min = float(np.min(V0))
-        L1_max = -math.sqrt(max(-2.0 * V0_min, 0.0) / max(floquet, _TINY))
-        basin = None if L1_min is None else (L1_max - L1_min) / abs(L1_minus)
+        ratio_K = (K[..., A] / M_sigma[..., A])[..., None]
+        quadratic = (body_curvature - ratio_K * body_velocity) * f_theta[..., None] ** 2
+        constant = -(G_force[..., A] / M_sigma[..., A])[..., None] * body_velocity
+        constant[..., 1] += self.weight
+        P = constant + quadratic * 2.0 * V0[..., None]
+        Q = quadratic * floquet[:, None, None]
+        lambda_max = np.full(G, np.inf)
+        for a, c in (  # a + c lambda <= 0: unilateral, then stiction on both sides
+            (-P[..., 1], -Q[..., 1]),
+            (P[..., 0] - mu0 * P[..., 1], Q[..., 0] - mu0 * Q[..., 1]),
+            (-P[..., 0] - mu0 * P[..., 1], -Q[..., 0] - mu0 * Q[..., 1]),
+        ):
+            bound = np.where(c > _TINY, -a / np.where(c > _TINY, c, 1.0), np.inf)
+            lambda_max = np.minimum(lambda_max, bound.min(axis=1))
+        L1_max = -np.sqrt(np.maximum(-2.0 * V0.min(axis=1), 0.0) / np.maximum(floquet, _TINY))
+        L1_min = np.where(lambda_max >= 0, -np.sqrt(np.abs(lambda_max)), np.nan)
 
-        constraints = {
-            "contact_closing": float(foot_2[-1, 1]),
-            "unilateral_stance": float(np.max(-ground_force[:, 1])),
-            "unilateral_impact": float(-impulse[1]),
-            "stiction_stance": float(
-                np.max(np.abs(ground_force[:, 0]) - mu0 * np.abs(ground_force[:, 1]))
+        return {
+            "theta": theta, "time": time, "q": q, "dq": dq, "ddq": ddq, "u": u,
+            "passive": passive, "ground_force": ground_force, "swing_foot": foot_2,
+            "swing_velocity": swing_velocity, "L1": L1, "V0": V0, "f_theta": f_theta,
+            "f_L1": f_L1, "impulse": impulse, "span": span, "theta_plus": theta_plus,
+            "theta_minus": theta_minus, "step_length": step_length, "delta0": delta0,
+            "floquet": floquet, "L1_minus": L1_minus, "L1_plus": L1_plus, "V0_minus": V0_minus,
+            "L1_squared": L1_squared, "consumed": integrals[:, 0], "mech_pos": integrals[:, 1],
+            "mech_neg": integrals[:, 2], "static": static, "kinetic": kinetic,
+            "elastic": elastic, "com": com, "L1_basin_max": L1_max, "L1_basin_min": L1_min,
+        }  # fmt: skip
+
+    def constraint_values(
+        self, arrays: dict[str, np.ndarray], target_speed: float | None = None
+    ) -> dict[str, np.ndarray]:
+        """Scalar signed constraints of each gait (see ``CONSTRAINT_MEANING``), shape (G,)."""
+        force, impulse, mu0 = arrays["ground_force"], arrays["impulse"], self.settings.mu0
+        step_time = arrays["time"][:, -1]
+        values = {
+            "contact_closing": arrays["swing_foot"][:, -1, 1],
+            "unilateral_stance": np.max(-force[..., 1], axis=1),
+            "unilateral_impact": -impulse[:, 1],
+            "stiction_stance": np.max(np.abs(force[..., 0]) - mu0 * np.abs(force[..., 1]), axis=1),
+            "stiction_impact": np.abs(impulse[:, 0]) - mu0 * np.abs(impulse[:, 1]),
+            "contact_opening": -arrays["swing_velocity"][:, 0, 1],
+            "step_length": -arrays["step_length"],
+            "theta_order": arrays["span"],
+            "floquet": arrays["floquet"] - 1.0,
+            "potential_end": -arrays["V0_minus"],
+            "impact_momentum_sign": -arrays["delta0"],
+            "momentum_squared": -np.min(arrays["L1_squared"], axis=1),
+            "theta_dot": np.max(
+                arrays["f_theta"] * -np.sqrt(np.abs(arrays["L1_squared"])), axis=1
             ),
-            "stiction_impact": float(abs(impulse[0]) - mu0 * abs(impulse[1])),
-            "contact_opening": float(-swing_velocity[0, 1]),
-            "step_length": -step_length,
-            "theta_order": float(span),
-            "floquet": floquet - 1.0,
-            "potential_end": -V0_minus,
-            "impact_momentum_sign": -delta0,
-            "momentum_squared": float(-np.min(L1_squared)),
-            "theta_dot": float(np.max(f_theta * -np.sqrt(np.abs(L1_squared)))),
         }
-        speed = step_length / step_time if abs(step_time) > _TINY else 0.0
         if target_speed is not None:
-            constraints = {"speed": float(target_speed - speed), **constraints}
-        constraints = {k: (v if math.isfinite(v) else 1e12) for k, v in constraints.items()}
+            speed = arrays["step_length"] / np.where(np.abs(step_time) > _TINY, step_time, _TINY)
+            values = {"speed": target_speed - speed, **values}
+        return {k: np.where(np.isfinite(v), v, 1e12) for k, v in values.items()}
+
+    def _result(
+        self, arrays: dict[str, np.ndarray], constraint_arrays: dict[str, np.ndarray], k: int
+    ) -> GaitEvaluation:
+        """The :class:`GaitEvaluation` of gait k of a batch."""
+        constraints = {name: float(v[k]) for name, v in constraint_arrays.items()}
         reasons = tuple(
             f"no periodic orbit: {name} = {constraints[name]:.6g} must be < 0"
             for name in ORBIT_CONSTRAINTS
             if not constraints[name] < 0.0
         )
-        scalars = {
-            "cost_of_transport": consumed / denominator,
-            "speed": speed,
+        a = {name: value[k] for name, value in arrays.items()}
+        step_length, step_time = float(a["step_length"]), float(a["time"][-1])
+        distance = self.weight * step_length
+        denominator = distance if abs(distance) > _TINY else _TINY
+        dt = np.diff(a["time"])
+        positive_time = step_time > _TINY
+        L1_min = float(a["L1_basin_min"])
+        basin = (float(a["L1_basin_max"]) - L1_min) / abs(float(a["L1_minus"]))
+        scalars: dict[str, float | None] = {
+            "cost_of_transport": float(a["consumed"]) / denominator,
+            "speed": step_length / step_time if abs(step_time) > _TINY else 0.0,
             "step_length": step_length,
             "step_time": step_time,
-            "step_frequency": 1.0 / step_time if step_time > _TINY else 0.0,
-            "double_step_frequency": 0.5 / step_time if step_time > _TINY else 0.0,
+            "step_frequency": 1.0 / step_time if positive_time else 0.0,
+            "double_step_frequency": 0.5 / step_time if positive_time else 0.0,
             "swing_leg_eigenfrequency": self.swing_leg_eigenfrequency,
-            "theta_plus": params.theta_plus,
-            "theta_minus": params.theta_minus,
-            "delta0": delta0,
-            "floquet_multiplier": floquet,
-            "L1_minus": L1_minus,
-            "L1_plus": L1_plus,
-            "V0_minus": V0_minus,
-            "basin_L1_max": L1_max,
+            "theta_plus": float(a["theta_plus"]),
+            "theta_minus": float(a["theta_minus"]),
+            "delta0": float(a["delta0"]),
+            "floquet_multiplier": float(a["floquet"]),
+            "L1_minus": float(a["L1_minus"]),
+            "L1_plus": float(a["L1_plus"]),
+            "V0_minus": float(a["V0_minus"]),
+            "basin_L1_max": float(a["L1_basin_max"]),
             "basin_L1_min": L1_min,
             "basin_relative_size": basin,
-            "e_mech_pos": mech_pos / denominator,
-            "e_mech_neg": mech_neg / denominator,
-            "e_imp": -(kinetic[0] - kinetic[-1]) / denominator,
-            "e_ela": float(np.ptp(elastic)) / denominator,
-            "e_stat": static / denominator,
-            "energy_per_step": consumed,
-            "mean_com_x": float(
-                dt @ (0.5 * (samples.com[1:, 0] + samples.com[:-1, 0])) / step_time
-            )
-            if step_time > _TINY
+            "e_mech_pos": float(a["mech_pos"]) / denominator,
+            "e_mech_neg": float(a["mech_neg"]) / denominator,
+            "e_imp": -float(a["kinetic"][0] - a["kinetic"][-1]) / denominator,
+            "e_ela": float(np.ptp(a["elastic"])) / denominator,
+            "e_stat": float(a["static"]) / denominator,
+            "energy_per_step": float(a["consumed"]),
+            "mean_com_x": float(dt @ (0.5 * (a["com"][1:, 0] + a["com"][:-1, 0])) / step_time)
+            if positive_time
             else 0.0,
-            "max_abs_torque": float(np.max(np.abs(u))),
+            "max_abs_torque": float(np.max(np.abs(a["u"]))),
         }
         scalars = {
-            k: (float(v) if v is not None and math.isfinite(v) else None)
-            for k, v in scalars.items()
+            name: (value if value is not None and math.isfinite(value) else None)
+            for name, value in scalars.items()
         }
         return GaitEvaluation(
-            theta=theta,
-            time=time,
-            q=q,
-            dq=dq,
-            ddq=ddq,
-            u=u,
-            passive_torque=passive,
-            ground_force=ground_force,
-            swing_foot=foot_2,
-            swing_foot_velocity=swing_velocity,
-            L1=L1,
-            V0=V0,
-            f_theta=f_theta,
-            f_L1=f_L1,
-            impulse=impulse,
+            theta=a["theta"],
+            time=a["time"],
+            q=a["q"],
+            dq=a["dq"],
+            ddq=a["ddq"],
+            u=a["u"],
+            passive_torque=a["passive"],
+            ground_force=a["ground_force"],
+            swing_foot=a["swing_foot"],
+            swing_foot_velocity=a["swing_velocity"],
+            L1=a["L1"],
+            V0=a["V0"],
+            f_theta=a["f_theta"],
+            f_L1=a["f_L1"],
+            impulse=a["impulse"],
             scalars=scalars,
             constraints=constraints,
             orbit_exists=not reasons,
@@ -318,8 +371,32 @@ class GaitEvaluator:
             reasons=reasons,
         )
 
-    def evaluate_many(
-        self, gaits: Sequence[GaitParameters], target_speed: float | None = None
-    ) -> list[GaitEvaluation]:
-        """Evaluate several gaits (convenience for sweeps)."""
-        return [self.evaluate(g, target_speed) for g in gaits]
+
+def _cumulative(values: np.ndarray, dx: np.ndarray) -> np.ndarray:
+    """Running trapezoidal integral along axis 1 (from 0), for (G, N) values."""
+    out = np.zeros_like(values)
+    np.cumsum(0.5 * (values[:, 1:] + values[:, :-1]) * dx, axis=1, out=out[:, 1:])
+    return out
+
+
+def _positive_integral(values: np.ndarray, dt: np.ndarray) -> np.ndarray:
+    """Integral of max(values, 0) along axis 1 with zero crossings interpolated linearly.
+
+    Args:
+        values: Shape (G, N, k).
+        dt: Interval lengths, shape (G, N - 1).
+
+    Returns:
+        Shape (G, k).
+    """
+    positive = np.maximum(values, 0.0)
+    total = np.einsum("gn,gnk->gk", dt, 0.5 * (positive[:, 1:] + positive[:, :-1]))
+    a, b = values[:, :-1], values[:, 1:]
+    g, n, k = np.nonzero(a * b < 0.0)  # sign changes are few: correct them one by one
+    if g.size:
+        a_c, b_c, dt_c = a[g, n, k], b[g, n, k], dt[g, n]
+        high = np.maximum(a_c, b_c)
+        # trapezoid of the positive parts gave high/2 dt; the interpolant's part is smaller
+        excess = 0.5 * high * dt_c * (1.0 - high / (np.abs(a_c) + np.abs(b_c)))
+        np.subtract.at(total, (g, k), excess)
+    return total

@@ -17,6 +17,7 @@ the bundled robot).
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import numpy as np
@@ -151,3 +152,42 @@ def invariance_residual(biped: PlanarBiped, params: GaitParameters) -> tuple[flo
     slope_plus = n * (alpha[:, 1] - alpha[:, 0]) / span
     velocity = float(np.max(np.abs(dq_plus[:-1] / theta_rate_plus - slope_plus)))
     return position, velocity
+
+
+def complete_batch(
+    biped: PlanarBiped,
+    impact: Callable[[np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray]],
+    free: np.ndarray,
+    theta_minus: np.ndarray,
+) -> tuple[np.ndarray, np.ndarray]:
+    """Vectorized :func:`impact_invariant` for G gaits (used by the optimizers).
+
+    Args:
+        biped: The robot (coordinates, leg swap, theta).
+        impact: Batched impact map ``(q-, dq-) -> (dq+ relabeled, impulse)``, e.g.
+            :meth:`robot.planar_chain.PlanarChain.impact`.
+        free: alpha_2 .. alpha_n, shape (G, n_J, n_alpha - 1) [rad].
+        theta_minus: Shape (G,) [rad].
+
+    Returns:
+        ``(alpha, theta_plus)`` of shapes (G, n_J, n_alpha + 1) and (G,). Degenerate
+        gaits (no phase range, no phase rate after impact) get finite placeholder values;
+        their evaluation reports them infeasible.
+    """
+    d = biped.description
+    H, H_inv = d.H, np.linalg.inv(d.H)
+    G, _, n_minus_1 = free.shape
+    n = n_minus_1 + 1
+    alpha_n, alpha_n1 = free[:, :, -1], free[:, :, -2]
+    q_minus = np.column_stack([alpha_n, theta_minus]) @ H_inv.T
+    start = q_minus[:, list(d.swap)] @ H.T
+    alpha_0, theta_plus = start[:, :-1], start[:, -1]
+    span = theta_minus - theta_plus
+    span = np.where(np.abs(span) > 1e-9, span, 1e-9)
+    direction = np.column_stack([n * (alpha_n - alpha_n1) / span[:, None], np.ones(G)]) @ H_inv.T
+    dq_plus, _ = impact(q_minus, direction)
+    rate = dq_plus @ np.asarray(d.theta)
+    rate = np.where(np.abs(rate) > 1e-12, rate, 1e-12)
+    alpha_1 = alpha_0 + (span / n / rate)[:, None] * dq_plus[:, :-1]
+    alpha = np.concatenate([alpha_0[:, :, None], alpha_1[:, :, None], free], axis=2)
+    return alpha, theta_plus

@@ -178,7 +178,8 @@ class PlanarChain:
         # Omega R d = (-(R d)_z, (R d)_x): d x / d q_i and d z / d q_i
         jx = -(self._Gx @ s + self._Gz @ c)  # (n P, N)
         jz = self._Gx @ c - self._Gz @ s
-        jac = np.stack([jx.reshape(n, P, N), jz.reshape(n, P, N)])  # (2, n, P, N)
+        jac = np.empty((2, n, P, N))
+        jac[0], jac[1] = jx.reshape(n, P, N), jz.reshape(n, P, N)
         bodies = jac[:, :, :-1]
         M = None
         if mass_matrix:
@@ -186,11 +187,14 @@ class PlanarChain:
             flat = weighted.transpose(1, 0, 2, 3).reshape(n, -1, N)
             M = np.einsum("iaN,jaN->Nij", flat, flat) + self.rotational_mass
         fractions = self._mass_fractions
+        com, foot_2 = np.empty((N, 2)), np.empty((N, 2))
+        com[:, 0], com[:, 1] = fractions @ x[:-1], fractions @ z[:-1]
+        foot_2[:, 0], foot_2[:, 1] = x[-1], z[-1]
         return ChainSamples(
             M=M,
-            com=np.stack([fractions @ x[:-1], fractions @ z[:-1]], axis=-1),
-            com_jacobian=np.einsum("b,kibN->Nki", fractions, bodies),
-            foot_2=np.stack([x[-1], z[-1]], axis=-1),
+            com=com,
+            com_jacobian=(bodies * fractions[:, None]).sum(axis=2).transpose(2, 0, 1),
+            foot_2=foot_2,
             foot_2_jacobian=jac[:, :, -1].transpose(2, 0, 1),
             jacobians=jac,
             cos=c,
@@ -199,7 +203,11 @@ class PlanarChain:
 
     def point_velocities(self, samples: ChainSamples, dq: np.ndarray) -> np.ndarray:
         """Velocities ``J dq`` of all points, shape (2, P, N)."""
-        return np.einsum("kipN,iN->kpN", samples.jacobians, dq.T, optimize=False)
+        jac = samples.jacobians
+        out = jac[:, 0] * dq[:, 0]
+        for i in range(1, self.n):
+            out += jac[:, i] * dq[:, i]
+        return out
 
     def drift(self, samples: ChainSamples, dq: np.ndarray) -> np.ndarray:
         """Velocity-product accelerations ``J_dot dq`` of all points, shape (2, P, N).
@@ -212,8 +220,9 @@ class PlanarChain:
 
     def generalized_force(self, samples: ChainSamples, accelerations: np.ndarray) -> np.ndarray:
         """``sum_b m_b J_b^T a_b`` for body-CoM accelerations a of shape (2, B, N) -> (N, n)."""
-        weighted = accelerations * self.masses[None, :, None]
-        return np.einsum("kbN,kibN->Ni", weighted, samples.jacobians[:, :, :-1])
+        weighted = accelerations * self.masses[None, :, None]  # (2, B, N)
+        bodies = samples.jacobians[:, :, :-1]  # (2, n, B, N)
+        return (bodies * weighted[:, None]).sum(axis=(0, 2)).T
 
     def bias(self, samples: ChainSamples, dq: np.ndarray) -> np.ndarray:
         """Coriolis, centrifugal and gravity forces Q(q, dq), shape (N, n)."""
@@ -243,6 +252,41 @@ class PlanarChain:
         body[1] += self.gravity
         tau = self.generalized_force(samples, body) + ddq @ self.rotational_mass
         return tau, force
+
+    def impact(self, q: np.ndarray, dq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """Plastic impact of foot 2 at G states at once, then leg relabeling (Eqs. 19-29).
+
+        Uses the augmented coordinates of the paper, ``q_a = (r_1, q)`` with the position
+        r_1 of foot 1 free, so that every point moves with ``[I, J_pinned]``.
+
+        Args:
+            q: Stance coordinates just before impact, shape (G, n) [rad].
+            dq: Stance velocities just before impact, shape (G, n) [rad/s].
+
+        Returns:
+            ``(dq_plus, impulse)``: relabeled post-impact stance velocities (G, n) and the
+            ground-on-robot impulse at foot 2 (G, 2) [N s].
+        """
+        G, n = q.shape
+        samples = self.samples(q)
+        bodies = samples.jacobians[:, :, :-1]  # (2, n, B, G)
+        coupling = (bodies * self.masses[:, None]).sum(axis=2).transpose(2, 0, 1)  # (G, 2, n)
+        size = 2 + n
+        K = np.zeros((G, size + 2, size + 2))
+        K[:, 0, 0] = K[:, 1, 1] = self.total_mass
+        K[:, :2, 2:size] = coupling
+        K[:, 2:size, :2] = np.swapaxes(coupling, 1, 2)
+        K[:, 2:size, 2:size] = samples.M
+        J2 = np.zeros((G, 2, size))
+        J2[:, 0, 0] = J2[:, 1, 1] = 1.0
+        J2[:, :, 2:] = samples.foot_2_jacobian
+        K[:, :size, size:] = -np.swapaxes(J2, 1, 2)
+        K[:, size:, :size] = J2
+        rhs = np.zeros((G, size + 2, 1))
+        rhs[:, :size] = K[:, :size, 2:size] @ dq[..., None]
+        solution = np.linalg.solve(K, rhs)[..., 0]
+        swap = np.asarray(self.biped.description.swap)
+        return solution[:, 2:size][:, swap], solution[:, size:]
 
     def _check_against_pinocchio(self) -> None:
         rng = np.random.default_rng(7)

@@ -83,3 +83,13 @@ def test_shapes(biped, rng, count):
     assert samples.M.shape == (count, 3, 3)
     assert chain.bias(samples, dq).shape == (count, 3)
     assert chain.drift(samples, dq).shape == (2, chain.n_points, count)
+
+
+def test_batched_impact_matches_pinocchio(biped, rng):
+    chain = PlanarChain(biped)
+    q, dq, _ = _states(rng, 9)
+    dq_plus, impulse = chain.impact(q, dq)
+    for k in range(len(q)):
+        reference = biped.impact(q[k], dq[k])
+        assert_allclose(dq_plus[k], reference.dq_plus, atol=1e-10, err_msg=f"dq+, state {k}")
+        assert_allclose(impulse[k], reference.impulse, atol=1e-9, err_msg=f"F2, state {k}")
