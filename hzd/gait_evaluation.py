@@ -39,6 +39,26 @@ CONSTRAINT_MEANING = {
 }
 
 
+#: Scale of each constraint: tolerances apply to ``value / scale`` (forces by the weight m g,
+#: impulses by m x 1 m/s, lengths by 1 m, speeds by 1 m/s); None: scaled by the robot.
+CONSTRAINT_SCALE = {
+    "speed": "speed",
+    "contact_closing": "length",
+    "unilateral_stance": "force",
+    "unilateral_impact": "impulse",
+    "stiction_stance": "force",
+    "stiction_impact": "impulse",
+    "contact_opening": "speed",
+    "step_length": "length",
+    "theta_order": "angle",
+    "floquet": "unit",
+    "potential_end": "momentum_squared",
+    "impact_momentum_sign": "unit",
+    "momentum_squared": "momentum_squared",
+    "theta_dot": "rate",
+}
+
+
 @dataclass(frozen=True)
 class GaitEvaluation:
     """Periodic orbit of the hybrid zero dynamics and everything derived from it.
@@ -84,6 +104,7 @@ class GaitEvaluation:
     orbit_exists: bool
     tolerance: float
     reasons: tuple[str, ...] = field(default=())
+    scales: dict[str, float] = field(default_factory=dict)
 
     def __getattr__(self, name: str) -> Any:
         scalars = self.__dict__.get("scalars", {})
@@ -91,25 +112,27 @@ class GaitEvaluation:
             return scalars[name]
         raise AttributeError(name)
 
+    def scaled_violation(self, name: str) -> float:
+        """Violation of one constraint divided by its scale (0 when satisfied)."""
+        value = self.constraints[name] / self.scales.get(CONSTRAINT_SCALE[name], 1.0)
+        return abs(value) if name in EQUALITY_CONSTRAINTS else max(value, 0.0)
+
     def violations(self, tolerance: float | None = None) -> dict[str, float]:
-        """Constraints violated beyond ``tolerance`` (default: the evaluation's)."""
+        """Constraints violated beyond ``tolerance`` after scaling (default: TolCon).
+
+        Orbit-existence conditions are strict (``value < 0``) whatever the tolerance.
+        """
         tol = self.tolerance if tolerance is None else tolerance
         out = {}
         for name, value in self.constraints.items():
-            bad = abs(value) > tol if name in EQUALITY_CONSTRAINTS else value > tol
-            if name in ORBIT_CONSTRAINTS:
-                bad = value >= 0.0
+            bad = value >= 0.0 if name in ORBIT_CONSTRAINTS else self.scaled_violation(name) > tol
             if bad:
                 out[name] = value
         return out
 
     def max_violation(self) -> float:
-        """Largest constraint violation (0 when all hold)."""
-        values = [
-            abs(v) if k in EQUALITY_CONSTRAINTS else max(v, 0.0)
-            for k, v in self.constraints.items()
-        ]
-        return float(max(values, default=0.0))
+        """Largest scaled constraint violation (0 when all hold)."""
+        return float(max((self.scaled_violation(k) for k in self.constraints), default=0.0))
 
     @property
     def feasible(self) -> bool:
@@ -127,4 +150,5 @@ class GaitEvaluation:
             if name not in ORBIT_CONSTRAINTS
         ]
         out["constraints"] = dict(self.constraints)
+        out["max_scaled_violation"] = self.max_violation()
         return out

@@ -114,9 +114,27 @@ class GaitEvaluator:
             and c.spring.nu_plus == 1.0
             and c.spring.k_plus == c.spring.k_minus
         )
+        momentum = self.mass * biped.gravity**0.5 * self._leg_length() ** 1.5  # m sqrt(g l) l
+        #: Scales that make constraint values dimensionless (see ``CONSTRAINT_SCALE``).
+        self.constraint_scales = {
+            "speed": 1.0,
+            "length": 1.0,
+            "angle": 1.0,
+            "unit": 1.0,
+            "rate": 1.0,
+            "force": self.weight,
+            "impulse": self.mass * 1.0,
+            "momentum_squared": momentum**2,
+        }
         self.swing_leg_eigenfrequency = math.sqrt(
             (leg_mass * biped.gravity * leg_lever + k_leg_leg) / leg_inertia
         ) / (2 * math.pi)
+
+    def _leg_length(self) -> float:
+        """Hip-to-foot distance of leg 1 at the zero pose [m] (a length scale)."""
+        zero = np.zeros(self.biped.model.nq)
+        foot = self.biped.frame_position(zero, self.biped.foot_frame_ids[0])
+        return float(max(np.hypot(*foot), 0.1))
 
     # --------------------------------------------------------------- evaluation
     def evaluate(
@@ -197,8 +215,9 @@ class GaitEvaluator:
         V0 = _cumulative(f_L1 * momentum_gain, dtheta)
 
         step_length = foot_2[:, -1, 0]
-        com_rate = np.einsum("gi,gi->g", samples.com_jacobian[:, 1].reshape(G, N, n)[:, -1],
-                             sigma[:, -1])  # fmt: skip
+        com_rate = np.einsum(
+            "gi,gi->g", samples.com_jacobian[:, 1].reshape(G, N, n)[:, -1], sigma[:, -1]
+        )
         delta0 = 1.0 - step_length * self.mass * com_rate * f_theta[:, -1]
         V0_minus = V0[:, -1]
         floquet = delta0**2
@@ -258,16 +277,42 @@ class GaitEvaluator:
         L1_min = np.where(lambda_max >= 0, -np.sqrt(np.abs(lambda_max)), np.nan)
 
         return {
-            "theta": theta, "time": time, "q": q, "dq": dq, "ddq": ddq, "u": u,
-            "passive": passive, "ground_force": ground_force, "swing_foot": foot_2,
-            "swing_velocity": swing_velocity, "L1": L1, "V0": V0, "f_theta": f_theta,
-            "f_L1": f_L1, "impulse": impulse, "span": span, "theta_plus": theta_plus,
-            "theta_minus": theta_minus, "step_length": step_length, "delta0": delta0,
-            "floquet": floquet, "L1_minus": L1_minus, "L1_plus": L1_plus, "V0_minus": V0_minus,
-            "L1_squared": L1_squared, "consumed": integrals[:, 0], "mech_pos": integrals[:, 1],
-            "mech_neg": integrals[:, 2], "static": static, "kinetic": kinetic,
-            "elastic": elastic, "com": com, "L1_basin_max": L1_max, "L1_basin_min": L1_min,
-        }  # fmt: skip
+            "theta": theta,
+            "time": time,
+            "q": q,
+            "dq": dq,
+            "ddq": ddq,
+            "u": u,
+            "passive": passive,
+            "ground_force": ground_force,
+            "swing_foot": foot_2,
+            "swing_velocity": swing_velocity,
+            "L1": L1,
+            "V0": V0,
+            "f_theta": f_theta,
+            "f_L1": f_L1,
+            "impulse": impulse,
+            "span": span,
+            "theta_plus": theta_plus,
+            "theta_minus": theta_minus,
+            "step_length": step_length,
+            "delta0": delta0,
+            "floquet": floquet,
+            "L1_minus": L1_minus,
+            "L1_plus": L1_plus,
+            "V0_minus": V0_minus,
+            "L1_squared": L1_squared,
+            "consumed": integrals[:, 0],
+            "mech_pos": integrals[:, 1],
+            "mech_neg": integrals[:, 2],
+            "static": static,
+            "kinetic": kinetic,
+            "elastic": elastic,
+            "com": com,
+            "L1_basin_max": L1_max,
+            "L1_basin_min": L1_min,
+            "momentum_gain": momentum_gain,
+        }
 
     def constraint_values(
         self, arrays: dict[str, np.ndarray], target_speed: float | None = None
@@ -369,6 +414,7 @@ class GaitEvaluator:
             orbit_exists=not reasons,
             tolerance=self.tolerance,
             reasons=reasons,
+            scales=self.constraint_scales,
         )
 
 

@@ -1,0 +1,183 @@
+"""Trajectory optimization at one speed: minimize c_T by SQP (Sec. 3.1), verified."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from scipy.optimize import minimize
+
+from hzd import GaitEvaluation, GaitEvaluator, GaitParameters
+from optim.exceptions import ConfigError
+from optim.gait_problem import GaitProblem
+from optim.initial_guess import initial_guess
+
+METHODS = ("SLSQP", "trust-constr")
+#: Objective scale: keeps SLSQP's first quasi-Newton step (identity Hessian) modest.
+OBJECTIVE_SCALE = 0.1
+
+
+@dataclass(frozen=True)
+class OptimizerOptions:
+    """Settings of the single-speed optimization.
+
+    Attributes:
+        method: scipy method, ``SLSQP`` (SQP, default) or ``trust-constr``.
+        max_iterations: Iteration limit.
+        ftol: SLSQP's stopping tolerance on the scaled objective 0.1 c_T [-]. (Table 2's TolFun =
+            1e-2 is MATLAB's first-order optimality measure, not this quantity.)
+        tol_con: Constraint tolerance on scaled constraints (Table 2: TolCon = 1e-5).
+        fd_step: Forward-difference step on the parameters [rad].
+        multistart: Extra starts from randomly perturbed initial guesses (0: none).
+        seed: Seed of the multistart perturbations.
+    """
+
+    method: str = "SLSQP"
+    max_iterations: int = 300
+    ftol: float = 1e-6
+    tol_con: float = 1e-5
+    fd_step: float = 1e-7
+    multistart: int = 0
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        if self.method not in METHODS:
+            raise ConfigError("method", self.method, f"one of {METHODS}", METHODS)
+        if self.max_iterations < 1:
+            raise ConfigError("max_iterations", self.max_iterations, "an integer >= 1")
+        for name in ("ftol", "tol_con", "fd_step"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and np.isfinite(value) and value > 0):
+                raise ConfigError(name, value, "a finite number > 0")
+        if self.multistart < 0:
+            raise ConfigError("multistart", self.multistart, "an integer >= 0")
+
+
+@dataclass(frozen=True)
+class GaitOptimizationResult:
+    """Outcome of :func:`optimize_gait`; ``success`` only after re-evaluation.
+
+    Attributes:
+        success: The returned gait was re-evaluated and satisfies every constraint.
+        message: The solver's message, or why verification failed.
+        speed: Target speed [m/s].
+        params: The best gait found.
+        evaluation: Its re-evaluation at n_theta samples.
+        iterations: Solver iterations (summed over starts).
+        evaluations: Gait evaluations (including finite differences).
+        wall_time: Seconds spent.
+    """
+
+    success: bool
+    message: str
+    speed: float
+    params: GaitParameters
+    evaluation: GaitEvaluation = field(repr=False)
+    iterations: int = 0
+    evaluations: int = 0
+    wall_time: float = 0.0
+
+    @property
+    def cost_of_transport(self) -> float:
+        """c_T of the returned gait [-]."""
+        return float(self.evaluation.cost_of_transport)
+
+    def max_violation(self) -> float:
+        """Largest scaled constraint violation of the returned gait."""
+        return self.evaluation.max_violation()
+
+    def summary(self) -> dict[str, Any]:
+        """JSON-ready summary."""
+        return {
+            "success": self.success,
+            "message": self.message,
+            "speed": self.speed,
+            "cost_of_transport": self.cost_of_transport,
+            "max_scaled_violation": self.max_violation(),
+            "iterations": self.iterations,
+            "evaluations": self.evaluations,
+            "wall_time": self.wall_time,
+        }
+
+
+def _solve(problem: GaitProblem, x0: np.ndarray, options: OptimizerOptions):
+    scale = OBJECTIVE_SCALE
+    constraints = [
+        {"type": "eq", "fun": lambda x: problem.value(x).equality,
+         "jac": lambda x: problem.derivatives(x)[1]},
+        {"type": "ineq", "fun": lambda x: problem.value(x).inequality,
+         "jac": lambda x: problem.derivatives(x)[2]},
+    ]  # fmt: skip
+    if options.method == "SLSQP":
+        solver_options = {"maxiter": options.max_iterations, "ftol": options.ftol}
+    else:
+        solver_options = {"maxiter": options.max_iterations, "gtol": options.ftol}
+    return minimize(lambda x: scale * problem.value(x).objective, x0,
+                    jac=lambda x: scale * problem.derivatives(x)[0], method=options.method,
+                    constraints=constraints, options=solver_options, bounds=problem.bounds())  # fmt: skip
+
+
+def optimize_gait(
+    evaluator: GaitEvaluator,
+    speed: float,
+    initial: GaitParameters | None = None,
+    options: OptimizerOptions | None = None,
+) -> GaitOptimizationResult:
+    """Minimize the cost of transport at one speed subject to Eqs. 76-80.
+
+    Args:
+        evaluator: Robot, settings (springs, damping, c_stat, mu0) and quadrature grid.
+        speed: Target speed [m/s].
+        initial: Warm start (e.g. the solution at a neighbouring speed or spring value);
+            the built-in symmetric guess at the target speed when None.
+        options: Solver settings.
+
+    Returns:
+        The best gait found; ``success`` is True only if its re-evaluation at all
+        quadrature samples meets every constraint within ``tol_con``.
+    """
+    options = options or OptimizerOptions()
+    start_time = time.perf_counter()
+    problem = GaitProblem(evaluator, speed, options.fd_step)
+    rng = np.random.default_rng(options.seed)
+    iterations, best = 0, None
+
+    def attempt(params: GaitParameters) -> bool:
+        nonlocal iterations, best
+        result = _solve(problem, params.free_vector(), options)
+        iterations += int(getattr(result, "nit", 0) or 0)
+        candidate = problem.parameters(result.x)
+        evaluation = evaluator.evaluate(candidate, speed)
+        feasible = evaluation.feasible and evaluation.max_violation() <= options.tol_con
+        value = evaluation.cost_of_transport if feasible else evaluation.max_violation()
+        score = (not feasible, value)
+        if best is None or score < best[0]:
+            best = (score, candidate, evaluation, str(result.message))
+        return feasible
+
+    # the warm start first; the built-in guess only when it fails
+    if initial is None or not attempt(initial):
+        attempt(initial_guess(evaluator, speed))
+    for _ in range(options.multistart):
+        assert best is not None
+        noise = rng.normal(0.0, 0.03, problem.n_variables)
+        attempt(problem.parameters(best[1].free_vector() + noise))
+    assert best is not None
+    (infeasible, _), params, evaluation, message = best
+    if infeasible:
+        violated = ", ".join(
+            f"{k} = {v:.3g}" for k, v in evaluation.violations(options.tol_con).items()
+        )
+        message = f"no feasible gait found ({message}); violated: {violated or 'none'}"
+    return GaitOptimizationResult(
+        success=not infeasible,
+        message=message,
+        speed=float(speed),
+        params=params,
+        evaluation=evaluation,
+        iterations=iterations,
+        evaluations=problem.evaluations,
+        wall_time=time.perf_counter() - start_time,
+    )
