@@ -13,9 +13,10 @@ import sys
 from collections.abc import Sequence
 
 from hzd import HzdError
+from optim.exceptions import OptimError
 from robot import RobotError
 
-USER_ERRORS: tuple[type[Exception], ...] = (RobotError, HzdError)
+USER_ERRORS: tuple[type[Exception], ...] = (RobotError, HzdError, OptimError)
 
 
 def _add_info(subparsers: argparse._SubParsersAction) -> None:
@@ -65,9 +66,9 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--debug", action="store_true", help="show tracebacks of errors")
     subparsers = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    from biped.gait_commands import add_commands
+    from biped import gait_commands, optim_commands
 
-    for add in (_add_info, _add_demo, add_commands):
+    for add in (_add_info, _add_demo, gait_commands.add_commands, optim_commands.add_commands):
         add(subparsers)
     return parser
 
@@ -83,6 +84,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     """
     parser = build_parser()
     args = parser.parse_args(argv)
+    from optim.executors import single_thread
+
+    single_thread()  # small matrices: threaded BLAS is slower (see robot/__init__.py)
     try:
         return int(args.handler(args))
     except USER_ERRORS as error:

@@ -23,7 +23,9 @@ class ConfigError(OptimError, ValueError):
         self.key = key
         self.value = value
         self.allowed = allowed
-        close = difflib.get_close_matches(str(key).split(".")[-1], list(known), n=1)
+        known = [str(k) for k in known]
+        close = difflib.get_close_matches(str(value), known, n=1) if isinstance(value, str) else []
+        close = close or difflib.get_close_matches(str(key).split(".")[-1], known, n=1)
         hint = f" (did you mean {close[0]!r}?)" if close else ""
         super().__init__(f"invalid {key} = {value!r}: {allowed}{hint}")
 

@@ -105,18 +105,30 @@ class GaitOptimizationResult:
 def _solve(problem: GaitProblem, x0: np.ndarray, options: OptimizerOptions):
     scale = OBJECTIVE_SCALE
     constraints = [
-        {"type": "eq", "fun": lambda x: problem.value(x).equality,
-         "jac": lambda x: problem.derivatives(x)[1]},
-        {"type": "ineq", "fun": lambda x: problem.value(x).inequality,
-         "jac": lambda x: problem.derivatives(x)[2]},
-    ]  # fmt: skip
+        {
+            "type": "eq",
+            "fun": lambda x: problem.value(x).equality,
+            "jac": lambda x: problem.derivatives(x)[1],
+        },
+        {
+            "type": "ineq",
+            "fun": lambda x: problem.value(x).inequality,
+            "jac": lambda x: problem.derivatives(x)[2],
+        },
+    ]
     if options.method == "SLSQP":
         solver_options = {"maxiter": options.max_iterations, "ftol": options.ftol}
     else:
         solver_options = {"maxiter": options.max_iterations, "gtol": options.ftol}
-    return minimize(lambda x: scale * problem.value(x).objective, x0,
-                    jac=lambda x: scale * problem.derivatives(x)[0], method=options.method,
-                    constraints=constraints, options=solver_options, bounds=problem.bounds())  # fmt: skip
+    return minimize(
+        lambda x: scale * problem.value(x).objective,
+        x0,
+        jac=lambda x: scale * problem.derivatives(x)[0],
+        method=options.method,
+        constraints=constraints,
+        options=solver_options,
+        bounds=problem.bounds(),
+    )
 
 
 def optimize_gait(

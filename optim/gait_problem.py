@@ -116,22 +116,24 @@ class GaitProblem:
                 force[..., 1],
                 mu0 * force[..., 1] - force[..., 0],
                 mu0 * force[..., 1] + force[..., 0],
-                np.column_stack([
-                    impulse[:, 1],
-                    mu0 * impulse[:, 1] - impulse[:, 0],
-                    mu0 * impulse[:, 1] + impulse[:, 0],
-                    a["swing_velocity"][:, 0, 1],
-                    1.0 - a["floquet"] - FLOQUET_MARGIN,
-                    a["delta0"] - DELTA0_MIN,
-                    a["V0_minus"] / self._momentum2 - MOMENTUM_MARGIN,
-                    step - MIN_STEP_LENGTH,
-                    -a["span"] - MIN_PHASE_RANGE,
-                ]),
+                np.column_stack(
+                    [
+                        impulse[:, 1],
+                        mu0 * impulse[:, 1] - impulse[:, 0],
+                        mu0 * impulse[:, 1] + impulse[:, 0],
+                        a["swing_velocity"][:, 0, 1],
+                        1.0 - a["floquet"] - FLOQUET_MARGIN,
+                        a["delta0"] - DELTA0_MIN,
+                        a["V0_minus"] / self._momentum2 - MOMENTUM_MARGIN,
+                        step - MIN_STEP_LENGTH,
+                        -a["span"] - MIN_PHASE_RANGE,
+                    ]
+                ),
                 a["L1_squared"] / self._momentum2 - MOMENTUM_MARGIN,
                 a["momentum_gain"] / self._gain_scale - MOMENTUM_MARGIN,
             ],
             axis=1,
-        )  # fmt: skip
+        )
         bad = ~np.isfinite(objective)
         objective = np.where(bad, 1e3, objective)
         return ProblemValues(

@@ -67,15 +67,24 @@ class ClosedFormGait:
         w = np.column_stack([dq[:, 0] + dq[:, 2], dq[:, 1] + dq[:, 2], dq[:, 2]])
         b = np.column_stack([ddq[:, 0] + ddq[:, 2], ddq[:, 1] + ddq[:, 2], ddq[:, 2]])
         c12, c13, m11, m22, m33, m12, m13 = self._pinned(a1, a2, at)
-        fa = np.column_stack([
-            m11 * b[:, 0] + m12 * b[:, 1] + m13 * b[:, 2]
-            - c12 * np.sin(a1 - a2) * w[:, 1] ** 2 + c13 * np.sin(a1 - at) * w[:, 2] ** 2
-            - r.g * np.sin(a1) * (r.m_l * (r.l - r.r_l) + (r.m_l + r.m_t) * r.l),
-            m12 * b[:, 0] + m22 * b[:, 1] + c12 * np.sin(a1 - a2) * w[:, 0] ** 2
-            + r.g * r.m_l * r.r_l * np.sin(a2),
-            m13 * b[:, 0] + m33 * b[:, 2] - c13 * np.sin(a1 - at) * w[:, 0] ** 2
-            - r.g * r.m_t * r.r_t * np.sin(at),
-        ])  # fmt: skip
+        fa = np.column_stack(
+            [
+                m11 * b[:, 0]
+                + m12 * b[:, 1]
+                + m13 * b[:, 2]
+                - c12 * np.sin(a1 - a2) * w[:, 1] ** 2
+                + c13 * np.sin(a1 - at) * w[:, 2] ** 2
+                - r.g * np.sin(a1) * (r.m_l * (r.l - r.r_l) + (r.m_l + r.m_t) * r.l),
+                m12 * b[:, 0]
+                + m22 * b[:, 1]
+                + c12 * np.sin(a1 - a2) * w[:, 0] ** 2
+                + r.g * r.m_l * r.r_l * np.sin(a2),
+                m13 * b[:, 0]
+                + m33 * b[:, 2]
+                - c13 * np.sin(a1 - at) * w[:, 0] ** 2
+                - r.g * r.m_t * r.r_t * np.sin(at),
+            ]
+        )
         # generalized forces in q = (hip_1, hip_2, pitch): S^T f_a with a = S q
         return np.column_stack([fa[:, 0], fa[:, 1], fa.sum(axis=1)])
 
@@ -94,9 +103,14 @@ class ClosedFormGait:
         theta = theta_plus + self.s * span
         B = _basis(n, self.s)
         dB = n * (_basis(n - 1, self.s) @ (np.eye(n, n + 1, 1) - np.eye(n, n + 1)))
-        ddB = n * (n - 1) * (_basis(n - 2, self.s) @ (
-            np.eye(n - 1, n + 1, 2) - 2 * np.eye(n - 1, n + 1, 1) + np.eye(n - 1, n + 1)
-        ))  # fmt: skip
+        ddB = (
+            n
+            * (n - 1)
+            * (
+                _basis(n - 2, self.s)
+                @ (np.eye(n - 1, n + 1, 2) - 2 * np.eye(n - 1, n + 1, 1) + np.eye(n - 1, n + 1))
+            )
+        )
         h, h1, h2 = B @ alpha.T, dB @ alpha.T / span, ddB @ alpha.T / span**2
         q = np.column_stack([h[:, 0], h[:, 1], theta - h[:, 0]])
         sigma = np.column_stack([h1[:, 0], h1[:, 1], 1 - h1[:, 0]])

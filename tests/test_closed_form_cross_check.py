@@ -10,8 +10,17 @@ from numpy.testing import assert_allclose
 from hzd import GaitEvaluator, ModelSettings, impact_invariant, symmetric_gait
 from robot import ElasticCoupling, PowerLawSpring
 
-KEYS = ["cost_of_transport", "e_mech_pos", "e_mech_neg", "e_stat", "speed", "step_time",
-        "step_length", "delta0", "L1_minus"]  # fmt: skip
+KEYS = [
+    "cost_of_transport",
+    "e_mech_pos",
+    "e_mech_neg",
+    "e_stat",
+    "speed",
+    "step_time",
+    "step_length",
+    "delta0",
+    "L1_minus",
+]
 
 
 @pytest.mark.parametrize("k_leg_leg", [0.0, 940.0])

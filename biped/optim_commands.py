@@ -1,0 +1,329 @@
+"""``biped optimize``, ``biped springs`` and ``biped table3``: scripted optimization runs."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import math
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from biped.gait_commands import simulation_report
+from hzd import GaitCase, write_json_atomic
+from optim.checkpoint import Checkpoint
+from optim.executors import make_executor
+from optim.gait_optimizer import optimize_gait
+from optim.inner_solve import InnerResult
+from optim.run_config import RunConfig, config_from_mapping, load_config
+from optim.spring_optimizer import SpringOptimizationResult, optimize_springs, print_progress
+from optim.spring_topologies import TOPOLOGIES, get_topology
+from robot import load_biped
+
+
+def _config(args: argparse.Namespace, **fixed: Any) -> RunConfig:
+    """Config file (if any) overridden by the options given on the command line."""
+    base = load_config(args.config) if getattr(args, "config", None) else RunConfig()
+    given: dict[str, Any] = {}
+    for key in (
+        "robot",
+        "topology",
+        "speed",
+        "speeds",
+        "mu0",
+        "c_stat",
+        "damping",
+        "tol_mesh",
+        "mesh",
+        "max_polls",
+        "workers",
+        "scheduler",
+        "out",
+        "n_theta",
+    ):
+        value = getattr(args, key, None)
+        if value is not None:
+            given[key] = value
+    if getattr(args, "resume", False):
+        given["resume"] = True
+    beta = dict(base.beta)
+    for item in getattr(args, "beta", None) or []:
+        name, _, value = item.partition("=")
+        try:
+            beta[name] = float(value)
+        except ValueError:
+            from optim.exceptions import ConfigError
+
+            raise ConfigError(f"beta.{name}", value, "NAME=VALUE with a number") from None
+    if beta:
+        given["beta"] = beta
+    optimizer = {}
+    for key in ("method", "multistart"):
+        value = getattr(args, key, None)
+        if value is not None:
+            optimizer[key] = value
+    if optimizer:
+        given["optimizer"] = optimizer
+    given.update(fixed)
+    return config_from_mapping(given, base)
+
+
+def verification(case: GaitCase, steps: int) -> dict[str, Any]:
+    """Re-evaluation (and, with steps > 0, full-order simulation) of a gait, as a record."""
+    evaluation = case.evaluate()
+    checks: dict[str, Any] = {
+        "reevaluation": {
+            "feasible": evaluation.feasible,
+            "max_scaled_violation": evaluation.max_violation(),
+            "tolerance": evaluation.tolerance,
+        }
+    }
+    if steps > 0 and evaluation.orbit_exists:
+        run = case.simulate(steps=steps, evaluation=evaluation)
+        report = simulation_report(case, run, evaluation.metrics())
+        last = run.steps[-1]
+        report["relative_error_step_time"] = abs(last.step_time / evaluation.step_time - 1)
+        report["relative_error_L1_minus"] = abs(last.L1_minus / evaluation.L1_minus - 1)
+        checks["simulation"] = report
+    return checks
+
+
+def _write_gait(path: Path, config: RunConfig, result: InnerResult, steps: int) -> dict[str, Any]:
+    topology = get_topology(config.topology)
+    biped = load_biped(config.robot)
+    settings = config.settings().model_settings(topology.couplings(np.array(result.beta)))
+    case = GaitCase(config.robot, biped, result.params(), settings, result.speed, config.n_theta)
+    checks = verification(case, steps)
+    case.save(path, case.evaluate(), checks)
+    return checks
+
+
+def run_optimize(args: argparse.Namespace) -> int:
+    """One speed: optimize, verify, write the gait file."""
+    config = _config(args)
+    if config.speed is None:
+        from optim.exceptions import ConfigError
+
+        raise ConfigError("speed", None, "give --speed V [m/s] (or speed = V in the config)")
+    out = Path(config.out or args.out or "gait.json")
+    topology = get_topology(config.topology)
+    beta = config.beta_vector()
+    couplings = topology.couplings(beta)
+    evaluator = config.settings().evaluator(couplings)
+    result = optimize_gait(evaluator, config.speed, None, config.optimizer)
+    biped = evaluator.biped
+    case = GaitCase(
+        config.robot, biped, result.params, evaluator.settings, config.speed, config.n_theta
+    )
+    checks = verification(case, 0 if args.no_verify else 3)
+    checks["optimizer"] = result.summary()
+    case.save(out, result.evaluation, checks)
+    verdict = "verified feasible" if result.success else "NOT feasible: " + result.message
+    print(
+        f"speed {config.speed:g} m/s: c_T = {result.cost_of_transport:.5f}, {verdict}; "
+        f"{result.iterations} iterations, {result.wall_time:.2f} s -> {out}"
+    )
+    sim = checks.get("simulation")
+    if sim is not None:
+        print(
+            f"  full-order simulation ({len(sim['steps'])} steps): "
+            f"{'OK' if sim['success'] else 'FAILED ' + sim['reason']}, step time error "
+            f"{sim['relative_error_step_time']:.1e}, L1- error {sim['relative_error_L1_minus']:.1e}"
+        )
+    return 0 if result.success and (sim is None or sim["success"]) else 1
+
+
+def spring_run(
+    config: RunConfig, folder: Path, no_verify: bool = True
+) -> SpringOptimizationResult:
+    """Optimize one topology, checkpointed in ``folder``; writes its result and gait files."""
+    topology = get_topology(config.topology)
+    folder.mkdir(parents=True, exist_ok=True)
+    identity = {
+        "settings": config.settings().to_dict(),
+        "topology": topology.name,
+        "speeds": list(config.speeds),
+        "beta0": config.beta_vector().tolist(),
+        "tol_mesh": config.tol_mesh,
+        "mesh": config.mesh,
+    }
+    checkpoint = Checkpoint(folder / f"{topology.name}.checkpoint.jsonl", identity, config.resume)
+    with make_executor(config.scheduler, config.workers) as executor:
+        result = optimize_springs(
+            topology,
+            config.settings(),
+            config.speeds,
+            config.beta_vector(),
+            config.tol_mesh,
+            config.mesh,
+            config.max_polls,
+            executor,
+            checkpoint,
+            print_progress,
+        )
+    data = result.to_dict()
+    data["settings"] = identity
+    gaits = {}
+    for v, gait in sorted(result.gaits.items()):
+        if gait.success:
+            path = folder / "gaits" / f"{topology.name}_v{v:.2f}.json"
+            checks = _write_gait(path, config, gait, 0 if no_verify else 2)
+            gaits[f"{v:g}"] = {"file": str(path.relative_to(folder)), "checks": checks}
+    data["gait_files"] = gaits
+    write_json_atomic(folder / f"springs_{topology.name}.json", data)
+    return result
+
+
+def run_springs(args: argparse.Namespace) -> int:
+    """One topology: pattern search over beta, result file with per-speed gaits."""
+    config = _config(args)
+    folder = Path(config.out or "out/springs")
+    result = spring_run(config, folder, args.no_verify)
+    cost = result.mean_cost_of_transport
+    print(
+        f"{config.topology}: beta = {json.dumps({k: round(v, 4) for k, v in result.beta.items()})}"
+        f", mean c_T = {cost:.5f}, {result.inner_solves} inner solves "
+        f"({result.resumed_solves} from checkpoint), {result.wall_time:.1f} s: {result.message}"
+    )
+    print(f"wrote {folder / f'springs_{config.topology}.json'}")
+    return 0 if result.success else 1
+
+
+def _paper_beta(name: str) -> dict[str, float]:
+    beta = dict(TOPOLOGIES[name].paper_beta)
+    if "phi0_tl" in beta:
+        beta["phi0_tl"] += math.pi  # show in the paper's convention
+    return beta
+
+
+def table3_rows(results: dict[str, dict[str, Any]]) -> list[dict[str, Any]]:
+    """Rows of the comparison with the paper (ours beside theirs, with deviations)."""
+    reference = results.get("none", {}).get("mean_cost_of_transport")
+    rows = []
+    for name, data in results.items():
+        t = TOPOLOGIES[name]
+        ours = data.get("mean_cost_of_transport")
+        beta = dict(data.get("beta", {}))
+        if "phi0_tl" in beta:
+            beta["phi0_tl"] += math.pi
+        rows.append(
+            {
+                "topology": name,
+                "label": t.label,
+                "beta": beta,
+                "paper_beta": _paper_beta(name),
+                "mean_cost_of_transport": ours,
+                "paper_mean_cost_of_transport": t.paper_cost,
+                "deviation": (ours / t.paper_cost - 1) if ours else None,
+                "saving": (1 - ours / reference) if ours and reference else None,
+                "paper_saving": 1 - t.paper_cost / TOPOLOGIES["none"].paper_cost,
+                "success": data.get("success"),
+                "wall_time": data.get("wall_time"),
+            }
+        )
+    return rows
+
+
+def format_table3(rows: list[dict[str, Any]]) -> str:
+    """Markdown table of :func:`table3_rows` (phi_0 in the paper's convention)."""
+    lines = [
+        "| topology | beta (ours) | beta (paper) | mean c_T ours | paper | deviation | saving ours"
+        " | saving paper | wall time |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+
+    def fmt(beta: dict[str, float]) -> str:
+        return ", ".join(f"{k} {v:.3g}" for k, v in beta.items()) or "-"
+
+    for r in rows:
+        cost = r["mean_cost_of_transport"]
+        lines.append(
+            f"| {r['label']} | {fmt(r['beta'])} | {fmt(r['paper_beta'])} | "
+            f"{cost:.4f} | {r['paper_mean_cost_of_transport']:.4f} | "
+            f"{r['deviation'] * 100:+.1f} % | "
+            + (f"{r['saving'] * 100:.1f} %" if r["saving"] is not None else "-")
+            + f" | {r['paper_saving'] * 100:.1f} % | {r['wall_time']:.0f} s |"
+            if cost is not None
+            else f"| {r['label']} | - | {fmt(r['paper_beta'])} | failed | "
+            f"{r['paper_mean_cost_of_transport']:.4f} | - | - | - | - |"
+        )
+    return "\n".join(lines)
+
+
+def run_table3(args: argparse.Namespace) -> int:
+    """All (or selected) rows of Table 3, printed beside the paper's values and saved."""
+    base = _config(args)
+    folder = Path(base.out or "out/table3")
+    names = args.rows.split(",") if args.rows else list(TOPOLOGIES)
+    for name in names:
+        get_topology(name)
+    started = time.perf_counter()
+    results: dict[str, dict[str, Any]] = {}
+    summary_path = folder / "table3.json"
+    for name in names:
+        config = config_from_mapping({"topology": name, "beta": {}}, base)
+        result = spring_run(config, folder / name, no_verify=True)
+        results[name] = result.to_dict()
+        rows = table3_rows(results)
+        write_json_atomic(summary_path, {"rows": rows, "wall_time": time.perf_counter() - started})
+    table = format_table3(table3_rows(results))
+    (folder / "table3.md").write_text(table + "\n")
+    print(table)
+    print(f"total wall time {time.perf_counter() - started:.0f} s; wrote {summary_path}")
+    return 0 if all(r["success"] for r in results.values()) else 1
+
+
+def _common(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--config", help="TOML run configuration (options below override it)")
+    parser.add_argument("--robot", help="bundled robot name or URDF path (default bauer2015)")
+    parser.add_argument("--mu0", type=float, help="coefficient of static friction (0.6)")
+    parser.add_argument("--c-stat", dest="c_stat", type=float, help="W/(N m)^2 (1.81e-3)")
+    parser.add_argument("--damping", type=float, help="joint damping d_J [N m s/rad] (0)")
+    parser.add_argument("--n-theta", dest="n_theta", type=int, help="quadrature samples (401)")
+    parser.add_argument("--method", help="scipy method: SLSQP (default) or trust-constr")
+    parser.add_argument("--multistart", type=int, help="extra perturbed starts per speed")
+
+
+def _parallel(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument("--speeds", type=float, nargs="+", help="speeds of the mean [m/s]")
+    parser.add_argument("--tol-mesh", dest="tol_mesh", type=float, help="TolMesh (1e-5)")
+    parser.add_argument("--mesh", type=float, help="initial mesh, scaled parameters (0.25)")
+    parser.add_argument("--max-polls", dest="max_polls", type=int, help="poll limit (500)")
+    parser.add_argument("--workers", type=int, help="local worker processes (all cores)")
+    parser.add_argument("--scheduler", help="Dask scheduler address tcp://HOST:PORT")
+    parser.add_argument("--resume", action="store_true", help="continue from the checkpoint")
+
+
+def add_commands(subparsers: argparse._SubParsersAction) -> None:
+    """Register ``optimize``, ``springs`` and ``table3``."""
+    opt = subparsers.add_parser("optimize", help="optimize the gait at one speed")
+    opt.add_argument("--speed", type=float, help="target speed [m/s]")
+    opt.add_argument("--out", help="gait file to write (default gait.json)")
+    opt.add_argument("--topology", help="spring topology (default none)")
+    opt.add_argument(
+        "--beta",
+        action="append",
+        metavar="NAME=VALUE",
+        help="spring parameter, e.g. k_ll=940 (repeatable)",
+    )
+    opt.add_argument("--no-verify", action="store_true", help="skip the full-order simulation")
+    _common(opt)
+    opt.set_defaults(handler=run_optimize)
+
+    springs = subparsers.add_parser("springs", help="optimize the springs of one topology")
+    springs.add_argument("--topology", help=f"one of {', '.join(TOPOLOGIES)}")
+    springs.add_argument("--beta", action="append", metavar="NAME=VALUE", help="start value")
+    springs.add_argument("--out", help="output folder (default out/springs)")
+    springs.add_argument("--no-verify", action="store_true", help="skip gait simulations")
+    _common(springs)
+    _parallel(springs)
+    springs.set_defaults(handler=run_springs)
+
+    table = subparsers.add_parser("table3", help="reproduce Table 3 (all topologies)")
+    table.add_argument("--rows", help="comma-separated topologies (default: all)")
+    table.add_argument("--out", help="output folder (default out/table3)")
+    _common(table)
+    _parallel(table)
+    table.set_defaults(handler=run_table3)

@@ -1,0 +1,79 @@
+"""Checkpoints: every finished inner solve is appended (and fsynced) to a JSON-lines file.
+
+A run killed at any moment resumes from the file without redoing finished solves; a
+truncated last line (killed mid-write) is ignored. The first line records the run's
+identity, so a checkpoint of a different run is refused.
+"""
+
+from __future__ import annotations
+
+import json
+import os
+from pathlib import Path
+from typing import Any
+
+from optim.exceptions import CheckpointError
+from optim.inner_solve import InnerResult
+
+
+class Checkpoint:
+    """Append-only store of inner results keyed by :attr:`InnerTask.key`.
+
+    Args:
+        path: The JSON-lines file; None keeps results in memory only.
+        identity: What identifies the run (settings, topology, speeds).
+        resume: Load existing results; otherwise an existing file is an error.
+    """
+
+    def __init__(self, path: str | Path | None, identity: dict[str, Any], resume: bool = False):
+        self.path = Path(path) if path is not None else None
+        self.identity = json.loads(json.dumps(identity))
+        self.results: dict[str, InnerResult] = {}
+        self.loaded = 0
+        if self.path is None:
+            return
+        if self.path.exists() and self.path.stat().st_size > 0:
+            if not resume:
+                raise CheckpointError(
+                    str(self.path), "exists: pass --resume to continue it, or remove it"
+                )
+            self._load()
+        else:
+            self.path.parent.mkdir(parents=True, exist_ok=True)
+            self._append({"identity": self.identity})
+
+    def _load(self) -> None:
+        assert self.path is not None
+        lines = self.path.read_text().splitlines()
+        try:
+            header = json.loads(lines[0])
+        except (json.JSONDecodeError, IndexError):
+            raise CheckpointError(str(self.path), "first line is not a run identity") from None
+        if header.get("identity") != self.identity:
+            raise CheckpointError(str(self.path), "belongs to a different run (settings differ)")
+        for number, line in enumerate(lines[1:], start=2):
+            try:
+                result = InnerResult.from_dict(json.loads(line))
+            except (json.JSONDecodeError, KeyError, TypeError):
+                if number == len(lines):
+                    break  # a line cut by a kill: that solve is simply redone
+                raise CheckpointError(str(self.path), f"line {number} is corrupt") from None
+            self.results[result.key] = result
+        self.loaded = len(self.results)
+
+    def _append(self, data: dict[str, Any]) -> None:
+        assert self.path is not None
+        with open(self.path, "a") as handle:
+            handle.write(json.dumps(data, allow_nan=False) + "\n")
+            handle.flush()
+            os.fsync(handle.fileno())
+
+    def get(self, key: str) -> InnerResult | None:
+        """A finished result, if any."""
+        return self.results.get(key)
+
+    def add(self, result: InnerResult) -> None:
+        """Record a finished result (written through at once)."""
+        self.results[result.key] = result
+        if self.path is not None:
+            self._append(result.to_dict())

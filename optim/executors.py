@@ -1,0 +1,98 @@
+"""Where inner solves run: inline, a local process pool (default), or a Dask cluster."""
+
+from __future__ import annotations
+
+import concurrent.futures as cf
+import multiprocessing
+import os
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
+from typing import Any
+
+from optim.exceptions import ConfigError
+
+
+class InlineExecutor(cf.Executor):
+    """Runs tasks in the calling process, in order (workers = 1; tests, debugging)."""
+
+    def submit(self, fn: Callable[..., Any], /, *args: Any, **kwargs: Any) -> cf.Future:
+        future: cf.Future = cf.Future()
+        try:
+            future.set_result(fn(*args, **kwargs))
+        except BaseException as error:
+            if isinstance(error, KeyboardInterrupt):
+                raise
+            future.set_exception(error)
+        return future
+
+
+def single_thread() -> None:
+    """Limit BLAS/OpenMP to one thread in this process (worker initializer)."""
+    try:
+        from threadpoolctl import threadpool_limits
+    except ImportError:  # pragma: no cover - a declared dependency
+        return
+    threadpool_limits(1)
+
+
+@contextmanager
+def make_executor(
+    scheduler: str | None = None, workers: int | None = None, timeout: float = 10.0
+) -> Iterator[Any]:
+    """An executor for inner solves.
+
+    Args:
+        scheduler: Address of a Dask scheduler (``tcp://HOST:PORT``); None for local.
+        workers: Local worker processes (default: the machine's cores; 1 runs inline).
+        timeout: Seconds to wait for the Dask scheduler before failing.
+
+    Yields:
+        A ``concurrent.futures``-like executor (``distributed.Client`` for Dask).
+    """
+    if scheduler:
+        try:
+            from distributed import Client
+        except ImportError:
+            raise ConfigError(
+                "scheduler", scheduler, "needs Dask: pip install 'hzdwalk[dist]'"
+            ) from None
+        try:
+            client = Client(scheduler, timeout=f"{timeout}s")
+        except (OSError, TimeoutError) as error:
+            raise ConfigError(
+                "scheduler",
+                scheduler,
+                f"no Dask scheduler reachable within {timeout:g} s ({error})",
+            ) from None
+        try:
+            yield client
+        finally:
+            client.close()
+        return
+    count = workers if workers is not None else (os.cpu_count() or 1)
+    if count < 1:
+        raise ConfigError("workers", count, "an integer >= 1")
+    if count == 1:
+        yield InlineExecutor()
+        return
+    # fork where available (no __main__ guard needed in user scripts), spawn elsewhere
+    method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
+    pool = cf.ProcessPoolExecutor(
+        max_workers=count,
+        mp_context=multiprocessing.get_context(method),
+        initializer=single_thread,
+    )
+    try:
+        yield pool
+    finally:
+        pool.shutdown(wait=True, cancel_futures=True)
+
+
+def as_completed(futures: Sequence[Any]) -> Iterator[Any]:
+    """Futures in completion order, for concurrent.futures and Dask futures alike."""
+    if futures and type(futures[0]).__module__.startswith("distributed"):
+        from distributed import as_completed as dask_as_completed
+
+        yield from dask_as_completed(list(futures))
+    else:
+        yield from cf.as_completed(futures)

@@ -1,0 +1,162 @@
+"""The unit of parallel work: one gait optimization for given springs and speed."""
+
+from __future__ import annotations
+
+import time
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from hzd import GaitParameters
+from optim.gait_optimizer import optimize_gait
+from optim.run_settings import RunSettings
+from optim.spring_topologies import get_topology
+
+
+@dataclass(frozen=True)
+class InnerTask:
+    """One inner optimization (picklable).
+
+    Attributes:
+        settings: Robot, physics and optimizer settings.
+        topology: Topology name.
+        beta: Spring parameters.
+        speed: Target speed [m/s].
+        warm_start: ``(alpha rows, theta_minus, theta_plus)`` of a gait to start from.
+    """
+
+    settings: RunSettings
+    topology: str
+    beta: tuple[float, ...]
+    speed: float
+    warm_start: tuple[tuple[tuple[float, ...], ...], float, float] | None = None
+
+    @property
+    def key(self) -> str:
+        """Identity of the solve in checkpoints: topology, exact beta and speed."""
+        beta = ",".join(float(b).hex() for b in self.beta)
+        return f"{self.topology}|{beta}|{float(self.speed).hex()}"
+
+
+@dataclass(frozen=True)
+class InnerResult:
+    """Outcome of one inner optimization (JSON-able).
+
+    Attributes:
+        key: :attr:`InnerTask.key`.
+        success: Verified feasible gait found.
+        speed: Target speed [m/s].
+        beta: Spring parameters.
+        cost_of_transport: c_T of the gait (inf when failed).
+        alpha: Bezier coefficients [rad]; theta_minus, theta_plus: phase range [rad].
+        metrics: Evaluation metrics of the gait.
+        message: Solver or verification message.
+        wall_time: Seconds.
+    """
+
+    key: str
+    success: bool
+    speed: float
+    beta: tuple[float, ...]
+    cost_of_transport: float
+    alpha: tuple[tuple[float, ...], ...]
+    theta_minus: float
+    theta_plus: float
+    metrics: dict[str, Any] = field(default_factory=dict)
+    message: str = ""
+    wall_time: float = 0.0
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON form (inf written as null)."""
+        return {
+            "key": self.key,
+            "success": self.success,
+            "speed": self.speed,
+            "beta": list(self.beta),
+            "cost_of_transport": self.cost_of_transport if self.success else None,
+            "alpha": [list(r) for r in self.alpha],
+            "theta_minus": self.theta_minus,
+            "theta_plus": self.theta_plus,
+            "metrics": self.metrics,
+            "message": self.message,
+            "wall_time": self.wall_time,
+        }
+
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> InnerResult:
+        """Inverse of :meth:`to_dict`."""
+        cost = data["cost_of_transport"]
+        return cls(
+            key=data["key"],
+            success=bool(data["success"]),
+            speed=float(data["speed"]),
+            beta=tuple(data["beta"]),
+            cost_of_transport=float(cost) if cost is not None else float("inf"),
+            alpha=tuple(tuple(r) for r in data["alpha"]),
+            theta_minus=data["theta_minus"],
+            theta_plus=data["theta_plus"],
+            metrics=data.get("metrics", {}),
+            message=data.get("message", ""),
+            wall_time=data.get("wall_time", 0.0),
+        )
+
+    def params(self) -> GaitParameters:
+        """The gait as parameters."""
+        return GaitParameters(np.array(self.alpha), self.theta_minus, self.theta_plus)
+
+    def warm_start(self) -> tuple[tuple[tuple[float, ...], ...], float, float]:
+        """This gait as a warm start of another task."""
+        return (self.alpha, self.theta_minus, self.theta_plus)
+
+
+_METRICS = (
+    "cost_of_transport",
+    "speed",
+    "step_length",
+    "step_time",
+    "double_step_frequency",
+    "swing_leg_eigenfrequency",
+    "delta0",
+    "floquet_multiplier",
+    "L1_minus",
+    "basin_relative_size",
+    "e_mech_pos",
+    "e_mech_neg",
+    "e_imp",
+    "e_ela",
+    "e_stat",
+    "mean_com_x",
+    "theta_plus",
+    "theta_minus",
+    "max_abs_torque",
+)
+
+
+def solve_inner(task: InnerTask) -> InnerResult:
+    """Run one inner optimization (the function workers execute)."""
+    start = time.perf_counter()
+    topology = get_topology(task.topology)
+    evaluator = task.settings.evaluator(topology.couplings(np.array(task.beta)))
+    initial = None
+    if task.warm_start is not None:
+        alpha, theta_minus, theta_plus = task.warm_start
+        initial = GaitParameters(np.array(alpha), theta_minus, theta_plus)
+    result = optimize_gait(evaluator, task.speed, initial, task.settings.optimizer)
+    metrics = result.evaluation.metrics()
+    kept = {k: metrics[k] for k in _METRICS}
+    kept["mean_trunk_angle"] = float(np.mean(result.evaluation.q[:, -1]))
+    kept["max_scaled_violation"] = metrics["max_scaled_violation"]
+    return InnerResult(
+        key=task.key,
+        success=result.success,
+        speed=task.speed,
+        beta=tuple(task.beta),
+        cost_of_transport=result.cost_of_transport if result.success else float("inf"),
+        alpha=tuple(tuple(float(v) for v in row) for row in result.params.alpha),
+        theta_minus=result.params.theta_minus,
+        theta_plus=result.params.theta_plus,
+        metrics=kept,
+        message=result.message,
+        wall_time=time.perf_counter() - start,
+    )

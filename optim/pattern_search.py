@@ -1,0 +1,119 @@
+"""Pattern search (Sec. 3.2): poll +-mesh along each coordinate, move to the best point,
+halve the mesh when no poll point improves, stop at TolMesh. Gradient free, for the noisy
+mean cost of transport; all poll points of an iteration are evaluated as one batch so the
+caller can run them in parallel."""
+
+from __future__ import annotations
+
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from optim.exceptions import ConfigError
+
+
+@dataclass(frozen=True)
+class PatternSearchResult:
+    """Outcome of :func:`pattern_search`.
+
+    Attributes:
+        x: Best point (original units).
+        value: Objective at x.
+        mesh: Final mesh size (scaled units).
+        iterations: Polls performed.
+        evaluations: Distinct points evaluated.
+        history: ``(x, value, mesh)`` of each accepted center.
+        success: The mesh fell below TolMesh (converged) rather than hitting a limit.
+        message: How it ended.
+    """
+
+    x: np.ndarray
+    value: float
+    mesh: float
+    iterations: int
+    evaluations: int
+    history: list[tuple[list[float], float, float]] = field(default_factory=list)
+    success: bool = True
+    message: str = ""
+
+
+def pattern_search(
+    objective: Callable[[Sequence[np.ndarray]], Sequence[float]],
+    x0: np.ndarray,
+    lower: np.ndarray,
+    upper: np.ndarray,
+    mesh: float = 0.25,
+    tol_mesh: float = 1e-5,
+    max_iterations: int = 1000,
+    callback: Callable[[np.ndarray, float, float], None] | None = None,
+) -> PatternSearchResult:
+    """Minimize a function over a box by coordinate pattern search.
+
+    Coordinates are scaled to [0, 1] over the box so that one mesh size fits all.
+
+    Args:
+        objective: Evaluates a batch of points (original units) -> values.
+        x0: Start point inside the box.
+        lower: Lower bounds.
+        upper: Upper bounds (> lower).
+        mesh: Initial mesh size (scaled units).
+        tol_mesh: Stop when the mesh falls below this (Table 2: TolMesh = 1e-5).
+        max_iterations: Limit on polls.
+        callback: Called with ``(x, value, mesh)`` after each poll.
+    """
+    lower, upper = np.asarray(lower, float), np.asarray(upper, float)
+    if tol_mesh <= 0 or not np.isfinite(tol_mesh):
+        raise ConfigError("tol_mesh", tol_mesh, "a finite number > 0")
+    if mesh <= 0:
+        raise ConfigError("mesh", mesh, "a number > 0")
+    if np.any(upper <= lower):
+        raise ConfigError("bounds", [lower.tolist(), upper.tolist()], "upper > lower")
+    span = upper - lower
+    dim = len(x0)
+    cache: dict[tuple[float, ...], float] = {}
+
+    def to_x(u: np.ndarray) -> np.ndarray:
+        return lower + u * span
+
+    def evaluate(points: list[np.ndarray]) -> list[float]:
+        keys = [tuple(np.round(p, 12)) for p in points]
+        todo = [k for k in dict.fromkeys(keys) if k not in cache]
+        if todo:
+            for k, v in zip(todo, objective([to_x(np.array(k)) for k in todo]), strict=True):
+                cache[k] = float(v) if np.isfinite(v) else np.inf
+        return [cache[k] for k in keys]
+
+    u = np.round(np.clip((np.asarray(x0, float) - lower) / span, 0.0, 1.0), 12)
+    value = evaluate([u])[0]
+    history = [(to_x(u).tolist(), value, mesh)]
+    iterations = 0
+    while mesh >= tol_mesh and iterations < max_iterations and dim > 0:
+        iterations += 1
+        polls = []
+        for i in range(dim):
+            for sign in (1.0, -1.0):
+                p = u.copy()
+                p[i] += sign * mesh
+                if 0.0 <= p[i] <= 1.0:
+                    polls.append(np.round(p, 12))
+        values = evaluate(polls)
+        best = int(np.argmin(values)) if polls else -1
+        if polls and values[best] < value:
+            u, value = polls[best], values[best]
+            history.append((to_x(u).tolist(), value, mesh))
+        else:
+            mesh *= 0.5
+        if callback is not None:
+            callback(to_x(u), value, mesh)
+    converged = mesh < tol_mesh or dim == 0
+    return PatternSearchResult(
+        x=to_x(u),
+        value=value,
+        mesh=mesh,
+        iterations=iterations,
+        evaluations=len(cache),
+        history=history,
+        success=converged and np.isfinite(value),
+        message="mesh below TolMesh" if converged else f"stopped after {iterations} polls",
+    )

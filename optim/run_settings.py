@@ -1,0 +1,90 @@
+"""Picklable settings of optimization runs (sent to local or Dask workers)."""
+
+from __future__ import annotations
+
+import math
+from dataclasses import asdict, dataclass, field
+from typing import Any
+
+from hzd import GaitEvaluator, ModelSettings
+from optim.exceptions import ConfigError
+from optim.gait_optimizer import OptimizerOptions
+from robot import C_STAT_BAUER2015, ElasticCoupling, load_biped
+
+#: Midpoints of the 10 subintervals of [0.3, 2.3] m/s (Sec. 3.2).
+PAPER_SPEEDS = tuple(round(0.4 + 0.2 * i, 10) for i in range(10))
+MAX_SPEED = 5.0
+
+
+@dataclass(frozen=True)
+class RunSettings:
+    """Everything an inner solve needs besides the springs and the speed.
+
+    Attributes:
+        robot: Bundled robot name or URDF path.
+        damping: Joint damping d_J [N m s/rad].
+        c_stat: Coefficient of static electric power [W/(N m)^2].
+        mu0: Coefficient of static friction [-].
+        n_theta: Quadrature samples.
+        degree: Bezier degree n_alpha.
+        optimizer: Single-speed optimizer options.
+    """
+
+    robot: str = "bauer2015"
+    damping: float = 0.0
+    c_stat: float = C_STAT_BAUER2015
+    mu0: float = 0.6
+    n_theta: int = 401
+    degree: int = 11
+    optimizer: OptimizerOptions = field(default_factory=OptimizerOptions)
+
+    def __post_init__(self) -> None:
+        for name in ("damping", "c_stat"):
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
+                raise ConfigError(name, value, "a finite number >= 0")
+        if not (isinstance(self.mu0, (int, float)) and math.isfinite(self.mu0) and self.mu0 > 0):
+            raise ConfigError("mu0", self.mu0, "a finite number > 0")
+        if not isinstance(self.n_theta, int) or self.n_theta < 11:
+            raise ConfigError("n_theta", self.n_theta, "an integer >= 11")
+        if not isinstance(self.degree, int) or self.degree < 3:
+            raise ConfigError("degree", self.degree, "an integer >= 3")
+
+    def model_settings(self, couplings: tuple[ElasticCoupling, ...] = ()) -> ModelSettings:
+        """The HZD settings with the given springs."""
+        return ModelSettings(couplings, self.damping, self.c_stat, self.mu0)
+
+    def evaluator(self, couplings: tuple[ElasticCoupling, ...] = ()) -> GaitEvaluator:
+        """A gait evaluator for these settings and springs (robot loaded once per process)."""
+        return GaitEvaluator(
+            _biped(self.robot), self.model_settings(couplings), self.n_theta, self.degree
+        )
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON form (recorded in results and checkpoints)."""
+        return asdict(self)
+
+
+_BIPEDS: dict[str, Any] = {}
+
+
+def _biped(robot: str):
+    if robot not in _BIPEDS:
+        _BIPEDS[robot] = load_biped(robot)
+    return _BIPEDS[robot]
+
+
+def validate_speeds(speeds: Any) -> tuple[float, ...]:
+    """Speeds as a tuple of floats in (0, 5) m/s, non-empty (clear error otherwise)."""
+    if isinstance(speeds, (int, float)):
+        speeds = [speeds]
+    try:
+        values = tuple(float(v) for v in speeds)
+    except (TypeError, ValueError):
+        raise ConfigError("speeds", speeds, "a list of numbers [m/s]") from None
+    if not values:
+        raise ConfigError("speeds", [], "at least one speed [m/s]")
+    for v in values:
+        if not (math.isfinite(v) and 0.0 < v < MAX_SPEED):
+            raise ConfigError("speed", v, f"a walking speed in (0, {MAX_SPEED:g}) m/s")
+    return values

@@ -1,0 +1,271 @@
+"""Structure optimization (Sec. 3.2): springs beta by pattern search over the mean c_T.
+
+For each candidate beta the motion is optimized separately at every speed of the grid
+(warm-started from the current best beta's gaits); the objective is the mean c_T (Eq. 81).
+All inner solves of a poll run through an executor (inline, process pool, Dask) and each
+finished one is checkpointed, so a killed run resumes without redoing work, and the result
+does not depend on which executor ran it.
+"""
+
+from __future__ import annotations
+
+import sys
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+
+from optim.checkpoint import Checkpoint
+from optim.executors import InlineExecutor, as_completed
+from optim.inner_solve import InnerResult, InnerTask, solve_inner
+from optim.pattern_search import pattern_search
+from optim.run_settings import PAPER_SPEEDS, RunSettings
+from optim.spring_topologies import Topology
+
+SpeedResults = dict[float, InnerResult]
+
+
+@dataclass(frozen=True)
+class SpringOptimizationResult:
+    """Outcome of :func:`optimize_springs`.
+
+    Attributes:
+        topology: Topology name.
+        beta: Best spring parameters (named).
+        mean_cost_of_transport: Mean c_T over the speeds at beta (inf if any speed failed).
+        gaits: The verified gait of each speed at beta.
+        success: Pattern search converged and every speed has a verified gait.
+        message: How it ended.
+        history: Accepted centers ``(beta, mean c_T, mesh)``.
+        inner_solves: Inner optimizations run (excluding those loaded from a checkpoint).
+        resumed_solves: Inner results taken from a checkpoint.
+        wall_time: Seconds.
+    """
+
+    topology: str
+    beta: dict[str, float]
+    mean_cost_of_transport: float
+    gaits: SpeedResults = field(repr=False)
+    success: bool
+    message: str
+    history: list[tuple[list[float], float, float]] = field(default_factory=list)
+    inner_solves: int = 0
+    resumed_solves: int = 0
+    wall_time: float = 0.0
+
+    def to_dict(self) -> dict[str, Any]:
+        """JSON form."""
+        finite = np.isfinite(self.mean_cost_of_transport)
+        return {
+            "topology": self.topology,
+            "beta": self.beta,
+            "mean_cost_of_transport": self.mean_cost_of_transport if finite else None,
+            "success": self.success,
+            "message": self.message,
+            "history": [
+                {"beta": b, "mean_cost_of_transport": v if np.isfinite(v) else None, "mesh": m}
+                for b, v, m in self.history
+            ],
+            "inner_solves": self.inner_solves,
+            "resumed_solves": self.resumed_solves,
+            "wall_time": self.wall_time,
+            "speeds": [self.gaits[v].to_dict() for v in sorted(self.gaits)],
+        }
+
+
+class SpeedGrid:
+    """Solves the motion at every speed for batches of spring parameters.
+
+    Args:
+        topology: The spring topology.
+        settings: Robot, physics and optimizer settings.
+        speeds: Target speeds [m/s].
+        executor: Where inner solves run (``submit`` returning futures).
+        checkpoint: Store of finished solves.
+        progress: Called with a one-line status after each finished solve.
+    """
+
+    def __init__(
+        self,
+        topology: Topology,
+        settings: RunSettings,
+        speeds: Sequence[float],
+        executor: Any = None,
+        checkpoint: Checkpoint | None = None,
+        progress: Callable[[str], None] | None = None,
+    ) -> None:
+        self.topology = topology
+        self.settings = settings
+        self.speeds = tuple(float(v) for v in speeds)
+        self.executor = executor or InlineExecutor()
+        self.checkpoint = checkpoint or Checkpoint(None, {})
+        self.progress = progress
+        self.solved = 0
+        self.resumed = 0
+
+    def solve(self, betas: Sequence[np.ndarray], warm: SpeedResults | None) -> list[SpeedResults]:
+        """Inner results at every speed for each beta (checkpointed, in parallel)."""
+        tasks = []
+        for beta in betas:
+            for v in self.speeds:
+                start = warm[v].warm_start() if warm and v in warm and warm[v].success else None
+                tasks.append(
+                    InnerTask(
+                        self.settings, self.topology.name, tuple(float(b) for b in beta), v, start
+                    )
+                )
+        results: dict[str, InnerResult] = {}
+        pending = []
+        for task in tasks:
+            done = self.checkpoint.get(task.key)
+            if done is not None:
+                results[task.key] = done
+                self.resumed += 1
+            elif task.key not in {t.key for t in pending}:
+                pending.append(task)
+        futures = {self.executor.submit(solve_inner, t): t for t in pending}
+        for future in as_completed(list(futures)):
+            result = future.result()
+            self.checkpoint.add(result)
+            results[result.key] = result
+            self.solved += 1
+            if self.progress is not None:
+                self.progress(
+                    f"{self.topology.name}: solve {self.solved} done "
+                    f"(v = {result.speed:g} m/s, c_T = {result.cost_of_transport:.4f}, "
+                    f"{'ok' if result.success else 'failed'})"
+                )
+        out = []
+        for index in range(len(betas)):
+            chunk = tasks[index * len(self.speeds) : (index + 1) * len(self.speeds)]
+            out.append({t.speed: results[t.key] for t in chunk})
+        return out
+
+    def first_gaits(self, beta: np.ndarray) -> SpeedResults:
+        """Gaits at the starting beta: built-in guesses, then neighbours for failed speeds."""
+        gaits = self.solve([beta], None)[0]
+        for _ in range(len(self.speeds)):
+            failed = [v for v in self.speeds if not gaits[v].success]
+            good = [v for v in self.speeds if gaits[v].success]
+            if not failed or not good:
+                break
+            v = failed[0]
+            nearest = min(good, key=lambda g: abs(g - v))
+            task = InnerTask(
+                self.settings,
+                self.topology.name,
+                tuple(float(b) for b in beta),
+                v,
+                gaits[nearest].warm_start(),
+            )
+            retry = solve_inner(task)
+            if retry.success:
+                self.checkpoint.add(retry)
+                gaits[v] = retry
+            else:
+                break
+        return gaits
+
+
+def mean_cost(gaits: SpeedResults) -> float:
+    """Mean c_T over the speeds (Eq. 81); inf when any speed has no verified gait."""
+    costs = [r.cost_of_transport if r.success else np.inf for r in gaits.values()]
+    return float(np.mean(costs))
+
+
+def optimize_springs(
+    topology: Topology,
+    settings: RunSettings | None = None,
+    speeds: Sequence[float] = PAPER_SPEEDS,
+    beta0: np.ndarray | None = None,
+    tol_mesh: float = 1e-5,
+    mesh: float = 0.25,
+    max_polls: int = 500,
+    executor: Any = None,
+    checkpoint: Checkpoint | None = None,
+    progress: Callable[[str], None] | None = None,
+) -> SpringOptimizationResult:
+    """Optimize the spring parameters of a topology for the mean c_T over speeds.
+
+    Args:
+        topology: Which springs (Table 3 row).
+        settings: Robot, physics and optimizer settings.
+        speeds: Speeds of the mean (default: 0.4, 0.6, ..., 2.2 m/s).
+        beta0: Starting parameters (default: generic values of the topology).
+        tol_mesh: Pattern search stops below this mesh (scaled units; Table 2: 1e-5).
+        mesh: Initial mesh (scaled units, parameters scaled to [0, 1] over their bounds).
+        max_polls: Limit on pattern-search polls.
+        executor: Where inner solves run (default: inline).
+        checkpoint: Store of finished solves (default: in memory).
+        progress: Status callback.
+
+    Returns:
+        The best beta, its gaits and mean c_T; ``success`` only when every speed's gait
+        was verified feasible.
+    """
+    start = time.perf_counter()
+    settings = settings or RunSettings()
+    grid = SpeedGrid(topology, settings, speeds, executor, checkpoint, progress)
+    beta = topology.validate(topology.start() if beta0 is None else beta0)
+    centers: dict[tuple[float, ...], SpeedResults] = {}
+
+    def key(x: np.ndarray) -> tuple[float, ...]:
+        return tuple(np.round(np.asarray(x, float), 9).tolist())
+
+    current: dict[str, Any] = {"gaits": grid.first_gaits(beta)}
+    centers[key(beta)] = current["gaits"]
+
+    def objective(points: Sequence[np.ndarray]) -> list[float]:
+        todo = [p for p in points if key(p) not in centers]
+        if todo:
+            for p, r in zip(todo, grid.solve(todo, current["gaits"]), strict=True):
+                centers[key(p)] = r
+        return [mean_cost(centers[key(p)]) for p in points]
+
+    def accept(x: np.ndarray, value: float, step: float) -> None:
+        if key(x) in centers:
+            current["gaits"] = centers[key(x)]
+        if progress is not None:
+            progress(
+                f"{topology.name}: center {np.round(x, 4).tolist()} mean c_T {value:.5f} "
+                f"mesh {step:.2e}"
+            )
+
+    if len(beta):
+        search = pattern_search(
+            objective, beta, topology.lower, topology.upper, mesh, tol_mesh, max_polls, accept
+        )
+        best, history, converged, message = (
+            search.x,
+            search.history,
+            search.success,
+            search.message,
+        )
+    else:
+        best, converged, message = beta, True, "no spring parameters: speeds solved once"
+        history = [([], mean_cost(current["gaits"]), 0.0)]
+    gaits = centers[key(best)]
+    value = mean_cost(gaits)
+    all_ok = all(r.success for r in gaits.values())
+    if not all_ok:
+        failed = [v for v, r in gaits.items() if not r.success]
+        message += f"; no verified gait at {failed} m/s"
+    return SpringOptimizationResult(
+        topology=topology.name,
+        beta=dict(zip(topology.parameters, np.asarray(best, float).tolist(), strict=True)),
+        mean_cost_of_transport=value,
+        gaits=gaits,
+        success=bool(converged and all_ok),
+        message=message,
+        history=history,
+        inner_solves=grid.solved,
+        resumed_solves=grid.resumed,
+        wall_time=time.perf_counter() - start,
+    )
+
+
+def print_progress(line: str) -> None:
+    """Default progress reporter: one status line on stderr."""
+    print(line, file=sys.stderr, flush=True)

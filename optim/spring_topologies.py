@@ -1,0 +1,196 @@
+"""The elastic-coupling topologies of Table 3 with their parameters and bounds.
+
+Parameters (beta) are physical and speed independent; angles are URDF joint angles (the
+paper's trunk-leg rest angle phi_0 is ``phi0_tl + pi``). Stiffnesses are N m / rad^nu.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from optim.exceptions import ConfigError
+from robot import ElasticCoupling, PowerLawSpring
+
+#: Bounds that keep springs physical: stiffness >= 0, exponent > 0, rest angle near straight.
+PARAMETER_BOUNDS: dict[str, tuple[float, float]] = {
+    "k_ll": (0.0, 5000.0),
+    "nu_ll": (0.5, 3.0),
+    "phi0_tl": (-1.0, 1.0),
+    "k_tl": (0.0, 5000.0),
+    "k_tl_plus": (0.0, 5000.0),
+    "k_tl_minus": (0.0, 50000.0),
+    "nu_tl": (0.5, 12.0),
+    "nu_tl_plus": (0.5, 12.0),
+    "nu_tl_minus": (0.5, 12.0),
+}
+#: Generic starting values of the structure optimization (not the paper's optima).
+PARAMETER_START: dict[str, float] = {
+    "k_ll": 500.0,
+    "nu_ll": 1.0,
+    "phi0_tl": 0.2,
+    "k_tl": 100.0,
+    "k_tl_plus": 100.0,
+    "k_tl_minus": 100.0,
+    "nu_tl": 1.0,
+    "nu_tl_plus": 1.0,
+    "nu_tl_minus": 1.0,
+}
+
+
+@dataclass(frozen=True)
+class Topology:
+    """One row of Table 3.
+
+    Attributes:
+        name: CLI name, e.g. ``lin-ll``.
+        label: The paper's label, e.g. ``lin. l_l``.
+        parameters: Names of the optimized parameters beta.
+        paper_beta: The paper's optimal beta (paper conventions: phi_0 in paper angles).
+        paper_cost: The paper's mean cost of transport.
+    """
+
+    name: str
+    label: str
+    parameters: tuple[str, ...]
+    paper_beta: dict[str, float] = field(default_factory=dict)
+    paper_cost: float = math.nan
+
+    @property
+    def lower(self) -> np.ndarray:
+        """Lower bounds of beta."""
+        return np.array([PARAMETER_BOUNDS[p][0] for p in self.parameters])
+
+    @property
+    def upper(self) -> np.ndarray:
+        """Upper bounds of beta."""
+        return np.array([PARAMETER_BOUNDS[p][1] for p in self.parameters])
+
+    def start(self) -> np.ndarray:
+        """Generic starting beta."""
+        return np.array([PARAMETER_START[p] for p in self.parameters])
+
+    def validate(self, beta: np.ndarray) -> np.ndarray:
+        """Check a beta vector against the bounds (clear error otherwise)."""
+        beta = np.asarray(beta, dtype=float)
+        if beta.shape != (len(self.parameters),):
+            raise ConfigError(
+                f"{self.name}.beta",
+                beta.tolist(),
+                f"{len(self.parameters)} values for {list(self.parameters)}",
+            )
+        for name, value, lo, hi in zip(self.parameters, beta, self.lower, self.upper, strict=True):
+            if not (np.isfinite(value) and lo <= value <= hi):
+                raise ConfigError(name, float(value), f"a value in [{lo:g}, {hi:g}]")
+        return beta
+
+    def couplings(self, beta: np.ndarray) -> tuple[ElasticCoupling, ...]:
+        """The elastic couplings of this topology for parameters beta."""
+        b = dict(zip(self.parameters, np.asarray(beta, dtype=float).tolist(), strict=True))
+        out = []
+        if "k_ll" in b:
+            nu = b.get("nu_ll", 1.0)
+            out.append(ElasticCoupling("leg_leg", PowerLawSpring.symmetric(b["k_ll"], nu)))
+        if "phi0_tl" in b:
+            k_plus = b.get("k_tl_plus", b.get("k_tl", 0.0))
+            k_minus = b.get("k_tl_minus", b.get("k_tl", 0.0))
+            nu_plus = b.get("nu_tl_plus", b.get("nu_tl", 1.0))
+            nu_minus = b.get("nu_tl_minus", b.get("nu_tl", 1.0))
+            spring = PowerLawSpring(k_plus, k_minus, nu_plus, nu_minus, b["phi0_tl"])
+            out.append(ElasticCoupling("trunk_leg", spring))
+        return tuple(out)
+
+
+def _tl(phi0: float) -> float:
+    return phi0 - math.pi
+
+
+TOPOLOGIES: dict[str, Topology] = {
+    t.name: t
+    for t in [
+        Topology("none", "w/o", (), {}, 0.1173),
+        Topology("lin-ll", "lin. l_l", ("k_ll",), {"k_ll": 940.0}, 0.0509),
+        Topology(
+            "nlin-ll", "nlin. l_l", ("k_ll", "nu_ll"), {"k_ll": 864.0, "nu_ll": 0.93}, 0.0509
+        ),
+        Topology(
+            "lin-tl",
+            "lin. t_l",
+            ("phi0_tl", "k_tl"),
+            {"phi0_tl": _tl(3.42), "k_tl": 201.0},
+            0.1051,
+        ),
+        Topology(
+            "nlin-tl",
+            "nlin. t_l",
+            ("phi0_tl", "k_tl", "nu_tl"),
+            {"phi0_tl": _tl(3.40), "k_tl": 3390.0, "nu_tl": 7.20},
+            0.0696,
+        ),
+        Topology(
+            "2lin-tl",
+            "2lin. t_l",
+            ("phi0_tl", "k_tl_plus", "k_tl_minus"),
+            {"phi0_tl": _tl(3.81), "k_tl_plus": 61.8, "k_tl_minus": 1820.0},
+            0.0769,
+        ),
+        Topology(
+            "2nlin-tl",
+            "2nlin. t_l",
+            ("phi0_tl", "k_tl_plus", "k_tl_minus", "nu_tl_plus", "nu_tl_minus"),
+            {
+                "phi0_tl": _tl(3.40),
+                "k_tl_plus": 3590.0,
+                "k_tl_minus": 3390.0,
+                "nu_tl_plus": 7.20,
+                "nu_tl_minus": 8.64,
+            },
+            0.0691,
+        ),
+        Topology(
+            "lin-ll+tl",
+            "lin. l_l + t_l",
+            ("k_ll", "phi0_tl", "k_tl"),
+            {"k_ll": 883.0, "phi0_tl": _tl(3.15), "k_tl": 26.9},
+            0.0506,
+        ),
+        Topology(
+            "nlin-ll+tl",
+            "nlin. l_l + t_l",
+            ("k_ll", "nu_ll", "phi0_tl", "k_tl", "nu_tl"),
+            {"k_ll": 883.0, "nu_ll": 0.99, "phi0_tl": _tl(3.13), "k_tl": 37.0, "nu_tl": 1.85},
+            0.0506,
+        ),
+        Topology(
+            "2lin-ll+tl",
+            "2lin. l_l + t_l",
+            ("k_ll", "phi0_tl", "k_tl_plus", "k_tl_minus"),
+            {"k_ll": 814.0, "phi0_tl": _tl(3.86), "k_tl_plus": 1.37, "k_tl_minus": 1520.0},
+            0.0498,
+        ),
+        Topology(
+            "2nlin-ll+tl",
+            "2nlin. l_l + t_l",
+            ("k_ll", "nu_ll", "phi0_tl", "k_tl_plus", "k_tl_minus", "nu_tl_plus", "nu_tl_minus"),
+            {
+                "k_ll": 814.0,
+                "nu_ll": 0.98,
+                "phi0_tl": _tl(3.86),
+                "k_tl_plus": 14.9,
+                "k_tl_minus": 37800.0,
+                "nu_tl_plus": 11.6,
+                "nu_tl_minus": 2.31,
+            },
+            0.0490,
+        ),
+    ]
+}
+
+
+def get_topology(name: str) -> Topology:
+    """Look up a topology by CLI name (clear error with a suggestion otherwise)."""
+    if name not in TOPOLOGIES:
+        raise ConfigError("topology", name, f"one of {list(TOPOLOGIES)}", TOPOLOGIES)
+    return TOPOLOGIES[name]

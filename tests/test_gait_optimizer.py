@@ -1,0 +1,74 @@
+"""Single-speed gait optimization: converges to verified, feasible gaits."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from hzd import GaitEvaluator, ModelSettings
+from optim.exceptions import ConfigError
+from optim.gait_optimizer import OptimizerOptions, optimize_gait
+from optim.gait_problem import GaitProblem
+from optim.initial_guess import initial_guess
+from robot import ElasticCoupling, PowerLawSpring
+
+
+@pytest.fixture(scope="module")
+def evaluator(biped):
+    return GaitEvaluator(biped)
+
+
+def test_optimization_converges_to_feasible_gait(evaluator):
+    result = optimize_gait(evaluator, 1.0)
+    assert result.success, result.message
+    e = result.evaluation
+    assert e.feasible and result.max_violation() <= 1e-5
+    assert abs(e.speed - 1.0) < 1e-6, f"speed constraint: {e.speed}"
+    assert abs(e.constraints["contact_closing"]) < 1e-6
+    # better than the built-in starting gait, and plausible (paper Fig. 18: c_T ~ 0.06)
+    start = evaluator.evaluate(initial_guess(evaluator, 1.0), 1.0)
+    assert result.cost_of_transport < 0.8 * start.cost_of_transport
+    assert 0.03 < result.cost_of_transport < 0.1
+    # re-evaluating the returned parameters gives the same numbers
+    again = evaluator.evaluate(result.params, 1.0)
+    assert_allclose(again.cost_of_transport, result.cost_of_transport, rtol=1e-12)
+
+
+def test_warm_start_with_leg_spring(biped, evaluator):
+    spring = ModelSettings(couplings=(ElasticCoupling("leg_leg", PowerLawSpring.symmetric(900)),))
+    stiff = GaitEvaluator(biped, spring)
+    previous = optimize_gait(stiff, 1.2)
+    assert previous.success, previous.message
+    warm = optimize_gait(stiff, 1.3, initial=previous.params)
+    assert warm.success, warm.message
+    assert abs(warm.evaluation.speed - 1.3) < 1e-6
+    # the spring lowers the cost of transport at this speed
+    assert warm.cost_of_transport < optimize_gait(evaluator, 1.3).cost_of_transport
+
+
+def test_unreachable_speed_is_not_reported_as_success(evaluator):
+    result = optimize_gait(evaluator, 4.5, options=OptimizerOptions(max_iterations=15))
+    assert not result.success
+    assert "no feasible gait" in result.message and "speed" in result.message
+
+
+def test_finite_difference_gradient_matches_central_differences(evaluator):
+    problem = GaitProblem(evaluator, 1.0, fd_step=1e-7)
+    x = initial_guess(evaluator, 1.0).free_vector()
+    gradient, d_eq, _ = problem.derivatives(x)
+    for i in (0, 5, len(x) - 1):
+        e = np.zeros_like(x)
+        e[i] = 1e-5
+        central = (problem.value(x + e).objective - problem.value(x - e).objective) / 2e-5
+        assert_allclose(gradient[i], central, rtol=1e-3, atol=1e-6)
+        speed = (problem.value(x + e).equality[0] - problem.value(x - e).equality[0]) / 2e-5
+        assert_allclose(d_eq[0, i], speed, rtol=1e-3, atol=1e-6)
+
+
+@pytest.mark.parametrize(
+    "kwargs", [{"method": "Nelder"}, {"max_iterations": 0}, {"ftol": -1.0}, {"multistart": -2}]
+)
+def test_bad_options(kwargs):
+    with pytest.raises(ConfigError):
+        OptimizerOptions(**kwargs)

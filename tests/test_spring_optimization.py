@@ -1,0 +1,199 @@
+"""Pattern search, spring optimization, checkpoint/resume, executors and run configs."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from biped.cli import main
+from optim.checkpoint import Checkpoint
+from optim.exceptions import CheckpointError, ConfigError
+from optim.executors import make_executor
+from optim.gait_optimizer import OptimizerOptions
+from optim.pattern_search import pattern_search
+from optim.run_config import config_from_mapping, load_config
+from optim.run_settings import RunSettings
+from optim.spring_optimizer import SpeedGrid, optimize_springs
+from optim.spring_topologies import TOPOLOGIES, get_topology
+
+FAST = RunSettings(n_theta=101, optimizer=OptimizerOptions(max_iterations=80))
+SPEEDS = (0.8, 1.2)
+
+
+def test_pattern_search_finds_known_minimum():
+    target = np.array([0.3, -1.4, 2.0])
+
+    def f(points):
+        return [float(np.sum((p - target) ** 2 * [1.0, 3.0, 0.5])) for p in points]
+
+    result = pattern_search(f, np.zeros(3), [-2, -2, -2], [3, 3, 3], mesh=0.25, tol_mesh=1e-6)
+    assert result.success
+    assert_allclose(result.x, target, atol=2e-5)
+    assert result.value < 1e-9
+
+
+def test_pattern_search_respects_bounds_and_tolerance():
+    def f(points):
+        return [float((p[0] - 5.0) ** 2) for p in points]  # minimum outside the box
+
+    result = pattern_search(f, np.array([0.5]), [0.0], [1.0], tol_mesh=1e-4)
+    assert 0.999 <= result.x[0] <= 1.0 and result.mesh < 1e-4
+    with pytest.raises(ConfigError, match="tol_mesh"):
+        pattern_search(f, np.array([0.5]), [0.0], [1.0], tol_mesh=0.0)
+
+
+def test_topologies_of_table3():
+    assert len(TOPOLOGIES) == 11
+    couplings = get_topology("2nlin-ll+tl").couplings(np.array([800, 1.0, 0.7, 15, 3e4, 11, 2]))
+    assert [c.kind for c in couplings] == ["leg_leg", "trunk_leg"]
+    assert couplings[1].spring.k_minus == 3e4 and couplings[1].spring.nu_plus == 11
+    with pytest.raises(ConfigError, match="did you mean 'lin-ll'"):
+        get_topology("lin_ll")
+    with pytest.raises(ConfigError, match="k_ll"):
+        get_topology("lin-ll").validate(np.array([-5.0]))
+
+
+@pytest.fixture(scope="module")
+def uninterrupted():
+    return optimize_springs(
+        get_topology("lin-ll"), FAST, SPEEDS, np.array([600.0]), tol_mesh=0.03, mesh=0.1
+    )
+
+
+def test_spring_search_improves_and_verifies(uninterrupted):
+    r = uninterrupted
+    assert r.success, r.message
+    assert all(g.success for g in r.gaits.values())
+    start = r.history[0][1]
+    assert r.mean_cost_of_transport <= start
+    assert r.beta["k_ll"] != 600.0  # it moved
+    assert_allclose(
+        r.mean_cost_of_transport, np.mean([g.cost_of_transport for g in r.gaits.values()])
+    )
+
+
+def test_resume_redoes_no_finished_solve(tmp_path, uninterrupted):
+    path = tmp_path / "run.checkpoint.jsonl"
+    identity = {"case": "resume-test"}
+    calls = {"n": 0}
+
+    def stop_after_five(_line):
+        calls["n"] += 1
+        if calls["n"] == 5:
+            raise KeyboardInterrupt
+
+    with pytest.raises(KeyboardInterrupt):
+        optimize_springs(
+            get_topology("lin-ll"),
+            FAST,
+            SPEEDS,
+            np.array([600.0]),
+            tol_mesh=0.03,
+            mesh=0.1,
+            checkpoint=Checkpoint(path, identity),
+            progress=stop_after_five,
+        )
+    lines = path.read_text().splitlines()
+    assert len(lines) == 1 + 5  # identity + five finished solves, written through
+    with open(path, "a") as handle:
+        handle.write('{"key": "half a line')  # a kill in the middle of a write
+    with pytest.raises(CheckpointError, match="pass --resume"):
+        Checkpoint(path, identity)
+    resumed_checkpoint = Checkpoint(path, identity, resume=True)
+    assert resumed_checkpoint.loaded == 5
+    resumed = optimize_springs(
+        get_topology("lin-ll"),
+        FAST,
+        SPEEDS,
+        np.array([600.0]),
+        tol_mesh=0.03,
+        mesh=0.1,
+        checkpoint=resumed_checkpoint,
+    )
+    assert resumed.resumed_solves == 5
+    assert resumed.inner_solves + 5 == uninterrupted.inner_solves
+    assert resumed.beta == uninterrupted.beta
+    assert_allclose(
+        resumed.mean_cost_of_transport, uninterrupted.mean_cost_of_transport, rtol=1e-12
+    )
+    with pytest.raises(CheckpointError, match="different run"):
+        Checkpoint(path, {"case": "other"}, resume=True)
+
+
+def test_dask_cluster_and_process_pool_agree():
+    distributed = pytest.importorskip("distributed")
+    topology = get_topology("lin-ll")
+    betas = [np.array([500.0]), np.array([900.0])]
+    with make_executor(workers=2) as pool:
+        local = SpeedGrid(topology, FAST, SPEEDS, pool).solve(betas, None)
+    with distributed.LocalCluster(
+        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+    ) as cluster, make_executor(scheduler=cluster.scheduler_address) as client:
+        remote = SpeedGrid(topology, FAST, SPEEDS, client).solve(betas, None)
+    for a, b in zip(local, remote, strict=True):
+        for v in SPEEDS:
+            assert a[v].success == b[v].success
+            assert a[v].cost_of_transport == b[v].cost_of_transport
+            assert a[v].alpha == b[v].alpha
+
+
+def test_unreachable_scheduler_fails_fast():
+    with pytest.raises(ConfigError, match="no Dask scheduler"):
+        with make_executor(scheduler="tcp://127.0.0.1:9", timeout=1.0):
+            pass
+
+
+def test_config_validation(tmp_path):
+    with pytest.raises(ConfigError, match="did you mean 'speeds'"):
+        config_from_mapping({"speds": [1.0]})
+    with pytest.raises(ConfigError, match=r"\(0, 5\)"):
+        config_from_mapping({"speeds": [0.5, 6.0]})
+    with pytest.raises(ConfigError, match="at least one"):
+        config_from_mapping({"speeds": []})
+    with pytest.raises(ConfigError, match="k_ll"):
+        config_from_mapping({"topology": "lin-ll", "beta": {"k_ll": -10.0}})
+    with pytest.raises(ConfigError, match="tol_mesh"):
+        config_from_mapping({"tol_mesh": 0.0})
+    with pytest.raises(ConfigError, match="optimizer.ftoll"):
+        config_from_mapping({"optimizer": {"ftoll": 1e-6}})
+    bad = tmp_path / "bad.toml"
+    bad.write_text("speeds = [1.0,\n")
+    with pytest.raises(ConfigError, match="malformed TOML"):
+        load_config(bad)
+    good = tmp_path / "good.toml"
+    good.write_text(
+        'topology = "lin-ll"\nspeeds = [1.0]\nout = "res"\n[beta]\nk_ll = 800.0\n'
+        "[optimizer]\nmax_iterations = 50\n"
+    )
+    config = load_config(good)
+    assert config.beta_vector().tolist() == [800.0] and config.optimizer.max_iterations == 50
+    assert config.out == str(tmp_path / "res")
+
+
+@pytest.mark.parametrize(
+    "argv,message",
+    [
+        (["springs", "--topology", "nope"], "topology"),
+        (["springs", "--topology", "lin-ll", "--speeds", "7"], "speed"),
+        (["optimize", "--speed", "-1"], "speed"),
+        (["springs", "--topology", "lin-ll", "--beta", "k_ll=-3"], "k_ll"),
+        (["springs", "--tol-mesh", "-1"], "tol_mesh"),
+    ],
+)
+def test_cli_bad_configs_exit_2(argv, message, capsys, tmp_path):
+    assert main([*argv, "--out", str(tmp_path / "o")]) == 2
+    err = capsys.readouterr().err
+    assert err.startswith("biped: error:") and message in err
+
+
+def test_cli_optimize_writes_verified_gait(tmp_path, capsys):
+    out = tmp_path / "gait.json"
+    assert main(["optimize", "--speed", "1.0", "--out", str(out), "--n-theta", "201"]) == 0
+    data = json.loads(out.read_text())
+    assert data["checks"]["reevaluation"]["feasible"] is True
+    assert data["checks"]["simulation"]["success"] is True
+    assert data["checks"]["simulation"]["relative_error_step_time"] < 1e-3
+    assert abs(data["metrics"]["speed"] - 1.0) < 1e-6
