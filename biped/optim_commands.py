@@ -127,10 +127,11 @@ def run_optimize(args: argparse.Namespace) -> int:
     )
     sim = checks.get("simulation")
     if sim is not None:
+        verdict = "OK" if sim["success"] else "FAILED " + sim["reason"]
         print(
-            f"  full-order simulation ({len(sim['steps'])} steps): "
-            f"{'OK' if sim['success'] else 'FAILED ' + sim['reason']}, step time error "
-            f"{sim['relative_error_step_time']:.1e}, L1- error {sim['relative_error_L1_minus']:.1e}"
+            f"  full-order simulation ({len(sim['steps'])} steps): {verdict}, step time error "
+            f"{sim['relative_error_step_time']:.1e}, "
+            f"L1- error {sim['relative_error_L1_minus']:.1e}"
         )
     return 0 if result.success and (sim is None or sim["success"]) else 1
 

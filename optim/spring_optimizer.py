@@ -117,7 +117,7 @@ class SpeedGrid:
                     )
                 )
         results: dict[str, InnerResult] = {}
-        pending = []
+        pending: list[InnerTask] = []
         for task in tasks:
             done = self.checkpoint.get(task.key)
             if done is not None:

@@ -129,9 +129,12 @@ def test_dask_cluster_and_process_pool_agree():
     betas = [np.array([500.0]), np.array([900.0])]
     with make_executor(workers=2) as pool:
         local = SpeedGrid(topology, FAST, SPEEDS, pool).solve(betas, None)
-    with distributed.LocalCluster(
-        n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
-    ) as cluster, make_executor(scheduler=cluster.scheduler_address) as client:
+    with (
+        distributed.LocalCluster(
+            n_workers=2, threads_per_worker=1, processes=True, dashboard_address=None
+        ) as cluster,
+        make_executor(scheduler=cluster.scheduler_address) as client,
+    ):
         remote = SpeedGrid(topology, FAST, SPEEDS, client).solve(betas, None)
     for a, b in zip(local, remote, strict=True):
         for v in SPEEDS:
@@ -141,9 +144,11 @@ def test_dask_cluster_and_process_pool_agree():
 
 
 def test_unreachable_scheduler_fails_fast():
-    with pytest.raises(ConfigError, match="no Dask scheduler"):
-        with make_executor(scheduler="tcp://127.0.0.1:9", timeout=1.0):
-            pass
+    with (
+        pytest.raises(ConfigError, match="no Dask scheduler"),
+        make_executor(scheduler="tcp://127.0.0.1:9", timeout=1.0),
+    ):
+        pass
 
 
 def test_config_validation(tmp_path):
@@ -157,7 +162,7 @@ def test_config_validation(tmp_path):
         config_from_mapping({"topology": "lin-ll", "beta": {"k_ll": -10.0}})
     with pytest.raises(ConfigError, match="tol_mesh"):
         config_from_mapping({"tol_mesh": 0.0})
-    with pytest.raises(ConfigError, match="optimizer.ftoll"):
+    with pytest.raises(ConfigError, match=r"optimizer\.ftoll"):
         config_from_mapping({"optimizer": {"ftoll": 1e-6}})
     bad = tmp_path / "bad.toml"
     bad.write_text("speeds = [1.0,\n")
