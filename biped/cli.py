@@ -49,13 +49,14 @@ def _run_info(args: argparse.Namespace) -> int:
 def _add_demo(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser("demo", help="the main job on the local default (make demo)")
     parser.add_argument("--out", default="out/demo", help="output directory")
+    parser.add_argument("--workers", type=int, help="local worker processes (all cores)")
     parser.set_defaults(handler=_run_demo)
 
 
 def _run_demo(args: argparse.Namespace) -> int:
     from biped.demo import run_demo
 
-    return run_demo(args.out)
+    return run_demo(args.out, args.workers)
 
 
 def build_parser() -> argparse.ArgumentParser:

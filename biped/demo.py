@@ -1,44 +1,95 @@
-"""The main job of ``make demo`` on the embedded local default.
+"""The main job of ``make demo`` on the embedded local default (a local process pool).
 
-Loads the bundled robot and prints its model with the physics self-check, then evaluates a
-simple symmetric gait by HZD quadrature and confirms it with the full-order simulation.
-Outputs (atomically written) go below ``OUT``.
+1. Loads the bundled robot and prints its model with the physics self-check.
+2. The paper's headline comparison at reduced but honest scale: the motion optimized at the
+   ten speeds 0.4, ..., 2.2 m/s without spring and with a linear leg-leg spring fixed at
+   ``DEMO_K_LL`` (the optimum our ``biped springs --topology lin-ll`` found; the paper's is
+   940 N m/rad), every gait re-evaluated, the mean c_T of both beside the paper's.
+3. One optimized gait checked by the full-order simulation.
+Outputs (written atomically) go below ``OUT``: robot.json, summary.json, gaits/*.json.
 """
 
 from __future__ import annotations
 
+import time
 from pathlib import Path
 
-from biped.gait_commands import simulation_report
+import numpy as np
+
+from biped.optim_commands import verification
 from biped.report import format_summary, robot_summary
-from hzd import GaitCase, ModelSettings, symmetric_gait, write_json_atomic
+from hzd import GaitCase, write_json_atomic
+from optim.executors import make_executor
+from optim.run_settings import PAPER_SPEEDS, RunSettings
+from optim.spring_optimizer import SpeedGrid, mean_cost
+from optim.spring_topologies import get_topology
 from robot import load_biped
 
+#: Leg-leg stiffness used by the demo [N m/rad]: our pattern-search optimum (README).
+DEMO_K_LL = 928.0
 
-def run_demo(out: str) -> int:
+
+def run_demo(out: str, workers: int | None = None) -> int:
     """Run the demo and write its outputs below ``out``; returns the exit code."""
     folder = Path(out)
+    started = time.perf_counter()
     summary = robot_summary("bauer2015")
     print(format_summary(summary))
     write_json_atomic(folder / "robot.json", summary)
 
+    settings = RunSettings()
+    rows = {}
+    with make_executor(workers=workers) as executor:
+        for name, beta in (("none", np.array([])), ("lin-ll", np.array([DEMO_K_LL]))):
+            grid = SpeedGrid(get_topology(name), settings, PAPER_SPEEDS, executor)
+            rows[name] = grid.first_gaits(beta)
     biped = load_biped("bauer2015")
-    case = GaitCase("bauer2015", biped, symmetric_gait(biped, 0.2, -0.1), ModelSettings())
-    evaluation = case.evaluate()
-    run = case.simulate(steps=3, evaluation=evaluation)
-    report = simulation_report(case, run, evaluation.metrics())
-    case.save(folder / "reference_gait.json", evaluation, checks={"simulation": report})
-    print(
-        f"\nreference gait (symmetric, not optimized): speed {evaluation.speed:.3f} m/s, "
-        f"c_T {evaluation.cost_of_transport:.4f}, Floquet multiplier "
-        f"{evaluation.floquet_multiplier:.3f}, feasible {evaluation.feasible}"
+    print(f"\nspeed [m/s]   c_T w/o spring   c_T lin. l_l (k = {DEMO_K_LL:.0f} N m/rad)")
+    for v in PAPER_SPEEDS:
+        a, b = rows["none"][v], rows["lin-ll"][v]
+        print(f"   {v:4.1f}        {a.cost_of_transport:8.4f}         {b.cost_of_transport:8.4f}")
+    mean_without, mean_with = mean_cost(rows["none"]), mean_cost(rows["lin-ll"])
+    saving = 1.0 - mean_with / mean_without
+    print(f"   mean        {mean_without:8.4f}         {mean_with:8.4f}   saving {saving:.1%}")
+    print(f"   paper       {0.1173:8.4f}         {0.0509:8.4f}   saving {0.566:.1%}")
+
+    files = {}
+    for name, gaits in rows.items():
+        topology = get_topology(name)
+        beta = np.array([DEMO_K_LL]) if name == "lin-ll" else np.array([])
+        model = settings.model_settings(topology.couplings(beta))
+        for v, result in gaits.items():
+            case = GaitCase("bauer2015", biped, result.params(), model, v)
+            path = folder / "gaits" / f"{name}_v{v:.1f}.json"
+            steps = 2 if abs(v - 1.2) < 1e-9 else 0
+            checks = verification(case, steps)
+            case.save(path, case.evaluate(), checks)
+            files[f"{name}@{v:g}"] = str(path)
+            if steps:
+                sim = checks["simulation"]
+                print(
+                    f"\nfull-order check of {path.name}: {'OK' if sim['success'] else 'FAILED'}"
+                    f", step time error {sim['relative_error_step_time']:.1e}, L1- error "
+                    f"{sim['relative_error_L1_minus']:.1e}"
+                )
+    all_ok = all(r.success for g in rows.values() for r in g.values())
+    write_json_atomic(
+        folder / "summary.json",
+        {
+            "k_ll": DEMO_K_LL,
+            "speeds": list(PAPER_SPEEDS),
+            "cost_of_transport": {
+                n: [rows[n][v].cost_of_transport for v in PAPER_SPEEDS] for n in rows
+            },
+            "mean_cost_of_transport": {"none": mean_without, "lin-ll": mean_with},
+            "paper": {"none": 0.1173, "lin-ll": 0.0509},
+            "all_verified": all_ok,
+            "gait_files": files,
+            "wall_time": time.perf_counter() - started,
+        },
     )
-    last = run.steps[-1]
     print(
-        f"full-order simulation, {len(run.steps)} steps: step time {last.step_time:.6f} s "
-        f"(HZD {evaluation.step_time:.6f}), L1- {last.L1_minus:.5f} "
-        f"(HZD {evaluation.L1_minus:.5f}), {'OK' if run.success else run.reason}"
+        f"wrote {folder}/robot.json, summary.json and {len(files)} gait files "
+        f"in {time.perf_counter() - started:.0f} s"
     )
-    print(f"wrote {folder / 'robot.json'} and {folder / 'reference_gait.json'}")
-    ok = summary["consistency"]["success"] and evaluation.feasible and run.success
-    return 0 if ok else 1
+    return 0 if summary["consistency"]["success"] and all_ok else 1
