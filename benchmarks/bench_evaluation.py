@@ -39,8 +39,9 @@ def main() -> None:
     params = symmetric_gait(biped, 0.2, -0.1)
     reference = ClosedFormGait(ThreeLink(), n_theta=401)
     ours = per_call(lambda: evaluator.evaluate(params))
-    closed = per_call(lambda: reference.evaluate(params.alpha, params.theta_minus,
-                                                 params.theta_plus))  # fmt: skip
+    closed = per_call(
+        lambda: reference.evaluate(params.alpha, params.theta_minus, params.theta_plus)
+    )
     e = evaluator.evaluate(params)
     batch = [params] * 22  # a finite-difference sweep of the 21 free parameters
     batched = per_call(lambda: evaluator.evaluate_batch(batch), repeats=5, number=20) / 22

@@ -18,9 +18,14 @@ from optim.executors import make_executor
 from optim.gait_optimizer import optimize_gait
 from optim.inner_solve import InnerResult
 from optim.run_config import RunConfig, config_from_mapping, load_config
-from optim.spring_optimizer import SpringOptimizationResult, optimize_springs, print_progress
+from optim.spring_optimizer import ProgressReporter, SpringOptimizationResult, optimize_springs
 from optim.spring_topologies import TOPOLOGIES, get_topology
 from robot import load_biped
+
+
+def args_beta(args: argparse.Namespace) -> list[str]:
+    """The ``--beta NAME=VALUE`` options given."""
+    return list(getattr(args, "beta", None) or [])
 
 
 def _config(args: argparse.Namespace, **fixed: Any) -> RunConfig:
@@ -49,7 +54,7 @@ def _config(args: argparse.Namespace, **fixed: Any) -> RunConfig:
     if getattr(args, "resume", False):
         given["resume"] = True
     beta = dict(base.beta)
-    for item in getattr(args, "beta", None) or []:
+    for item in args_beta(args):
         name, _, value = item.partition("=")
         try:
             beta[name] = float(value)
@@ -57,7 +62,9 @@ def _config(args: argparse.Namespace, **fixed: Any) -> RunConfig:
             from optim.exceptions import ConfigError
 
             raise ConfigError(f"beta.{name}", value, "NAME=VALUE with a number") from None
-    if beta:
+    if "topology" in given and given["topology"] != base.topology and not args_beta(args):
+        beta = {}  # the config's spring parameters belong to its own topology
+    if beta != base.beta:
         given["beta"] = beta
     optimizer = {}
     for key in ("method", "multistart"):
@@ -151,19 +158,35 @@ def spring_run(
         "mesh": config.mesh,
     }
     checkpoint = Checkpoint(folder / f"{topology.name}.checkpoint.jsonl", identity, config.resume)
-    with make_executor(config.scheduler, config.workers) as executor:
-        result = optimize_springs(
-            topology,
-            config.settings(),
-            config.speeds,
-            config.beta_vector(),
-            config.tol_mesh,
-            config.mesh,
-            config.max_polls,
-            executor,
-            checkpoint,
-            print_progress,
+    progress = ProgressReporter(f"{topology.name}: inner solves")
+    try:
+        with make_executor(config.scheduler, config.workers) as executor:
+            result = optimize_springs(
+                topology,
+                config.settings(),
+                config.speeds,
+                config.beta_vector(),
+                config.tol_mesh,
+                config.mesh,
+                config.max_polls,
+                executor,
+                checkpoint,
+                progress,
+            )
+    except KeyboardInterrupt:
+        write_json_atomic(
+            folder / f"springs_{topology.name}.partial.json",
+            {
+                "topology": topology.name,
+                "interrupted": True,
+                "finished_inner_solves": len(checkpoint.results),
+                "checkpoint": str(checkpoint.path),
+                "resume": "run the same command again with --resume",
+            },
         )
+        raise
+    finally:
+        progress.close()
     data = result.to_dict()
     data["settings"] = identity
     gaits = {}

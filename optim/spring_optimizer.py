@@ -266,6 +266,33 @@ def optimize_springs(
     )
 
 
+class ProgressReporter:
+    """Progress of long runs: a tqdm bar on a terminal, plain status lines otherwise.
+
+    Call it with one status line per finished inner solve or accepted center.
+    """
+
+    def __init__(self, description: str = "inner solves") -> None:
+        self._bar = None
+        if sys.stderr.isatty():
+            from tqdm import tqdm
+
+            self._bar = tqdm(desc=description, unit="solve", file=sys.stderr)
+
+    def __call__(self, line: str) -> None:
+        if self._bar is None:
+            print(line, file=sys.stderr, flush=True)
+        elif "center" in line:
+            self._bar.set_postfix_str(line.split(": ", 1)[-1])
+        else:
+            self._bar.update(1)
+
+    def close(self) -> None:
+        """Finish the bar (if any)."""
+        if self._bar is not None:
+            self._bar.close()
+
+
 def print_progress(line: str) -> None:
-    """Default progress reporter: one status line on stderr."""
+    """Plain progress reporter: one status line on stderr."""
     print(line, file=sys.stderr, flush=True)
