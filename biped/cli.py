@@ -67,9 +67,15 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--debug", action="store_true", help="show tracebacks of errors")
     subparsers = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    from biped import gait_commands, optim_commands
+    from biped import gait_commands, optim_commands, viz_commands
 
-    for add in (_add_info, _add_demo, gait_commands.add_commands, optim_commands.add_commands):
+    for add in (
+        _add_info,
+        _add_demo,
+        gait_commands.add_commands,
+        optim_commands.add_commands,
+        viz_commands.add_commands,
+    ):
         add(subparsers)
     return parser
 

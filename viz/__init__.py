@@ -1,0 +1,14 @@
+"""Visualization layer: standalone meshcat HTML of robots and gaits. Reads results only."""
+
+from viz.gait_playback import orbit_playback, simulation_playback
+from viz.playback import read_commands, read_meta, show_html
+from viz.robot_scene import RobotScene
+
+__all__ = [
+    "RobotScene",
+    "orbit_playback",
+    "read_commands",
+    "read_meta",
+    "show_html",
+    "simulation_playback",
+]

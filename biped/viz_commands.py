@@ -1,0 +1,69 @@
+"""``biped replay`` and ``biped show``: standalone meshcat HTML of gaits and robots."""
+
+from __future__ import annotations
+
+import argparse
+
+import numpy as np
+
+from hzd import GaitCase, InvalidGaitError
+from robot import PlanarBiped, RobotError
+from viz import orbit_playback, show_html, simulation_playback
+
+
+def run_replay(args: argparse.Namespace) -> int:
+    """Animate a gait file: the ideal orbit, or the full-order simulation of a perturbed start."""
+    case = GaitCase.from_file(args.gait)
+    evaluation = case.evaluate()
+    if not evaluation.orbit_exists:
+        raise InvalidGaitError(args.gait, "no periodic orbit", "; ".join(evaluation.reasons))
+    if args.from_simulation:
+        run = case.simulate(args.steps, args.perturb, evaluation)
+        path = simulation_playback(case, run, args.html, trace=not args.no_trace)
+        note = f"full-order simulation, L1+ perturbed {args.perturb:+g}: " + (
+            "OK" if run.success else run.reason or "contact violated"
+        )
+    else:
+        path = orbit_playback(case, evaluation, args.steps, args.html, trace=not args.no_trace)
+        note = "periodic orbit"
+    print(f"wrote {path} ({args.steps} steps, {note}); open it in a browser, no server needed")
+    return 0
+
+
+def run_show(args: argparse.Namespace) -> int:
+    """Render any robot; say whether it can be used for gaits."""
+    q = np.array(args.q, dtype=float) if args.q else None
+    path = show_html(args.robot, args.html, q)
+    try:
+        PlanarBiped.from_urdf(args.robot)
+        verdict = "a planar point-foot biped: usable for gaits"
+    except RobotError as error:
+        verdict = f"shown, but not usable for gaits: {error}"
+    print(f"wrote {path}; {verdict}")
+    return 0
+
+
+def add_commands(subparsers: argparse._SubParsersAction) -> None:
+    """Register ``replay`` and ``show``."""
+    replay = subparsers.add_parser("replay", help="animate a gait to a standalone HTML file")
+    replay.add_argument("gait", help="gait file (JSON)")
+    replay.add_argument("--steps", type=int, default=4, help="consecutive steps (default 4)")
+    replay.add_argument("--html", default="gait.html", help="output HTML file")
+    replay.add_argument(
+        "--from-simulation",
+        action="store_true",
+        help="replay the full-order simulation instead of the ideal orbit",
+    )
+    replay.add_argument(
+        "--perturb",
+        type=float,
+        default=0.0,
+        help="relative L1 perturbation of the simulated start",
+    )
+    replay.add_argument("--no-trace", action="store_true", help="no hip and feet traces")
+    replay.set_defaults(handler=run_replay)
+    show = subparsers.add_parser("show", help="render a robot (any URDF) to HTML")
+    show.add_argument("robot", help="bundled name, URDF path or example-robot-data name")
+    show.add_argument("--html", default="robot.html", help="output HTML file")
+    show.add_argument("--q", type=float, nargs="+", help="configuration (default neutral)")
+    show.set_defaults(handler=run_show)

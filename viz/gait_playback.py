@@ -1,0 +1,110 @@
+"""Gait playback: consecutive steps of a gait (ideal orbit or full-order simulation)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+
+from hzd import GaitCase, GaitEvaluation, SimulationResult
+from viz.playback import animation_html
+from viz.robot_scene import RobotScene
+
+
+def _full(case: GaitCase, q: np.ndarray, swapped: bool, stance_x: float) -> np.ndarray:
+    """Full configuration with the step's stance foot at (stance_x, 0)."""
+    biped = case.biped
+    d = biped.description
+    q_model = q[list(d.swap)] if swapped else q
+    q_full = biped.full_configuration(q_model)
+    foot = biped.frame_position(q_full, biped.foot_frame_ids[1 if swapped else 0])
+    q_full[biped.base_x_index] += stance_x - foot[0]
+    q_full[biped.base_z_index] -= foot[1]
+    return q_full
+
+
+def _frames(
+    case: GaitCase,
+    step_times: list[np.ndarray],
+    step_states: list[np.ndarray],
+    stance_x: list[float],
+    fps: float,
+) -> tuple[list[np.ndarray], dict[str, np.ndarray]]:
+    configurations: list[np.ndarray] = []
+    hip: list[np.ndarray] = []
+    feet: tuple[list[np.ndarray], list[np.ndarray]] = ([], [])
+    biped = case.biped
+    total = sum(float(t[-1]) for t in step_times)
+    times = np.arange(0.0, total + 0.5 / fps, 1.0 / fps)
+    starts = np.cumsum([0.0] + [float(t[-1]) for t in step_times])
+    for t in times:
+        k = min(int(np.searchsorted(starts, t, side="right")) - 1, len(step_times) - 1)
+        local = min(t - starts[k], float(step_times[k][-1]))
+        q = np.array(
+            [
+                np.interp(local, step_times[k], step_states[k][:, i])
+                for i in range(step_states[k].shape[1])
+            ]
+        )
+        q_full = _full(case, q, k % 2 == 1, stance_x[k])
+        configurations.append(q_full)
+        hip.append(q_full[[biped.base_x_index, biped.base_z_index]])
+        for i in (0, 1):
+            feet[i].append(biped.frame_position(q_full, biped.foot_frame_ids[i]))
+    traces = {"hip": np.array(hip), "foot_1": np.array(feet[0]), "foot_2": np.array(feet[1])}
+    return configurations, traces
+
+
+def orbit_playback(
+    case: GaitCase,
+    evaluation: GaitEvaluation,
+    steps: int,
+    html: str | Path,
+    fps: float = 30.0,
+    trace: bool = True,
+) -> Path:
+    """Animate ``steps`` steps of the periodic orbit, timed by its real step time."""
+    n = case.biped.n
+    times = [evaluation.time] * steps
+    states = [evaluation.q[:, :n]] * steps
+    stance_x = [k * float(evaluation.step_length) for k in range(steps)]
+    configurations, traces = _frames(case, times, states, stance_x, fps)
+    meta = {
+        "robot": case.robot,
+        "steps": steps,
+        "step_time": evaluation.step_time,
+        "source": "hzd orbit",
+        "speed": evaluation.speed,
+    }
+    return animation_html(
+        RobotScene(case.robot if case.biped.urdf_path is None else str(case.biped.urdf_path)),
+        configurations,
+        fps,
+        html,
+        meta,
+        traces if trace else None,
+    )
+
+
+def simulation_playback(
+    case: GaitCase, run: SimulationResult, html: str | Path, fps: float = 30.0, trace: bool = True
+) -> Path:
+    """Animate a full-order simulation (e.g. from a perturbed start)."""
+    n = case.biped.n
+    states = [s[:, :n] for s in run.states]
+    configurations, traces = _frames(case, list(run.times), states, list(run.stance_foot_x), fps)
+    meta = {
+        "robot": case.robot,
+        "steps": len(run.steps),
+        "step_time": float(np.mean([s.step_time for s in run.steps])),
+        "source": "full-order simulation",
+        "success": run.success,
+    }
+    return animation_html(
+        RobotScene(str(case.biped.urdf_path)),
+        configurations,
+        fps,
+        html,
+        meta,
+        traces if trace else None,
+    )

@@ -1,0 +1,201 @@
+"""Standalone meshcat HTML: a robot shown, or a gait played back, with no server.
+
+The file inlines meshcat's viewer script and the scene commands (msgpack, base64) and
+replays them synchronously on load, so it opens in any browser without a server and no
+port is ever opened. A JSON block ``<script id="hzdwalk-playback">`` describes the content
+(frames, duration, objects) for scripts and tests.
+"""
+
+from __future__ import annotations
+
+import base64
+import json
+import os
+from collections.abc import Sequence
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from viz.robot_scene import RobotScene
+
+META_ID = "hzdwalk-playback"
+
+
+def _viewer_script() -> str:
+    """meshcat's viewer bundle (located without importing meshcat's server modules)."""
+    import importlib.util
+
+    spec = importlib.util.find_spec("meshcat")
+    if spec is None or not spec.submodule_search_locations:
+        raise ImportError("playback needs meshcat: pip install 'hzdwalk[viz]'")
+    folder = Path(next(iter(spec.submodule_search_locations)))
+    return (folder / "viewer" / "dist" / "main.min.js").read_text()
+
+
+def _encode(command: Any) -> str:
+    import umsgpack
+
+    return base64.b64encode(umsgpack.packb(command.lower())).decode("ascii")
+
+
+def _quaternion(matrix: np.ndarray) -> list[float]:
+    """(x, y, z, w) quaternion of a rotation matrix (three.js order)."""
+    import meshcat.transformations as tf
+
+    w, x, y, z = tf.quaternion_from_matrix(matrix)
+    return [float(x), float(y), float(z), float(w)]
+
+
+def camera_commands(target: Sequence[float], distance: float) -> list[Any]:
+    """Look at the x-z plane from the side (-y), centered on ``target`` (x, z) [m]."""
+    import meshcat.commands as c
+    from meshcat.path import Path as MeshcatPath
+
+    rig = np.eye(4)
+    rig[:3, 3] = [target[0], 0.0, target[1]]
+    # the rotated camera node is y-up (three.js): world (x, y, z) -> (x, z, -y)
+    eye = [0.0, 0.3 * distance, distance]
+    return [
+        c.SetTransform(rig, MeshcatPath(("Cameras", "default"))),
+        c.SetProperty("position", eye, MeshcatPath(("Cameras", "default", "rotated", "<object>"))),
+    ]
+
+
+def scene_commands(scene: RobotScene, q: np.ndarray, ground: bool = True) -> list[Any]:
+    """Commands that create the robot's objects at configuration q (and a ground plane)."""
+    import meshcat.commands as c
+    import meshcat.geometry as g
+    from meshcat.path import Path as MeshcatPath
+
+    commands: list[Any] = []
+    if ground:
+        plane = g.Box([200.0, 2.0, 0.01])
+        commands.append(
+            c.SetObject(
+                plane, g.MeshLambertMaterial(color=0xB0B8C0), MeshcatPath(("meshcat", "ground"))
+            )
+        )
+        lowered = np.eye(4)
+        lowered[:3, 3] = [0.0, 0.0, -0.005]
+        commands.append(c.SetTransform(lowered, MeshcatPath(("meshcat", "ground"))))
+    placements = scene.placements(q)
+    for obj in scene.objects:
+        path = MeshcatPath(("meshcat", "robot", obj.name))
+        commands.append(c.SetObject(obj.geometry, obj.material, path))
+        commands.append(c.SetTransform(placements[obj.name], path))
+    return commands
+
+
+def write_html(
+    path: str | Path, commands: Sequence[Any], meta: dict[str, Any], title: str
+) -> Path:
+    """Write the standalone HTML atomically."""
+    calls = "\n".join(
+        f'viewer.handle_command_bytearray(Uint8Array.from(atob("{_encode(cmd)}"), '
+        "ch => ch.charCodeAt(0)));"
+        for cmd in commands
+    )
+    html = f"""<!DOCTYPE html>
+<html>
+<head><meta charset="utf-8"><title>{title}</title>
+<style>body {{ margin: 0; }}
+#meshcat-pane {{ width: 100vw; height: 100vh; overflow: hidden; }}</style>
+</head>
+<body>
+<div id="meshcat-pane"></div>
+<script type="application/json" id="{META_ID}">{json.dumps(meta)}</script>
+<script>{_viewer_script()}</script>
+<script>
+var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
+{calls}
+</script>
+</body>
+</html>
+"""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
+    tmp.write_text(html)
+    tmp.replace(path)
+    return path
+
+
+def show_html(robot: str, path: str | Path, q: np.ndarray | None = None) -> Path:
+    """Render a robot (any URDF) in a configuration to a standalone HTML file."""
+    scene = RobotScene(robot)
+    q = np.asarray(q, dtype=float) if q is not None else _neutral(scene)
+    commands = scene_commands(scene, q, ground=False)
+    commands += camera_commands((0.0, 0.5), 3.0)
+    meta = {"robot": robot, "objects": [o.name for o in scene.objects], "frames": 0}
+    return write_html(path, commands, meta, f"{robot} (hzdwalk)")
+
+
+def _neutral(scene: RobotScene) -> np.ndarray:
+    import pinocchio as pin
+
+    return pin.neutral(scene.model)
+
+
+def animation_html(
+    scene: RobotScene,
+    configurations: Sequence[np.ndarray],
+    fps: float,
+    path: str | Path,
+    meta: dict[str, Any],
+    traces: dict[str, np.ndarray] | None = None,
+) -> Path:
+    """Write an animation of configurations sampled at ``fps`` frames per second."""
+    import meshcat.animation as ma
+    import meshcat.commands as c
+    import meshcat.geometry as g
+    from meshcat.path import Path as MeshcatPath
+
+    commands = scene_commands(scene, configurations[0])
+    clips: dict[Any, ma.AnimationClip] = {}
+    hip_path = np.array(
+        [scene.placements(q)[scene.objects[0].name][:3, 3] for q in configurations]
+    )
+    span = float(np.ptp(hip_path[:, 0]))
+    center = (float(np.mean(hip_path[[0, -1], 0])), 0.8)
+    commands += camera_commands(center, max(3.0, 1.3 * span + 1.5))
+    for frame, q in enumerate(configurations):
+        for name, matrix in scene.placements(q).items():
+            key = MeshcatPath(("meshcat", "robot", name))
+            clip = clips.setdefault(key, ma.AnimationClip(fps=fps))
+            clip.set_property(frame, "position", "vector3", matrix[:3, 3].tolist())
+            clip.set_property(frame, "quaternion", "quaternion", _quaternion(matrix))
+    for name, points in (traces or {}).items():
+        vertices = np.column_stack([points[:, 0], np.zeros(len(points)), points[:, 1]]).T
+        line = g.Line(
+            g.PointsGeometry(vertices.astype(np.float32)), g.LineBasicMaterial(color=0x202020)
+        )
+        commands.append(c.SetObject(line, path=MeshcatPath(("meshcat", "traces", name))))
+    commands.append(
+        c.SetAnimation(ma.Animation(clips, default_framerate=fps), play=True, repetitions=1000)
+    )
+    meta = {
+        **meta,
+        "frames": len(configurations),
+        "fps": fps,
+        "duration": (len(configurations) - 1) / fps,
+        "objects": [o.name for o in scene.objects],
+    }
+    return write_html(path, commands, meta, f"{meta.get('robot', 'robot')} gait (hzdwalk)")
+
+
+def read_meta(path: str | Path) -> dict[str, Any]:
+    """The JSON description embedded in a playback file."""
+    text = Path(path).read_text()
+    start = text.index(f'id="{META_ID}">') + len(f'id="{META_ID}">')
+    return json.loads(text[start : text.index("</script>", start)])
+
+
+def read_commands(path: str | Path) -> list[dict[str, Any]]:
+    """Decode the scene commands embedded in a playback file."""
+    import re
+
+    import umsgpack
+
+    text = Path(path).read_text()
+    return [umsgpack.unpackb(base64.b64decode(b)) for b in re.findall(r'atob\("([^"]+)"\)', text)]

@@ -1,0 +1,110 @@
+"""Meshcat geometry of any URDF robot, placed by Pinocchio forward kinematics.
+
+Visual geometry comes from Pinocchio's URDF geometry parser (boxes, cylinders, spheres and
+STL/OBJ/DAE meshes, e.g. example-robot-data robots); nothing here computes physics beyond
+forward kinematics.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pinocchio as pin
+
+from robot.catalog import example_robot_data_dir, resolve_urdf
+from robot.exceptions import UrdfParseError
+
+
+def _meshcat():
+    try:
+        import meshcat.geometry as g
+    except ImportError:  # pragma: no cover - a declared extra
+        raise ImportError("playback needs meshcat: pip install 'hzdwalk[viz]'") from None
+    return g
+
+
+@dataclass(frozen=True)
+class SceneObject:
+    """One visual element: meshcat geometry and material, and how to place it.
+
+    Attributes:
+        name: Unique path component.
+        geometry: meshcat geometry.
+        material: meshcat material.
+        index: Index into Pinocchio's geometry model.
+        correction: Constant transform applied after the geometry placement (meshcat's
+            cylinders run along y, URDF's along z; mesh scale).
+    """
+
+    name: str
+    geometry: object
+    material: object
+    index: int
+    correction: np.ndarray
+
+
+class RobotScene:
+    """Visual model of a URDF robot.
+
+    Args:
+        robot: Bundled name, example-robot-data name or URDF path.
+    """
+
+    def __init__(self, robot: str | Path) -> None:
+        g = _meshcat()
+        self.robot = str(robot)
+        self.path = resolve_urdf(robot)
+        package_dirs = [str(self.path.parent), str(self.path.parent.parent)]
+        erd = example_robot_data_dir()
+        if erd is not None:
+            package_dirs += [str(erd), str(erd.parent.parent)]
+        try:
+            self.model = pin.buildModelFromUrdf(str(self.path))
+            self.visual = pin.buildGeomFromUrdf(
+                self.model, str(self.path), pin.GeometryType.VISUAL, package_dirs=package_dirs
+            )
+        except (RuntimeError, ValueError) as error:
+            raise UrdfParseError(str(self.path), str(error).strip().splitlines()[0]) from None
+        self.data = self.model.createData()
+        self.visual_data = pin.GeometryData(self.visual)
+        self.objects: list[SceneObject] = []
+        for index, obj in enumerate(self.visual.geometryObjects):
+            color = np.asarray(obj.meshColor, dtype=float)
+            rgb = int(color[0] * 255) << 16 | int(color[1] * 255) << 8 | int(color[2] * 255)
+            material = g.MeshLambertMaterial(color=rgb, opacity=float(color[3]))
+            correction = np.eye(4)
+            shape = obj.geometry
+            kind = type(shape).__name__
+            if kind == "Box":
+                geometry = g.Box((2 * np.asarray(shape.halfSide)).tolist())
+            elif kind == "Cylinder":
+                geometry = g.Cylinder(2 * shape.halfLength, shape.radius)
+                correction[:3, :3] = pin.utils.rpyToMatrix(np.pi / 2, 0.0, 0.0)
+            elif kind == "Sphere":
+                geometry = g.Sphere(shape.radius)
+            elif obj.meshPath and Path(obj.meshPath).is_file():
+                suffix = Path(obj.meshPath).suffix.lower()
+                loader = {
+                    ".stl": g.StlMeshGeometry,
+                    ".obj": g.ObjMeshGeometry,
+                    ".dae": g.DaeMeshGeometry,
+                }.get(suffix)
+                if loader is None:
+                    continue
+                geometry = loader.from_file(obj.meshPath)
+                correction[:3, :3] = np.diag(np.asarray(obj.meshScale, dtype=float))
+            else:
+                continue
+            self.objects.append(
+                SceneObject(f"{index:03d}_{obj.name}", geometry, material, index, correction)
+            )
+
+    def placements(self, q: np.ndarray) -> dict[str, np.ndarray]:
+        """World transforms (4 x 4) of every object at configuration q."""
+        pin.forwardKinematics(self.model, self.data, q)
+        pin.updateGeometryPlacements(self.model, self.data, self.visual, self.visual_data)
+        return {
+            o.name: self.visual_data.oMg[o.index].homogeneous @ o.correction for o in self.objects
+        }
