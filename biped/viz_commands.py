@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import argparse
+from pathlib import Path
 
 import numpy as np
 
@@ -67,3 +68,30 @@ def add_commands(subparsers: argparse._SubParsersAction) -> None:
     show.add_argument("--html", default="robot.html", help="output HTML file")
     show.add_argument("--q", type=float, nargs="+", help="configuration (default neutral)")
     show.set_defaults(handler=run_show)
+    add_figure_command(subparsers)
+
+
+def run_figures(args: argparse.Namespace) -> int:
+    """The paper's figures from ``springs``/``table3`` results, with an index.html."""
+    from viz.figures import load_results, make_figures, write_index
+
+    if not load_results(args.results):
+        raise InvalidGaitError(
+            args.results,
+            "no springs_*.json results",
+            "a table3/springs output folder or result file",
+        )
+    figures = make_figures(args.results, args.out)
+    playbacks = sorted(Path(args.out).glob("*.html"))
+    playbacks = [p for p in playbacks if p.name != "index.html"]
+    index = write_index(args.out, figures, playbacks)
+    print(f"wrote {len(figures)} figures and {index}")
+    return 0
+
+
+def add_figure_command(subparsers: argparse._SubParsersAction) -> None:
+    """Register ``figures``."""
+    figures = subparsers.add_parser("figures", help="regenerate the paper's figures as PNG")
+    figures.add_argument("results", help="table3/springs output folder or result file")
+    figures.add_argument("--out", default="out/figures", help="output folder")
+    figures.set_defaults(handler=run_figures)

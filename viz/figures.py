@@ -1,0 +1,322 @@
+"""The paper's figures regenerated from ``springs``/``table3`` results (matplotlib, PNG).
+
+Inputs are the result files ``springs_<topology>.json`` (per-speed gaits and metrics). The
+comparison figures use the rows ``none`` (w/o spring) and ``lin-ll`` (linear leg-leg
+spring) when both are present. Stick figures and the inverted-pendulum comparison re-read
+the gaits through :mod:`hzd` (forward kinematics of the stored orbit).
+"""
+
+from __future__ import annotations
+
+import json
+import math
+from collections.abc import Callable
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+LABELS = {"none": "w/o spring", "lin-ll": "lin. l_l spring"}
+
+
+def _pyplot():
+    import matplotlib
+
+    matplotlib.use("Agg")
+    import matplotlib.pyplot as plt
+
+    return plt
+
+
+def load_results(source: str | Path) -> dict[str, dict[str, Any]]:
+    """Spring results by topology from a folder (searched recursively) or one result file."""
+    source = Path(source)
+    files = [source] if source.is_file() else sorted(source.rglob("springs_*.json"))
+    results = {}
+    for path in files:
+        if path.name.endswith(".partial.json"):
+            continue
+        data = json.loads(path.read_text())
+        if "speeds" in data and "topology" in data:
+            data["_folder"] = str(path.parent)
+            results[data["topology"]] = data
+    return results
+
+
+def _series(data: dict[str, Any], key: str) -> tuple[np.ndarray, np.ndarray]:
+    rows = [s for s in data["speeds"] if s["success"]]
+    speeds = np.array([s["speed"] for s in rows])
+    values = np.array(
+        [np.nan if s["metrics"].get(key) is None else s["metrics"][key] for s in rows]
+    )
+    return speeds, values
+
+
+def _line_figure(
+    results,
+    keys: list[tuple[str, str]],
+    ylabel: str,
+    title: str,
+    rows: tuple[str, ...] = ("none", "lin-ll"),
+    scale: float = 1.0,
+):
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for row in rows:
+        if row not in results:
+            continue
+        style = "-" if row == "none" else "--"
+        for key, label in keys:
+            v, y = _series(results[row], key)
+            name = f"{label}, {LABELS.get(row, row)}" if len(keys) > 1 else LABELS.get(row, row)
+            ax.plot(v, scale * y, style, marker="o", ms=3, label=name)
+    ax.set_xlabel("speed [m/s]")
+    ax.set_ylabel(ylabel)
+    ax.set_title(title)
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
+def _case(data: dict[str, Any], gait: dict[str, Any]):
+    from hzd import GaitCase, GaitParameters, ModelSettings
+    from optim.spring_topologies import get_topology
+    from robot import load_biped
+
+    settings = data.get("settings", {}).get("settings", {})
+    biped = load_biped(settings.get("robot", "bauer2015"))
+    couplings = get_topology(data["topology"]).couplings(np.array(gait["beta"]))
+    model = ModelSettings(
+        couplings,
+        settings.get("damping", 0.0),
+        settings.get("c_stat", 1.81e-3),
+        settings.get("mu0", 0.6),
+    )
+    params = GaitParameters(np.array(gait["alpha"]), gait["theta_minus"], gait["theta_plus"])
+    return GaitCase(
+        settings.get("robot", "bauer2015"),
+        biped,
+        params,
+        model,
+        gait["speed"],
+        settings.get("n_theta", 401),
+    )
+
+
+def stick_figure(results, row: str, title: str):
+    """Figs. 7 and 14: the robot at five equidistant instants of a step, three speeds."""
+    plt = _pyplot()
+    data = results[row]
+    gaits = [g for g in data["speeds"] if g["success"]]
+    chosen = [gaits[0], gaits[len(gaits) // 2], gaits[-1]] if len(gaits) >= 3 else gaits
+    fig, axes = plt.subplots(1, len(chosen), figsize=(3.2 * len(chosen), 3.6), squeeze=False)
+    for ax, gait in zip(axes[0], chosen, strict=True):
+        case = _case(data, gait)
+        e = case.evaluate()
+        biped = case.biped
+        for k, t in enumerate(np.linspace(0.0, e.step_time, 5)):
+            q = np.array([np.interp(t, e.time, e.q[:, i]) for i in range(biped.n)])
+            q_full = biped.full_configuration(q)
+            hip = q_full[[biped.base_x_index, biped.base_z_index]]
+            feet = [biped.frame_position(q_full, f) for f in biped.foot_frame_ids]
+            pitch = q_full[biped.pitch_index]
+            top = hip + 0.533 * np.array([-math.sin(pitch), math.cos(pitch)])
+            shade = 0.25 + 0.15 * k
+            ax.plot([hip[0], top[0]], [hip[1], top[1]], color=(shade, shade, shade), lw=3)
+            ax.plot([hip[0], feet[0][0]], [hip[1], feet[0][1]], color="tab:blue", alpha=shade)
+            ax.plot([hip[0], feet[1][0]], [hip[1], feet[1][1]], color="tab:orange", alpha=shade)
+        ax.axhline(0.0, color="k", lw=0.8)
+        ax.set_aspect("equal")
+        ax.set_xlim(-0.7, 0.9)
+        ax.set_ylim(-0.05, 1.55)
+        ax.set_xlabel("x [m]")
+        ax.set_ylabel("z [m]")
+        ax.set_title(f"{gait['speed']:.1f} m/s")
+    fig.suptitle(title)
+    fig.tight_layout()
+    return fig
+
+
+def impact_figure(results):
+    """Fig. 11: impact loss of the multibody model vs the inverted pendulum (Eq. 88)."""
+    plt = _pyplot()
+    fig, ax = plt.subplots(figsize=(6, 4))
+    for row in ("none", "lin-ll"):
+        if row not in results:
+            continue
+        data = results[row]
+        speeds, multibody, pendulum = [], [], []
+        for gait in (g for g in data["speeds"] if g["success"]):
+            case = _case(data, gait)
+            e = case.evaluate()
+            biped = case.biped
+            v_full = biped.full_velocity(e.q[-1], e.dq[-1])
+            hip_speed = math.hypot(v_full[biped.base_x_index], v_full[biped.base_z_index])
+            d = biped.description
+            psi = abs(
+                float(np.dot(d.theta, e.q[-1])) - float(np.dot(d.theta, e.q[-1][list(d.swap)]))
+            )
+            leg = math.hypot(
+                *biped.frame_position(np.zeros(biped.model.nq), biped.foot_frame_ids[0])
+            )
+            speeds.append(gait["speed"])
+            multibody.append(e.e_imp)
+            pendulum.append(
+                hip_speed**2 / (2 * biped.gravity * leg) * math.sin(psi) * math.cos(psi / 2)
+            )
+        ax.plot(speeds, multibody, "-o", ms=3, label=f"multibody, {LABELS[row]}")
+        ax.plot(
+            speeds,
+            pendulum,
+            ":",
+            marker="s",
+            ms=3,
+            label=f"inverted pendulum (Eq. 88), {LABELS[row]}",
+        )
+    ax.set_xlabel("speed [m/s]")
+    ax.set_ylabel("specific impact loss e_imp [-]")
+    ax.set_title("Fig. 11: impact loss vs inverted pendulum")
+    ax.grid(alpha=0.3)
+    ax.legend(fontsize=7)
+    fig.tight_layout()
+    return fig
+
+
+def table3_figure(table: dict[str, Any]):
+    """Table 3 comparison: mean c_T of every topology, ours beside the paper's."""
+    plt = _pyplot()
+    rows = [r for r in table["rows"] if r.get("mean_cost_of_transport") is not None]
+    fig, ax = plt.subplots(figsize=(7, 4))
+    x = np.arange(len(rows))
+    ax.bar(x - 0.2, [r["mean_cost_of_transport"] for r in rows], 0.4, label="ours")
+    ax.bar(x + 0.2, [r["paper_mean_cost_of_transport"] for r in rows], 0.4, label="paper")
+    ax.set_xticks(x, [r["label"] for r in rows], rotation=40, ha="right", fontsize=7)
+    ax.set_ylabel("mean cost of transport [-]")
+    ax.set_title("Table 3: mean c_T on 0.4 ... 2.2 m/s")
+    ax.legend()
+    fig.tight_layout()
+    return fig
+
+
+FIGURES: dict[str, tuple[Callable[..., Any], tuple]] = {
+    "fig07_motion_without_spring": (stick_figure, ("none", "Fig. 7: motion w/o spring")),
+    "fig14_motion_with_spring": (stick_figure, ("lin-ll", "Fig. 14: motion with lin. l_l")),
+    "fig08_specific_energies": (
+        _line_figure,
+        (
+            [
+                ("cost_of_transport", "c_T"),
+                ("e_mech_pos", "e+_mech"),
+                ("e_mech_neg", "e-_mech"),
+                ("e_imp", "e_imp"),
+                ("e_stat", "e_stat"),
+            ],
+            "specific energy [-]",
+            "Fig. 8: specific energies w/o spring",
+            ("none",),
+        ),
+    ),
+    "fig11_impact_loss": (impact_figure, ()),
+    "fig12_mean_com": (
+        _line_figure,
+        ([("mean_com_x", "mean r_CoMx")], "mean horizontal CoM position [m]", "Fig. 12: mean CoM"),
+    ),
+    "fig13_frequencies": (
+        _line_figure,
+        (
+            [("double_step_frequency", "f_DS"), ("swing_leg_eigenfrequency", "f_SM0 (Eq. 89)")],
+            "frequency [Hz]",
+            "Fig. 13: double-step vs swing-leg frequency",
+        ),
+    ),
+    "fig15_step_length": (
+        _line_figure,
+        ([("step_length", "r2x")], "step length [m]", "Fig. 15: step length"),
+    ),
+    "fig16_trunk_angle": (
+        _line_figure,
+        (
+            [("mean_trunk_angle", "q3")],
+            "mean trunk angle q3 [rad] (<0: forward)",
+            "Fig. 16: trunk inclination",
+        ),
+    ),
+    "fig17_energy_losses": (
+        _line_figure,
+        (
+            [("e_mech_neg", "e-_mech"), ("e_imp", "e_imp")],
+            "specific energy loss [-]",
+            "Fig. 17: energy losses",
+        ),
+    ),
+    "fig18_energy_efforts": (
+        _line_figure,
+        (
+            [("cost_of_transport", "c_T"), ("e_stat", "e_stat")],
+            "specific energy effort [-]",
+            "Fig. 18: energy efforts",
+        ),
+    ),
+    "fig19_floquet": (
+        _line_figure,
+        (
+            [("floquet_multiplier", "delta0^2")],
+            "Floquet multiplier delta0^2 [-]",
+            "Fig. 19: stability",
+        ),
+    ),
+    "fig20_basin": (
+        _line_figure,
+        (
+            [("basin_relative_size", "s_B")],
+            "relative basin size s_B [-]",
+            "Fig. 20: basin of attraction",
+        ),
+    ),
+}
+
+
+def make_figures(source: str | Path, out: str | Path) -> list[Path]:
+    """Write every figure the results allow into ``out``; returns the files written."""
+    plt = _pyplot()
+    results = load_results(source)
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    written = []
+    for name, (function, arguments) in FIGURES.items():
+        if function is stick_figure and arguments[0] not in results:
+            continue
+        if not results:
+            break
+        fig = function(results, *arguments)
+        path = out / f"{name}.png"
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+        written.append(path)
+    table = Path(source) / "table3.json" if Path(source).is_dir() else None
+    if table is not None and table.is_file():
+        fig = table3_figure(json.loads(table.read_text()))
+        path = out / "table3_comparison.png"
+        fig.savefig(path, dpi=110)
+        plt.close(fig)
+        written.append(path)
+    return written
+
+
+def write_index(out: str | Path, figures: list[Path], playbacks: list[Path]) -> Path:
+    """An index.html showing the figures and linking the playbacks."""
+    out = Path(out)
+    items = "\n".join(
+        f'<figure><img src="{p.name}" width="600"><figcaption>{p.stem}</figcaption></figure>'
+        for p in figures
+    )
+    links = "\n".join(f'<li><a href="{p.name}">{p.stem}</a></li>' for p in playbacks)
+    html = (
+        f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>hzdwalk results</title>"
+        f"</head><body><h1>hzdwalk results</h1><h2>Gait playbacks</h2><ul>{links}</ul>"
+        f"<h2>Figures</h2>{items}</body></html>\n"
+    )
+    path = out / "index.html"
+    path.write_text(html)
+    return path
