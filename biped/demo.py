@@ -24,6 +24,8 @@ from optim.run_settings import PAPER_SPEEDS, RunSettings
 from optim.spring_optimizer import SpeedGrid, mean_cost
 from optim.spring_topologies import get_topology
 from robot import load_biped
+from viz import orbit_playback
+from viz.figures import make_figures, write_index
 
 #: Leg-leg stiffness used by the demo [N m/rad]: our pattern-search optimum (README).
 DEMO_K_LL = 928.0
@@ -73,6 +75,29 @@ def run_demo(out: str, workers: int | None = None) -> int:
                     f"{sim['relative_error_L1_minus']:.1e}"
                 )
     all_ok = all(r.success for g in rows.values() for r in g.values())
+    figures_folder = folder / "figures"
+    for name, gaits in rows.items():
+        write_json_atomic(
+            folder / name / f"springs_{name}.json",
+            {
+                "topology": name,
+                "beta": {"k_ll": DEMO_K_LL} if name == "lin-ll" else {},
+                "speeds": [gaits[v].to_dict() for v in PAPER_SPEEDS],
+                "settings": {"settings": settings.to_dict()},
+            },
+        )
+    figures = make_figures(folder, figures_folder)
+    playbacks = []
+    for name in rows:
+        case = GaitCase.from_file(folder / "gaits" / f"{name}_v1.2.json")
+        playbacks.append(
+            orbit_playback(case, case.evaluate(), 4, figures_folder / f"playback_{name}_v1.2.html")
+        )
+    index = write_index(figures_folder, figures, playbacks)
+    print(
+        f"\nwrote {len(figures)} figures, {len(playbacks)} playbacks and {index} "
+        "(open it in a browser; the playbacks need no server)"
+    )
     write_json_atomic(
         folder / "summary.json",
         {

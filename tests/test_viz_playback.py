@@ -55,8 +55,20 @@ def test_cli_replay_and_show(tmp_path, gait_case, capsys):
     gait = gait_case.save(tmp_path / "gait.json", gait_case.evaluate())
     assert main(["replay", str(gait), "--steps", "2", "--html", str(tmp_path / "a.html")]) == 0
     assert read_meta(tmp_path / "a.html")["steps"] == 2
-    assert main(["replay", str(gait), "--steps", "2", "--from-simulation",
-                 "--html", str(tmp_path / "b.html")]) == 0  # fmt: skip
+    assert (
+        main(
+            [
+                "replay",
+                str(gait),
+                "--steps",
+                "2",
+                "--from-simulation",
+                "--html",
+                str(tmp_path / "b.html"),
+            ]
+        )
+        == 0
+    )
     assert read_meta(tmp_path / "b.html")["source"] == "full-order simulation"
     assert main(["show", "double_pendulum", "--html", str(tmp_path / "d.html")]) == 0
     assert "not usable for gaits" in capsys.readouterr().out
