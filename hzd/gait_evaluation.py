@@ -36,6 +36,9 @@ CONSTRAINT_MEANING = {
     "impact_momentum_sign": "-delta0 (L1 keeps its sign over the impact)",
     "momentum_squared": "-min over the step of L1^2 (Eq. 63) [kg^2 m^4/s^2]",
     "theta_dot": "max over the step of dtheta/dt (must stay negative) [rad/s]",
+    "foot_clearance": "max over mid-swing (5-95 %) of -(swing-foot height) [m]",
+    "mid_step_clearance": "required clearance - swing-foot height at mid-step [m]",
+    "joint_limits": "max over the step of the excess over the joint limits [rad]",
 }
 
 
@@ -56,6 +59,9 @@ CONSTRAINT_SCALE = {
     "impact_momentum_sign": "unit",
     "momentum_squared": "momentum_squared",
     "theta_dot": "rate",
+    "foot_clearance": "length",
+    "mid_step_clearance": "length",
+    "joint_limits": "angle",
 }
 
 

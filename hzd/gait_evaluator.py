@@ -97,6 +97,7 @@ class GaitEvaluator:
         self.tolerance = tolerance
         self.chain = PlanarChain(biped)
         self.s = np.linspace(0.0, 1.0, n_theta)
+        self._swing_window = (self.s >= 0.05) & (self.s <= 0.95)  # mid-swing samples
         self.basis = BezierBasis(degree, self.s)
         self.passive = biped.passive_elements(self.settings.couplings, self.settings.damping)
         self.actuator = ActuatorModel(c_stat=self.settings.c_stat)
@@ -337,10 +338,26 @@ class GaitEvaluator:
                 arrays["f_theta"] * -np.sqrt(np.abs(arrays["L1_squared"])), axis=1
             ),
         }
+        d = self.biped.description
+        if d.foot_clearance > 0:
+            height = arrays["swing_foot"][..., 1]
+            values["foot_clearance"] = np.max(-height[:, self._swing_window], axis=1)
+            values["mid_step_clearance"] = d.foot_clearance - height[:, self.n_theta // 2]
+        if d.joint_limits:
+            values["joint_limits"] = np.max(self.limit_excess(arrays["q"]), axis=(1, 2))
         if target_speed is not None:
             speed = arrays["step_length"] / np.where(np.abs(step_time) > _TINY, step_time, _TINY)
             values = {"speed": target_speed - speed, **values}
         return {k: np.where(np.isfinite(v), v, 1e12) for k, v in values.items()}
+
+    def limit_excess(self, q: np.ndarray) -> np.ndarray:
+        """Excess over the description's joint limits, shape (G, N, 2 x limits) [rad]."""
+        d = self.biped.description
+        columns = []
+        for name, lower, upper in d.joint_limits:
+            angle = q[..., d.actuated_joints.index(name)]
+            columns += [lower - angle, angle - upper]
+        return np.stack(columns, axis=-1)
 
     def _result(
         self, arrays: dict[str, np.ndarray], constraint_arrays: dict[str, np.ndarray], k: int

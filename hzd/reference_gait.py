@@ -9,7 +9,11 @@ from robot import PlanarBiped
 
 
 def symmetric_gait(
-    biped: PlanarBiped, half_angle: float = 0.2, trunk_lean: float = -0.1, degree: int = 11
+    biped: PlanarBiped,
+    half_angle: float = 0.2,
+    trunk_lean: float = -0.1,
+    degree: int = 11,
+    swing_knee_bend: float = 0.4,
 ) -> GaitParameters:
     """Legs scissoring symmetrically about the vertical with a constant trunk angle.
 
@@ -34,4 +38,8 @@ def symmetric_gait(
     i1, i2 = d.hip_indices
     alpha[i1] = theta - trunk_lean
     alpha[i2] = -theta - trunk_lean
+    bump = np.sin(np.pi * s)
+    for name in biped.leg_joints[1]:
+        if name not in d.hips:
+            alpha[d.actuated_joints.index(name)] = -swing_knee_bend * bump
     return impact_invariant(biped, alpha[:, 2:], -half_angle)

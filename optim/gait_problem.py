@@ -134,6 +134,19 @@ class GaitProblem:
             ],
             axis=1,
         )
+        d = self.biped.description
+        extra = []
+        if d.foot_clearance > 0:
+            height = a["swing_foot"][..., 1]
+            extra += [
+                height[:, self.evaluator._swing_window],
+                (height[:, self.evaluator.n_theta // 2] - d.foot_clearance)[:, None],
+            ]
+        if d.joint_limits:
+            excess = self.evaluator.limit_excess(a["q"])
+            extra.append(-excess.reshape(len(X), -1))
+        if extra:
+            inequality = np.concatenate([inequality, *extra], axis=1)
         bad = ~np.isfinite(objective)
         objective = np.where(bad, 1e3, objective)
         return ProblemValues(

@@ -38,6 +38,10 @@ class BipedDescription:
         theta: Coefficients c_theta with ``theta = theta @ q`` on stance coordinates.
         hips: The trunk-to-leg joints of leg 1 and leg 2, where leg-leg and trunk-leg
             couplings act; the first actuated joint and its swap partner when empty.
+        joint_limits: ``(joint, lower, upper)`` limits along the gait [rad] (e.g. knees).
+        foot_clearance: Minimum swing-foot height at mid-step [m]; 0 for robots that
+            cannot lift the foot (kneeless), whose scuffing is not modelled.
+        couplings: Coupling topologies that make sense for this robot.
     """
 
     base_joints: tuple[str, str, str]
@@ -46,6 +50,9 @@ class BipedDescription:
     swap: tuple[int, ...]
     theta: tuple[float, ...]
     hips: tuple[str, ...] = ()
+    joint_limits: tuple[tuple[str, float, float], ...] = ()
+    foot_clearance: float = 0.0
+    couplings: tuple[str, ...] = ("leg_leg", "trunk_leg")
 
     def __post_init__(self) -> None:
         n = len(self.actuated_joints) + 1
@@ -73,6 +80,13 @@ class BipedDescription:
         if not self.hips:
             first = self.actuated_joints[0]
             object.__setattr__(self, "hips", (first, self.actuated_joints[self.swap[0]]))
+        for name, lower, upper in self.joint_limits:
+            if name not in self.actuated_joints or not lower < upper:
+                raise NotPlanarBipedError(
+                    f"joint limit of {name!r}",
+                    f"[{lower}, {upper}]",
+                    f"an actuated joint ({list(self.actuated_joints)}) with lower < upper",
+                )
         unknown = [h for h in self.hips if h not in self.actuated_joints]
         if len(self.hips) != 2 or unknown:
             raise NotPlanarBipedError(

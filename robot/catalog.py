@@ -9,7 +9,7 @@ from pathlib import Path
 from robot.exceptions import UrdfNotFoundError
 
 #: Robots shipped in ``urdf/``: name -> file name.
-BUNDLED_ROBOTS: dict[str, str] = {"bauer2015": "bauer2015.urdf"}
+BUNDLED_ROBOTS: dict[str, str] = {"bauer2015": "bauer2015.urdf", "rabbit5": "rabbit5.urdf"}
 
 #: example-robot-data names that need an explicit file (the default is ``<name>.urdf``).
 _ERD_FILES: dict[str, tuple[str, str]] = {

@@ -211,6 +211,11 @@ class PlanarBiped:
             The validated biped.
         """
         path = resolve_urdf(robot)
+        beside = path.with_suffix(".toml")
+        if description is None and beside.is_file():
+            from robot.description_file import load_description
+
+            description = load_description(beside)
         return cls(_build_model(path), description, name=str(robot), urdf_path=path)
 
     # --------------------------------------------------------------- validation
@@ -307,6 +312,8 @@ class PlanarBiped:
                 "two disjoint legs from the trunk to the feet",
             )
         actuated = tuple(names[3:])
+        #: Actuated joints of leg 1 and leg 2, from the trunk to the foot.
+        self.leg_joints = (tuple(chains[0]), tuple(chains[1]))
         if description is None:
             return description_from_conventions(actuated, chains[0], base, feet)
         if tuple(description.actuated_joints) != actuated:
