@@ -35,6 +35,14 @@ def single_thread() -> None:
     threadpool_limits(1)
 
 
+def _worker_init() -> None:
+    """Worker processes: one BLAS thread; Ctrl-C is the parent's to handle."""
+    import signal
+
+    signal.signal(signal.SIGINT, signal.SIG_IGN)
+    single_thread()
+
+
 @contextmanager
 def make_executor(
     scheduler: str | None = None, workers: int | None = None, timeout: float = 10.0
@@ -80,12 +88,17 @@ def make_executor(
     pool = cf.ProcessPoolExecutor(
         max_workers=count,
         mp_context=multiprocessing.get_context(method),
-        initializer=single_thread,
+        initializer=_worker_init,
     )
     try:
         yield pool
-    finally:
-        pool.shutdown(wait=True, cancel_futures=True)
+    except BaseException:
+        # Ctrl-C or an error: stop at once; finished solves are already checkpointed
+        for process in list(getattr(pool, "_processes", {}).values()):
+            process.terminate()
+        pool.shutdown(wait=False, cancel_futures=True)
+        raise
+    pool.shutdown(wait=True)
 
 
 def as_completed(futures: Sequence[Any]) -> Iterator[Any]:

@@ -76,7 +76,7 @@ def load_description(path: str | Path) -> BipedDescription:
     return BipedDescription(
         base_joints=(base[0], base[1], base[2]),
         actuated_joints=actuated,
-        feet=tuple(data.get("feet", DEFAULT_FEET)),  # type: ignore[arg-type]
+        feet=tuple(data.get("feet", DEFAULT_FEET)),
         swap=tuple(swap),
         theta=theta,
         hips=tuple(data.get("hips", ())),
