@@ -15,6 +15,7 @@ from pathlib import Path
 from typing import Any
 
 import numpy as np
+import pinocchio as pin
 
 LABELS = {"none": "w/o spring", "lin-ll": "lin. l_l spring"}
 
@@ -115,21 +116,30 @@ def stick_figure(results, row: str, title: str):
         case = _case(data, gait)
         e = case.evaluate()
         biped = case.biped
+        model, kin = biped.model, biped.model.createData()
+        pitch_joint = model.getJointId(biped.description.base_joints[2])
+        trunk_com = model.inertias[pitch_joint].lever
         for k, t in enumerate(np.linspace(0.0, e.step_time, 5)):
             q = np.array([np.interp(t, e.time, e.q[:, i]) for i in range(biped.n)])
             q_full = biped.full_configuration(q)
-            hip = q_full[[biped.base_x_index, biped.base_z_index]]
-            feet = [biped.frame_position(q_full, f) for f in biped.foot_frame_ids]
-            pitch = q_full[biped.pitch_index]
-            top = hip + 0.533 * np.array([-math.sin(pitch), math.cos(pitch)])
+            pin.forwardKinematics(model, kin, q_full)
+            pin.updateFramePlacements(model, kin)
+            hip = kin.oMi[pitch_joint].translation[[0, 2]]
+            top = kin.oMi[pitch_joint].act(2.0 * trunk_com)[[0, 2]]
             shade = 0.25 + 0.15 * k
             ax.plot([hip[0], top[0]], [hip[1], top[1]], color=(shade, shade, shade), lw=3)
-            ax.plot([hip[0], feet[0][0]], [hip[1], feet[0][1]], color="tab:blue", alpha=shade)
-            ax.plot([hip[0], feet[1][0]], [hip[1], feet[1][1]], color="tab:orange", alpha=shade)
+            for leg, color in zip(biped.leg_joints, ("tab:blue", "tab:orange"), strict=True):
+                points = [hip] + [
+                    kin.oMi[model.getJointId(j)].translation[[0, 2]] for j in leg[1:]
+                ]
+                foot = biped.foot_frame_ids[0 if color == "tab:blue" else 1]
+                points.append(kin.oMf[foot].translation[[0, 2]])
+                xs, zs = zip(*points, strict=True)
+                ax.plot(xs, zs, color=color, alpha=shade)
         ax.axhline(0.0, color="k", lw=0.8)
         ax.set_aspect("equal")
-        ax.set_xlim(-0.7, 0.9)
-        ax.set_ylim(-0.05, 1.55)
+        ax.set_xlim(-0.8, 1.0)
+        ax.set_ylim(-0.05, 1.6)
         ax.set_xlabel("x [m]")
         ax.set_ylabel("z [m]")
         ax.set_title(f"{gait['speed']:.1f} m/s")
