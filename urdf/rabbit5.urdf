@@ -8,7 +8,10 @@
     torso 12 kg, 0.63 m, inertia 1.33 kg m^2 about its CoM, CoM 0.24 m above the hip;
     femur 6.8 kg, 0.4 m, 0.47 kg m^2, CoM 0.11 m below the hip;
     tibia 3.2 kg, 0.4 m, 0.20 kg m^2, CoM 0.24 m below the knee. Total 32 kg.
-  (The values were taken from the issue text; the source could not be consulted here.)
+  The magazine article itself could not be consulted here; the values agree with a public
+  RABBIT parameter file (RabbitParam.m: 12 / 6.8 / 3.2 kg, 0.63 / 0.4 / 0.4 m, 1.33 / 0.47 /
+  0.20 kg m^2, CoM 0.24 / 0.11 / 0.24 m). Note that Westervelt, Grizzle, Koditschek (IEEE TAC
+  2003) used a different RABBIT model (torso 20 kg, 2.22 kg m^2, ...).
 
   Coordinates (nq = nv = 7): base_x, base_z, base_pitch (torso angle, counterclockwise),
   hip_1, knee_1, hip_2, knee_2. All axes 0 -1 0 (counterclockwise seen with +x to the
