@@ -127,3 +127,32 @@ def test_non_planar_joint_in_a_kneed_robot(tmp_path):
     )
     with pytest.raises(NotPlanarBipedError, match="knee_2"):
         load_biped(str(path))
+
+
+def test_cli_optimizes_rabbit_with_clearance(tmp_path):
+    import json
+
+    from biped.cli import main
+
+    out = tmp_path / "rabbit.json"
+    assert (
+        main(
+            [
+                "optimize",
+                "--robot",
+                "rabbit5",
+                "--speed",
+                "0.8",
+                "--out",
+                str(out),
+                "--n-theta",
+                "201",
+            ]
+        )
+        == 0
+    )
+    data = json.loads(out.read_text())
+    constraints = data["metrics"]["constraints"]
+    assert constraints["mid_step_clearance"] <= 1e-5 and constraints["joint_limits"] <= 1e-5
+    assert data["checks"]["simulation"]["success"]
+    assert abs(data["metrics"]["speed"] - 0.8) < 1e-6
