@@ -30,6 +30,7 @@ from hzd.bezier import BezierBasis
 from hzd.exceptions import InvalidGaitError
 from hzd.gait_evaluation import ORBIT_CONSTRAINTS, GaitEvaluation
 from hzd.gait_parameters import GaitParameters
+from hzd.quadrature import cumulative_trapezoid_batch, positive_part_integral_batch
 from robot import C_STAT_BAUER2015, ActuatorModel, ElasticCoupling, PlanarBiped
 from robot.planar_chain import PlanarChain
 
@@ -213,7 +214,7 @@ class GaitEvaluator:
         f_theta = 1.0 / np.where(np.abs(momentum_gain) > _TINY, momentum_gain, _TINY)
         f_L1 = -self.weight * com[..., 0]
         dtheta = np.diff(theta, axis=1)
-        V0 = _cumulative(f_L1 * momentum_gain, dtheta)
+        V0 = cumulative_trapezoid_batch(f_L1 * momentum_gain, dtheta)
 
         step_length = foot_2[:, -1, 0]
         com_rate = np.einsum(
@@ -227,7 +228,7 @@ class GaitEvaluator:
         L1_squared = L1_plus[:, None] ** 2 + 2.0 * V0
         L1 = -np.sqrt(np.maximum(L1_squared, _TINY))
         theta_dot = f_theta * L1
-        time = _cumulative(1.0 / theta_dot, dtheta)
+        time = cumulative_trapezoid_batch(1.0 / theta_dot, dtheta)
 
         # Full state, accelerations, torques, ground force (Eqs. 58-60, 4, 5, 17)
         theta_ddot = -(theta_dot**2 * K[..., A] + G_force[..., A]) / M_sigma[..., A]
@@ -250,7 +251,9 @@ class GaitEvaluator:
         mechanical = u * dq_J
         static_power = self.settings.c_stat * u**2
         powers = np.concatenate([static_power + mechanical, mechanical, -mechanical], axis=2)
-        integrals = _positive_integral(powers, np.diff(time, axis=1)).reshape(G, 3, A).sum(2)
+        integrals = (
+            positive_part_integral_batch(powers, np.diff(time, axis=1)).reshape(G, 3, A).sum(2)
+        )
         dt = np.diff(time, axis=1)
         static = np.einsum(
             "gn,gn->g", dt, 0.5 * (static_power[:, 1:] + static_power[:, :-1]).sum(2)
@@ -433,33 +436,3 @@ class GaitEvaluator:
             reasons=reasons,
             scales=self.constraint_scales,
         )
-
-
-def _cumulative(values: np.ndarray, dx: np.ndarray) -> np.ndarray:
-    """Running trapezoidal integral along axis 1 (from 0), for (G, N) values."""
-    out = np.zeros_like(values)
-    np.cumsum(0.5 * (values[:, 1:] + values[:, :-1]) * dx, axis=1, out=out[:, 1:])
-    return out
-
-
-def _positive_integral(values: np.ndarray, dt: np.ndarray) -> np.ndarray:
-    """Integral of max(values, 0) along axis 1 with zero crossings interpolated linearly.
-
-    Args:
-        values: Shape (G, N, k).
-        dt: Interval lengths, shape (G, N - 1).
-
-    Returns:
-        Shape (G, k).
-    """
-    positive = np.maximum(values, 0.0)
-    total = np.einsum("gn,gnk->gk", dt, 0.5 * (positive[:, 1:] + positive[:, :-1]))
-    a, b = values[:, :-1], values[:, 1:]
-    g, n, k = np.nonzero(a * b < 0.0)  # sign changes are few: correct them one by one
-    if g.size:
-        a_c, b_c, dt_c = a[g, n, k], b[g, n, k], dt[g, n]
-        high = np.maximum(a_c, b_c)
-        # trapezoid of the positive parts gave high/2 dt; the interpolant's part is smaller
-        excess = 0.5 * high * dt_c * (1.0 - high / (np.abs(a_c) + np.abs(b_c)))
-        np.subtract.at(total, (g, k), excess)
-    return total
