@@ -67,7 +67,7 @@ def build_parser() -> argparse.ArgumentParser:
     )
     parser.add_argument("--debug", action="store_true", help="show tracebacks of errors")
     subparsers = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
-    from biped import gait_commands, optim_commands, viz_commands
+    from biped import gait_commands, optim_commands, study_commands, viz_commands
 
     for add in (
         _add_info,
@@ -75,6 +75,7 @@ def build_parser() -> argparse.ArgumentParser:
         gait_commands.add_commands,
         optim_commands.add_commands,
         viz_commands.add_commands,
+        study_commands.add_commands,
     ):
         add(subparsers)
     return parser

@@ -1,0 +1,184 @@
+"""``biped study NAME``: the paper's parameter studies, stability and energy analyses."""
+
+from __future__ import annotations
+
+import argparse
+import re
+import time
+from pathlib import Path
+from typing import Any
+
+import numpy as np
+
+from biped.optim_commands import _config, _parallel, spring_run
+from hzd import GaitCase, write_json_atomic
+from optim.run_config import RunConfig, config_from_mapping
+from optim.studies import STUDIES, Study, format_study, get_study, study_rows, tiny, variant_config
+
+
+def _slug(label: str) -> str:
+    return re.sub(r"[^a-z0-9]+", "_", label.lower()).strip("_")
+
+
+def _nominal(base: RunConfig, folder: Path) -> dict[str, dict[str, Any]]:
+    out = {}
+    for topology in ("none", "lin-ll"):
+        config = config_from_mapping({"topology": topology, "beta": {}}, base)
+        out[topology] = spring_run(config, folder / "nominal" / topology).to_dict()
+    return out
+
+
+def run_sweep(study: Study, base: RunConfig, folder: Path) -> dict[str, Any]:
+    """Both topologies for every variant; table beside the paper's values."""
+    results: dict[str, dict[str, Any]] = {}
+    started = time.perf_counter()
+    for variant in study.variants:
+        for topology in ("none", "lin-ll"):
+            where = folder / _slug(variant.label)
+            config = variant_config(base, variant, where, topology)
+            results[f"{variant.label}/{topology}"] = spring_run(config, where / topology).to_dict()
+    rows = study_rows(study, results)
+    return {
+        "study": study.name,
+        "parameter": study.parameter,
+        "figure": study.figure,
+        "rows": rows,
+        "table": format_study(study, rows),
+        "wall_time": time.perf_counter() - started,
+    }
+
+
+def run_stability(base: RunConfig, folder: Path) -> dict[str, Any]:
+    """Floquet multiplier and basin size vs speed, each point confirmed in full order."""
+    started = time.perf_counter()
+    nominal = _nominal(base, folder)
+    rows = []
+    for topology, data in nominal.items():
+        for gait in (g for g in data["speeds"] if g["success"]):
+            case = GaitCase(base.robot, *_case_parts(base, topology, gait))
+            e = case.evaluate()
+            row = {
+                "topology": topology,
+                "speed": gait["speed"],
+                "floquet_multiplier": e.floquet_multiplier,
+                "basin_relative_size": e.basin_relative_size,
+            }
+            # inside the basin: L1- halfway from the orbit to the slow bound converges
+            inside = 0.5 * (e.basin_L1_max - e.L1_minus) / e.L1_minus
+            run = case.simulate(steps=4, perturbation=inside, evaluation=e)
+            errors = [abs(s.L1_minus - e.L1_minus) for s in run.steps]
+            row["inside_converges"] = bool(run.reason == "" and errors[-1] < errors[0])
+            # outside: slower than the bound, the robot falls back before the impact
+            outside = 1.2 * (e.basin_L1_max - e.L1_minus) / e.L1_minus - 0.05
+            fall = case.simulate(steps=2, perturbation=outside, evaluation=e)
+            row["outside_fails"] = not fall.success
+            rows.append(row)
+    return {
+        "study": "stability",
+        "rows": rows,
+        "nominal": nominal,
+        "wall_time": time.perf_counter() - started,
+    }
+
+
+def _case_parts(base: RunConfig, topology: str, gait: dict[str, Any]):
+    from optim.spring_topologies import get_topology
+    from robot import load_biped
+
+    biped = load_biped(base.robot)
+    settings = base.settings().model_settings(
+        get_topology(topology).couplings(np.array(gait["beta"]))
+    )
+    from hzd import GaitParameters
+
+    params = GaitParameters(np.array(gait["alpha"]), gait["theta_minus"], gait["theta_plus"])
+    return biped, params, settings, gait["speed"], base.n_theta
+
+
+def run_energy(base: RunConfig, folder: Path) -> dict[str, Any]:
+    """Specific energies, impact loss vs pendulum and resonance from the nominal results."""
+    started = time.perf_counter()
+    nominal = _nominal(base, folder)
+    rows, resonance = [], []
+    for topology, data in nominal.items():
+        for gait in (g for g in data["speeds"] if g["success"]):
+            m = gait["metrics"]
+            rows.append(
+                {
+                    "topology": topology,
+                    "speed": gait["speed"],
+                    **{
+                        k: m[k]
+                        for k in (
+                            "cost_of_transport",
+                            "e_mech_pos",
+                            "e_mech_neg",
+                            "e_imp",
+                            "e_ela",
+                            "e_stat",
+                        )
+                    },
+                }
+            )
+            if topology == "lin-ll" and 0.6 - 1e-9 <= gait["speed"] <= 2.0 + 1e-9:
+                ratio = m["double_step_frequency"] / m["swing_leg_eigenfrequency"]
+                resonance.append({"speed": gait["speed"], "ratio": ratio})
+    within = [abs(r["ratio"] - 1) <= 0.015 for r in resonance]
+    return {
+        "study": "energy",
+        "rows": rows,
+        "resonance": resonance,
+        "resonance_within_1.5_percent": f"{sum(within)}/{len(within)} speeds",
+        "nominal": nominal,
+        "wall_time": time.perf_counter() - started,
+    }
+
+
+def run_study(args: argparse.Namespace) -> int:
+    """Run one study (or analysis) and write its table and figure."""
+    study = get_study(args.name)
+    base = _config(args)
+    if args.tiny:
+        base = tiny(base)
+    folder = Path(base.out or f"out/study/{args.name}")
+    if isinstance(study, Study):
+        report = run_sweep(study, base, folder)
+    elif study == "stability":
+        report = run_stability(base, folder)
+    else:
+        report = run_energy(base, folder)
+    write_json_atomic(folder / f"{args.name}.json", report)
+    from viz.study_figures import study_figures
+
+    figures = study_figures(report, folder)
+    if "table" in report:
+        (folder / f"{args.name}.md").write_text(report["table"] + "\n")
+        print(report["table"])
+    elif args.name == "stability":
+        ok = sum(r["inside_converges"] and r["outside_fails"] for r in report["rows"])
+        print(f"stability: {ok}/{len(report['rows'])} points confirmed by full-order simulation")
+    else:
+        print(
+            f"energy: double-step frequency within 1.5 % of the swing-leg eigenfrequency at "
+            f"{report['resonance_within_1.5_percent']} (0.6-2.0 m/s, with spring)"
+        )
+    print(
+        f"wrote {folder / (args.name + '.json')} and {len(figures)} figures "
+        f"in {report['wall_time']:.0f} s"
+    )
+    return 0
+
+
+def add_commands(subparsers: argparse._SubParsersAction) -> None:
+    """Register ``study``."""
+    parser = subparsers.add_parser("study", help="a parameter study of the paper (Sec. 4, App. A)")
+    parser.add_argument("name", help=f"one of {', '.join([*STUDIES, 'stability', 'energy'])}")
+    parser.add_argument("--out", help="output folder (default out/study/NAME)")
+    parser.add_argument("--config", help="TOML run configuration")
+    parser.add_argument(
+        "--tiny",
+        action="store_true",
+        help="two speeds, coarse grid, loose tolerances (tests, smoke runs)",
+    )
+    _parallel(parser)
+    parser.set_defaults(handler=run_study)
