@@ -198,16 +198,18 @@ def format_study(study: Study, rows: list[dict[str, Any]]) -> str:
 
     lines = [
         f"| {study.parameter} | mean c_T w/o (paper) | with lin. l_l (paper) | k_ll | "
-        "saving (paper) | e_stat saving | c_T w/o change (paper) |",
-        "|---|---|---|---|---|---|---|",
+        "Δc_T (paper) | saving (paper) | e_stat saving (paper) | c_T w/o change (paper) |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         p = r["paper"]
         lines.append(
             f"| {r['variant']} | {cell(r['without'])} ({cell(p.get('without'))}) | "
             f"{cell(r['with'])} ({cell(p.get('with'))}) | {cell(r['k_ll'])} | "
+            f"{cell(r['saving_absolute'])} ({cell(p.get('saving_absolute'))}) | "
             f"{cell(r['saving'], True)} ({cell(p.get('saving'), True)}) | "
-            f"{cell(r['e_stat_saving'], True)} | {cell(r['change'], True)} "
+            f"{cell(r['e_stat_saving'], True)} ({cell(p.get('e_stat_saving'), True)}) | "
+            f"{cell(r['change'], True)} "
             f"({cell(p.get('change'), True)}) |"
         )
     return "\n".join(lines)
