@@ -68,13 +68,13 @@ STUDIES: dict[str, Study] = {
                     f"d_J = {d:g}",
                     d,
                     {"damping": float(d)},
-                    paper={"without": w, "saving_absolute": a, "saving": r},
+                    paper={"without": w, "saving_absolute": a, "saving": r, **e},
                 )
-                for d, w, a, r in (
-                    (0, 0.117, 0.0664, 0.566),
-                    (4, 0.135, 0.0622, 0.459),
-                    (8, 0.154, 0.0604, 0.393),
-                    (16, 0.192, 0.0581, 0.303),
+                for d, w, a, r, e in (
+                    (0, 0.117, 0.0664, 0.566, {"e_stat_saving": 0.769}),
+                    (4, 0.135, 0.0622, 0.459, {}),
+                    (8, 0.154, 0.0604, 0.393, {"e_stat_saving": 0.680}),
+                    (16, 0.192, 0.0581, 0.303, {}),
                 )
             ),
             "Figs. 26, 27",
