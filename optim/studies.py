@@ -188,6 +188,23 @@ def study_rows(study: Study, results: dict[str, dict[str, Any]]) -> list[dict[st
     return rows
 
 
+_PERCENTAGES = ("saving", "e_stat_saving", "change")
+
+
+def deviation_text(row: dict[str, Any]) -> str:
+    """Ours minus the paper's: relative for costs, in percentage points for percentages."""
+    parts = []
+    for key, paper_value in row["paper"].items():
+        ours = row.get(key)
+        if ours is None or paper_value is None:
+            continue
+        if key in _PERCENTAGES:
+            parts.append(f"{key} {100 * (ours - paper_value):+.1f} pp")
+        elif paper_value:
+            parts.append(f"{key} {100 * (ours / paper_value - 1):+.1f} %")
+    return ", ".join(parts) or "-"
+
+
 def format_study(study: Study, rows: list[dict[str, Any]]) -> str:
     """Markdown table of a study (ours / paper)."""
 
@@ -198,8 +215,9 @@ def format_study(study: Study, rows: list[dict[str, Any]]) -> str:
 
     lines = [
         f"| {study.parameter} | mean c_T w/o (paper) | with lin. l_l (paper) | k_ll | "
-        "Δc_T (paper) | saving (paper) | e_stat saving (paper) | c_T w/o change (paper) |",
-        "|---|---|---|---|---|---|---|---|",
+        "Δc_T (paper) | saving (paper) | e_stat saving (paper) | c_T w/o change (paper) | "
+        "deviation from the paper |",
+        "|---|---|---|---|---|---|---|---|---|",
     ]
     for r in rows:
         p = r["paper"]
@@ -210,7 +228,7 @@ def format_study(study: Study, rows: list[dict[str, Any]]) -> str:
             f"{cell(r['saving'], True)} ({cell(p.get('saving'), True)}) | "
             f"{cell(r['e_stat_saving'], True)} ({cell(p.get('e_stat_saving'), True)}) | "
             f"{cell(r['change'], True)} "
-            f"({cell(p.get('change'), True)}) |"
+            f"({cell(p.get('change'), True)}) | {deviation_text(r)} |"
         )
     return "\n".join(lines)
 
