@@ -128,6 +128,33 @@ def _is_prismatic(joint: pin.JointModel, axis_index: int) -> bool:
     )
 
 
+def _check_numbers(path: Path, root: ET.Element) -> None:
+    """Refuse non-numeric or non-finite values in the links' and joints' numeric fields."""
+    for element in root.iter():
+        if element.tag not in ("mass", "inertia", "origin", "axis", "limit"):
+            continue
+        for key, text in element.attrib.items():
+            for token in text.split():
+                try:
+                    value = float(token)
+                except ValueError:
+                    raise UrdfParseError(
+                        str(path), f"<{element.tag} {key}={text!r}> is not a number"
+                    ) from None
+                if not np.isfinite(value):
+                    owner = next(
+                        (
+                            e.get("name")
+                            for e in root.iter()
+                            if element in list(e.iter()) and e.tag in ("link", "joint")
+                        ),
+                        "?",
+                    )
+                    raise UrdfParseError(
+                        str(path), f"{owner}: <{element.tag} {key}={text!r}> is not finite"
+                    )
+
+
 def _build_model(path: Path) -> pin.Model:
     """Parse a URDF with Pinocchio; parser chatter on stderr goes into the error instead."""
     try:
@@ -136,6 +163,7 @@ def _build_model(path: Path) -> pin.Model:
         raise UrdfParseError(str(path), f"not readable XML ({error})") from None
     if root.tag != "robot":
         raise UrdfParseError(str(path), f"root element is <{root.tag}>, expected <robot>")
+    _check_numbers(path, root)
     with tempfile.TemporaryFile(mode="w+b") as captured:
         sys.stderr.flush()
         saved = os.dup(2)

@@ -1,0 +1,154 @@
+"""Bad input: a clear one-line error naming the value, exit code 2, no traceback, nothing lost."""
+
+from __future__ import annotations
+
+import errno
+import json
+
+import pytest
+
+from biped.cli import main
+from hzd import GaitCase, ModelSettings, symmetric_gait, write_json_atomic
+from robot import bundled_urdf_path
+
+BAUER = bundled_urdf_path("bauer2015").read_text()
+
+
+def _urdf(tmp_path, text, name="robot.urdf"):
+    path = tmp_path / name
+    path.write_text(text)
+    return str(path)
+
+
+def _gait(tmp_path, biped, **changes):
+    case = GaitCase("bauer2015", biped, symmetric_gait(biped), ModelSettings())
+    path = case.save(tmp_path / "gait.json")
+    data = json.loads(path.read_text())
+    data.update(changes)
+    path.write_text(json.dumps(data).replace('"__nan__"', "NaN"))
+    return str(path)
+
+
+def _expect_error(argv, capsys, *fragments):
+    assert main(argv) == 2
+    err = capsys.readouterr().err.strip()
+    assert err.startswith("biped: error:") and "Traceback" not in err, err
+    assert len(err.splitlines()) == 1, err
+    for fragment in fragments:
+        assert fragment in err, (fragment, err)
+
+
+ROBOT_CASES = [
+    ("missing", None, "no_such.urdf"),
+    ("not xml", "garbage <<", "not readable XML"),
+    ("not a robot", "<xml/>", "expected <robot>"),
+    (
+        "roll joint",
+        BAUER.split('<joint name="hip_1"')[0]
+        + '<joint name="hip_1"'
+        + BAUER.split('<joint name="hip_1"')[1].replace('xyz="0 -1 0"', 'xyz="1 0 0"', 1),
+        "hip_1",
+    ),
+    ("floating base", BAUER.replace('type="prismatic"', 'type="floating"', 1), "joint"),
+    (
+        "missing foot",
+        BAUER.replace('link name="foot_2"', 'link name="toe_2"').replace(
+            '<child link="foot_2"/>', '<child link="toe_2"/>'
+        ),
+        "foot_2",
+    ),
+    ("negative mass", BAUER.replace('<mass value="48.2"/>', '<mass value="-48.2"/>'), "mass"),
+    ("nan inertia", BAUER.replace('ixx="3.09"', 'ixx="nan"'), "trunk"),
+    ("text mass", BAUER.replace('<mass value="15.9"/>', '<mass value="heavy"/>', 1), "heavy"),
+    (
+        "closed loop",
+        BAUER.replace(
+            '<parent link="leg_2"/><child link="foot_2"/>',
+            '<parent link="leg_1"/><child link="leg_2"/>',
+        ),
+        "URDF",
+    ),
+]
+
+
+@pytest.mark.parametrize("label,text,fragment", ROBOT_CASES, ids=[c[0] for c in ROBOT_CASES])
+def test_bad_urdf(label, text, fragment, tmp_path, capsys):
+    path = str(tmp_path / "no_such.urdf") if text is None else _urdf(tmp_path, text)
+    _expect_error(["info", path], capsys, fragment)
+
+
+GAIT_CASES = [
+    ("wrong version", {"version": 99}, "version"),
+    ("alpha shape", {"alpha": [[0.1, 0.2, 0.3]]}, "alpha"),
+    ("nan theta", {"theta_minus": "__nan__"}, "theta_minus"),
+    ("unknown coupling", {"couplings": [{"kind": "elbow", "k": 1.0}]}, "elbow"),
+    ("negative stiffness", {"couplings": [{"kind": "leg_leg", "k": -3.0}]}, "-3"),
+    ("zero exponent", {"couplings": [{"kind": "leg_leg", "k": 3.0, "nu": 0.0}]}, "nu"),
+    ("unknown robot", {"robot": "walker9000"}, "walker9000"),
+    ("bad friction", {"mu0": -0.5}, "mu0"),
+]
+
+
+@pytest.mark.parametrize("label,changes,fragment", GAIT_CASES, ids=[c[0] for c in GAIT_CASES])
+def test_bad_gait_file(label, changes, fragment, tmp_path, biped, capsys):
+    _expect_error(["evaluate", _gait(tmp_path, biped, **changes)], capsys, fragment)
+
+
+def test_gait_file_not_json(tmp_path, capsys):
+    path = tmp_path / "gait.json"
+    path.write_text("{ nope")
+    _expect_error(["simulate", str(path)], capsys, "not JSON")
+
+
+CONFIG_CASES = [
+    ("unknown key", "speds = [1.0]\n", "did you mean 'speeds'"),
+    ("speed <= 0", "speeds = [0.0, 1.0]\n", "speed"),
+    ("empty speeds", "speeds = []\n", "at least one"),
+    ("tol_mesh <= 0", "tol_mesh = 0.0\n", "tol_mesh"),
+    ("malformed", "speeds = [1.0,\n", "malformed TOML"),
+    ("unknown topology", 'topology = "spring"\n', "topology"),
+]
+
+
+@pytest.mark.parametrize("label,text,fragment", CONFIG_CASES, ids=[c[0] for c in CONFIG_CASES])
+def test_bad_config(label, text, fragment, tmp_path, capsys):
+    config = tmp_path / "run.toml"
+    config.write_text(text)
+    _expect_error(
+        ["springs", "--config", str(config), "--out", str(tmp_path / "o")], capsys, fragment
+    )
+
+
+def test_unreachable_scheduler(tmp_path, capsys):
+    argv = [
+        "springs",
+        "--topology",
+        "none",
+        "--speeds",
+        "1.0",
+        "--scheduler",
+        "tcp://127.0.0.1:9",
+        "--out",
+        str(tmp_path / "o"),
+    ]
+    _expect_error(argv, capsys, "no Dask scheduler", "tcp://127.0.0.1:9")
+
+
+def test_output_directory_not_writable(tmp_path, biped, capsys):
+    blocker = tmp_path / "file"
+    blocker.write_text("x")
+    _expect_error(["demo", "--out", str(blocker / "sub")], capsys, "cannot access")
+
+
+def test_disk_full_keeps_the_previous_result(tmp_path, monkeypatch):
+    target = tmp_path / "result.json"
+    write_json_atomic(target, {"version": 1})
+
+    def full(*_args, **_kwargs):
+        raise OSError(errno.ENOSPC, "No space left on device")
+
+    monkeypatch.setattr(json, "dump", full)
+    with pytest.raises(OSError, match="No space"):
+        write_json_atomic(target, {"version": 2})
+    assert json.loads(target.read_text()) == {"version": 1}
+    assert [p.name for p in tmp_path.iterdir()] == ["result.json"]  # no temporary left
