@@ -285,14 +285,19 @@ def run_table3(args: argparse.Namespace) -> int:
         get_topology(name)
     started = time.perf_counter()
     results: dict[str, dict[str, Any]] = {}
+    for name in TOPOLOGIES:  # rows finished by earlier runs stay in the summary
+        earlier = folder / name / f"springs_{name}.json"
+        if earlier.is_file() and name not in names:
+            results[name] = json.loads(earlier.read_text())
     summary_path = folder / "table3.json"
     for name in names:
         config = config_from_mapping({"topology": name, "beta": {}}, base)
         result = spring_run(config, folder / name, no_verify=True)
         results[name] = result.to_dict()
-        rows = table3_rows(results)
+        ordered = {n: results[n] for n in TOPOLOGIES if n in results}
+        rows = table3_rows(ordered)
         write_json_atomic(summary_path, {"rows": rows, "wall_time": time.perf_counter() - started})
-    table = format_table3(table3_rows(results))
+    table = format_table3(table3_rows({n: results[n] for n in TOPOLOGIES if n in results}))
     (folder / "table3.md").write_text(table + "\n")
     print(table)
     print(f"total wall time {time.perf_counter() - started:.0f} s; wrote {summary_path}")
