@@ -23,7 +23,6 @@ from optim.executors import make_executor
 from optim.run_settings import PAPER_SPEEDS, RunSettings
 from optim.spring_optimizer import SpeedGrid, mean_cost
 from optim.spring_topologies import get_topology
-from robot import load_biped
 from viz import orbit_playback
 from viz.figures import make_figures, write_index
 
@@ -45,7 +44,6 @@ def run_demo(out: str, workers: int | None = None) -> int:
         for name, beta in (("none", np.array([])), ("lin-ll", np.array([DEMO_K_LL]))):
             grid = SpeedGrid(get_topology(name), settings, PAPER_SPEEDS, executor)
             rows[name] = grid.first_gaits(beta)
-    biped = load_biped("bauer2015")
     print(f"\nspeed [m/s]   c_T w/o spring   c_T lin. l_l (k = {DEMO_K_LL:.0f} N m/rad)")
     for v in PAPER_SPEEDS:
         a, b = rows["none"][v], rows["lin-ll"][v]
@@ -57,11 +55,8 @@ def run_demo(out: str, workers: int | None = None) -> int:
 
     files = {}
     for name, gaits in rows.items():
-        topology = get_topology(name)
-        beta = np.array([DEMO_K_LL]) if name == "lin-ll" else np.array([])
-        model = settings.model_settings(topology.couplings(beta))
         for v, result in gaits.items():
-            case = GaitCase("bauer2015", biped, result.params(), model, v)
+            case = result.gait_case(settings, name)
             path = folder / "gaits" / f"{name}_v{v:.1f}.json"
             steps = 2 if abs(v - 1.2) < 1e-9 else 0
             checks = verification(case, steps)

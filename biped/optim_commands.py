@@ -9,8 +9,6 @@ import time
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from biped.gait_commands import simulation_report
 from hzd import GaitCase, write_json_atomic
 from optim.checkpoint import Checkpoint
@@ -20,7 +18,6 @@ from optim.inner_solve import InnerResult
 from optim.run_config import RunConfig, config_from_mapping, load_config
 from optim.spring_optimizer import ProgressReporter, SpringOptimizationResult, optimize_springs
 from optim.spring_topologies import TOPOLOGIES, get_topology
-from robot import load_biped
 
 
 def args_beta(args: argparse.Namespace) -> list[str]:
@@ -98,10 +95,7 @@ def verification(case: GaitCase, steps: int) -> dict[str, Any]:
 
 
 def _write_gait(path: Path, config: RunConfig, result: InnerResult, steps: int) -> dict[str, Any]:
-    topology = get_topology(config.topology)
-    biped = load_biped(config.robot)
-    settings = config.settings().model_settings(topology.couplings(np.array(result.beta)))
-    case = GaitCase(config.robot, biped, result.params(), settings, result.speed, config.n_theta)
+    case = result.gait_case(config.settings(), config.topology)
     checks = verification(case, steps)
     case.save(path, case.evaluate(), checks)
     return checks

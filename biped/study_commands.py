@@ -8,10 +8,9 @@ import time
 from pathlib import Path
 from typing import Any
 
-import numpy as np
-
 from biped.optim_commands import _config, _parallel, spring_run
-from hzd import GaitCase, write_json_atomic
+from hzd import write_json_atomic
+from optim.inner_solve import InnerResult
 from optim.run_config import RunConfig, config_from_mapping
 from optim.studies import STUDIES, Study, format_study, get_study, study_rows, tiny, variant_config
 
@@ -55,7 +54,7 @@ def run_stability(base: RunConfig, folder: Path) -> dict[str, Any]:
     rows = []
     for topology, data in nominal.items():
         for gait in (g for g in data["speeds"] if g["success"]):
-            case = GaitCase(base.robot, *_case_parts(base, topology, gait))
+            case = InnerResult.from_dict(gait).gait_case(base.settings(), topology)
             e = case.evaluate()
             row = {
                 "topology": topology,
@@ -79,20 +78,6 @@ def run_stability(base: RunConfig, folder: Path) -> dict[str, Any]:
         "nominal": nominal,
         "wall_time": time.perf_counter() - started,
     }
-
-
-def _case_parts(base: RunConfig, topology: str, gait: dict[str, Any]):
-    from optim.spring_topologies import get_topology
-    from robot import load_biped
-
-    biped = load_biped(base.robot)
-    settings = base.settings().model_settings(
-        get_topology(topology).couplings(np.array(gait["beta"]))
-    )
-    from hzd import GaitParameters
-
-    params = GaitParameters(np.array(gait["alpha"]), gait["theta_minus"], gait["theta_plus"])
-    return biped, params, settings, gait["speed"], base.n_theta
 
 
 def run_energy(base: RunConfig, folder: Path) -> dict[str, Any]:

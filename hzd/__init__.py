@@ -7,7 +7,7 @@ from hzd.full_order_simulation import SimulationResult, StepRecord, orbit_start,
 from hzd.gait_case import GaitCase
 from hzd.gait_evaluation import CONSTRAINT_MEANING, EQUALITY_CONSTRAINTS, GaitEvaluation
 from hzd.gait_evaluator import GaitEvaluator, ModelSettings
-from hzd.gait_file import GaitFile, load_gait, save_gait, write_json_atomic
+from hzd.gait_file import GaitFile, load_gait, save_gait, write_json_atomic, write_text_atomic
 from hzd.gait_parameters import (
     GaitParameters,
     from_free_vector,
@@ -41,4 +41,5 @@ __all__ = [
     "simulate",
     "symmetric_gait",
     "write_json_atomic",
+    "write_text_atomic",
 ]

@@ -21,9 +21,10 @@ from __future__ import annotations
 import json
 import math
 import os
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
-from typing import Any
+from typing import Any, TextIO
 
 import numpy as np
 
@@ -233,8 +234,8 @@ def gait_to_dict(
     return data
 
 
-def write_json_atomic(path: str | Path, data: Any) -> Path:
-    """Write JSON through a temporary file in the same folder, then rename.
+def _write_atomic(path: str | Path, write: Callable[[TextIO], None]) -> Path:
+    """Write through a temporary file in the same folder, fsync, then rename.
 
     A crash or a full disk never leaves a half-written file: the previous file stays.
     """
@@ -243,8 +244,7 @@ def write_json_atomic(path: str | Path, data: Any) -> Path:
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     try:
         with open(tmp, "w") as handle:
-            json.dump(data, handle, indent=2, allow_nan=False)
-            handle.write("\n")
+            write(handle)
             handle.flush()
             os.fsync(handle.fileno())
         os.replace(tmp, path)
@@ -252,6 +252,25 @@ def write_json_atomic(path: str | Path, data: Any) -> Path:
         if tmp.exists():
             tmp.unlink()
     return path
+
+
+def write_json_atomic(path: str | Path, data: Any) -> Path:
+    """Write JSON atomically (see :func:`_write_atomic`)."""
+
+    def dump(handle: TextIO) -> None:
+        json.dump(data, handle, indent=2, allow_nan=False)
+        handle.write("\n")
+
+    return _write_atomic(path, dump)
+
+
+def write_text_atomic(path: str | Path, text: str) -> Path:
+    """Write text atomically (see :func:`_write_atomic`)."""
+
+    def put(handle: TextIO) -> None:
+        handle.write(text)
+
+    return _write_atomic(path, put)
 
 
 def save_gait(

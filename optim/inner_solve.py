@@ -8,9 +8,9 @@ from typing import Any
 
 import numpy as np
 
-from hzd import GaitParameters
+from hzd import GaitCase, GaitParameters
 from optim.gait_optimizer import optimize_gait
-from optim.run_settings import RunSettings
+from optim.run_settings import RunSettings, cached_biped
 from optim.spring_topologies import get_topology
 
 
@@ -104,6 +104,18 @@ class InnerResult:
     def params(self) -> GaitParameters:
         """The gait as parameters."""
         return GaitParameters(np.array(self.alpha), self.theta_minus, self.theta_plus)
+
+    def gait_case(self, settings: RunSettings, topology: str) -> GaitCase:
+        """This gait with its robot and springs, ready to evaluate, simulate or save."""
+        couplings = get_topology(topology).couplings(np.array(self.beta))
+        return GaitCase(
+            settings.robot,
+            cached_biped(settings.robot),
+            self.params(),
+            settings.model_settings(couplings),
+            self.speed,
+            settings.n_theta,
+        )
 
     def warm_start(self) -> tuple[tuple[tuple[float, ...], ...], float, float]:
         """This gait as a warm start of another task."""

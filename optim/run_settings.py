@@ -57,18 +57,26 @@ class RunSettings:
     def evaluator(self, couplings: tuple[ElasticCoupling, ...] = ()) -> GaitEvaluator:
         """A gait evaluator for these settings and springs (robot loaded once per process)."""
         return GaitEvaluator(
-            _biped(self.robot), self.model_settings(couplings), self.n_theta, self.degree
+            cached_biped(self.robot), self.model_settings(couplings), self.n_theta, self.degree
         )
 
     def to_dict(self) -> dict[str, Any]:
         """JSON form (recorded in results and checkpoints)."""
         return asdict(self)
 
+    @classmethod
+    def from_dict(cls, data: dict[str, Any]) -> RunSettings:
+        """Inverse of :meth:`to_dict`; missing fields take their defaults."""
+        values = dict(data)
+        if isinstance(values.get("optimizer"), dict):
+            values["optimizer"] = OptimizerOptions(**values["optimizer"])
+        return cls(**values)
+
 
 _BIPEDS: dict[str, Any] = {}
 
 
-def _biped(robot: str):
+def cached_biped(robot: str):
     if robot not in _BIPEDS:
         _BIPEDS[robot] = load_biped(robot)
     return _BIPEDS[robot]

@@ -291,8 +291,3 @@ class ProgressReporter:
         """Finish the bar (if any)."""
         if self._bar is not None:
             self._bar.close()
-
-
-def print_progress(line: str) -> None:
-    """Plain progress reporter: one status line on stderr."""
-    print(line, file=sys.stderr, flush=True)

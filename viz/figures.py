@@ -17,6 +17,8 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
+from hzd import write_text_atomic
+
 LABELS = {"none": "w/o spring", "lin-ll": "lin. l_l spring"}
 
 
@@ -81,28 +83,12 @@ def _line_figure(
 
 
 def _case(data: dict[str, Any], gait: dict[str, Any]):
-    from hzd import GaitCase, GaitParameters, ModelSettings
-    from optim.spring_topologies import get_topology
-    from robot import load_biped
+    """The gait of one speed of a springs result, with its robot and springs."""
+    from optim.inner_solve import InnerResult
+    from optim.run_settings import RunSettings
 
-    settings = data.get("settings", {}).get("settings", {})
-    biped = load_biped(settings.get("robot", "bauer2015"))
-    couplings = get_topology(data["topology"]).couplings(np.array(gait["beta"]))
-    model = ModelSettings(
-        couplings,
-        settings.get("damping", 0.0),
-        settings.get("c_stat", 1.81e-3),
-        settings.get("mu0", 0.6),
-    )
-    params = GaitParameters(np.array(gait["alpha"]), gait["theta_minus"], gait["theta_plus"])
-    return GaitCase(
-        settings.get("robot", "bauer2015"),
-        biped,
-        params,
-        model,
-        gait["speed"],
-        settings.get("n_theta", 401),
-    )
+    settings = RunSettings.from_dict(data.get("settings", {}).get("settings", {}))
+    return InnerResult.from_dict(gait).gait_case(settings, data["topology"])
 
 
 def stick_figure(results, row: str, title: str):
@@ -327,6 +313,4 @@ def write_index(out: str | Path, figures: list[Path], playbacks: list[Path]) -> 
         f"</head><body><h1>hzdwalk results</h1><h2>Gait playbacks</h2><ul>{links}</ul>"
         f"<h2>Figures</h2>{items}</body></html>\n"
     )
-    path = out / "index.html"
-    path.write_text(html)
-    return path
+    return write_text_atomic(out / "index.html", html)

@@ -10,13 +10,13 @@ from __future__ import annotations
 
 import base64
 import json
-import os
 from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
 import numpy as np
 
+from hzd import write_text_atomic
 from viz.robot_scene import RobotScene
 
 META_ID = "hzdwalk-playback"
@@ -113,12 +113,7 @@ var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
 </body>
 </html>
 """
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
-    tmp.write_text(html)
-    tmp.replace(path)
-    return path
+    return write_text_atomic(path, html)
 
 
 def show_html(robot: str, path: str | Path, q: np.ndarray | None = None) -> Path:
