@@ -17,7 +17,7 @@ from optim.gait_optimizer import optimize_gait
 from optim.inner_solve import InnerResult
 from optim.run_config import RunConfig, config_from_mapping, load_config
 from optim.spring_optimizer import ProgressReporter, SpringOptimizationResult, optimize_springs
-from optim.spring_topologies import TOPOLOGIES, get_topology
+from optim.spring_topologies import TOPOLOGIES, embed, get_topology
 
 
 def args_beta(args: argparse.Namespace) -> list[str]:
@@ -270,6 +270,37 @@ def format_table3(rows: list[dict[str, Any]]) -> str:
     return "\n".join(lines)
 
 
+def _checkpoint_start(path: Path, name: str, resume: bool) -> dict[str, float] | None:
+    """The starting beta recorded in an existing checkpoint (when resuming)."""
+    if not resume or not path.is_file():
+        return None
+    try:
+        identity = json.loads(path.read_text().split("\n", 1)[0])["identity"]
+        return dict(zip(TOPOLOGIES[name].parameters, identity["beta0"], strict=True))
+    except (json.JSONDecodeError, KeyError, TypeError, ValueError):
+        return None  # the checkpoint itself reports what is wrong with it
+
+
+def nested_start(
+    name: str, finished: dict[str, dict[str, Any]]
+) -> tuple[str | None, dict[str, float]]:
+    """Start of a row's search: the best finished row it contains as a special case.
+
+    Returns:
+        The parent row's name (None: the generic start) and the starting beta by name.
+    """
+    child = TOPOLOGIES[name]
+    best: tuple[float, str | None, dict[str, float]] = (math.inf, None, {})
+    for parent_name, data in finished.items():
+        cost = data.get("mean_cost_of_transport")
+        if parent_name in (name, "none") or not data.get("success") or cost is None:
+            continue  # (no springs at all is a worse start than the generic one)
+        beta = embed(TOPOLOGIES[parent_name], data["beta"], child)
+        if beta is not None and cost < best[0]:
+            best = (cost, parent_name, dict(zip(child.parameters, beta.tolist(), strict=True)))
+    return best[1], best[2]
+
+
 def run_table3(args: argparse.Namespace) -> int:
     """All (or selected) rows of Table 3, printed beside the paper's values and saved."""
     base = _config(args)
@@ -285,9 +316,14 @@ def run_table3(args: argparse.Namespace) -> int:
             results[name] = json.loads(earlier.read_text())
     summary_path = folder / "table3.json"
     for name in names:
-        config = config_from_mapping({"topology": name, "beta": {}}, base)
+        parent, beta0 = nested_start(name, results)
+        recorded = _checkpoint_start(folder / name / f"{name}.checkpoint.jsonl", name, base.resume)
+        if recorded is not None:  # --resume continues the run as it was started
+            parent, beta0 = "checkpoint", recorded
+        config = config_from_mapping({"topology": name, "beta": beta0}, base)
         result = spring_run(config, folder / name, no_verify=True)
         results[name] = result.to_dict()
+        results[name]["started_from"] = parent
         ordered = {n: results[n] for n in TOPOLOGIES if n in results}
         rows = table3_rows(ordered)
         write_json_atomic(summary_path, {"rows": rows, "wall_time": time.perf_counter() - started})

@@ -189,6 +189,56 @@ TOPOLOGIES: dict[str, Topology] = {
 }
 
 
+def _torques(topology: Topology, beta: np.ndarray, phi: np.ndarray) -> dict[str, np.ndarray]:
+    """Torque of each coupling kind at the angles phi (absent kinds give zero)."""
+    out = {"leg_leg": np.zeros_like(phi), "trunk_leg": np.zeros_like(phi)}
+    for coupling in topology.couplings(beta):
+        out[coupling.kind] = coupling.spring.torque(phi)
+    return out
+
+
+def embed(parent: Topology, parent_beta: dict[str, float], child: Topology) -> np.ndarray | None:
+    """The child's parameters that reproduce the parent's springs exactly, if any.
+
+    A row nests another when its springs include the other's as a special case (an exponent
+    of 1, equal stiffnesses on both sides, a zero stiffness). Starting the structure
+    optimization of the larger row there makes its result at least as good as the smaller's.
+
+    Args:
+        parent: The smaller topology.
+        parent_beta: Its parameters by name.
+        child: The larger topology.
+
+    Returns:
+        The child's beta, or None when the parent is not a special case of the child.
+    """
+    b = dict(parent_beta)
+    values = []
+    for name in child.parameters:
+        if name in b:
+            value = b[name]
+        elif name in ("k_tl_plus", "k_tl_minus") and "k_tl" in b:
+            value = b["k_tl"]
+        elif name in ("nu_tl_plus", "nu_tl_minus"):
+            value = b.get("nu_tl", 1.0)
+        elif name.startswith("nu_"):
+            value = 1.0
+        elif name.startswith("k_"):
+            value = 0.0
+        else:
+            value = PARAMETER_START[name]
+        lo, hi = PARAMETER_BOUNDS[name]
+        if not lo <= value <= hi:
+            return None
+        values.append(float(value))
+    beta = np.array(values)
+    phi = np.linspace(-1.5, 1.5, 61)
+    before = _torques(parent, np.array([b[p] for p in parent.parameters]), phi)
+    after = _torques(child, beta, phi)
+    same = all(np.allclose(before[k], after[k], rtol=1e-12, atol=1e-12) for k in before)
+    return beta if same else None
+
+
 def get_topology(name: str) -> Topology:
     """Look up a topology by CLI name (clear error with a suggestion otherwise)."""
     if name not in TOPOLOGIES:

@@ -9,6 +9,7 @@ import pytest
 from numpy.testing import assert_allclose
 
 from biped.cli import main
+from biped.optim_commands import nested_start
 from optim.checkpoint import Checkpoint
 from optim.exceptions import CheckpointError, ConfigError
 from optim.executors import make_executor
@@ -17,7 +18,7 @@ from optim.pattern_search import pattern_search
 from optim.run_config import config_from_mapping, load_config
 from optim.run_settings import RunSettings
 from optim.spring_optimizer import SpeedGrid, optimize_springs
-from optim.spring_topologies import TOPOLOGIES, get_topology
+from optim.spring_topologies import TOPOLOGIES, embed, get_topology
 
 FAST = RunSettings(n_theta=101, optimizer=OptimizerOptions(max_iterations=80))
 SPEEDS = (0.8, 1.2)
@@ -54,6 +55,47 @@ def test_topologies_of_table3():
         get_topology("lin_ll")
     with pytest.raises(ConfigError, match="k_ll"):
         get_topology("lin-ll").validate(np.array([-5.0]))
+
+
+def test_nested_rows_start_at_the_smaller_rows_optimum():
+    nlin = embed(get_topology("lin-ll"), {"k_ll": 900.0}, get_topology("nlin-ll"))
+    assert_allclose(nlin, [900.0, 1.0], rtol=0, atol=0)
+    both = embed(get_topology("lin-ll"), {"k_ll": 900.0}, get_topology("2lin-ll+tl"))
+    assert_allclose(both, [900.0, 0.2, 0.0, 0.0], rtol=0, atol=0)  # no trunk-leg torque
+    one_sided = {"phi0_tl": 0.3, "k_tl_plus": 50.0, "k_tl_minus": 900.0}
+    assert embed(get_topology("2lin-tl"), one_sided, get_topology("nlin-tl")) is None
+    curved = {"k_ll": 900.0, "nu_ll": 0.9}
+    assert embed(get_topology("nlin-ll"), curved, get_topology("lin-ll")) is None
+    straight = {"k_ll": 900.0, "nu_ll": 1.0}
+    assert_allclose(embed(get_topology("nlin-ll"), straight, get_topology("lin-ll")), [900.0])
+    finished = {
+        "none": {"success": True, "mean_cost_of_transport": 0.12, "beta": {}},
+        "lin-tl": {
+            "success": True,
+            "mean_cost_of_transport": 0.105,
+            "beta": {"phi0_tl": 0.2, "k_tl": 140.0},
+        },
+        "nlin-tl": {
+            "success": True,
+            "mean_cost_of_transport": 0.104,
+            "beta": {"phi0_tl": 0.25, "k_tl": 170.0, "nu_tl": 1.2},
+        },
+        "2lin-tl": {
+            "success": False,
+            "mean_cost_of_transport": 0.07,
+            "beta": {"phi0_tl": 0.7, "k_tl_plus": 60.0, "k_tl_minus": 1800.0},
+        },
+    }
+    parent, beta = nested_start("2nlin-tl", finished)
+    assert parent == "nlin-tl"  # the best verified row it contains (2lin-tl failed)
+    assert beta == {
+        "phi0_tl": 0.25,
+        "k_tl_plus": 170.0,
+        "k_tl_minus": 170.0,
+        "nu_tl_plus": 1.2,
+        "nu_tl_minus": 1.2,
+    }
+    assert nested_start("lin-ll", finished) == (None, {})  # no springs: generic start
 
 
 @pytest.fixture(scope="module")
