@@ -8,12 +8,23 @@ from typing import Any
 
 import numpy as np
 
+from hzd.exceptions import GaitFileError
 from hzd.full_order_simulation import SimulationResult, orbit_start, simulate
 from hzd.gait_evaluation import GaitEvaluation
 from hzd.gait_evaluator import GaitEvaluator, ModelSettings
 from hzd.gait_file import load_gait, save_gait
 from hzd.gait_parameters import GaitParameters, impact_invariant
 from robot import PlanarBiped, load_biped
+
+
+def hip_ahead_at_touchdown(biped: PlanarBiped, params: GaitParameters) -> float:
+    """Horizontal distance of the stance hip ahead of the stance foot at theta- [m]."""
+    h_minus = params.alpha[:, -1]
+    q_minus = np.linalg.solve(biped.description.H, np.append(h_minus, params.theta_minus))
+    biped.full_configuration(q_minus)  # forward kinematics of the stance configuration
+    hip = biped.data.oMi[biped.model.getJointId(biped.description.hips[0])].translation
+    foot = biped.data.oMf[biped.foot_frame_ids[0]].translation
+    return float(hip[0] - foot[0])
 
 
 @dataclass(frozen=True)
@@ -45,6 +56,14 @@ class GaitCase:
         gait = load_gait(path)
         biped = load_biped(gait.robot)
         params = impact_invariant(biped, gait.alpha[:, 2:], gait.theta_minus)
+        ahead = hip_ahead_at_touchdown(biped, params)
+        if ahead <= 0:
+            raise GaitFileError(
+                str(path),
+                "theta_minus",
+                f"{gait.theta_minus:g} rad is on the wrong side: at touchdown the hip is "
+                f"{-ahead:.3f} m behind the stance foot; walking in +x needs it ahead",
+            )
         deviation = float(np.max(np.abs(params.alpha[:, :2] - gait.alpha[:, :2])))
         return cls(
             gait.robot, biped, params, gait.settings, gait.target_speed, gait.n_theta, deviation

@@ -132,6 +132,17 @@ class GaitEvaluator:
             (leg_mass * biped.gravity * leg_lever + k_leg_leg) / leg_inertia
         ) / (2 * math.pi)
 
+    @property
+    def walking_speed_limit(self) -> float:
+        """sqrt(g l) [m/s]: at Froude number 1 the hip's arc over the stance foot needs more
+        than gravity to hold it down, so no walking gait reaches this speed."""
+        return math.sqrt(self.biped.gravity * self.leg_length)
+
+    @property
+    def leg_length(self) -> float:
+        """Hip-to-foot distance of leg 1 at the zero pose [m]."""
+        return self._leg_length()
+
     def _leg_length(self) -> float:
         """Hip-to-foot distance of leg 1 at the zero pose [m] (a length scale)."""
         zero = np.zeros(self.biped.model.nq)

@@ -32,15 +32,21 @@ class Checkpoint:
         self.loaded = 0
         if self.path is None:
             return
-        if self.path.exists() and self.path.stat().st_size > 0:
+        if self.path.exists() and self.path.stat().st_size > 0 and self._has_results():
             if not resume:
                 raise CheckpointError(
                     str(self.path), "exists: pass --resume to continue it, or remove it"
                 )
             self._load()
-        else:
+        else:  # new (a file holding only an identity line has nothing to lose)
             self.path.parent.mkdir(parents=True, exist_ok=True)
+            self.path.write_text("")
             self._append({"identity": self.identity})
+
+    def _has_results(self) -> bool:
+        assert self.path is not None
+        with open(self.path) as handle:
+            return sum(1 for line in handle if line.strip()) > 1
 
     def _load(self) -> None:
         assert self.path is not None

@@ -30,18 +30,24 @@ class ConfigError(OptimError, ValueError):
         super().__init__(f"invalid {key} = {value!r}: {allowed}{hint}")
 
 
-class InfeasibleSpeedError(OptimError):
-    """No feasible gait was found at a speed.
+class UnreachableSpeedError(OptimError, ValueError):
+    """A target speed no gait of this robot can reach by walking.
 
     Attributes:
         speed: The target speed [m/s].
-        reason: Why (the violated constraints of the best gait found).
+        limit: The walking limit sqrt(g l) of the robot [m/s].
+        leg_length: The hip-to-foot length l used [m].
     """
 
-    def __init__(self, speed: float, reason: str) -> None:
+    def __init__(self, speed: float, limit: float, leg_length: float) -> None:
         self.speed = speed
-        self.reason = reason
-        super().__init__(f"no feasible gait at {speed:g} m/s: {reason}")
+        self.limit = limit
+        self.leg_length = leg_length
+        super().__init__(
+            f"invalid speed = {speed:g} m/s: not reachable by walking; this robot "
+            f"(leg length {leg_length:.3g} m) walks below sqrt(g l) = {limit:.3g} m/s "
+            "(Froude number 1, where the stance foot leaves the ground)"
+        )
 
 
 class CheckpointError(OptimError):

@@ -10,7 +10,7 @@ import numpy as np
 from scipy.optimize import minimize
 
 from hzd import GaitEvaluation, GaitEvaluator, GaitParameters
-from optim.exceptions import ConfigError
+from optim.exceptions import ConfigError, UnreachableSpeedError
 from optim.gait_problem import GaitProblem
 from optim.initial_guess import initial_guess
 
@@ -149,7 +149,12 @@ def optimize_gait(
     Returns:
         The best gait found; ``success`` is True only if its re-evaluation at all
         quadrature samples meets every constraint within ``tol_con``.
+
+    Raises:
+        UnreachableSpeedError: The speed is at or above the robot's walking limit.
     """
+    if not evaluator.walking_speed_limit > speed:
+        raise UnreachableSpeedError(speed, evaluator.walking_speed_limit, evaluator.leg_length)
     options = options or OptimizerOptions()
     start_time = time.perf_counter()
     problem = GaitProblem(evaluator, speed, options.fd_step)

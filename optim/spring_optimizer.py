@@ -18,6 +18,7 @@ from typing import Any
 import numpy as np
 
 from optim.checkpoint import Checkpoint
+from optim.exceptions import UnreachableSpeedError
 from optim.executors import InlineExecutor, as_completed
 from optim.inner_solve import InnerResult, InnerTask, solve_inner
 from optim.pattern_search import pattern_search
@@ -204,9 +205,16 @@ def optimize_springs(
     Returns:
         The best beta, its gaits and mean c_T; ``success`` only when every speed's gait
         was verified feasible.
+
+    Raises:
+        UnreachableSpeedError: A speed is at or above the robot's walking limit.
     """
     start = time.perf_counter()
     settings = settings or RunSettings()
+    limit = settings.evaluator().walking_speed_limit
+    for speed in speeds:
+        if not speed < limit:
+            raise UnreachableSpeedError(speed, limit, settings.evaluator().leg_length)
     grid = SpeedGrid(topology, settings, speeds, executor, checkpoint, progress)
     beta = topology.validate(topology.start() if beta0 is None else beta0)
     centers: dict[tuple[float, ...], SpeedResults] = {}

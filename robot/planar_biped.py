@@ -211,6 +211,7 @@ class PlanarBiped:
         self.data = model.createData()
         self._validate_inertias()
         self.description = self._validate_structure(description)
+        self._validate_bodies()
         d = self.description
         self.n = d.n_actuated + 1
         idx = {model.names[j]: model.joints[j].idx_v for j in range(1, model.njoints)}
@@ -264,6 +265,24 @@ class PlanarBiped:
                 )
         if sum(i.mass for i in self.model.inertias) <= 0:
             raise InvalidParameterError("total mass", 0.0, "> 0")
+
+    def _validate_bodies(self) -> None:
+        """Every rigid body (trunk on the pitch joint, each leg segment) has mass and inertia.
+
+        Only the moment about the walking plane's normal (y) enters planar dynamics; a point
+        mass has none, so it must be given a small positive value.
+        """
+        for name in self.description.base_joints[2:] + self.description.actuated_joints:
+            inertia = self.model.inertias[self.model.getJointId(name)]
+            where = f"body moved by joint {name!r}"
+            if inertia.mass <= 0:
+                raise InvalidParameterError(f"mass of {where}", inertia.mass, "> 0 [kg]")
+            if inertia.inertia[1, 1] <= 0:
+                raise InvalidParameterError(
+                    f"moment of inertia about y (iyy) of {where}",
+                    float(inertia.inertia[1, 1]),
+                    "> 0 [kg m^2] (give a point mass a small positive value)",
+                )
 
     def _validate_structure(self, description: BipedDescription | None) -> BipedDescription:
         model = self.model

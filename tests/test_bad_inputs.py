@@ -16,7 +16,7 @@ BAUER = bundled_urdf_path("bauer2015").read_text()
 
 def _urdf(tmp_path, text, name="robot.urdf"):
     path = tmp_path / name
-    path.write_text(text)
+    path.write_bytes(text.encode("utf-8", "surrogateescape"))
     return str(path)
 
 
@@ -57,7 +57,11 @@ ROBOT_CASES = [
         ),
         "foot_2",
     ),
+    ("binary", "\udcff\udcfe<robot", "not readable XML"),
     ("negative mass", BAUER.replace('<mass value="48.2"/>', '<mass value="-48.2"/>'), "mass"),
+    ("zero mass", BAUER.replace('<mass value="48.2"/>', '<mass value="0"/>'), "mass of body"),
+    ("zero inertia", BAUER.replace('iyy="3.09"', 'iyy="0"'), "iyy"),
+    ("inf origin", BAUER.replace('xyz="0 0 0.289"', 'xyz="0 0 inf"', 1), "not finite"),
     ("nan inertia", BAUER.replace('ixx="3.09"', 'ixx="nan"'), "trunk"),
     ("text mass", BAUER.replace('<mass value="15.9"/>', '<mass value="heavy"/>', 1), "heavy"),
     (
@@ -77,10 +81,25 @@ def test_bad_urdf(label, text, fragment, tmp_path, capsys):
     _expect_error(["info", path], capsys, fragment)
 
 
+def test_unreadable_urdf(tmp_path, capsys):
+    (tmp_path / "robot.urdf").mkdir()  # a directory where the file should be
+    _expect_error(["info", str(tmp_path / "robot.urdf")], capsys, "robot.urdf")
+
+
+def test_description_names_unknown_joints(tmp_path, capsys):
+    urdf = bundled_urdf_path("rabbit5")
+    (tmp_path / "rabbit5.urdf").write_text(urdf.read_text())
+    toml = urdf.with_suffix(".toml").read_text().replace("knee_2", "ankle_2")
+    (tmp_path / "rabbit5.toml").write_text(toml)
+    _expect_error(["info", str(tmp_path / "rabbit5.urdf")], capsys, "unknown: ['ankle_2']")
+
+
 GAIT_CASES = [
     ("wrong version", {"version": 99}, "version"),
     ("alpha shape", {"alpha": [[0.1, 0.2, 0.3]]}, "alpha"),
     ("nan theta", {"theta_minus": "__nan__"}, "theta_minus"),
+    ("theta wrong side", {"theta_minus": 0.2}, "wrong side"),
+    ("inf alpha", {"alpha": [[0.1, 0.2, 0.3, 1e400]] * 2}, "infinite"),
     ("unknown coupling", {"couplings": [{"kind": "elbow", "k": 1.0}]}, "elbow"),
     ("negative stiffness", {"couplings": [{"kind": "leg_leg", "k": -3.0}]}, "-3"),
     ("zero exponent", {"couplings": [{"kind": "leg_leg", "k": 3.0, "nu": 0.0}]}, "nu"),
@@ -104,6 +123,7 @@ CONFIG_CASES = [
     ("unknown key", "speds = [1.0]\n", "did you mean 'speeds'"),
     ("speed <= 0", "speeds = [0.0, 1.0]\n", "speed"),
     ("empty speeds", "speeds = []\n", "at least one"),
+    ("speed unreachable", "speeds = [1.0, 3.5]\n", "not reachable by walking"),
     ("tol_mesh <= 0", "tol_mesh = 0.0\n", "tol_mesh"),
     ("malformed", "speeds = [1.0,\n", "malformed TOML"),
     ("unknown topology", 'topology = "spring"\n', "topology"),
@@ -117,6 +137,12 @@ def test_bad_config(label, text, fragment, tmp_path, capsys):
     _expect_error(
         ["springs", "--config", str(config), "--out", str(tmp_path / "o")], capsys, fragment
     )
+
+
+def test_optimize_unreachable_speed_writes_nothing(tmp_path, capsys):
+    out = tmp_path / "gait.json"
+    _expect_error(["optimize", "--speed", "4.9", "--out", str(out)], capsys, "4.9", "sqrt(g l)")
+    assert not out.exists()
 
 
 def test_unreachable_scheduler(tmp_path, capsys):
