@@ -1,7 +1,7 @@
 """Checkpoints: every finished inner solve is appended (and fsynced) to a JSON-lines file.
 
 A run killed at any moment resumes from the file without redoing finished solves; a
-truncated last line (killed mid-write) is ignored. The first line records the run's
+truncated last line (killed mid-write) is cut off on resume. The first line records the run's
 identity, so a checkpoint of a different run is refused.
 """
 
@@ -50,7 +50,13 @@ class Checkpoint:
 
     def _load(self) -> None:
         assert self.path is not None
-        lines = self.path.read_text().splitlines()
+        data = self.path.read_bytes()
+        if not data.endswith(b"\n"):  # killed mid-write: drop the cut line before appending
+            with open(self.path, "r+b") as handle:
+                handle.truncate(data.rfind(b"\n") + 1)
+                os.fsync(handle.fileno())
+            data = data[: data.rfind(b"\n") + 1]
+        lines = data.decode("utf-8", "replace").splitlines()
         try:
             header = json.loads(lines[0])
         except (json.JSONDecodeError, IndexError):
@@ -61,8 +67,6 @@ class Checkpoint:
             try:
                 result = InnerResult.from_dict(json.loads(line))
             except (json.JSONDecodeError, KeyError, TypeError):
-                if number == len(lines):
-                    break  # a line cut by a kill: that solve is simply redone
                 raise CheckpointError(str(self.path), f"line {number} is corrupt") from None
             self.results[result.key] = result
         self.loaded = len(self.results)

@@ -161,6 +161,9 @@ def test_resume_redoes_no_finished_solve(tmp_path, uninterrupted):
     assert_allclose(
         resumed.mean_cost_of_transport, uninterrupted.mean_cost_of_transport, rtol=1e-12
     )
+    again = Checkpoint(path, identity, resume=True)  # the cut line was removed, not glued on
+    assert again.loaded == uninterrupted.inner_solves
+    assert all(json.loads(line) for line in path.read_text().splitlines())
     with pytest.raises(CheckpointError, match="different run"):
         Checkpoint(path, {"case": "other"}, resume=True)
 

@@ -1,0 +1,128 @@
+"""Interrupted runs: SIGKILL at random moments and Ctrl-C, then --resume.
+
+A small ``biped springs`` run (two speeds, coarse mesh) runs once uninterrupted; a second
+copy is killed with SIGKILL five times at seeded random moments, each after some progress,
+and resumed; the final result must equal the uninterrupted one and the checkpoint must hold
+every finished inner solve exactly as often as the uninterrupted run computed it.
+"""
+
+from __future__ import annotations
+
+import contextlib
+import json
+import os
+import signal
+import subprocess
+import sys
+import time
+from collections import Counter
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+CONFIG = """
+topology = "lin-ll"
+speeds = [0.8, 1.2]
+n_theta = 101
+tol_mesh = 0.03
+mesh = 0.1
+workers = {workers}
+[beta]
+k_ll = 600.0
+[optimizer]
+max_iterations = 80
+"""
+
+
+def _command(tmp_path: Path, out: Path, workers: int = 1) -> list[str]:
+    config = tmp_path / f"run_{workers}.toml"
+    config.write_text(CONFIG.format(workers=workers))
+    run = ["--config", str(config), "--out", str(out), "--no-verify", "--resume"]
+    return [sys.executable, "-m", "biped", "springs", *run]
+
+
+def _start(command: list[str]) -> subprocess.Popen[bytes]:
+    env = dict(os.environ, PYTHONUNBUFFERED="1")
+    return subprocess.Popen(
+        command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env, start_new_session=True
+    )
+
+
+def _finished_solves(out: Path) -> list[str]:
+    path = out / "lin-ll.checkpoint.jsonl"
+    if not path.is_file():
+        return []
+    lines = path.read_bytes().split(b"\n")[1:]
+    keys = []
+    for line in lines:
+        with contextlib.suppress(json.JSONDecodeError, KeyError):  # a line cut by the kill
+            keys.append(json.loads(line)["key"])
+    return keys
+
+
+def _result(out: Path) -> dict:
+    data = json.loads((out / "springs_lin-ll.json").read_text())
+    return {k: data[k] for k in ("beta", "mean_cost_of_transport", "history", "success")}
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory):
+    tmp_path = tmp_path_factory.mktemp("reference")
+    out = tmp_path / "out"
+    subprocess.run(_command(tmp_path, out), check=True, capture_output=True, timeout=300)
+    return _result(out), Counter(_finished_solves(out))
+
+
+def test_sigkill_at_random_moments_then_resume(tmp_path, reference):
+    expected, solves = reference
+    out = tmp_path / "out"
+    command = _command(tmp_path, out)
+    rng = np.random.default_rng(20261214)
+    kills = 0
+    for _ in range(20):  # five kills, each after at least one new finished solve
+        before = len(_finished_solves(out))
+        process = _start(command)
+        deadline = time.monotonic() + 120
+        while len(_finished_solves(out)) <= before and process.poll() is None:
+            assert time.monotonic() < deadline, "no progress"
+            time.sleep(0.02)
+        time.sleep(rng.uniform(0.0, 0.4))  # somewhere within the next solves
+        if process.poll() is not None:
+            break  # finished before this kill
+        os.killpg(process.pid, signal.SIGKILL)
+        process.wait(timeout=10)
+        kills += 1
+        if kills == 5:
+            break
+    assert kills == 5, f"only {kills} kill points before the run finished"
+    finished = subprocess.run(command, capture_output=True, text=True, timeout=300)
+    assert finished.returncode == 0, finished.stderr
+    assert _result(out) == expected, "resumed result differs from the uninterrupted run"
+    redone = Counter(_finished_solves(out)) - solves
+    assert not redone, f"finished solves redone after a kill: {dict(redone)}"
+    assert Counter(_finished_solves(out)) == solves
+
+
+def test_ctrl_c_stops_within_two_seconds_and_resumes(tmp_path, reference):
+    expected, _ = reference
+    out = tmp_path / "out"
+    command = _command(tmp_path, out, workers=2)
+    process = _start(command)
+    deadline = time.monotonic() + 120
+    while len(_finished_solves(out)) < 3:
+        assert process.poll() is None and time.monotonic() < deadline, "no progress"
+        time.sleep(0.02)
+    sent = time.monotonic()
+    os.killpg(process.pid, signal.SIGINT)  # what Ctrl-C sends to the terminal's group
+    process.wait(timeout=10)
+    stopped = time.monotonic() - sent
+    err = process.stderr.read().decode() if process.stderr else ""
+    assert stopped < 2.0, f"took {stopped:.2f} s to stop"
+    assert process.returncode == 130, err
+    assert "Traceback" not in err, err
+    partial = json.loads((out / "springs_lin-ll.partial.json").read_text())
+    assert partial["interrupted"] and partial["finished_inner_solves"] >= 3
+    finished = subprocess.run(command, capture_output=True, text=True, timeout=300)
+    assert finished.returncode == 0, finished.stderr
+    assert _result(out) == expected
