@@ -50,13 +50,14 @@ def _add_demo(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser("demo", help="the main job on the local default (make demo)")
     parser.add_argument("--out", default="out/demo", help="output directory")
     parser.add_argument("--workers", type=int, help="local worker processes (all cores)")
+    parser.add_argument("--no-verify", action="store_true", help="skip gait simulations")
     parser.set_defaults(handler=_run_demo)
 
 
 def _run_demo(args: argparse.Namespace) -> int:
     from biped.demo import run_demo
 
-    return run_demo(args.out, args.workers)
+    return run_demo(args.out, args.workers, args.no_verify)
 
 
 def build_parser() -> argparse.ArgumentParser:

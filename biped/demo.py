@@ -5,7 +5,7 @@
    ten speeds 0.4, ..., 2.2 m/s without spring and with a linear leg-leg spring fixed at
    ``DEMO_K_LL`` (the optimum our ``biped springs --topology lin-ll`` found; the paper's is
    940 N m/rad), every gait re-evaluated, the mean c_T of both beside the paper's.
-3. One optimized gait checked by the full-order simulation.
+3. Every gait re-evaluated and checked by a two-step full-order simulation.
 Outputs (written atomically) go below ``OUT``: robot.json, summary.json, gaits/*.json.
 """
 
@@ -16,9 +16,9 @@ from pathlib import Path
 
 import numpy as np
 
-from biped.optim_commands import verification
 from biped.report import format_summary, robot_summary
 from hzd import GaitCase, write_json_atomic
+from hzd.gait_verification import verification_record
 from optim.executors import make_executor
 from optim.run_settings import PAPER_SPEEDS, RunSettings
 from optim.spring_optimizer import SpeedGrid, mean_cost
@@ -30,7 +30,7 @@ from viz.figures import make_figures, write_index
 DEMO_K_LL = 928.0
 
 
-def run_demo(out: str, workers: int | None = None) -> int:
+def run_demo(out: str, workers: int | None = None, no_verify: bool = False) -> int:
     """Run the demo and write its outputs below ``out``; returns the exit code."""
     folder = Path(out)
     started = time.perf_counter()
@@ -53,23 +53,25 @@ def run_demo(out: str, workers: int | None = None) -> int:
     print(f"   mean        {mean_without:8.4f}         {mean_with:8.4f}   saving {saving:.1%}")
     print(f"   paper       {0.1173:8.4f}         {0.0509:8.4f}   saving {0.566:.1%}")
 
-    files = {}
+    files, simulated = {}, []
     for name, gaits in rows.items():
         for v, result in gaits.items():
             case = result.gait_case(settings, name)
             path = folder / "gaits" / f"{name}_v{v:.1f}.json"
-            steps = 2 if abs(v - 1.2) < 1e-9 else 0
-            checks = verification(case, steps)
-            case.save(path, case.evaluate(), checks)
+            checks = verification_record(case, 0 if no_verify else 2)
+            case.save(path, checks)
             files[f"{name}@{v:g}"] = str(path)
-            if steps:
-                sim = checks["simulation"]
-                print(
-                    f"\nfull-order check of {path.name}: {'OK' if sim['success'] else 'FAILED'}"
-                    f", step time error {sim['relative_error_step_time']:.1e}, L1- error "
-                    f"{sim['relative_error_L1_minus']:.1e}"
-                )
+            if not no_verify:
+                simulated.append(checks["simulation"])
+    if simulated:
+        ok = sum(bool(sim["success"]) for sim in simulated)
+        worst = max(sim.get("relative_error_step_time", 0.0) for sim in simulated)
+        print(
+            f"\nfull-order check (2 steps each): {ok}/{len(simulated)} gaits OK, largest step "
+            f"time error against the HZD orbit {worst:.1e}"
+        )
     all_ok = all(r.success for g in rows.values() for r in g.values())
+    all_ok = all_ok and all(sim["success"] for sim in simulated)
     figures_folder = folder / "figures"
     for name, gaits in rows.items():
         write_json_atomic(

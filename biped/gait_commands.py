@@ -6,8 +6,9 @@ import argparse
 import json
 from typing import Any
 
-from hzd import GaitCase, SimulationResult
+from hzd import GaitCase
 from hzd.gait_evaluation import CONSTRAINT_MEANING, EQUALITY_CONSTRAINTS
+from hzd.gait_verification import simulation_report
 
 _SHOWN = [
     ("cost_of_transport", "cost of transport c_T (Eq. 75)", "-"),
@@ -62,40 +63,6 @@ def run_evaluate(args: argparse.Namespace) -> int:
     for reason in report["reasons"]:
         print(f"    - {reason}")
     return 0
-
-
-def simulation_report(
-    case: GaitCase, result: SimulationResult, hzd: dict[str, Any]
-) -> dict[str, Any]:
-    """JSON-ready summary of a full-order simulation beside the HZD prediction."""
-    weight = case.biped.total_mass * case.biped.gravity
-    steps = []
-    for s in result.steps:
-        distance = weight * s.step_length if s.step_length else float("nan")
-        steps.append(
-            {
-                "index": s.index,
-                "completed": s.completed,
-                "L1_minus": s.L1_minus,
-                "step_time": s.step_time,
-                "step_length": s.step_length,
-                "max_output_error": s.max_output_error,
-                "min_normal_force": s.min_normal_force,
-                "max_friction_ratio": s.max_friction_ratio,
-                "impulse": list(s.impulse),
-                "swing_foot_height_at_impact": s.swing_foot_height,
-                "cost_of_transport": s.energy / distance,
-                "violations": list(s.violations),
-            }
-        )
-    return {
-        "success": result.success,
-        "reason": result.reason,
-        "hzd": {
-            k: hzd[k] for k in ("step_time", "L1_minus", "floquet_multiplier", "cost_of_transport")
-        },
-        "steps": steps,
-    }
 
 
 def run_simulate(args: argparse.Namespace) -> int:

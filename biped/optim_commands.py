@@ -5,16 +5,17 @@ from __future__ import annotations
 import argparse
 import json
 import math
+import sys
 import time
 from pathlib import Path
 from typing import Any
 
-from biped.gait_commands import simulation_report
 from hzd import GaitCase, write_json_atomic
+from hzd.gait_verification import verification_record, verified
 from optim.checkpoint import Checkpoint
 from optim.executors import make_executor
 from optim.gait_optimizer import optimize_gait
-from optim.inner_solve import InnerResult
+from optim.inner_solve import verify_inner
 from optim.run_config import RunConfig, config_from_mapping, load_config
 from optim.spring_optimizer import ProgressReporter, SpringOptimizationResult, optimize_springs
 from optim.spring_topologies import TOPOLOGIES, embed, get_topology
@@ -74,33 +75,6 @@ def _config(args: argparse.Namespace, **fixed: Any) -> RunConfig:
     return config_from_mapping(given, base)
 
 
-def verification(case: GaitCase, steps: int) -> dict[str, Any]:
-    """Re-evaluation (and, with steps > 0, full-order simulation) of a gait, as a record."""
-    evaluation = case.evaluate()
-    checks: dict[str, Any] = {
-        "reevaluation": {
-            "feasible": evaluation.feasible,
-            "max_scaled_violation": evaluation.max_violation(),
-            "tolerance": evaluation.tolerance,
-        }
-    }
-    if steps > 0 and evaluation.orbit_exists:
-        run = case.simulate(steps=steps, evaluation=evaluation)
-        report = simulation_report(case, run, evaluation.metrics())
-        last = run.steps[-1]
-        report["relative_error_step_time"] = abs(last.step_time / evaluation.step_time - 1)
-        report["relative_error_L1_minus"] = abs(last.L1_minus / evaluation.L1_minus - 1)
-        checks["simulation"] = report
-    return checks
-
-
-def _write_gait(path: Path, config: RunConfig, result: InnerResult, steps: int) -> dict[str, Any]:
-    case = result.gait_case(config.settings(), config.topology)
-    checks = verification(case, steps)
-    case.save(path, case.evaluate(), checks)
-    return checks
-
-
 def run_optimize(args: argparse.Namespace) -> int:
     """One speed: optimize, verify, write the gait file."""
     config = _config(args)
@@ -118,29 +92,33 @@ def run_optimize(args: argparse.Namespace) -> int:
     case = GaitCase(
         config.robot, biped, result.params, evaluator.settings, config.speed, config.n_theta
     )
-    checks = verification(case, 0 if args.no_verify else 3)
+    checks = verification_record(case, 0 if args.no_verify else 3)
     checks["optimizer"] = result.summary()
-    case.save(out, result.evaluation, checks)
+    case.save(out, checks)
     verdict = "verified feasible" if result.success else "NOT feasible: " + result.message
     print(
         f"speed {config.speed:g} m/s: c_T = {result.cost_of_transport:.5f}, {verdict}; "
         f"{result.iterations} iterations, {result.wall_time:.2f} s -> {out}"
     )
-    sim = checks.get("simulation")
-    if sim is not None:
+    sim = checks["simulation"]
+    if not sim.get("skipped"):
         verdict = "OK" if sim["success"] else "FAILED " + sim["reason"]
         print(
             f"  full-order simulation ({len(sim['steps'])} steps): {verdict}, step time error "
             f"{sim['relative_error_step_time']:.1e}, "
             f"L1- error {sim['relative_error_L1_minus']:.1e}"
         )
-    return 0 if result.success and (sim is None or sim["success"]) else 1
+    return 0 if result.success and verified(checks) else 1
 
 
 def spring_run(
-    config: RunConfig, folder: Path, no_verify: bool = True
+    config: RunConfig, folder: Path, no_verify: bool = False
 ) -> SpringOptimizationResult:
-    """Optimize one topology, checkpointed in ``folder``; writes its result and gait files."""
+    """Optimize one topology, checkpointed in ``folder``; writes its result and gait files.
+
+    Every gait file is re-evaluated and, unless ``no_verify``, simulated for two steps; gaits
+    failing either check are listed under ``unverified_gaits`` and reported on stderr.
+    """
     topology = get_topology(config.topology)
     folder.mkdir(parents=True, exist_ok=True)
     identity = {
@@ -167,6 +145,13 @@ def spring_run(
                 checkpoint,
                 progress,
             )
+            steps = 0 if no_verify else 2  # full-order checks run where the solves ran
+            solved = {v: g for v, g in sorted(result.gaits.items()) if g.success}
+            futures = {
+                v: executor.submit(verify_inner, config.settings(), topology.name, g, steps)
+                for v, g in solved.items()
+            }
+            checks_of = {v: future.result() for v, future in futures.items()}
     except KeyboardInterrupt:
         write_json_atomic(
             folder / f"springs_{topology.name}.partial.json",
@@ -183,13 +168,21 @@ def spring_run(
         progress.close()
     data = result.to_dict()
     data["settings"] = identity
-    gaits = {}
-    for v, gait in sorted(result.gaits.items()):
-        if gait.success:
-            path = folder / "gaits" / f"{topology.name}_v{v:.2f}.json"
-            checks = _write_gait(path, config, gait, 0 if no_verify else 2)
-            gaits[f"{v:g}"] = {"file": str(path.relative_to(folder)), "checks": checks}
+    gaits, unverified = {}, []
+    for v, checks in checks_of.items():
+        path = folder / "gaits" / f"{topology.name}_v{v:.2f}.json"
+        solved[v].gait_case(config.settings(), topology.name).save(path, checks)
+        gaits[f"{v:g}"] = {"file": str(path.relative_to(folder)), "checks": checks}
+        if not verified(checks):
+            unverified.append(v)
     data["gait_files"] = gaits
+    data["unverified_gaits"] = unverified
+    if unverified:
+        print(
+            f"biped: warning: {topology.name}: gaits at {unverified} m/s failed the "
+            "re-evaluation or the full-order simulation (see checks in their files)",
+            file=sys.stderr,
+        )
     write_json_atomic(folder / f"springs_{topology.name}.json", data)
     return result
 
@@ -206,7 +199,8 @@ def run_springs(args: argparse.Namespace) -> int:
         f"({result.resumed_solves} from checkpoint), {result.wall_time:.1f} s: {result.message}"
     )
     print(f"wrote {folder / f'springs_{config.topology}.json'}")
-    return 0 if result.success else 1
+    written = json.loads((folder / f"springs_{config.topology}.json").read_text())
+    return 0 if result.success and not written["unverified_gaits"] else 1
 
 
 def _paper_beta(name: str) -> dict[str, float]:
@@ -321,7 +315,7 @@ def run_table3(args: argparse.Namespace) -> int:
         if recorded is not None:  # --resume continues the run as it was started
             parent, beta0 = "checkpoint", recorded
         config = config_from_mapping({"topology": name, "beta": beta0}, base)
-        result = spring_run(config, folder / name, no_verify=True)
+        result = spring_run(config, folder / name, args.no_verify)
         results[name] = result.to_dict()
         results[name]["started_from"] = parent
         ordered = {n: results[n] for n in TOPOLOGIES if n in results}
@@ -383,6 +377,7 @@ def add_commands(subparsers: argparse._SubParsersAction) -> None:
     table = subparsers.add_parser("table3", help="reproduce Table 3 (all topologies)")
     table.add_argument("--rows", help="comma-separated topologies (default: all)")
     table.add_argument("--out", help="output folder (default out/table3)")
+    table.add_argument("--no-verify", action="store_true", help="skip gait simulations")
     _common(table)
     _parallel(table)
     table.set_defaults(handler=run_table3)

@@ -19,15 +19,15 @@ def _slug(label: str) -> str:
     return re.sub(r"[^a-z0-9]+", "_", label.lower()).strip("_")
 
 
-def _nominal(base: RunConfig, folder: Path) -> dict[str, dict[str, Any]]:
+def _nominal(base: RunConfig, folder: Path, no_verify: bool) -> dict[str, dict[str, Any]]:
     out = {}
     for topology in ("none", "lin-ll"):
         config = config_from_mapping({"topology": topology, "beta": {}}, base)
-        out[topology] = spring_run(config, folder / "nominal" / topology).to_dict()
+        out[topology] = spring_run(config, folder / "nominal" / topology, no_verify).to_dict()
     return out
 
 
-def run_sweep(study: Study, base: RunConfig, folder: Path) -> dict[str, Any]:
+def run_sweep(study: Study, base: RunConfig, folder: Path, no_verify: bool) -> dict[str, Any]:
     """Both topologies for every variant; table beside the paper's values."""
     results: dict[str, dict[str, Any]] = {}
     started = time.perf_counter()
@@ -35,7 +35,9 @@ def run_sweep(study: Study, base: RunConfig, folder: Path) -> dict[str, Any]:
         for topology in ("none", "lin-ll"):
             where = folder / _slug(variant.label)
             config = variant_config(base, variant, where, topology)
-            results[f"{variant.label}/{topology}"] = spring_run(config, where / topology).to_dict()
+            results[f"{variant.label}/{topology}"] = spring_run(
+                config, where / topology, no_verify
+            ).to_dict()
     rows = study_rows(study, results)
     return {
         "study": study.name,
@@ -47,10 +49,10 @@ def run_sweep(study: Study, base: RunConfig, folder: Path) -> dict[str, Any]:
     }
 
 
-def run_stability(base: RunConfig, folder: Path) -> dict[str, Any]:
+def run_stability(base: RunConfig, folder: Path, no_verify: bool) -> dict[str, Any]:
     """Floquet multiplier and basin size vs speed, each point confirmed in full order."""
     started = time.perf_counter()
-    nominal = _nominal(base, folder)
+    nominal = _nominal(base, folder, no_verify)
     rows = []
     for topology, data in nominal.items():
         for gait in (g for g in data["speeds"] if g["success"]):
@@ -80,10 +82,10 @@ def run_stability(base: RunConfig, folder: Path) -> dict[str, Any]:
     }
 
 
-def run_energy(base: RunConfig, folder: Path) -> dict[str, Any]:
+def run_energy(base: RunConfig, folder: Path, no_verify: bool) -> dict[str, Any]:
     """Specific energies, impact loss vs pendulum and resonance from the nominal results."""
     started = time.perf_counter()
-    nominal = _nominal(base, folder)
+    nominal = _nominal(base, folder, no_verify)
     rows, resonance = [], []
     for topology, data in nominal.items():
         for gait in (g for g in data["speeds"] if g["success"]):
@@ -127,11 +129,11 @@ def run_study(args: argparse.Namespace) -> int:
         base = tiny(base)
     folder = Path(base.out or f"out/study/{args.name}")
     if isinstance(study, Study):
-        report = run_sweep(study, base, folder)
+        report = run_sweep(study, base, folder, args.no_verify)
     elif study == "stability":
-        report = run_stability(base, folder)
+        report = run_stability(base, folder, args.no_verify)
     else:
-        report = run_energy(base, folder)
+        report = run_energy(base, folder, args.no_verify)
     write_json_atomic(folder / f"{args.name}.json", report)
     from viz.study_figures import study_figures
 
@@ -165,5 +167,6 @@ def add_commands(subparsers: argparse._SubParsersAction) -> None:
         action="store_true",
         help="two speeds, coarse grid, loose tolerances (tests, smoke runs)",
     )
+    parser.add_argument("--no-verify", action="store_true", help="skip gait simulations")
     _parallel(parser)
     parser.set_defaults(handler=run_study)

@@ -176,6 +176,7 @@ def simulate(
     max_step_time: float = 5.0,
     rtol: float = 1e-10,
     atol: float = 1e-10,
+    contact_tolerance: float = 1e-3,
 ) -> SimulationResult:
     """Simulate the full-order closed loop for a number of steps.
 
@@ -192,6 +193,12 @@ def simulate(
         max_step_time: A step longer than this is reported as stopped [s].
         rtol: Relative tolerance of the integrator.
         atol: Absolute tolerance of the integrator.
+        contact_tolerance: Contact conditions hold within this, scaled as in the gait
+            evaluation: forces by the weight m g, impulses by m x 1 m/s. Above TolCon
+            (Table 2): an optimized gait meets its active constraints at the evaluation's
+            quadrature samples, and between them the stiction margin dips slightly below
+            (measured with 401 samples: up to 1.3e-4 m g, equally seen by a 4001-sample
+            evaluation, so a discretization effect and not a model difference).
 
     Returns:
         Per-step records and dense trajectories.
@@ -200,6 +207,8 @@ def simulate(
     n = biped.n
     c_theta = loop.c_theta
     mu0 = settings.mu0
+    force_tolerance = contact_tolerance * biped.total_mass * biped.gravity  # [N]
+    impulse_tolerance = contact_tolerance * biped.total_mass * 1.0  # [N s]
 
     def rhs(_t: float, x: np.ndarray) -> np.ndarray:
         _, ddq, _ = loop.control(x[:n], x[n:])
@@ -255,11 +264,11 @@ def simulate(
         violations = []
         if np.min(normal) <= 0:
             violations.append("unilateral_stance")
-        elif np.nanmax(ratio) > mu0:
+        elif np.max(np.abs(force[:, 0]) - mu0 * normal) > force_tolerance:
             violations.append("stiction_stance")
         if impact.impulse[1] <= 0:
             violations.append("unilateral_impact")
-        elif abs(impact.impulse[0]) > mu0 * impact.impulse[1]:
+        elif abs(impact.impulse[0]) - mu0 * impact.impulse[1] > impulse_tolerance:
             violations.append("stiction_impact")
         records.append(
             StepRecord(

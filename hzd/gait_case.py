@@ -14,6 +14,7 @@ from hzd.gait_evaluation import GaitEvaluation
 from hzd.gait_evaluator import GaitEvaluator, ModelSettings
 from hzd.gait_file import load_gait, save_gait
 from hzd.gait_parameters import GaitParameters, impact_invariant
+from hzd.gait_verification import verification_record
 from robot import PlanarBiped, load_biped
 
 
@@ -98,14 +99,31 @@ class GaitCase:
         q0, dq0 = orbit_start(self.biped, self.params, theta_dot_plus)
         return simulate(self.biped, self.params, self.settings, q0, dq0, steps, **options)
 
-    def save(
-        self,
-        path: str | Path,
-        evaluation: GaitEvaluation | None = None,
-        checks: dict[str, Any] | None = None,
-    ) -> Path:
-        """Write the gait file (atomically) with the metrics of ``evaluation``."""
-        metrics = evaluation.metrics() if evaluation is not None else None
+    def save(self, path: str | Path, checks: dict[str, Any] | None = None, steps: int = 0) -> Path:
+        """Write the gait file (atomically), re-evaluated, with its verification records.
+
+        Args:
+            path: Output file.
+            checks: Records to store (e.g. the optimizer's); a missing re-evaluation is
+                computed, a missing simulation is run for ``steps`` full-order steps (or
+                recorded as skipped when ``steps`` is 0).
+            steps: Full-order steps to simulate when ``checks`` has no simulation record.
+
+        Returns:
+            The path written.
+        """
+        evaluation = self.evaluate()  # the metrics of exactly what is written
+        record = dict(checks or {})
+        if "reevaluation" not in record or "simulation" not in record:
+            todo = steps if "simulation" not in record else 0
+            for key, value in verification_record(self, todo, evaluation).items():
+                record.setdefault(key, value)
         return save_gait(
-            path, self.robot, self.params, self.settings, metrics, self.target_speed, checks
+            path,
+            self.robot,
+            self.params,
+            self.settings,
+            evaluation.metrics(),
+            self.target_speed,
+            record,
         )

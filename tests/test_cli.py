@@ -6,6 +6,8 @@ import json
 import subprocess
 import sys
 
+from gait_checks import assert_gaits_verified
+
 from biped.cli import main
 from robot.consistency_check import check_consistency
 
@@ -43,5 +45,6 @@ def test_consistency_report(biped):
 
 def test_demo_writes_summary(tmp_path, capsys):
     assert main(["demo", "--out", str(tmp_path)]) == 0
+    assert assert_gaits_verified(tmp_path / "gaits", simulated=True) == 20
     data = json.loads((tmp_path / "robot.json").read_text())
     assert data["consistency"]["success"] is True

@@ -39,7 +39,7 @@ def gait_path(tmp_path, biped):
         couplings=(ElasticCoupling("leg_leg", PowerLawSpring.symmetric(300.0)),), mu0=0.8
     )
     case = GaitCase("bauer2015", biped, symmetric_gait(biped, 0.2, -0.1), settings, 0.85)
-    return case.save(tmp_path / "gait.json", case.evaluate())
+    return case.save(tmp_path / "gait.json")
 
 
 def test_round_trip(gait_path):

@@ -2,12 +2,14 @@
 
 from __future__ import annotations
 
+import math
+
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
 from hzd import GaitEvaluator, ModelSettings
-from optim.exceptions import ConfigError
+from optim.exceptions import ConfigError, UnreachableSpeedError
 from optim.gait_optimizer import OptimizerOptions, optimize_gait
 from optim.gait_problem import GaitProblem
 from optim.initial_guess import initial_guess
@@ -48,9 +50,18 @@ def test_warm_start_with_leg_spring(biped, evaluator):
 
 
 def test_unreachable_speed_is_not_reported_as_success(evaluator):
-    result = optimize_gait(evaluator, 4.5, options=OptimizerOptions(max_iterations=15))
+    result = optimize_gait(evaluator, 2.8, options=OptimizerOptions(max_iterations=15))
     assert not result.success
     assert "no feasible gait" in result.message and "speed" in result.message
+
+
+def test_speed_beyond_the_walking_limit_is_refused(evaluator):
+    limit = math.sqrt(9.81 * 0.892)  # g l_l with the paper's g and leg length (Table 1)
+    assert_allclose(evaluator.walking_speed_limit, limit, rtol=1e-12)
+    assert 2.3 < limit < 3.2  # above the paper's speed range, below running speeds
+    with pytest.raises(UnreachableSpeedError, match=r"4\.5 m/s") as error:
+        optimize_gait(evaluator, 4.5)
+    assert error.value.limit == evaluator.walking_speed_limit
 
 
 def test_finite_difference_gradient_matches_central_differences(evaluator):

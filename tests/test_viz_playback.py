@@ -52,7 +52,7 @@ def test_show_example_robot_data_robot(tmp_path):
 
 
 def test_cli_replay_and_show(tmp_path, gait_case, capsys):
-    gait = gait_case.save(tmp_path / "gait.json", gait_case.evaluate())
+    gait = gait_case.save(tmp_path / "gait.json")
     assert main(["replay", str(gait), "--steps", "2", "--html", str(tmp_path / "a.html")]) == 0
     assert read_meta(tmp_path / "a.html")["steps"] == 2
     assert (

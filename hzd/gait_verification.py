@@ -1,0 +1,97 @@
+"""Verification records of a gait: re-evaluation and a short full-order simulation.
+
+Every gait file a command writes carries both records under ``checks``: the re-evaluation
+of the stored gait (feasible, largest scaled violation, tolerance) and the closed-loop
+simulation of a few steps (contact conditions, step time and L1- against the HZD orbit),
+or, with ``--no-verify``, a record saying the simulation was skipped.
+"""
+
+from __future__ import annotations
+
+from typing import TYPE_CHECKING, Any
+
+from hzd.full_order_simulation import SimulationResult
+from hzd.gait_evaluation import GaitEvaluation
+
+if TYPE_CHECKING:
+    from hzd.gait_case import GaitCase
+
+SKIPPED = {"skipped": True, "reason": "--no-verify"}
+
+
+def simulation_report(
+    case: GaitCase, result: SimulationResult, hzd: dict[str, Any]
+) -> dict[str, Any]:
+    """JSON-ready summary of a full-order simulation beside the HZD prediction."""
+    weight = case.biped.total_mass * case.biped.gravity
+    steps = []
+    for s in result.steps:
+        distance = weight * s.step_length if s.step_length else float("nan")
+        steps.append(
+            {
+                "index": s.index,
+                "completed": s.completed,
+                "L1_minus": s.L1_minus,
+                "step_time": s.step_time,
+                "step_length": s.step_length,
+                "max_output_error": s.max_output_error,
+                "min_normal_force": s.min_normal_force,
+                "max_friction_ratio": s.max_friction_ratio,
+                "impulse": list(s.impulse),
+                "swing_foot_height_at_impact": s.swing_foot_height,
+                "cost_of_transport": s.energy / distance,
+                "violations": list(s.violations),
+            }
+        )
+    return {
+        "success": result.success,
+        "reason": result.reason,
+        "hzd": {
+            k: hzd[k] for k in ("step_time", "L1_minus", "floquet_multiplier", "cost_of_transport")
+        },
+        "steps": steps,
+    }
+
+
+def verification_record(
+    case: GaitCase, steps: int, evaluation: GaitEvaluation | None = None
+) -> dict[str, Any]:
+    """Re-evaluate a gait and (steps > 0) simulate it in full order, as a JSON record.
+
+    Args:
+        case: The gait with its robot and settings.
+        steps: Full-order steps to simulate; 0 records the simulation as skipped.
+        evaluation: A fresh evaluation of ``case`` (computed when None).
+
+    Returns:
+        ``{"reevaluation": {...}, "simulation": {...}}``; the simulation record has
+        ``success`` and the relative errors of step time and L1- against the orbit.
+    """
+    evaluation = evaluation or case.evaluate()
+    checks: dict[str, Any] = {
+        "reevaluation": {
+            "feasible": evaluation.feasible,
+            "max_scaled_violation": evaluation.max_violation(),
+            "tolerance": evaluation.tolerance,
+        }
+    }
+    if steps <= 0:
+        checks["simulation"] = dict(SKIPPED)
+    elif not evaluation.orbit_exists:
+        checks["simulation"] = {"success": False, "reason": "no periodic orbit to simulate"}
+    else:
+        run = case.simulate(steps=steps, evaluation=evaluation)
+        report = simulation_report(case, run, evaluation.metrics())
+        last = run.steps[-1]
+        report["relative_error_step_time"] = abs(last.step_time / evaluation.step_time - 1)
+        report["relative_error_L1_minus"] = abs(last.L1_minus / evaluation.L1_minus - 1)
+        checks["simulation"] = report
+    return checks
+
+
+def verified(checks: dict[str, Any]) -> bool:
+    """True when a record shows a feasible re-evaluation and a successful simulation."""
+    simulation = checks.get("simulation", {})
+    return bool(checks.get("reevaluation", {}).get("feasible")) and (
+        simulation.get("skipped") is True or simulation.get("success") is True
+    )
