@@ -61,8 +61,20 @@ class Checkpoint:
             header = json.loads(lines[0])
         except (json.JSONDecodeError, IndexError):
             raise CheckpointError(str(self.path), "first line is not a run identity") from None
-        if header.get("identity") != self.identity:
-            raise CheckpointError(str(self.path), "belongs to a different run (settings differ)")
+        recorded = header.get("identity")
+        if recorded != self.identity:
+            if not isinstance(recorded, dict):
+                raise CheckpointError(str(self.path), "first line is not a run identity")
+            differ = sorted(
+                k
+                for k in set(recorded) | set(self.identity)
+                if recorded.get(k) != self.identity.get(k)
+            )
+            raise CheckpointError(
+                str(self.path),
+                f"belongs to a different run (settings differ: {', '.join(differ)}; "
+                "give the same options to resume it)",
+            )
         for number, line in enumerate(lines[1:], start=2):
             try:
                 result = InnerResult.from_dict(json.loads(line))
