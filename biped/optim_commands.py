@@ -40,6 +40,7 @@ def _config(args: argparse.Namespace, **fixed: Any) -> RunConfig:
         "damping",
         "tol_mesh",
         "mesh",
+        "speed_continuation",
         "max_polls",
         "workers",
         "scheduler",
@@ -128,6 +129,7 @@ def spring_run(
         "beta0": config.beta_vector().tolist(),
         "tol_mesh": config.tol_mesh,
         "mesh": config.mesh,
+        **({"speed_continuation": True} if config.speed_continuation else {}),
     }
     checkpoint = Checkpoint(folder / f"{topology.name}.checkpoint.jsonl", identity, config.resume)
     progress = ProgressReporter(f"{topology.name}: inner solves")
@@ -144,6 +146,7 @@ def spring_run(
                 executor,
                 checkpoint,
                 progress,
+                config.speed_continuation,
             )
             steps = 0 if no_verify else 2  # full-order checks run where the solves ran
             solved = {v: g for v, g in sorted(result.gaits.items()) if g.success}
@@ -264,13 +267,14 @@ def format_table3(rows: list[dict[str, Any]]) -> str:
     return "\n".join(lines)
 
 
-def _checkpoint_start(path: Path, name: str, resume: bool) -> dict[str, float] | None:
-    """The starting beta recorded in an existing checkpoint (when resuming)."""
+def _checkpoint_start(path: Path, name: str, resume: bool) -> dict[str, Any] | None:
+    """Start beta and speed continuation recorded in an existing checkpoint (resuming)."""
     if not resume or not path.is_file():
         return None
     try:
         identity = json.loads(path.read_text().split("\n", 1)[0])["identity"]
-        return dict(zip(TOPOLOGIES[name].parameters, identity["beta0"], strict=True))
+        beta = dict(zip(TOPOLOGIES[name].parameters, identity["beta0"], strict=True))
+        return {"beta": beta, "speed_continuation": identity.get("speed_continuation", False)}
     except (json.JSONDecodeError, KeyError, TypeError, ValueError):
         return None  # the checkpoint itself reports what is wrong with it
 
@@ -311,10 +315,11 @@ def run_table3(args: argparse.Namespace) -> int:
     summary_path = folder / "table3.json"
     for name in names:
         parent, beta0 = nested_start(name, results)
+        start: dict[str, Any] = {"beta": beta0}
         recorded = _checkpoint_start(folder / name / f"{name}.checkpoint.jsonl", name, base.resume)
         if recorded is not None:  # --resume continues the run as it was started
-            parent, beta0 = "checkpoint", recorded
-        config = config_from_mapping({"topology": name, "beta": beta0}, base)
+            parent, start = "checkpoint", recorded
+        config = config_from_mapping({"topology": name, **start}, base)
         result = spring_run(config, folder / name, args.no_verify)
         results[name] = result.to_dict()
         results[name]["started_from"] = parent
@@ -343,6 +348,13 @@ def _parallel(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--speeds", type=float, nargs="+", help="speeds of the mean [m/s]")
     parser.add_argument("--tol-mesh", dest="tol_mesh", type=float, help="TolMesh (1e-5)")
     parser.add_argument("--mesh", type=float, help="initial mesh, scaled parameters (0.25)")
+    parser.add_argument(
+        "--no-speed-continuation",
+        dest="speed_continuation",
+        action="store_false",
+        default=None,
+        help="skip the continuation of gaits over neighbouring speeds",
+    )
     parser.add_argument("--max-polls", dest="max_polls", type=int, help="poll limit (500)")
     parser.add_argument("--workers", type=int, help="local worker processes (all cores)")
     parser.add_argument("--scheduler", help="Dask scheduler address tcp://HOST:PORT")

@@ -25,6 +25,8 @@ class InnerTask:
         beta: Spring parameters.
         speed: Target speed [m/s].
         warm_start: ``(alpha rows, theta_minus, theta_plus)`` of a gait to start from.
+        origin: Tells apart solves of the same beta and speed from different starts (e.g.
+            ``"r0:0.6"``: continuation round 0 from the 0.6 m/s gait); part of the key.
     """
 
     settings: RunSettings
@@ -32,12 +34,14 @@ class InnerTask:
     beta: tuple[float, ...]
     speed: float
     warm_start: tuple[tuple[tuple[float, ...], ...], float, float] | None = None
+    origin: str = ""
 
     @property
     def key(self) -> str:
-        """Identity of the solve in checkpoints: topology, exact beta and speed."""
+        """Identity of the solve in checkpoints: topology, exact beta, speed (and origin)."""
         beta = ",".join(float(b).hex() for b in self.beta)
-        return f"{self.topology}|{beta}|{float(self.speed).hex()}"
+        key = f"{self.topology}|{beta}|{float(self.speed).hex()}"
+        return f"{key}|{self.origin}" if self.origin else key
 
 
 @dataclass(frozen=True)

@@ -49,6 +49,8 @@ class RunConfig:
         mu0, c_stat, damping, n_theta, degree: Physics and grid, see :class:`RunSettings`.
         tol_mesh: Pattern-search TolMesh (scaled parameters).
         mesh: Initial pattern-search mesh (scaled parameters).
+        speed_continuation: Improve the gaits of the start and the best beta by
+            continuation over neighbouring speeds.
         max_polls: Limit on pattern-search polls.
         workers: Local worker processes (None: all cores).
         scheduler: Dask scheduler address, or None for local.
@@ -69,6 +71,7 @@ class RunConfig:
     degree: int = 11
     tol_mesh: float = 1e-5
     mesh: float = 0.25
+    speed_continuation: bool = True
     max_polls: int = 500
     workers: int | None = None
     scheduler: str | None = None
@@ -106,6 +109,8 @@ class RunConfig:
             raise ConfigError("tol_mesh", self.tol_mesh, "a finite number > 0")
         if not (0 < self.mesh <= 1):
             raise ConfigError("mesh", self.mesh, "a number in (0, 1] (scaled parameters)")
+        if not isinstance(self.speed_continuation, bool):
+            raise ConfigError("speed_continuation", self.speed_continuation, "true or false")
         if self.workers is not None and (not isinstance(self.workers, int) or self.workers < 1):
             raise ConfigError("workers", self.workers, "an integer >= 1")
         self.settings()  # validates the physics

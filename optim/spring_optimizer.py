@@ -106,27 +106,18 @@ class SpeedGrid:
         self.solved = 0
         self.resumed = 0
 
-    def solve(self, betas: Sequence[np.ndarray], warm: SpeedResults | None) -> list[SpeedResults]:
-        """Inner results at every speed for each beta (checkpointed, in parallel)."""
-        tasks = []
-        for beta in betas:
-            for v in self.speeds:
-                start = warm[v].warm_start() if warm and v in warm and warm[v].success else None
-                tasks.append(
-                    InnerTask(
-                        self.settings, self.topology.name, tuple(float(b) for b in beta), v, start
-                    )
-                )
+    def run(self, tasks: Sequence[InnerTask]) -> dict[str, InnerResult]:
+        """Results of tasks by key: from the checkpoint, or solved on the executor."""
         results: dict[str, InnerResult] = {}
-        pending: list[InnerTask] = []
+        pending: dict[str, InnerTask] = {}
         for task in tasks:
             done = self.checkpoint.get(task.key)
             if done is not None:
                 results[task.key] = done
                 self.resumed += 1
-            elif task.key not in {t.key for t in pending}:
-                pending.append(task)
-        futures = {self.executor.submit(solve_inner, t): t for t in pending}
+            else:
+                pending.setdefault(task.key, task)
+        futures = {self.executor.submit(solve_inner, t): t for t in pending.values()}
         for future in as_completed(list(futures)):
             result = future.result()
             self.checkpoint.add(result)
@@ -138,11 +129,58 @@ class SpeedGrid:
                     f"(v = {result.speed:g} m/s, c_T = {result.cost_of_transport:.4f}, "
                     f"{'ok' if result.success else 'failed'})"
                 )
+        return results
+
+    def solve(self, betas: Sequence[np.ndarray], warm: SpeedResults | None) -> list[SpeedResults]:
+        """Inner results at every speed for each beta (checkpointed, in parallel)."""
+        tasks = []
+        for beta in betas:
+            for v in self.speeds:
+                start = warm[v].warm_start() if warm and v in warm and warm[v].success else None
+                tasks.append(
+                    InnerTask(
+                        self.settings, self.topology.name, tuple(float(b) for b in beta), v, start
+                    )
+                )
+        results = self.run(tasks)
         out = []
         for index in range(len(betas)):
             chunk = tasks[index * len(self.speeds) : (index + 1) * len(self.speeds)]
             out.append({t.speed: results[t.key] for t in chunk})
         return out
+
+    def continue_over_speeds(self, beta: np.ndarray, gaits: SpeedResults) -> SpeedResults:
+        """Re-solve each speed warm-started from its neighbours' gaits; keep what is better.
+
+        Different speeds can settle in different local minima of the motion optimization
+        (e.g. a trunk-leg end stop engaged above some speed only); continuation carries a
+        better one over to the neighbours, one speed per round, until no speed improves.
+        All solves of a round run in parallel.
+        """
+        speeds = sorted(gaits)
+        gaits = dict(gaits)
+        b = tuple(float(x) for x in beta)
+        for round_index in range(len(speeds)):
+            tasks = []
+            for i, v in enumerate(speeds):
+                for j in (i - 1, i + 1):
+                    if 0 <= j < len(speeds) and gaits[speeds[j]].success:
+                        origin = f"r{round_index}:{speeds[j]:g}"
+                        start = gaits[speeds[j]].warm_start()
+                        tasks.append(
+                            InnerTask(self.settings, self.topology.name, b, v, start, origin)
+                        )
+            results = self.run(tasks)
+            improved = False
+            for task in tasks:
+                candidate, current = results[task.key], gaits[task.speed]
+                better = candidate.cost_of_transport < current.cost_of_transport * (1 - 1e-6)
+                if candidate.success and (better or not current.success):
+                    gaits[task.speed] = candidate
+                    improved = True
+            if not improved:
+                break
+        return gaits
 
     def first_gaits(self, beta: np.ndarray) -> SpeedResults:
         """Gaits at the starting beta: built-in guesses, then neighbours for failed speeds."""
@@ -187,6 +225,7 @@ def optimize_springs(
     executor: Any = None,
     checkpoint: Checkpoint | None = None,
     progress: Callable[[str], None] | None = None,
+    speed_continuation: bool = True,
 ) -> SpringOptimizationResult:
     """Optimize the spring parameters of a topology for the mean c_T over speeds.
 
@@ -201,6 +240,8 @@ def optimize_springs(
         executor: Where inner solves run (default: inline).
         checkpoint: Store of finished solves (default: in memory).
         progress: Status callback.
+        speed_continuation: Improve the gaits of the starting beta and of the best beta by
+            continuation over neighbouring speeds (:meth:`SpeedGrid.continue_over_speeds`).
 
     Returns:
         The best beta, its gaits and mean c_T; ``success`` only when every speed's gait
@@ -222,7 +263,10 @@ def optimize_springs(
     def key(x: np.ndarray) -> tuple[float, ...]:
         return tuple(np.round(np.asarray(x, float), 9).tolist())
 
-    current: dict[str, Any] = {"gaits": grid.first_gaits(beta)}
+    first = grid.first_gaits(beta)
+    if speed_continuation:
+        first = grid.continue_over_speeds(beta, first)
+    current: dict[str, Any] = {"gaits": first}
     centers[key(beta)] = current["gaits"]
 
     def objective(points: Sequence[np.ndarray]) -> list[float]:
@@ -255,6 +299,12 @@ def optimize_springs(
         best, converged, message = beta, True, "no spring parameters: speeds solved once"
         history = [([], mean_cost(current["gaits"]), 0.0)]
     gaits = centers[key(best)]
+    if speed_continuation:
+        searched = mean_cost(gaits)
+        gaits = grid.continue_over_speeds(best, gaits)
+        if mean_cost(gaits) < searched:
+            message += f"; speed continuation at the best beta: {searched:.5f} -> "
+            message += f"{mean_cost(gaits):.5f}"
     value = mean_cost(gaits)
     all_ok = all(r.success for r in gaits.values())
     if not all_ok:

@@ -168,6 +168,26 @@ def test_resume_redoes_no_finished_solve(tmp_path, uninterrupted):
         Checkpoint(path, {"case": "other"}, resume=True)
 
 
+def test_speed_continuation_keeps_the_better_gait_and_resumes(tmp_path):
+    topology, beta = get_topology("lin-ll"), np.array([900.0])
+    speeds = (0.8, 1.0, 1.2)
+    path = tmp_path / "continuation.jsonl"
+    grid = SpeedGrid(topology, FAST, speeds, checkpoint=Checkpoint(path, {}))
+    first = grid.first_gaits(beta)
+    continued = grid.continue_over_speeds(beta, first)
+    for v in speeds:
+        assert continued[v].success
+        assert continued[v].cost_of_transport <= first[v].cost_of_transport  # never worse
+        if continued[v] is not first[v]:  # taken from a neighbour's start: a distinct solve
+            assert continued[v].key != first[v].key and "|r" in continued[v].key
+    solved = grid.solved
+    assert solved >= 3 + 4  # the three speeds, then at least one round of four neighbours
+    again = SpeedGrid(topology, FAST, speeds, checkpoint=Checkpoint(path, {}, resume=True))
+    replay = again.continue_over_speeds(beta, again.first_gaits(beta))
+    assert again.solved == 0 and again.resumed == solved
+    assert {v: r.key for v, r in replay.items()} == {v: r.key for v, r in continued.items()}
+
+
 def test_dask_cluster_and_process_pool_agree():
     distributed = pytest.importorskip("distributed")
     topology = get_topology("lin-ll")
