@@ -154,13 +154,13 @@ class SpeedGrid:
 
         Different speeds can settle in different local minima of the motion optimization
         (e.g. a trunk-leg end stop engaged above some speed only); continuation carries a
-        better one over to the neighbours, one speed per round, until no speed improves.
-        All solves of a round run in parallel.
+        better one over to the neighbours, one speed per round, until no speed improves by
+        more than 0.1 % (the spread of repeated solves). All solves of a round run in parallel.
         """
         speeds = sorted(gaits)
         gaits = dict(gaits)
         b = tuple(float(x) for x in beta)
-        for round_index in range(len(speeds)):
+        for round_index in range(len(speeds) - 1):
             tasks = []
             for i, v in enumerate(speeds):
                 for j in (i - 1, i + 1):
@@ -174,7 +174,7 @@ class SpeedGrid:
             improved = False
             for task in tasks:
                 candidate, current = results[task.key], gaits[task.speed]
-                better = candidate.cost_of_transport < current.cost_of_transport * (1 - 1e-6)
+                better = candidate.cost_of_transport < current.cost_of_transport * (1 - 1e-3)
                 if candidate.success and (better or not current.success):
                     gaits[task.speed] = candidate
                     improved = True
