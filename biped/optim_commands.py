@@ -131,7 +131,9 @@ def spring_run(
         "mesh": config.mesh,
         **({"speed_continuation": True} if config.speed_continuation else {}),
     }
-    checkpoint = Checkpoint(folder / f"{topology.name}.checkpoint.jsonl", identity, config.resume)
+    checkpoint = Checkpoint(
+        folder / f"{topology.name}.checkpoint.jsonl", identity, config.resume, ("tol_mesh",)
+    )
     progress = ProgressReporter(f"{topology.name}: inner solves")
     try:
         with make_executor(config.scheduler, config.workers) as executor:

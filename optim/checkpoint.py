@@ -23,11 +23,20 @@ class Checkpoint:
         path: The JSON-lines file; None keeps results in memory only.
         identity: What identifies the run (settings, topology, speeds).
         resume: Load existing results; otherwise an existing file is an error.
+        may_differ: Identity keys that do not change any solve (stopping criteria such as
+            TolMesh), so a run can be resumed with other values.
     """
 
-    def __init__(self, path: str | Path | None, identity: dict[str, Any], resume: bool = False):
+    def __init__(
+        self,
+        path: str | Path | None,
+        identity: dict[str, Any],
+        resume: bool = False,
+        may_differ: tuple[str, ...] = (),
+    ):
         self.path = Path(path) if path is not None else None
         self.identity = json.loads(json.dumps(identity))
+        self.may_differ = may_differ
         self.results: dict[str, InnerResult] = {}
         self.loaded = 0
         if self.path is None:
@@ -62,14 +71,14 @@ class Checkpoint:
         except (json.JSONDecodeError, IndexError):
             raise CheckpointError(str(self.path), "first line is not a run identity") from None
         recorded = header.get("identity")
-        if recorded != self.identity:
-            if not isinstance(recorded, dict):
-                raise CheckpointError(str(self.path), "first line is not a run identity")
-            differ = sorted(
-                k
-                for k in set(recorded) | set(self.identity)
-                if recorded.get(k) != self.identity.get(k)
-            )
+        if not isinstance(recorded, dict):
+            raise CheckpointError(str(self.path), "first line is not a run identity")
+        differ = sorted(
+            k
+            for k in set(recorded) | set(self.identity)
+            if recorded.get(k) != self.identity.get(k) and k not in self.may_differ
+        )
+        if differ:
             raise CheckpointError(
                 str(self.path),
                 f"belongs to a different run (settings differ: {', '.join(differ)}; "

@@ -164,8 +164,12 @@ def test_resume_redoes_no_finished_solve(tmp_path, uninterrupted):
     again = Checkpoint(path, identity, resume=True)  # the cut line was removed, not glued on
     assert again.loaded == uninterrupted.inner_solves
     assert all(json.loads(line) for line in path.read_text().splitlines())
-    with pytest.raises(CheckpointError, match="different run"):
-        Checkpoint(path, {"case": "other"}, resume=True)
+    with pytest.raises(CheckpointError, match="settings differ: case, tol_mesh"):
+        Checkpoint(path, {"case": "other", "tol_mesh": 1e-3}, resume=True)
+    looser = Checkpoint(
+        path, {**identity, "tol_mesh": 1e-3}, resume=True, may_differ=("tol_mesh",)
+    )
+    assert looser.loaded == uninterrupted.inner_solves  # a stopping criterion changes no solve
 
 
 def test_speed_continuation_keeps_the_better_gait_and_resumes(tmp_path):
