@@ -189,6 +189,7 @@ def spring_run(
             file=sys.stderr,
         )
     write_json_atomic(folder / f"springs_{topology.name}.json", data)
+    (folder / f"springs_{topology.name}.partial.json").unlink(missing_ok=True)  # superseded
     return result
 
 
