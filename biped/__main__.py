@@ -1,7 +1,5 @@
 """``python -m biped`` entry point."""
 
-import sys
+from biped.cli import entry
 
-from biped.cli import main
-
-sys.exit(main())
+entry()

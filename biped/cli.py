@@ -9,6 +9,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import os
 import sys
 from collections.abc import Sequence
 
@@ -112,3 +113,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print("biped: interrupted", file=sys.stderr)
         return 130
+
+
+def entry() -> None:
+    """The ``biped`` program: :func:`main`, then exit with its code.
+
+    After Ctrl-C everything finished is already on disk (checkpoint fsynced, partial result
+    written atomically), so the process leaves at once instead of waiting in interpreter
+    shutdown for the worker pool's threads and queues.
+    """
+    code = main()
+    if code == 130:
+        sys.stdout.flush()
+        sys.stderr.flush()
+        os._exit(code)
+    sys.exit(code)

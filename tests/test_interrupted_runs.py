@@ -118,7 +118,7 @@ def test_ctrl_c_stops_within_two_seconds_and_resumes(tmp_path, reference):
     process.wait(timeout=10)
     stopped = time.monotonic() - sent
     err = process.stderr.read().decode() if process.stderr else ""
-    assert stopped < 2.0, f"took {stopped:.2f} s to stop"
+    assert stopped < 2.0, f"took {stopped:.2f} s to stop; stderr: {err[-800:]}"
     assert process.returncode == 130, err
     assert "Traceback" not in err, err
     partial = json.loads((out / "springs_lin-ll.partial.json").read_text())
