@@ -42,10 +42,21 @@ def _command(tmp_path: Path, out: Path, workers: int = 1) -> list[str]:
     return [sys.executable, "-m", "biped", "springs", *run]
 
 
+def _foreground_signals() -> None:
+    """In the child: Ctrl-C as for a foreground job (a shell starts background jobs, and so
+    possibly this test run, with SIGINT ignored, which the child would inherit)."""
+    signal.signal(signal.SIGINT, signal.SIG_DFL)
+
+
 def _start(command: list[str]) -> subprocess.Popen[bytes]:
     env = dict(os.environ, PYTHONUNBUFFERED="1")
     return subprocess.Popen(
-        command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, env=env, start_new_session=True
+        command,
+        stdout=subprocess.DEVNULL,
+        stderr=subprocess.PIPE,
+        env=env,
+        start_new_session=True,
+        preexec_fn=_foreground_signals,
     )
 
 
