@@ -114,11 +114,14 @@ def run_optimize(args: argparse.Namespace) -> int:
 
 def spring_run(
     config: RunConfig, folder: Path, no_verify: bool = False
-) -> SpringOptimizationResult:
+) -> tuple[SpringOptimizationResult, dict[str, Any]]:
     """Optimize one topology, checkpointed in ``folder``; writes its result and gait files.
 
     Every gait file is re-evaluated and, unless ``no_verify``, simulated for two steps; gaits
     failing either check are listed under ``unverified_gaits`` and reported on stderr.
+
+    Returns:
+        The result and the record written to ``springs_<topology>.json``.
     """
     topology = get_topology(config.topology)
     folder.mkdir(parents=True, exist_ok=True)
@@ -190,14 +193,14 @@ def spring_run(
         )
     write_json_atomic(folder / f"springs_{topology.name}.json", data)
     (folder / f"springs_{topology.name}.partial.json").unlink(missing_ok=True)  # superseded
-    return result
+    return result, data
 
 
 def run_springs(args: argparse.Namespace) -> int:
     """One topology: pattern search over beta, result file with per-speed gaits."""
     config = _config(args)
     folder = Path(config.out or "out/springs")
-    result = spring_run(config, folder, args.no_verify)
+    result, written = spring_run(config, folder, args.no_verify)
     cost = result.mean_cost_of_transport
     print(
         f"{config.topology}: beta = {json.dumps({k: round(v, 4) for k, v in result.beta.items()})}"
@@ -205,7 +208,6 @@ def run_springs(args: argparse.Namespace) -> int:
         f"({result.resumed_solves} from checkpoint), {result.wall_time:.1f} s: {result.message}"
     )
     print(f"wrote {folder / f'springs_{config.topology}.json'}")
-    written = json.loads((folder / f"springs_{config.topology}.json").read_text())
     return 0 if result.success and not written["unverified_gaits"] else 1
 
 
@@ -275,7 +277,8 @@ def _checkpoint_start(path: Path, name: str, resume: bool) -> dict[str, Any] | N
     if not resume or not path.is_file():
         return None
     try:
-        identity = json.loads(path.read_text().split("\n", 1)[0])["identity"]
+        with open(path) as handle:
+            identity = json.loads(handle.readline())["identity"]
         beta = dict(zip(TOPOLOGIES[name].parameters, identity["beta0"], strict=True))
         return {"beta": beta, "speed_continuation": identity.get("speed_continuation", False)}
     except (json.JSONDecodeError, KeyError, TypeError, ValueError):
@@ -323,13 +326,12 @@ def run_table3(args: argparse.Namespace) -> int:
         if recorded is not None:  # --resume continues the run as it was started
             parent, start = "checkpoint", recorded
         config = config_from_mapping({"topology": name, **start}, base)
-        result = spring_run(config, folder / name, args.no_verify)
+        result, _ = spring_run(config, folder / name, args.no_verify)
         results[name] = result.to_dict()
         results[name]["started_from"] = parent
-        ordered = {n: results[n] for n in TOPOLOGIES if n in results}
-        rows = table3_rows(ordered)
+        rows = table3_rows({n: results[n] for n in TOPOLOGIES if n in results})
         write_json_atomic(summary_path, {"rows": rows, "wall_time": time.perf_counter() - started})
-    table = format_table3(table3_rows({n: results[n] for n in TOPOLOGIES if n in results}))
+    table = format_table3(rows)
     (folder / "table3.md").write_text(table + "\n")
     print(table)
     print(f"total wall time {time.perf_counter() - started:.0f} s; wrote {summary_path}")
@@ -362,6 +364,7 @@ def _parallel(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--workers", type=int, help="local worker processes (all cores)")
     parser.add_argument("--scheduler", help="Dask scheduler address tcp://HOST:PORT")
     parser.add_argument("--resume", action="store_true", help="continue from the checkpoint")
+    parser.add_argument("--no-verify", action="store_true", help="skip gait simulations")
 
 
 def add_commands(subparsers: argparse._SubParsersAction) -> None:
@@ -384,7 +387,6 @@ def add_commands(subparsers: argparse._SubParsersAction) -> None:
     springs.add_argument("--topology", help=f"one of {', '.join(TOPOLOGIES)}")
     springs.add_argument("--beta", action="append", metavar="NAME=VALUE", help="start value")
     springs.add_argument("--out", help="output folder (default out/springs)")
-    springs.add_argument("--no-verify", action="store_true", help="skip gait simulations")
     _common(springs)
     _parallel(springs)
     springs.set_defaults(handler=run_springs)
@@ -392,7 +394,6 @@ def add_commands(subparsers: argparse._SubParsersAction) -> None:
     table = subparsers.add_parser("table3", help="reproduce Table 3 (all topologies)")
     table.add_argument("--rows", help="comma-separated topologies (default: all)")
     table.add_argument("--out", help="output folder (default out/table3)")
-    table.add_argument("--no-verify", action="store_true", help="skip gait simulations")
     _common(table)
     _parallel(table)
     table.set_defaults(handler=run_table3)

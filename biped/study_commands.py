@@ -23,7 +23,7 @@ def _nominal(base: RunConfig, folder: Path, no_verify: bool) -> dict[str, dict[s
     out = {}
     for topology in ("none", "lin-ll"):
         config = config_from_mapping({"topology": topology, "beta": {}}, base)
-        out[topology] = spring_run(config, folder / "nominal" / topology, no_verify).to_dict()
+        out[topology] = spring_run(config, folder / "nominal" / topology, no_verify)[0].to_dict()
     return out
 
 
@@ -35,9 +35,8 @@ def run_sweep(study: Study, base: RunConfig, folder: Path, no_verify: bool) -> d
         for topology in ("none", "lin-ll"):
             where = folder / _slug(variant.label)
             config = variant_config(base, variant, where, topology)
-            results[f"{variant.label}/{topology}"] = spring_run(
-                config, where / topology, no_verify
-            ).to_dict()
+            result, _ = spring_run(config, where / topology, no_verify)
+            results[f"{variant.label}/{topology}"] = result.to_dict()
     rows = study_rows(study, results)
     return {
         "study": study.name,
@@ -167,6 +166,5 @@ def add_commands(subparsers: argparse._SubParsersAction) -> None:
         action="store_true",
         help="two speeds, coarse grid, loose tolerances (tests, smoke runs)",
     )
-    parser.add_argument("--no-verify", action="store_true", help="skip gait simulations")
     _parallel(parser)
     parser.set_defaults(handler=run_study)

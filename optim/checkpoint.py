@@ -41,25 +41,20 @@ class Checkpoint:
         self.loaded = 0
         if self.path is None:
             return
-        if self.path.exists() and self.path.stat().st_size > 0 and self._has_results():
+        data = self.path.read_bytes() if self.path.is_file() else b""
+        if sum(1 for line in data.splitlines() if line.strip()) > 1:
             if not resume:
                 raise CheckpointError(
                     str(self.path), "exists: pass --resume to continue it, or remove it"
                 )
-            self._load()
+            self._load(data)
         else:  # new (a file holding only an identity line has nothing to lose)
             self.path.parent.mkdir(parents=True, exist_ok=True)
             self.path.write_text("")
             self._append({"identity": self.identity})
 
-    def _has_results(self) -> bool:
+    def _load(self, data: bytes) -> None:
         assert self.path is not None
-        with open(self.path) as handle:
-            return sum(1 for line in handle if line.strip()) > 1
-
-    def _load(self) -> None:
-        assert self.path is not None
-        data = self.path.read_bytes()
         if not data.endswith(b"\n"):  # killed mid-write: drop the cut line before appending
             with open(self.path, "r+b") as handle:
                 handle.truncate(data.rfind(b"\n") + 1)

@@ -252,10 +252,10 @@ def optimize_springs(
     """
     start = time.perf_counter()
     settings = settings or RunSettings()
-    limit = settings.evaluator().walking_speed_limit
+    evaluator = settings.evaluator()
     for speed in speeds:
-        if not speed < limit:
-            raise UnreachableSpeedError(speed, limit, settings.evaluator().leg_length)
+        if not speed < evaluator.walking_speed_limit:
+            raise UnreachableSpeedError(speed, evaluator.walking_speed_limit, evaluator.leg_length)
     grid = SpeedGrid(topology, settings, speeds, executor, checkpoint, progress)
     beta = topology.validate(topology.start() if beta0 is None else beta0)
     centers: dict[tuple[float, ...], SpeedResults] = {}
