@@ -1,9 +1,16 @@
-"""Benchmark: one gait evaluation at n_theta = 401 against a closed-form numpy evaluation.
+"""Benchmark: one gait evaluation and its Jacobian at n_theta = 401, every path in one run.
 
-Prints, measured in this one run: time per evaluation of ``hzd.GaitEvaluator.evaluate``,
-of the tests' independent closed-form numpy evaluation of the same gait (the reference),
-their ratio, and for comparison the cost of calling the Pinocchio stance path once per
-sample. Run: ``make bench`` or ``.venv/bin/python benchmarks/bench_evaluation.py``.
+Prints, measured in this one run on bauer2015 with a leg-leg spring at a symmetric gait:
+
+* the compiled kernel (``hzd.orbit_kernel``, the optimizer's default): values, and values
+  plus the full Jacobian with respect to the 21 free gait parameters (forward mode);
+* the numpy program (``hzd.orbit_program``): values, and values plus the forward-difference
+  Jacobian from one batched call of 22 gaits (``--derivatives fd``);
+* ``hzd.GaitEvaluator.evaluate`` (the verdict: the whole orbit, energies, basin);
+* the tests' independent closed-form numpy evaluation of the same gait (the reference);
+* for comparison, one Pinocchio ``stance_terms`` call per sample.
+
+Run: ``make bench`` or ``.venv/bin/python benchmarks/bench_evaluation.py``.
 """
 
 from __future__ import annotations
@@ -18,11 +25,11 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from closed_form_3link import ThreeLink
 from closed_form_hzd import ClosedFormGait
 
-from hzd import GaitEvaluator, symmetric_gait
-from robot import load_biped
+from hzd import GaitEvaluator, ModelSettings, symmetric_gait
+from robot import ElasticCoupling, PowerLawSpring, load_biped
 
 
-def per_call(function, repeats: int = 7, number: int = 200) -> float:
+def per_call(function, repeats: int = 7, number: int = 100) -> float:
     """Median over ``repeats`` of the mean time of ``number`` calls [s]."""
     times = []
     for _ in range(repeats):
@@ -35,27 +42,45 @@ def per_call(function, repeats: int = 7, number: int = 200) -> float:
 
 def main() -> None:
     biped = load_biped("bauer2015")
-    evaluator = GaitEvaluator(biped, n_theta=401)
+    spring = ElasticCoupling("leg_leg", PowerLawSpring.symmetric(500.0))
+    evaluator = GaitEvaluator(biped, ModelSettings((spring,)), n_theta=401)
     params = symmetric_gait(biped, 0.2, -0.1)
+    x = params.free_vector()
+    exact, numpy_program = evaluator.program("exact"), evaluator.program("fd")
+    exact.jacobian(x, 1.0)  # compile (or load the cache) outside the timing
+    kernel = per_call(lambda: exact.values(x, 1.0))
+    kernel_jacobian = per_call(lambda: exact.jacobian(x, 1.0))
+    program = per_call(lambda: numpy_program.values(x, 1.0))
+    fd_jacobian = per_call(lambda: numpy_program.jacobian(x, 1.0), number=20)
+    full = per_call(lambda: evaluator.evaluate(params, 1.0))
     reference = ClosedFormGait(ThreeLink(), n_theta=401)
-    ours = per_call(lambda: evaluator.evaluate(params))
     closed = per_call(
         lambda: reference.evaluate(params.alpha, params.theta_minus, params.theta_plus)
     )
     e = evaluator.evaluate(params)
-    batch = [params] * 22  # a finite-difference sweep of the 21 free parameters
-    batched = per_call(lambda: evaluator.evaluate_batch(batch), repeats=5, number=20) / 22
     pinocchio_loop = per_call(
         lambda: [biped.stance_terms(q, dq) for q, dq in zip(e.q, e.dq, strict=True)],
         repeats=3,
         number=5,
     )
-    print("gait evaluation, n_theta = 401 (median of 7 x 200 calls, this machine)")
-    print(f"  hzd.GaitEvaluator.evaluate      {ours * 1e3:8.3f} ms")
-    print(f"  closed-form numpy reference     {closed * 1e3:8.3f} ms")
-    print(f"  ratio ours / closed form        {ours / closed:8.2f}")
-    print(f"  batched, 22 gaits per call      {batched * 1e3:8.3f} ms per gait")
-    print(f"  (Pinocchio stance_terms x 401   {pinocchio_loop * 1e3:8.3f} ms, for comparison)")
+    ms = 1e3
+    print("gait evaluation, bauer2015, n_theta = 401, 21 free parameters (medians, this run)")
+    print(f"  compiled kernel, values               {kernel * ms:8.3f} ms")
+    print(
+        f"  compiled kernel, values + Jacobian    {kernel_jacobian * ms:8.3f} ms"
+        f"  ({kernel_jacobian / kernel:.1f} x values)"
+    )
+    print(f"  numpy program, values                 {program * ms:8.3f} ms")
+    print(
+        f"  numpy program, values + forward diff. {fd_jacobian * ms:8.3f} ms"
+        f"  ({fd_jacobian / kernel_jacobian:.1f} x the exact Jacobian)"
+    )
+    print(f"  GaitEvaluator.evaluate (the verdict)  {full * ms:8.3f} ms")
+    print(
+        f"  closed-form numpy reference           {closed * ms:8.3f} ms"
+        f"  (kernel values {kernel / closed:.2f} x)"
+    )
+    print(f"  Pinocchio stance_terms x 401          {pinocchio_loop * ms:8.3f} ms")
 
 
 if __name__ == "__main__":

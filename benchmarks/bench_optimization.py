@@ -1,9 +1,12 @@
 """Benchmarks of the optimization layer (a script printing figures measured in one run).
 
-* median time of one single-speed optimization from the built-in initial guess (no
-  spring, the ten speeds 0.4 ... 2.2 m/s, inline in this process);
-* the speed-up of 20 inner solves (both rows of the headline comparison) on a local Dask
-  cluster with 2 workers over 1 worker;
+* single-speed optimizations, median of 5 runs each, with exact derivatives (the default:
+  search on 101 samples, polish and verify on 401) beside the finite-difference path
+  searching on 401 samples (``derivatives="fd", search_n_theta=0``, the earlier method):
+  bauer2015 at 1.3 m/s from the built-in guess and warm from the 1.2 m/s optimum, rabbit5
+  at 0.8 m/s from the built-in guess and warm from the 0.75 m/s optimum;
+* the median over the ten speeds 0.4 ... 2.2 m/s from the built-in guess;
+* the speed-up of 20 inner solves on a local Dask cluster with 2 workers over 1 worker;
 * with ``--pattern-search``: the wall time of the lin. l_l pattern search on 2 workers.
 
 Run: ``.venv/bin/python benchmarks/bench_optimization.py [--pattern-search]``. The Table 3
@@ -19,26 +22,58 @@ import time
 import numpy as np
 
 from optim.executors import make_executor, single_thread
-from optim.gait_optimizer import optimize_gait
+from optim.gait_optimizer import OptimizerOptions, optimize_gait
 from optim.run_settings import PAPER_SPEEDS, RunSettings
 from optim.spring_optimizer import SpeedGrid, optimize_springs
 from optim.spring_topologies import get_topology
 
+EXACT = OptimizerOptions()
+FINITE_DIFFERENCES = OptimizerOptions(derivatives="fd", search_n_theta=0)
 
-def single_speed() -> None:
-    evaluator = RunSettings().evaluator()
-    times, iterations = [], []
-    for v in PAPER_SPEEDS:
+
+def timed(function, repeats: int = 5):
+    """(median wall time [s], last result)."""
+    times, result = [], None
+    for _ in range(repeats):
         start = time.perf_counter()
-        result = optimize_gait(evaluator, v)
+        result = function()
         times.append(time.perf_counter() - start)
-        iterations.append(result.iterations)
+    return statistics.median(times), result
+
+
+def single_speed(robot: str, speed: float, warm_speed: float) -> None:
+    evaluator = RunSettings(robot=robot).evaluator()
+    for label, options in (("exact", EXACT), ("fd", FINITE_DIFFERENCES)):
+        optimize_gait(evaluator, speed, options=options)  # compile / warm caches
+        cold, result = timed(lambda o=options: optimize_gait(evaluator, speed, options=o))
         assert result.success, result.message
-    print(
-        f"single-speed optimization (built-in guess, 10 speeds): median "
-        f"{statistics.median(times):.2f} s, min {min(times):.2f} s, max {max(times):.2f} s, "
-        f"median {statistics.median(iterations):.0f} SLSQP iterations"
-    )
+        start = optimize_gait(evaluator, warm_speed, options=options)
+        warm, again = timed(
+            lambda o=options, s=start: optimize_gait(evaluator, speed, s.params, options=o)
+        )
+        assert again.success, again.message
+        print(
+            f"  {robot} {speed} m/s, {label:5s}: built-in guess {cold:6.3f} s "
+            f"(c_T {result.cost_of_transport:.5f}, {result.iterations} it.), from the "
+            f"{warm_speed} m/s gait {warm * 1e3:6.0f} ms (c_T {again.cost_of_transport:.5f})"
+        )
+
+
+def ten_speeds() -> None:
+    evaluator = RunSettings().evaluator()
+    for label, options in (("exact", EXACT), ("fd", FINITE_DIFFERENCES)):
+        times, iterations = [], []
+        for v in PAPER_SPEEDS:
+            start = time.perf_counter()
+            result = optimize_gait(evaluator, v, options=options)
+            times.append(time.perf_counter() - start)
+            iterations.append(result.iterations)
+            assert result.success, result.message
+        print(
+            f"  ten speeds 0.4-2.2 m/s, {label:5s}: median {statistics.median(times):.3f} s, "
+            f"min {min(times):.3f} s, max {max(times):.3f} s, "
+            f"median {statistics.median(iterations):.0f} SLSQP iterations"
+        )
 
 
 def dask_speedup() -> None:
@@ -58,6 +93,7 @@ def dask_speedup() -> None:
                 grid.solve([np.array(beta)], None)
             return time.perf_counter() - start
 
+    run(1)  # workers load the compiled kernel once
     one, two = run(1), run(2)
     print(
         f"Dask local cluster, 20 inner solves: 1 worker {one:.1f} s, 2 workers {two:.1f} s, "
@@ -81,7 +117,10 @@ def main() -> None:
     parser.add_argument("--pattern-search", action="store_true", help="also time lin. l_l")
     args = parser.parse_args()
     single_thread()
-    single_speed()
+    print("single-speed optimization (median of 5 runs; exact: 101-sample search + polish)")
+    single_speed("bauer2015", 1.3, 1.2)
+    single_speed("rabbit5", 0.8, 0.75)
+    ten_speeds()
     dask_speedup()
     if args.pattern_search:
         pattern_search_time()

@@ -7,62 +7,14 @@ from typing import Any
 
 import numpy as np
 
+from hzd.constraint_set import CONSTRAINT_BLOCKS, scaled_violation, violations
+
 #: Constraints that are equalities (value must be 0); all others are ``value <= 0``.
-EQUALITY_CONSTRAINTS = ("speed", "contact_closing")
-
+EQUALITY_CONSTRAINTS = tuple(b.name for b in CONSTRAINT_BLOCKS if b.equality)
 #: Constraints whose violation means there is no periodic orbit at all.
-ORBIT_CONSTRAINTS = (
-    "theta_order",
-    "floquet",
-    "potential_end",
-    "impact_momentum_sign",
-    "momentum_squared",
-    "theta_dot",
-)
-
+ORBIT_CONSTRAINTS = tuple(b.name for b in CONSTRAINT_BLOCKS if b.orbit)
 #: Human-readable meaning of each constraint (value <= 0 or == 0 is satisfied).
-CONSTRAINT_MEANING = {
-    "speed": "target speed - step length / step time (Eq. 76) [m/s]",
-    "contact_closing": "swing-foot height at theta- (Eq. 77) [m]",
-    "unilateral_stance": "max over the step of -F1z, ground-on-robot (Eq. 78) [N]",
-    "unilateral_impact": "-F2z of the impact impulse, ground-on-robot (Eq. 78) [N s]",
-    "stiction_stance": "max over the step of |F1x| - mu0 |F1z| (Eq. 79) [N]",
-    "stiction_impact": "|F2x| - mu0 |F2z| of the impulse (Eq. 79) [N s]",
-    "contact_opening": "-(swing-foot vertical velocity at theta+) (Eq. 80) [m/s]",
-    "step_length": "-(step length r2x(theta-)) [m]",
-    "theta_order": "theta- - theta+ (theta must decrease) [rad]",
-    "floquet": "delta0^2 - 1 (Eq. 70)",
-    "potential_end": "-V0(theta-) (Eq. 69 needs V0(theta-) > 0) [kg^2 m^4/s^2]",
-    "impact_momentum_sign": "-delta0 (L1 keeps its sign over the impact)",
-    "momentum_squared": "-min over the step of L1^2 (Eq. 63) [kg^2 m^4/s^2]",
-    "theta_dot": "max over the step of dtheta/dt (must stay negative) [rad/s]",
-    "foot_clearance": "max over mid-swing (5-95 %) of -(swing-foot height) [m]",
-    "mid_step_clearance": "required clearance - swing-foot height at mid-step [m]",
-    "joint_limits": "max over the step of the excess over the joint limits [rad]",
-}
-
-
-#: Scale of each constraint: tolerances apply to ``value / scale`` (forces by the weight m g,
-#: impulses by m x 1 m/s, lengths by 1 m, speeds by 1 m/s); None: scaled by the robot.
-CONSTRAINT_SCALE = {
-    "speed": "speed",
-    "contact_closing": "length",
-    "unilateral_stance": "force",
-    "unilateral_impact": "impulse",
-    "stiction_stance": "force",
-    "stiction_impact": "impulse",
-    "contact_opening": "speed",
-    "step_length": "length",
-    "theta_order": "angle",
-    "floquet": "unit",
-    "potential_end": "momentum_squared",
-    "impact_momentum_sign": "unit",
-    "momentum_squared": "momentum_squared",
-    "theta_dot": "rate",
-    "foot_clearance": "length",
-    "mid_step_clearance": "length",
-    "joint_limits": "angle",
-}
+CONSTRAINT_MEANING = {b.name: b.meaning for b in CONSTRAINT_BLOCKS}
 
 
 @dataclass(frozen=True)
@@ -120,8 +72,7 @@ class GaitEvaluation:
 
     def scaled_violation(self, name: str) -> float:
         """Violation of one constraint divided by its scale (0 when satisfied)."""
-        value = self.constraints[name] / self.scales.get(CONSTRAINT_SCALE[name], 1.0)
-        return abs(value) if name in EQUALITY_CONSTRAINTS else max(value, 0.0)
+        return scaled_violation(name, self.constraints[name], self.scales)
 
     def violations(self, tolerance: float | None = None) -> dict[str, float]:
         """Constraints violated beyond ``tolerance`` after scaling (default: TolCon).
@@ -129,12 +80,7 @@ class GaitEvaluation:
         Orbit-existence conditions are strict (``value < 0``) whatever the tolerance.
         """
         tol = self.tolerance if tolerance is None else tolerance
-        out = {}
-        for name, value in self.constraints.items():
-            bad = value >= 0.0 if name in ORBIT_CONSTRAINTS else self.scaled_violation(name) > tol
-            if bad:
-                out[name] = value
-        return out
+        return violations(self.constraints, self.scales, tol)
 
     def max_violation(self) -> float:
         """Largest scaled constraint violation (0 when all hold)."""

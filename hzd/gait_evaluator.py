@@ -27,10 +27,13 @@ import numpy as np
 import pinocchio as pin
 
 from hzd.bezier import BezierBasis
+from hzd.constraint_set import block_values, constraint_rows, constraint_scales
 from hzd.exceptions import InvalidGaitError
 from hzd.gait_evaluation import ORBIT_CONSTRAINTS, GaitEvaluation
 from hzd.gait_parameters import GaitParameters
-from hzd.quadrature import cumulative_trapezoid_batch, positive_part_integral_batch
+from hzd.gait_program import GaitProgram
+from hzd.orbit_program import OrbitConstants, PhysicsParameters, orbit
+from hzd.reference_gait import symmetric_gait
 from robot import C_STAT_BAUER2015, ActuatorModel, ElasticCoupling, PlanarBiped
 from robot.planar_chain import PlanarChain
 
@@ -97,6 +100,10 @@ class GaitEvaluator:
         self.degree = degree
         self.tolerance = tolerance
         self.chain = PlanarChain(biped)
+        self._constants: OrbitConstants | None = None
+        self._physics: PhysicsParameters | None = None
+        self._programs: dict[tuple[str, float], GaitProgram] = {}
+        self._grids: dict[int, GaitEvaluator] = {}
         self.s = np.linspace(0.0, 1.0, n_theta)
         self._swing_window = (self.s >= 0.05) & (self.s <= 0.95)  # mid-swing samples
         self.basis = BezierBasis(degree, self.s)
@@ -116,21 +123,98 @@ class GaitEvaluator:
             and c.spring.nu_plus == 1.0
             and c.spring.k_plus == c.spring.k_minus
         )
-        momentum = self.mass * biped.gravity**0.5 * self._leg_length() ** 1.5  # m sqrt(g l) l
-        #: Scales that make constraint values dimensionless (see ``CONSTRAINT_SCALE``).
-        self.constraint_scales = {
-            "speed": 1.0,
-            "length": 1.0,
-            "angle": 1.0,
-            "unit": 1.0,
-            "rate": 1.0,
-            "force": self.weight,
-            "impulse": self.mass * 1.0,
-            "momentum_squared": momentum**2,
-        }
+        #: Scales that make constraint values dimensionless (see :mod:`hzd.constraint_set`).
+        self.constraint_scales = constraint_scales(self.constants(), self._leg_length())
         self.swing_leg_eigenfrequency = math.sqrt(
             (leg_mass * biped.gravity * leg_lever + k_leg_leg) / leg_inertia
         ) / (2 * math.pi)
+
+    def constants(self) -> OrbitConstants:
+        """The constant arrays of this robot and grid for :mod:`hzd.orbit_program`."""
+        if self._constants is None:
+            self._constants = self._build_constants()
+        return self._constants
+
+    def physics(self) -> PhysicsParameters:
+        """Springs, damping, c_stat and mu0 as the arrays of :mod:`hzd.orbit_program`."""
+        if self._physics is None:
+            self._physics = self._build_physics()
+        return self._physics
+
+    def program(self, derivatives: str = "exact", fd_step: float = 1e-7) -> GaitProgram:
+        """The c_T and constraint rows of free parameters with derivatives (cached).
+
+        The compiled kernel is checked against the numpy program at a symmetric gait.
+        """
+        key = (derivatives, fd_step)
+        if key not in self._programs:
+            reference = symmetric_gait(self.biped, degree=self.degree).free_vector()
+            self._programs[key] = GaitProgram(
+                self.constants(), self.physics(), derivatives, fd_step, check_at=reference
+            )
+        return self._programs[key]
+
+    def on_grid(self, n_theta: int) -> GaitEvaluator:
+        """The same robot and settings on another phase grid (cached)."""
+        if n_theta == self.n_theta:
+            return self
+        if n_theta not in self._grids:
+            self._grids[n_theta] = GaitEvaluator(
+                self.biped, self.settings, n_theta, self.degree, self.tolerance
+            )
+        return self._grids[n_theta]
+
+    def _build_constants(self) -> OrbitConstants:
+        chain, d = self.chain, self.biped.description
+        limits = d.joint_limits
+        return OrbitConstants(
+            n=chain.n,
+            n_J=self.n_J,
+            H=np.asarray(d.H, dtype=float),
+            H_inv=self._H_inv,
+            swap=np.asarray(d.swap, dtype=int),
+            theta_row=np.asarray(d.theta, dtype=float),
+            momentum_row=self._momentum_row,
+            angle_rows=chain._A,
+            angle_offsets=chain._b,
+            Dx=chain._Dx,
+            Dz=chain._Dz,
+            masses=chain.masses,
+            rotational_mass=chain.rotational_mass,
+            gravity=float(chain.gravity),
+            mass=float(self.mass),
+            weight=float(self.weight),
+            B0=self.basis.B0,
+            B1=self.basis.B1,
+            B2=self.basis.B2,
+            s=self.s,
+            spring_weights=tuple(
+                c.angle_weights(d.hip_indices, self.n_J) for c in self.settings.couplings
+            ),
+            swing_window=np.nonzero(self._swing_window)[0],
+            mid_index=self.n_theta // 2,
+            limit_columns=np.array([d.actuated_joints.index(n) for n, _, _ in limits], dtype=int),
+            limit_lower=np.array([lower for _, lower, _ in limits], dtype=float),
+            limit_upper=np.array([upper for _, _, upper in limits], dtype=float),
+            foot_clearance=float(d.foot_clearance),
+        )
+
+    def _build_physics(self) -> PhysicsParameters:
+        s = self.settings
+        springs = np.array(
+            [
+                [
+                    c.spring.k_plus,
+                    c.spring.k_minus,
+                    c.spring.nu_plus,
+                    c.spring.nu_minus,
+                    c.spring.rest_angle,
+                ]
+                for c in s.couplings
+            ],
+            dtype=float,
+        ).reshape(len(s.couplings), 5)
+        return PhysicsParameters(springs, float(s.damping), float(s.c_stat), float(s.mu0))
 
     @property
     def walking_speed_limit(self) -> float:
@@ -183,7 +267,10 @@ class GaitEvaluator:
     def orbit_arrays(
         self, alpha: np.ndarray, theta_minus: np.ndarray, theta_plus: np.ndarray
     ) -> dict[str, np.ndarray]:
-        """The orbit of G gaits as arrays with a leading gait axis (the optimizers' hot path).
+        """The orbit of G gaits as named arrays with a leading gait axis.
+
+        The stages of :mod:`hzd.orbit_program` (numpy), then the kinetic and spring
+        energies and the basin of attraction (Eqs. 71-74).
 
         Args:
             alpha: Shape (G, n_J, n_alpha + 1) [rad].
@@ -193,175 +280,50 @@ class GaitEvaluator:
         Returns:
             Named arrays: per-sample quantities of shape (G, N, ...) and scalars of shape (G,).
         """
-        chain, H_inv = self.chain, self._H_inv
-        G, N, n, A = alpha.shape[0], self.n_theta, self.chain.n, self.n_J
-        span = theta_minus - theta_plus  # (G,)
-        theta = theta_plus[:, None] + self.s[None, :] * span[:, None]  # (G, N)
-        # Bezier values and phase derivatives, (G, N, n_J)
-        rows = alpha.reshape(-1, alpha.shape[2])  # (G n_J, n_alpha + 1), one matrix product each
+        with np.errstate(all="ignore"):
+            a = orbit(np, self.constants(), self.physics(), alpha, theta_minus, theta_plus)
+        A = self.n_J
+        theta_dot, M_sigma, _K = a["theta_dot"], a["M_sigma"], a["K"]
+        a["kinetic"] = 0.5 * theta_dot**2 * np.einsum("gni,gni->gn", a["sigma"], M_sigma)
+        a["elastic"] = self.passive.spring_energy(a["q"][..., :A])
+        a["L1_basin_max"], a["L1_basin_min"] = self._basin(a)
+        return a
 
-        def curve(basis: np.ndarray) -> np.ndarray:
-            return (rows @ basis.T).reshape(G, A, N).transpose(0, 2, 1)
+    def _basin(self, a: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+        """Bounds on L1- of the basin of attraction (Eqs. 71-74).
 
-        h = curve(self.basis.B0)
-        h_s = curve(self.basis.B1) / span[:, None, None]
-        h_ss = curve(self.basis.B2) / span[:, None, None] ** 2
-        q = np.concatenate([h, theta[..., None]], axis=2) @ H_inv.T  # (G, N, n)
-        sigma = np.concatenate([h_s, np.ones((G, N, 1))], axis=2) @ H_inv.T
-        sigma_prime = np.concatenate([h_ss, np.zeros((G, N, 1))], axis=2) @ H_inv.T
-
-        flat = (G * N, n)
-        samples = chain.samples(q.reshape(flat), mass_matrix=False)
-        sig, sig2 = sigma.reshape(flat), sigma_prime.reshape(flat)
-        velocity = chain.point_velocities(samples, sig)  # (2, P, G N), per unit dtheta/dt
-        curvature = chain.point_velocities(samples, sig2) + chain.drift(samples, sig)
-        rot = chain.rotational_mass
-        M_sigma = (chain.generalized_force(samples, velocity[:, :-1]) + sig @ rot).reshape(G, N, n)
-        K = (chain.generalized_force(samples, curvature[:, :-1]) + sig2 @ rot).reshape(G, N, n)
-        com = samples.com.reshape(G, N, 2)
-        G_force = self.weight * samples.com_jacobian[:, 1].reshape(G, N, n)
-        foot_2 = samples.foot_2.reshape(G, N, 2)
-        momentum_gain = M_sigma @ self._momentum_row  # (G, N): L1 = gain * dtheta/dt
-        f_theta = 1.0 / np.where(np.abs(momentum_gain) > _TINY, momentum_gain, _TINY)
-        f_L1 = -self.weight * com[..., 0]
-        dtheta = np.diff(theta, axis=1)
-        V0 = cumulative_trapezoid_batch(f_L1 * momentum_gain, dtheta)
-
-        step_length = foot_2[:, -1, 0]
-        com_rate = np.einsum(
-            "gi,gi->g", samples.com_jacobian[:, 1].reshape(G, N, n)[:, -1], sigma[:, -1]
-        )
-        delta0 = 1.0 - step_length * self.mass * com_rate * f_theta[:, -1]
-        V0_minus = V0[:, -1]
-        floquet = delta0**2
-        L1_minus = -np.sqrt(np.maximum(2.0 * V0_minus, _TINY) / np.maximum(1.0 - floquet, _TINY))
-        L1_plus = delta0 * L1_minus
-        L1_squared = L1_plus[:, None] ** 2 + 2.0 * V0
-        L1 = -np.sqrt(np.maximum(L1_squared, _TINY))
-        theta_dot = f_theta * L1
-        time = cumulative_trapezoid_batch(1.0 / theta_dot, dtheta)
-
-        # Full state, accelerations, torques, ground force (Eqs. 58-60, 4, 5, 17)
-        theta_ddot = -(theta_dot**2 * K[..., A] + G_force[..., A]) / M_sigma[..., A]
-        dq = sigma * theta_dot[..., None]
-        ddq = sigma * theta_ddot[..., None] + sigma_prime * theta_dot[..., None] ** 2
-        tau = M_sigma * theta_ddot[..., None] + K * theta_dot[..., None] ** 2 + G_force
-        passive = self.passive.torque(q[..., :A], dq[..., :A])
-        u = tau[..., :A] - passive
-        body_velocity = np.einsum("b,kbm->mk", chain.masses, velocity[:, :-1]).reshape(G, N, 2)
-        body_curvature = np.einsum("b,kbm->mk", chain.masses, curvature[:, :-1]).reshape(G, N, 2)
-        ground_force = (
-            body_velocity * theta_ddot[..., None] + body_curvature * theta_dot[..., None] ** 2
-        )
-        ground_force[..., 1] += self.weight
-        swing_velocity = velocity[:, -1].T.reshape(G, N, 2) * theta_dot[..., None]
-        _, impulse = chain.impact(q[:, -1], dq[:, -1])
-
-        # Energies (Eqs. 75, 82-87) in time
-        dq_J = dq[..., :A]
-        mechanical = u * dq_J
-        static_power = self.settings.c_stat * u**2
-        powers = np.concatenate([static_power + mechanical, mechanical, -mechanical], axis=2)
-        integrals = (
-            positive_part_integral_batch(powers, np.diff(time, axis=1)).reshape(G, 3, A).sum(2)
-        )
-        dt = np.diff(time, axis=1)
-        static = np.einsum(
-            "gn,gn->g", dt, 0.5 * (static_power[:, 1:] + static_power[:, :-1]).sum(2)
-        )
-        kinetic = 0.5 * theta_dot**2 * np.einsum("gni,gni->gn", sigma, M_sigma)
-        elastic = self.passive.spring_energy(q[..., :A])
-
-        # Basin of attraction (Eqs. 71-74): F1 is affine in lambda = (L1-)^2
-        mu0 = self.settings.mu0
+        F1 is affine in lambda = (L1-)^2: unilateral contact, then stiction on both sides,
+        each ``a + c lambda <= 0``, bound lambda from above; L1 must not vanish on the way.
+        """
+        A, mu0 = self.n_J, self.settings.mu0
+        M_sigma, K, G_force = a["M_sigma"], a["K"], a["G_force"]
+        f_theta, V0, floquet = a["f_theta"], a["V0"], a["floquet"]
+        body_velocity, body_curvature = a["body_velocity"], a["body_curvature"]
         ratio_K = (K[..., A] / M_sigma[..., A])[..., None]
         quadratic = (body_curvature - ratio_K * body_velocity) * f_theta[..., None] ** 2
         constant = -(G_force[..., A] / M_sigma[..., A])[..., None] * body_velocity
         constant[..., 1] += self.weight
         P = constant + quadratic * 2.0 * V0[..., None]
         Q = quadratic * floquet[:, None, None]
-        lambda_max = np.full(G, np.inf)
-        for a, c in (  # a + c lambda <= 0: unilateral, then stiction on both sides
+        lambda_max = np.full(len(floquet), np.inf)
+        for low, slope in (
             (-P[..., 1], -Q[..., 1]),
             (P[..., 0] - mu0 * P[..., 1], Q[..., 0] - mu0 * Q[..., 1]),
             (-P[..., 0] - mu0 * P[..., 1], -Q[..., 0] - mu0 * Q[..., 1]),
         ):
-            bound = np.where(c > _TINY, -a / np.where(c > _TINY, c, 1.0), np.inf)
+            bound = np.where(slope > _TINY, -low / np.where(slope > _TINY, slope, 1.0), np.inf)
             lambda_max = np.minimum(lambda_max, bound.min(axis=1))
         L1_max = -np.sqrt(np.maximum(-2.0 * V0.min(axis=1), 0.0) / np.maximum(floquet, _TINY))
         L1_min = np.where(lambda_max >= 0, -np.sqrt(np.abs(lambda_max)), np.nan)
-
-        return {
-            "theta": theta,
-            "time": time,
-            "q": q,
-            "dq": dq,
-            "ddq": ddq,
-            "u": u,
-            "passive": passive,
-            "ground_force": ground_force,
-            "swing_foot": foot_2,
-            "swing_velocity": swing_velocity,
-            "L1": L1,
-            "V0": V0,
-            "f_theta": f_theta,
-            "f_L1": f_L1,
-            "impulse": impulse,
-            "span": span,
-            "theta_plus": theta_plus,
-            "theta_minus": theta_minus,
-            "step_length": step_length,
-            "delta0": delta0,
-            "floquet": floquet,
-            "L1_minus": L1_minus,
-            "L1_plus": L1_plus,
-            "V0_minus": V0_minus,
-            "L1_squared": L1_squared,
-            "consumed": integrals[:, 0],
-            "mech_pos": integrals[:, 1],
-            "mech_neg": integrals[:, 2],
-            "static": static,
-            "kinetic": kinetic,
-            "elastic": elastic,
-            "com": com,
-            "L1_basin_max": L1_max,
-            "L1_basin_min": L1_min,
-            "momentum_gain": momentum_gain,
-        }
+        return L1_max, L1_min
 
     def constraint_values(
         self, arrays: dict[str, np.ndarray], target_speed: float | None = None
     ) -> dict[str, np.ndarray]:
-        """Scalar signed constraints of each gait (see ``CONSTRAINT_MEANING``), shape (G,)."""
-        force, impulse, mu0 = arrays["ground_force"], arrays["impulse"], self.settings.mu0
-        step_time = arrays["time"][:, -1]
-        values = {
-            "contact_closing": arrays["swing_foot"][:, -1, 1],
-            "unilateral_stance": np.max(-force[..., 1], axis=1),
-            "unilateral_impact": -impulse[:, 1],
-            "stiction_stance": np.max(np.abs(force[..., 0]) - mu0 * np.abs(force[..., 1]), axis=1),
-            "stiction_impact": np.abs(impulse[:, 0]) - mu0 * np.abs(impulse[:, 1]),
-            "contact_opening": -arrays["swing_velocity"][:, 0, 1],
-            "step_length": -arrays["step_length"],
-            "theta_order": arrays["span"],
-            "floquet": arrays["floquet"] - 1.0,
-            "potential_end": -arrays["V0_minus"],
-            "impact_momentum_sign": -arrays["delta0"],
-            "momentum_squared": -np.min(arrays["L1_squared"], axis=1),
-            "theta_dot": np.max(
-                arrays["f_theta"] * -np.sqrt(np.abs(arrays["L1_squared"])), axis=1
-            ),
-        }
-        d = self.biped.description
-        if d.foot_clearance > 0:
-            height = arrays["swing_foot"][..., 1]
-            values["foot_clearance"] = np.max(-height[:, self._swing_window], axis=1)
-            values["mid_step_clearance"] = d.foot_clearance - height[:, self.n_theta // 2]
-        if d.joint_limits:
-            values["joint_limits"] = np.max(self.limit_excess(arrays["q"]), axis=(1, 2))
-        if target_speed is not None:
-            speed = arrays["step_length"] / np.where(np.abs(step_time) > _TINY, step_time, _TINY)
-            values = {"speed": target_speed - speed, **values}
+        """The value of each block of :mod:`hzd.constraint_set` per gait, shape (G,)."""
+        with np.errstate(all="ignore"):
+            rows = constraint_rows(np, self.constants(), self.physics(), arrays, target_speed)
+        values = block_values(rows)
         return {k: np.where(np.isfinite(v), v, 1e12) for k, v in values.items()}
 
     def limit_excess(self, q: np.ndarray) -> np.ndarray:

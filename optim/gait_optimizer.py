@@ -10,6 +10,7 @@ import numpy as np
 from scipy.optimize import minimize
 
 from hzd import GaitEvaluation, GaitEvaluator, GaitParameters
+from hzd.gait_program import DERIVATIVES
 from optim.exceptions import ConfigError, UnreachableSpeedError
 from optim.gait_problem import GaitProblem
 from optim.initial_guess import initial_guess
@@ -29,7 +30,13 @@ class OptimizerOptions:
         ftol: SLSQP's stopping tolerance on the scaled objective 0.1 c_T [-]. (Table 2's TolFun =
             1e-2 is MATLAB's first-order optimality measure, not this quantity.)
         tol_con: Constraint tolerance on scaled constraints (Table 2: TolCon = 1e-5).
-        fd_step: Forward-difference step on the parameters [rad].
+        fd_step: Forward-difference step on the parameters [rad] (``derivatives="fd"``).
+        derivatives: ``"exact"`` (the compiled JAX program's forward-mode derivatives) or
+            ``"fd"`` (numpy forward differences, for comparison).
+        search_n_theta: Phase samples of the search grid: a start is optimized on this
+            coarser grid, then polished and verified on the evaluator's grid (0: search on
+            the evaluator's grid). The polished gait matches a search on the full grid to
+            1e-4 in c_T (README, performance).
         multistart: Extra starts from randomly perturbed initial guesses (0: none).
         seed: Seed of the multistart perturbations.
     """
@@ -39,6 +46,8 @@ class OptimizerOptions:
     ftol: float = 1e-6
     tol_con: float = 1e-5
     fd_step: float = 1e-7
+    derivatives: str = "exact"
+    search_n_theta: int = 101
     multistart: int = 0
     seed: int = 0
 
@@ -51,6 +60,16 @@ class OptimizerOptions:
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and np.isfinite(value) and value > 0):
                 raise ConfigError(name, value, "a finite number > 0")
+        if self.derivatives not in DERIVATIVES:
+            raise ConfigError(
+                "derivatives", self.derivatives, f"one of {DERIVATIVES}", DERIVATIVES
+            )
+        if not (
+            isinstance(self.search_n_theta, int)
+            and not isinstance(self.search_n_theta, bool)
+            and (self.search_n_theta == 0 or self.search_n_theta >= 11)
+        ):
+            raise ConfigError("search_n_theta", self.search_n_theta, "0 or an integer >= 11")
         if self.multistart < 0:
             raise ConfigError("multistart", self.multistart, "an integer >= 0")
 
@@ -157,14 +176,24 @@ def optimize_gait(
         raise UnreachableSpeedError(speed, evaluator.walking_speed_limit, evaluator.leg_length)
     options = options or OptimizerOptions()
     start_time = time.perf_counter()
-    problem = GaitProblem(evaluator, speed, options.fd_step)
+    problem = GaitProblem(evaluator, speed, options.fd_step, options.derivatives)
+    coarse = 0 < options.search_n_theta < evaluator.n_theta
+    search_evaluator = evaluator.on_grid(options.search_n_theta) if coarse else evaluator
+    search = (
+        GaitProblem(search_evaluator, speed, options.fd_step, options.derivatives)
+        if coarse
+        else problem
+    )
     rng = np.random.default_rng(options.seed)
     iterations, best = 0, None
 
     def attempt(params: GaitParameters) -> bool:
         nonlocal iterations, best
-        result = _solve(problem, params.free_vector(), options)
+        result = _solve(search, params.free_vector(), options)
         iterations += int(getattr(result, "nit", 0) or 0)
+        if coarse:  # polish on the full grid
+            result = _solve(problem, result.x, options)
+            iterations += int(getattr(result, "nit", 0) or 0)
         candidate = problem.parameters(result.x)
         evaluation = evaluator.evaluate(candidate, speed)
         feasible = evaluation.feasible and evaluation.max_violation() <= options.tol_con
@@ -176,7 +205,7 @@ def optimize_gait(
 
     # the warm start first; the built-in guess only when it fails
     if initial is None or not attempt(initial):
-        attempt(initial_guess(evaluator, speed))
+        attempt(initial_guess(search_evaluator, speed))
     for _ in range(options.multistart):
         assert best is not None
         noise = rng.normal(0.0, 0.03, problem.n_variables)
@@ -195,6 +224,6 @@ def optimize_gait(
         params=params,
         evaluation=evaluation,
         iterations=iterations,
-        evaluations=problem.evaluations,
+        evaluations=problem.evaluations + (search.evaluations if coarse else 0),
         wall_time=time.perf_counter() - start_time,
     )

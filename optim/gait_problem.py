@@ -12,18 +12,19 @@ in one batched call of the evaluator.
 from __future__ import annotations
 
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
 from hzd import GaitEvaluator, GaitParameters
+from hzd.constraint_set import BLOCKS_BY_NAME
 from hzd.gait_parameters import complete_batch
 
-#: Margins that keep the optimizer inside the region where the orbit exists.
-FLOQUET_MARGIN = 1e-3
-DELTA0_MIN = 1e-2
-MOMENTUM_MARGIN = 1e-4
-MIN_STEP_LENGTH = 0.02  # [m]
-MIN_PHASE_RANGE = 0.02  # [rad]
+#: Floor of the step length in the objective's denominator, where no orbit exists [m].
+OBJECTIVE_STEP_FLOOR = 0.01
+#: Values standing in for non-finite ones (the search is steered back by the constraints).
+NONFINITE_OBJECTIVE = 1e3
+NONFINITE_CONSTRAINT = 1e3
 
 
 @dataclass(frozen=True)
@@ -44,14 +45,24 @@ class ProblemValues:
 class GaitProblem:
     """Objective and constraints of the gait optimization at one target speed.
 
+    The rows are the blocks of :mod:`hzd.constraint_set`, each divided by its scale: the
+    equality blocks as they are, every inequality block as ``-(row / scale) - margin >= 0``
+    (scipy's sign). The objective is c_T with ``|consumed|`` and a step floor so that it
+    stays >= 0 where no orbit exists.
+
     Args:
         evaluator: The gait evaluator (robot, settings, grid, Bezier degree).
         target_speed: Desired average speed v (Eq. 76) [m/s].
-        fd_step: Finite-difference step on the variables [rad].
+        fd_step: Finite-difference step on the variables [rad] (``derivatives="fd"``).
+        derivatives: ``"exact"`` (compiled JAX program) or ``"fd"`` (numpy differences).
     """
 
     def __init__(
-        self, evaluator: GaitEvaluator, target_speed: float, fd_step: float = 1e-6
+        self,
+        evaluator: GaitEvaluator,
+        target_speed: float,
+        fd_step: float = 1e-7,
+        derivatives: str = "exact",
     ) -> None:
         self.evaluator = evaluator
         self.biped = evaluator.biped
@@ -60,10 +71,16 @@ class GaitProblem:
         self.n_J = evaluator.n_J
         self.degree = evaluator.degree
         self.n_variables = self.n_J * (self.degree - 1) + 1
+        self.program = evaluator.program(derivatives, fd_step)
         scales = evaluator.constraint_scales
-        self._force, self._impulse = scales["force"], scales["impulse"]
-        self._momentum2 = scales["momentum_squared"]
-        self._gain_scale = self._momentum2**0.5 / 10.0
+        equality: list[tuple[str, float, float, int]] = []
+        inequality: list[tuple[str, float, float, int]] = []
+        for name, count in self.program.layout(self.target_speed):
+            block = BLOCKS_BY_NAME[name]
+            (equality if block.equality else inequality).append(
+                (name, 1.0 / scales[block.scale], block.margin, count)
+            )
+        self._equality, self._inequality = equality, inequality
         self._values: dict[bytes, ProblemValues] = {}
         self._derivatives: dict[bytes, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
         self.evaluations = 0
@@ -90,70 +107,45 @@ class GaitProblem:
         return [(-np.pi, np.pi)] * (self.n_variables - 1) + [(-1.3, -1e-3)]
 
     # ---------------------------------------------------------------- values
+    def _pack(self, rows: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+        equality = np.concatenate([rows[n] * f for n, f, _, _ in self._equality], axis=-1)
+        inequality = np.concatenate(
+            [-rows[n] * f - margin for n, f, margin, _ in self._inequality], axis=-1
+        )
+        return equality, inequality
+
+    def _pack_derivatives(self, rows: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
+        equality = np.concatenate([rows[n] * f for n, f, _, _ in self._equality], axis=0)
+        inequality = np.concatenate([-rows[n] * f for n, f, _, _ in self._inequality], axis=0)
+        return equality, inequality
+
     def values(self, X: np.ndarray) -> ProblemValues:
         """Objective and scaled constraints of candidate rows X (one batched evaluation)."""
         X = np.atleast_2d(X)
         self.evaluations += len(X)
-        free, theta_minus = self.unpack(X)
-        alpha, theta_plus = complete_batch(
-            self.biped, self.evaluator.chain.impact, free, theta_minus
-        )
-        a = self.evaluator.orbit_arrays(alpha, theta_minus, theta_plus)
-        mu0 = self.evaluator.settings.mu0
-        step = a["step_length"]
-        step_time = a["time"][:, -1]
-        safe_time = np.where(np.abs(step_time) > 1e-9, step_time, 1e-9)
-        # |consumed| and a step floor keep the objective >= 0 where no orbit exists (there
-        # time can run backwards); the constraints steer the search back.
-        objective = np.abs(a["consumed"]) / (self.evaluator.weight * np.maximum(step, 0.01))
-        equality = np.column_stack(
-            [self.target_speed - step / safe_time, a["swing_foot"][:, -1, 1]]
-        )
-        force = a["ground_force"] / self._force
-        impulse = a["impulse"] / self._impulse
-        inequality = np.concatenate(
-            [
-                force[..., 1],
-                mu0 * force[..., 1] - force[..., 0],
-                mu0 * force[..., 1] + force[..., 0],
-                np.column_stack(
-                    [
-                        impulse[:, 1],
-                        mu0 * impulse[:, 1] - impulse[:, 0],
-                        mu0 * impulse[:, 1] + impulse[:, 0],
-                        a["swing_velocity"][:, 0, 1],
-                        1.0 - a["floquet"] - FLOQUET_MARGIN,
-                        a["delta0"] - DELTA0_MIN,
-                        a["V0_minus"] / self._momentum2 - MOMENTUM_MARGIN,
-                        step - MIN_STEP_LENGTH,
-                        -a["span"] - MIN_PHASE_RANGE,
-                    ]
-                ),
-                a["L1_squared"] / self._momentum2 - MOMENTUM_MARGIN,
-                a["momentum_gain"] / self._gain_scale - MOMENTUM_MARGIN,
-            ],
-            axis=1,
-        )
-        d = self.biped.description
-        extra = []
-        if d.foot_clearance > 0:
-            height = a["swing_foot"][..., 1]
-            extra += [
-                height[:, self.evaluator._swing_window],
-                (height[:, self.evaluator.n_theta // 2] - d.foot_clearance)[:, None],
-            ]
-        if d.joint_limits:
-            excess = self.evaluator.limit_excess(a["q"])
-            extra.append(-excess.reshape(len(X), -1))
-        if extra:
-            inequality = np.concatenate([inequality, *extra], axis=1)
-        bad = ~np.isfinite(objective)
-        objective = np.where(bad, 1e3, objective)
+        v = self.program.values(X, self.target_speed)
+        objective = self._guarded_objective(v)
+        equality, inequality = self._pack(v.rows)
         return ProblemValues(
-            objective,
-            np.nan_to_num(equality, nan=1e3, posinf=1e3, neginf=-1e3),
-            np.nan_to_num(inequality, nan=-1e3, posinf=1e3, neginf=-1e3),
+            np.where(np.isfinite(objective), objective, NONFINITE_OBJECTIVE),
+            np.nan_to_num(
+                equality,
+                nan=NONFINITE_CONSTRAINT,
+                posinf=NONFINITE_CONSTRAINT,
+                neginf=-NONFINITE_CONSTRAINT,
+            ),
+            np.nan_to_num(
+                inequality,
+                nan=-NONFINITE_CONSTRAINT,
+                posinf=NONFINITE_CONSTRAINT,
+                neginf=-NONFINITE_CONSTRAINT,
+            ),
         )
+
+    def _guarded_objective(self, v: Any) -> np.ndarray:
+        """|consumed| / (m g max(step, floor)) from c_T = consumed / (m g step)."""
+        step = -v.rows["step_length"][:, 0]  # the row is -step
+        return np.abs(v.cost_of_transport * step) / np.maximum(step, OBJECTIVE_STEP_FLOOR)
 
     def value(self, x: np.ndarray) -> ProblemValues:
         """Values of one candidate, cached by x (line searches only need these)."""
@@ -166,7 +158,7 @@ class GaitProblem:
         return self._values[key]
 
     def derivatives(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Forward-difference derivatives at x from one batched evaluation, cached by x.
+        """Derivatives at x (exact, or forward differences), cached by x.
 
         Returns:
             ``(d objective, d equality, d inequality)``, shapes (n,), (m_eq, n), (m_in, n).
@@ -174,14 +166,25 @@ class GaitProblem:
         key = np.asarray(x, dtype=float).tobytes()
         if key not in self._derivatives:
             x = np.asarray(x, dtype=float)
-            base = self.value(x)
-            v = self.values(x + self.fd_step * np.eye(self.n_variables))
-            h = self.fd_step
+            self.evaluations += 1
+            v, jac = self.program.jacobian(x, self.target_speed)
+            c_T = float(v.cost_of_transport[0])
+            step = -float(v.rows["step_length"][0, 0])
+            d_step = -jac.rows["step_length"][0]
+            if step > OBJECTIVE_STEP_FLOOR:
+                d_objective = np.sign(c_T) * jac.cost_of_transport
+            else:  # |consumed| / (m g floor): c_T step / floor
+                d_objective = (
+                    np.sign(c_T * step)
+                    * (jac.cost_of_transport * step + c_T * d_step)
+                    / (OBJECTIVE_STEP_FLOOR)
+                )
+            equality, inequality = self._pack_derivatives(jac.rows)
             if len(self._derivatives) > 4:
                 self._derivatives.clear()
             self._derivatives[key] = (
-                (v.objective - base.objective) / h,
-                ((v.equality - base.equality) / h).T,
-                ((v.inequality - base.inequality) / h).T,
+                np.nan_to_num(d_objective),
+                np.nan_to_num(equality),
+                np.nan_to_num(inequality),
             )
         return self._derivatives[key]

@@ -28,11 +28,10 @@ def initial_guess(evaluator: GaitEvaluator, speed: float, iterations: int = 30) 
     candidates = []
     for factor in (1.0, 0.7, 0.45, 0.25):
         params = _tuned_lean(evaluator, speed, step_length_guess(speed) * factor, iterations)
-        evaluation = evaluator.evaluate(params, speed)
-        key = (
-            not evaluation.feasible,
-            evaluation.cost_of_transport if evaluation.feasible else abs(evaluation.speed - speed),
-        )
+        values = evaluator.program().values(params.free_vector(), speed)
+        _, feasible = values.verdict(evaluator.constraint_scales, evaluator.tolerance)
+        c_T, reached = float(values.cost_of_transport[0]), float(values.speed[0])
+        key = (not feasible[0], c_T if feasible[0] else abs(reached - speed))
         candidates.append((key, params))
     return min(candidates, key=lambda c: c[0])[1]
 
@@ -44,10 +43,13 @@ def _tuned_lean(
     half = math.asin(min(step_length / (2.0 * leg), 0.9))
     degree = evaluator.degree
 
+    program = evaluator.program()
+
     def speed_of(lean: float) -> tuple[float, GaitParameters]:
         params = symmetric_gait(evaluator.biped, half, lean, degree)
-        evaluation = evaluator.evaluate(params)
-        return (evaluation.speed if evaluation.orbit_exists else 0.0), params
+        values = program.values(params.free_vector())
+        exists, _ = values.verdict(evaluator.constraint_scales, evaluator.tolerance)
+        return (float(values.speed[0]) if exists[0] else 0.0), params
 
     fast, slow = -0.9, 0.2  # lean [rad]: forward (fast) ... backward (no orbit)
     best = speed_of(fast)

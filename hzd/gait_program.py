@@ -1,0 +1,365 @@
+"""Cost of transport and constraint rows of free gait parameters, with exact derivatives.
+
+A :class:`GaitProgram` maps the optimizer's variables ``x = [alpha_2..alpha_n (row-major),
+theta-]`` (through the impact-invariance completion of alpha_0, alpha_1, theta+) and the
+physical parameters (springs, damping) to c_T (Eq. 75), the speed and the rows of every
+block of :mod:`hzd.constraint_set`. Two backends:
+
+* ``"exact"``: the compiled kernel :mod:`hzd.orbit_kernel` (numba) returns the orbit
+  arrays with their forward-mode derivatives, exact up to rounding (at the kinks: the
+  derivative of the branch taken); checked against the numpy program on construction;
+* ``"fd"``: the numpy program :mod:`hzd.orbit_program` with one-sided finite differences
+  from one batched evaluation (the comparison path).
+
+Both assemble the rows with the same :func:`hzd.constraint_set.constraint_rows`.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+from typing import Any
+
+import numpy as np
+
+from hzd.constraint_set import BLOCKS_BY_NAME, block_values, constraint_rows, violations
+from hzd.exceptions import InvalidGaitError
+from hzd.orbit_program import TINY, OrbitConstants, PhysicsParameters, complete, orbit
+
+DERIVATIVES = ("exact", "fd")
+
+
+@dataclass(frozen=True)
+class ProgramValues:
+    """c_T, speed and constraint rows of G candidates (numpy arrays).
+
+    Attributes:
+        cost_of_transport: Shape (G,) [-].
+        speed: Step length / step time, shape (G,) [m/s].
+        rows: Block name -> rows, shape (G, m), physical units, ``<= 0`` (``== 0``) holds.
+    """
+
+    cost_of_transport: np.ndarray
+    speed: np.ndarray
+    rows: dict[str, np.ndarray]
+
+    def verdict(self, scales: dict[str, float], tolerance: float) -> tuple[np.ndarray, np.ndarray]:
+        """(orbit exists, feasible) per candidate, by the rule of :class:`hzd.GaitEvaluation`."""
+        values = block_values(self.rows)
+        G = len(self.cost_of_transport)
+        exists, feasible = np.zeros(G, dtype=bool), np.zeros(G, dtype=bool)
+        for g in range(G):
+            bad = violations({k: float(v[g]) for k, v in values.items()}, scales, tolerance)
+            exists[g] = not any(BLOCKS_BY_NAME[name].orbit for name in bad)
+            feasible[g] = not bad
+        return exists, feasible
+
+
+@dataclass(frozen=True)
+class ProgramJacobian:
+    """Derivatives of one candidate's values with respect to n parameters.
+
+    Attributes:
+        cost_of_transport: Shape (n,).
+        speed: Shape (n,).
+        rows: Block name -> shape (m, n).
+    """
+
+    cost_of_transport: np.ndarray
+    speed: np.ndarray
+    rows: dict[str, np.ndarray]
+
+
+def physics_vector(physics: PhysicsParameters) -> np.ndarray:
+    """``[springs (C x 5, row-major), damping]``: what ``wrt="physics"`` differentiates."""
+    springs = np.asarray(physics.springs, dtype=float).reshape(-1)
+    return np.concatenate([springs, [physics.damping]])
+
+
+# ------------------------------------------------------------------ the kernel
+KernelArrays = tuple[tuple[np.ndarray, ...], tuple[np.ndarray, ...]]
+
+
+def _kernel_constants(c: OrbitConstants) -> KernelArrays:
+    """The constant arrays in the order of :func:`hzd.orbit_kernel.orbit_duals`."""
+    S = max((w.shape[0] for w in c.spring_weights), default=1)
+    weights = np.zeros((len(c.spring_weights), S, c.n_J))
+    for j, w in enumerate(c.spring_weights):
+        weights[j, : w.shape[0]] = w
+    arrays = (
+        c.H,
+        c.H_inv,
+        c.swap,
+        c.theta_row,
+        c.momentum_row,
+        c.angle_rows,
+        c.angle_offsets,
+        c.Dx,
+        c.Dz,
+        c.masses,
+        c.rotational_mass,
+    )
+    tail = (c.B0, c.B1, c.B2, c.s, weights)
+    contiguous = tuple(np.ascontiguousarray(a) for a in arrays)
+    return contiguous, tuple(np.ascontiguousarray(a) for a in tail)
+
+
+def _kernel_orbit(
+    c: OrbitConstants,
+    constants: KernelArrays,
+    physics: PhysicsParameters,
+    x: np.ndarray,
+    wrt: str | None,
+) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray] | None]:
+    """Orbit arrays of one gait from the compiled kernel: values (leading axis 1) and,
+    with ``wrt``, their derivatives (leading axis: the seed directions)."""
+    from hzd.orbit_kernel import orbit_duals
+
+    kernel: Any = orbit_duals  # a numba dispatcher
+
+    n_var = len(x)
+    springs = np.asarray(physics.springs, dtype=float).reshape(-1, 5)
+    C = springs.shape[0]
+    n_dir = {None: 0, "x": n_var, "physics": 5 * C + 1}[wrt]
+    T = 1 + n_dir
+    free = np.zeros((c.n_J, c.degree - 1, T))
+    free[..., 0] = x[:-1].reshape(c.n_J, c.degree - 1)
+    theta_minus = np.zeros(T)
+    theta_minus[0] = x[-1]
+    spring_duals = np.zeros((C, 5, T))
+    spring_duals[..., 0] = springs
+    damping = np.zeros(T)
+    damping[0] = physics.damping
+    if wrt == "x":
+        free[..., 1:n_var] = np.eye(n_var - 1).reshape(c.n_J, c.degree - 1, n_var - 1)
+        theta_minus[n_var] = 1.0
+    elif wrt == "physics":
+        spring_duals[..., 1 : 5 * C + 1] = np.eye(5 * C).reshape(C, 5, 5 * C)
+        damping[5 * C + 1] = 1.0
+    head, tail = constants
+    out = kernel(
+        free,
+        theta_minus,
+        spring_duals,
+        damping,
+        float(physics.c_stat),
+        *head,
+        float(c.gravity),
+        float(c.mass),
+        *tail,
+    )
+    q, time, force, foot, velocity, L1_squared, gain, impulse, scalars = (a.T for a in out)
+    arrays = {
+        "q": q,
+        "time": time,
+        "ground_force": force,
+        "swing_foot": foot,
+        "swing_velocity": velocity,
+        "L1_squared": L1_squared,
+        "momentum_gain": gain,
+        "impulse": impulse,
+        "span": scalars[:, 0],
+        "floquet": scalars[:, 1],
+        "V0_minus": scalars[:, 2],
+        "delta0": scalars[:, 3],
+        "consumed": scalars[:, 4],
+        "step_length": scalars[:, 5],
+    }
+    values = {k: v[:1] for k, v in arrays.items()}
+    tangents = {k: v[1:] for k, v in arrays.items()} if wrt else None
+    return values, tangents
+
+
+class GaitProgram:
+    """c_T, speed and constraint rows of one robot on one grid, with derivatives.
+
+    Args:
+        constants: The robot's constant arrays (:meth:`hzd.GaitEvaluator.constants`).
+        physics: Springs, damping, c_stat and mu0 of the evaluation.
+        derivatives: ``"exact"`` (compiled kernel, forward mode) or ``"fd"`` (numpy
+            program, forward differences).
+        fd_step: Finite-difference step on the parameters (``"fd"`` only).
+        check_at: Free parameters at which the compiled kernel is compared with the numpy
+            program on construction (``"exact"``); None skips the check.
+
+    Raises:
+        InvalidGaitError: The compiled kernel disagrees with the numpy program.
+    """
+
+    def __init__(
+        self,
+        constants: OrbitConstants,
+        physics: PhysicsParameters,
+        derivatives: str = "exact",
+        fd_step: float = 1e-7,
+        check_at: np.ndarray | None = None,
+    ) -> None:
+        if derivatives not in DERIVATIVES:
+            raise InvalidGaitError("derivatives", derivatives, f"one of {DERIVATIVES}")
+        self.constants = constants
+        self.physics = physics
+        self.physics_vec = physics_vector(physics)
+        self.n_couplings = len(constants.spring_weights)
+        self.derivatives = derivatives
+        self.fd_step = fd_step
+        self.n_variables = constants.n_J * (constants.degree - 1) + 1
+        self._kernel = _kernel_constants(constants)
+        self._layouts: dict[bool, list[tuple[str, int]]] = {}
+        if derivatives == "exact" and check_at is not None:
+            self._check_kernel(np.asarray(check_at, dtype=float))
+
+    def _check_kernel(self, x: np.ndarray) -> None:
+        """Compare the kernel's orbit arrays with the numpy program's at x."""
+        with np.errstate(all="ignore"):
+            reference = self._numpy_arrays(x[None])
+        compiled, _ = _kernel_orbit(self.constants, self._kernel, self.physics, x, None)
+        for name, value in compiled.items():
+            expected = np.asarray(reference[name])
+            finite = np.isfinite(expected) & (np.abs(expected) < 1e9)
+            error = np.abs(value - expected)[finite]
+            scale = 1.0 + np.abs(expected[finite]).max(initial=0.0)
+            if error.size and error.max() > 1e-9 * scale:
+                raise InvalidGaitError(
+                    f"compiled orbit {name}",
+                    f"deviation {error.max():.3g} from the numpy program",
+                    "agreement to 1e-9 (report this robot as a bug)",
+                )
+
+    # ------------------------------------------------------------- layout
+    def layout(self, target_speed: float | None) -> list[tuple[str, int]]:
+        """``(block name, number of rows)`` in output order (fixed by the shapes)."""
+        key = target_speed is not None
+        if key not in self._layouts:
+            c = self.constants
+            x = np.zeros(self.n_variables)
+            x[-1] = -0.2
+            with np.errstate(all="ignore"):
+                arrays = self._numpy_arrays(x[None])
+                rows = constraint_rows(np, c, self.physics, arrays, 1.0 if key else None)
+            self._layouts[key] = [(name, value.shape[1]) for name, value in rows.items()]
+        return self._layouts[key]
+
+    def _numpy_arrays(self, X: np.ndarray) -> dict[str, Any]:
+        c = self.constants
+        free = X[:, :-1].reshape(len(X), c.n_J, c.degree - 1)
+        alpha, theta_plus = complete(np, c, free, X[:, -1])
+        return orbit(np, c, self.physics, alpha, X[:, -1], theta_plus)
+
+    def _flat(self, arrays: dict[str, Any], target_speed: float | None) -> np.ndarray:
+        """(G, 2 + rows): c_T, speed, then the rows of every block."""
+        rows = constraint_rows(np, self.constants, self.physics, arrays, target_speed)
+        step, step_time = arrays["step_length"], arrays["time"][:, -1]
+        c_T = arrays["consumed"] / (
+            self.constants.weight * np.where(np.abs(step) > TINY, step, TINY)
+        )
+        speed = step / np.where(np.abs(step_time) > 1e-9, step_time, 1e-9)
+        return np.concatenate([c_T[:, None], speed[:, None], *rows.values()], axis=1)
+
+    def _flat_tangents(
+        self,
+        values: dict[str, np.ndarray],
+        tangents: dict[str, np.ndarray],
+        target_speed: float | None,
+    ) -> np.ndarray:
+        """Derivatives of :meth:`_flat`, shape (directions, 2 + rows).
+
+        Every block but the speed is affine in the orbit arrays, so its derivative is the
+        same function of the arrays' derivatives less its value at zero.
+        """
+        zeros = {k: np.zeros_like(v[:1]) for k, v in tangents.items()}
+        c, physics = self.constants, self.physics
+        rows = constraint_rows(np, c, physics, tangents, target_speed)
+        offset = constraint_rows(np, c, physics, zeros, target_speed)
+        step, step_time = values["step_length"][0], values["time"][0, -1]
+        d_step, d_time = tangents["step_length"], tangents["time"][:, -1]
+        d_speed = (d_step * step_time - step * d_time) / step_time**2
+        columns = {name: rows[name] - offset[name] for name in rows}
+        if "speed" in columns:
+            columns["speed"] = -d_speed[:, None]
+        consumed = values["consumed"][0]
+        d_c_T = (tangents["consumed"] * step - consumed * d_step) / (c.weight * step**2)
+        return np.concatenate([d_c_T[:, None], d_speed[:, None], *columns.values()], axis=1)
+
+    def _split(self, flat: np.ndarray, target_speed: float | None) -> ProgramValues:
+        """Split (G, 2 + rows) into named parts."""
+        rows, start = {}, 2
+        for name, count in self.layout(target_speed):
+            rows[name] = flat[:, start : start + count]
+            start += count
+        return ProgramValues(flat[:, 0], flat[:, 1], rows)
+
+    # ------------------------------------------------------------- values
+    def values(self, X: np.ndarray, target_speed: float | None = None) -> ProgramValues:
+        """Values of candidate rows X (G, n_var)."""
+        X = np.atleast_2d(np.asarray(X, dtype=float))
+        with np.errstate(all="ignore"):
+            if self.derivatives == "exact":
+                parts = [
+                    _kernel_orbit(self.constants, self._kernel, self.physics, x, None)[0]
+                    for x in X
+                ]
+                arrays = {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
+            else:
+                arrays = self._numpy_arrays(X)
+            flat = self._flat(arrays, target_speed)
+        return self._split(flat, target_speed)
+
+    def jacobian(
+        self, x: np.ndarray, target_speed: float | None = None, wrt: str = "x"
+    ) -> tuple[ProgramValues, ProgramJacobian]:
+        """Values of one candidate and their derivatives.
+
+        Args:
+            x: Free parameters, shape (n_var,).
+            target_speed: Desired speed [m/s] (the speed block) or None.
+            wrt: ``"x"`` (the free gait parameters) or ``"physics"`` (the vector of
+                :func:`physics_vector` without c_stat and mu0: springs, then damping).
+
+        Returns:
+            ``(values, jacobian)``; jacobian shapes (n,), (n,), {name: (m, n)}.
+        """
+        if wrt not in ("x", "physics"):
+            raise InvalidGaitError("wrt", wrt, "'x' or 'physics'")
+        x = np.asarray(x, dtype=float)
+        with np.errstate(all="ignore"):
+            if self.derivatives == "exact":
+                values, tangents = _kernel_orbit(
+                    self.constants, self._kernel, self.physics, x, wrt
+                )
+                assert tangents is not None
+                flat = self._flat(values, target_speed)
+                jac = self._flat_tangents(values, tangents, target_speed).T
+            else:
+                flat, jac = self._finite_differences(x, target_speed, wrt)
+        parts = self._split(jac.T, target_speed)
+        rows = {name: block.T for name, block in parts.rows.items()}
+        return self._split(flat, target_speed), ProgramJacobian(
+            parts.cost_of_transport, parts.speed, rows
+        )
+
+    def _finite_differences(
+        self, x: np.ndarray, target_speed: float | None, wrt: str
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Forward differences from one batched numpy evaluation: (1, m) and (m, n)."""
+        h = self.fd_step
+        if wrt == "x":
+            X = np.vstack([x, x + h * np.eye(len(x))])
+            out = self._flat(self._numpy_arrays(X), target_speed)
+        else:
+            base = self.physics
+            springs = np.asarray(base.springs, dtype=float)
+            outs = []
+            directions = [(None, 0.0)] + [(i, h) for i in range(springs.size + 1)]
+            for index, step in directions:
+                s = springs.copy().reshape(-1)
+                damping = float(base.damping)
+                if index is not None and index < s.size:
+                    s[index] += step
+                elif index is not None:
+                    damping += step
+                self.physics = PhysicsParameters(
+                    s.reshape(springs.shape), damping, base.c_stat, base.mu0
+                )
+                outs.append(self._flat(self._numpy_arrays(x[None]), target_speed))
+            self.physics = base
+            out = np.vstack(outs)
+        return out[:1], ((out[1:] - out[0]) / h).T

@@ -1,0 +1,670 @@
+"""Compiled orbit with forward-mode derivatives (numba), the optimizers' hot path.
+
+The same computation as :mod:`hzd.orbit_program` (completion, virtual constraints, zero
+dynamics, state and forces, energies) for one gait, written as loops over the samples.
+Every quantity is a *dual* array whose last axis holds its value (index 0) and its
+derivatives along T - 1 seed directions (indices 1..), so one call returns the values and
+the exact Jacobian (forward mode; at the kinks of the positive part and of the guards the
+derivative of the branch taken, i.e. the almost-everywhere derivative). With T = 1 it is
+the plain evaluation. The seeds say what the derivatives are taken with respect to: the
+free gait parameters, or the spring parameters and the damping.
+
+The result is checked against the numpy program (and so against Pinocchio, through
+:class:`robot.planar_chain.PlanarChain`) when a :class:`hzd.gait_program.GaitProgram` is
+built, and in the tests against central differences.
+"""
+
+from __future__ import annotations
+
+import math
+
+import numpy as np
+from numba import njit
+
+TINY = 1e-12
+MIN_SPAN = 1e-9
+#: LLVM may reassociate and contract (fused multiply-add) sums of products; no other
+#: fast-math assumption (NaN and inf stay IEEE).
+FAST = {"reassoc", "contract"}
+
+
+@njit(cache=True, fastmath=FAST)
+def _mul(out, a, b):  # pragma: no cover - compiled
+    """out = a b for duals (out may not alias a or b)."""
+    a0, b0 = a[0], b[0]
+    out[0] = a0 * b0
+    for k in range(1, out.shape[0]):
+        out[k] = a0 * b[k] + a[k] * b0
+
+
+@njit(cache=True, fastmath=FAST)
+def _matvec(out, M, x, accumulate):  # pragma: no cover - compiled
+    """out (+)= M x for a constant matrix M (r, n) and duals x (n, T)."""
+    r, n = M.shape
+    T = x.shape[1]
+    for i in range(r):
+        if not accumulate:
+            out[i, :] = 0.0
+        for j in range(n):
+            m = M[i, j]
+            if m != 0.0:
+                for k in range(T):
+                    out[i, k] += m * x[j, k]
+
+
+@njit(cache=True)
+def _links(q, rows, offsets, cos_, sin_):  # pragma: no cover - compiled
+    """Dual cos and sin of the link angles phi = rows q + offsets; q (n, T)."""
+    U, n = rows.shape
+    T = q.shape[1]
+    for u in range(U):
+        phi0 = offsets[u]
+        for i in range(n):
+            phi0 += rows[u, i] * q[i, 0]
+        c, s = math.cos(phi0), math.sin(phi0)
+        cos_[u, 0], sin_[u, 0] = c, s
+        for k in range(1, T):
+            d = 0.0
+            for i in range(n):
+                d += rows[u, i] * q[i, k]
+            cos_[u, k] = -s * d
+            sin_[u, k] = c * d
+
+
+@njit(cache=True, fastmath=FAST)
+def _rotated(cos_, sin_, Dx, Dz, RDx, RDz):  # pragma: no cover - compiled
+    """R(phi_u) D[p, u] as duals: RDx, RDz of shape (P, U, T)."""
+    P, U = Dx.shape
+    T = cos_.shape[1]
+    for p in range(P):
+        for u in range(U):
+            for k in range(T):
+                RDx[p, u, k] = Dx[p, u] * cos_[u, k] - Dz[p, u] * sin_[u, k]
+                RDz[p, u, k] = Dx[p, u] * sin_[u, k] + Dz[p, u] * cos_[u, k]
+
+
+@njit(cache=True)
+def _impact(q, dq, rows, offsets, Dx, Dz, masses, rot, mass, swap):  # pragma: no cover
+    """Plastic impact of foot 2 then relabeling (Eqs. 19-29), duals q, dq of shape (n, T).
+
+    Returns the relabeled post-impact velocities (n, T) and the impulse (2, T).
+    """
+    U, n = rows.shape
+    P = Dx.shape[0]
+    B = P - 1
+    T = q.shape[1]
+    cos_, sin_ = np.empty((U, T)), np.empty((U, T))
+    _links(q, rows, offsets, cos_, sin_)
+    RDx, RDz = np.empty((P, U, T)), np.empty((P, U, T))
+    _rotated(cos_, sin_, Dx, Dz, RDx, RDz)
+    # Jacobians of every point: Jx[p, i] = -sum_u A[u, i] RDz[p, u], Jz = sum_u A RDx
+    Jx, Jz = np.zeros((P, n, T)), np.zeros((P, n, T))
+    for p in range(P):
+        for u in range(U):
+            for i in range(n):
+                a = rows[u, i]
+                if a != 0.0:
+                    for k in range(T):
+                        Jx[p, i, k] -= a * RDz[p, u, k]
+                        Jz[p, i, k] += a * RDx[p, u, k]
+    size = n + 2
+    m_all = size + 2
+    K = np.zeros((m_all, m_all, T))
+    tmp = np.empty(T)
+    for i in range(n):
+        for j in range(n):
+            K[2 + i, 2 + j, 0] = rot[i, j]
+            for b in range(B):
+                _mul(tmp, Jx[b, i], Jx[b, j])
+                for k in range(T):
+                    K[2 + i, 2 + j, k] += masses[b] * tmp[k]
+                _mul(tmp, Jz[b, i], Jz[b, j])
+                for k in range(T):
+                    K[2 + i, 2 + j, k] += masses[b] * tmp[k]
+    for i in range(n):
+        for b in range(B):
+            for k in range(T):
+                K[0, 2 + i, k] += masses[b] * Jx[b, i, k]
+                K[1, 2 + i, k] += masses[b] * Jz[b, i, k]
+        for k in range(T):
+            K[2 + i, 0, k] = K[0, 2 + i, k]
+            K[2 + i, 1, k] = K[1, 2 + i, k]
+            K[2 + i, size, k] = -Jx[P - 1, i, k]
+            K[2 + i, size + 1, k] = -Jz[P - 1, i, k]
+            K[size, 2 + i, k] = Jx[P - 1, i, k]
+            K[size + 1, 2 + i, k] = Jz[P - 1, i, k]
+    for r in range(2):
+        K[r, r, 0] = mass
+        K[r, size + r, 0] = -1.0
+        K[size + r, r, 0] = 1.0
+    # rhs = K[:size, 2:size] dq (a dual product), then K sol = rhs with dK sol0 moved over
+    rhs = np.zeros((m_all, T))
+    for r in range(size):
+        for j in range(n):
+            _mul(tmp, K[r, 2 + j], dq[j])
+            for k in range(T):
+                rhs[r, k] += tmp[k]
+    K0 = np.ascontiguousarray(K[:, :, 0])
+    sol0 = np.linalg.solve(K0, np.ascontiguousarray(rhs[:, 0]))
+    solution = np.empty((m_all, T))
+    solution[:, 0] = sol0
+    if T > 1:
+        R = np.empty((m_all, T - 1))
+        for r in range(m_all):
+            for k in range(1, T):
+                acc = rhs[r, k]
+                for c in range(m_all):
+                    acc -= K[r, c, k] * sol0[c]
+                R[r, k - 1] = acc
+        solution[:, 1:] = np.linalg.solve(K0, R)
+    dq_plus = np.empty((n, T))
+    for i in range(n):
+        dq_plus[i] = solution[2 + swap[i]]
+    impulse = np.empty((2, T))
+    impulse[0] = solution[size]
+    impulse[1] = solution[size + 1]
+    return dq_plus, impulse
+
+
+@njit(cache=True)
+def _complete(
+    free, theta_minus, H, H_inv, swap, theta_row, rows, offsets, Dx, Dz, masses, rot, mass
+):  # pragma: no cover - compiled
+    """Impact-invariant alpha (n_J, n_alpha + 1, T) and theta+ (T,) (Eqs. 49-50)."""
+    n_J, n_free, T = free.shape
+    n = n_J + 1
+    degree = n_free + 1
+    y = np.empty((n, T))
+    for j in range(n_J):
+        y[j] = free[j, n_free - 1]
+    y[n_J] = theta_minus
+    q_minus = np.empty((n, T))
+    _matvec(q_minus, H_inv, y, False)
+    swapped = np.empty((n, T))
+    for i in range(n):
+        swapped[i] = q_minus[swap[i]]
+    start = np.empty((n, T))
+    _matvec(start, H, swapped, False)
+    theta_plus = start[n_J].copy()
+    span = theta_minus - theta_plus
+    if abs(span[0]) <= MIN_SPAN:
+        span[:] = 0.0
+        span[0] = MIN_SPAN
+    slope = np.empty((n, T))
+    for j in range(n_J):
+        diff = degree * (free[j, n_free - 1] - free[j, n_free - 2])
+        slope[j, 0] = diff[0] / span[0]
+        for k in range(1, T):
+            slope[j, k] = (diff[k] - slope[j, 0] * span[k]) / span[0]
+    slope[n_J] = 0.0
+    slope[n_J, 0] = 1.0
+    direction = np.empty((n, T))
+    _matvec(direction, H_inv, slope, False)
+    dq_plus, _ = _impact(q_minus, direction, rows, offsets, Dx, Dz, masses, rot, mass, swap)
+    rate = np.zeros(T)
+    for i in range(n):
+        for k in range(T):
+            rate[k] += theta_row[i] * dq_plus[i, k]
+    if abs(rate[0]) <= TINY:
+        rate[:] = 0.0
+        rate[0] = TINY
+    # factor = span / (n_alpha rate)
+    factor = np.empty(T)
+    factor[0] = span[0] / degree / rate[0]
+    for k in range(1, T):
+        factor[k] = (span[k] / degree - factor[0] * rate[k]) / rate[0]
+    alpha = np.empty((n_J, degree + 1, T))
+    tmp = np.empty(T)
+    for j in range(n_J):
+        alpha[j, 0] = start[j]
+        _mul(tmp, factor, dq_plus[j])
+        alpha[j, 1] = start[j] + tmp
+        for m in range(n_free):
+            alpha[j, 2 + m] = free[j, m]
+    return alpha, theta_plus
+
+
+# ------------------------------------------------------------- grid helpers
+# Grid duals have shape (..., N, T): a sample axis, then value and derivatives.
+@njit(cache=True, fastmath=FAST)
+def _g_mul(out, a, b, sign, accumulate):  # pragma: no cover - compiled
+    """out (+)= sign a b for grid duals a, b (N, T)."""
+    N, T = a.shape
+    for i in range(N):
+        a0, b0 = a[i, 0], b[i, 0]
+        if not accumulate:
+            for k in range(T):
+                out[i, k] = 0.0
+        out[i, 0] += sign * a0 * b0
+        for k in range(1, T):
+            out[i, k] += sign * (a0 * b[i, k] + a[i, k] * b0)
+
+
+@njit(cache=True, fastmath=FAST)
+def _g_mul_point(out, a, b):  # pragma: no cover - compiled
+    """out = a b for a grid dual a (N, T) and a point dual b (T,)."""
+    N, T = a.shape
+    b0 = b[0]
+    for i in range(N):
+        a0 = a[i, 0]
+        out[i, 0] = a0 * b0
+        for k in range(1, T):
+            out[i, k] = a0 * b[k] + a[i, k] * b0
+
+
+@njit(cache=True, fastmath=FAST)
+def _g_matvec(out, M, x, accumulate):  # pragma: no cover - compiled
+    """out (r, N, T) (+)= M (r, n) x (n, N, T) for a constant matrix M."""
+    r, n = M.shape
+    N, T = x.shape[1], x.shape[2]
+    for a in range(r):
+        if not accumulate:
+            for i in range(N):
+                for k in range(T):
+                    out[a, i, k] = 0.0
+        for j in range(n):
+            m = M[a, j]
+            if m != 0.0:
+                for i in range(N):
+                    for k in range(T):
+                        out[a, i, k] += m * x[j, i, k]
+
+
+@njit(cache=True, fastmath=FAST)
+def _g_combine(out, weights, x):  # pragma: no cover - compiled
+    """out (N, T) = sum_j weights[j] x[j] for grid duals x (J, N, T)."""
+    N, T = out.shape
+    for i in range(N):
+        for k in range(T):
+            out[i, k] = 0.0
+    for j in range(x.shape[0]):
+        w = weights[j]
+        if w != 0.0:
+            for i in range(N):
+                for k in range(T):
+                    out[i, k] += w * x[j, i, k]
+
+
+@njit(cache=True)
+def _g_spring(phi, k_plus, k_minus, nu_plus, nu_minus, out):  # pragma: no cover
+    """Torque law of Eq. 37 on a grid: -k+ d^nu+ (d >= 0), k- |d|^nu- (d < 0).
+
+    ``|d|^nu`` has the derivative nu |d|^(nu - 1) and, in nu, |d|^nu log |d|; at d = 0
+    both are taken as their limits for nu > 1 (0; nu = 1: the slope k).
+    """
+    N, T = phi.shape
+    for i in range(N):
+        d0 = phi[i, 0]
+        if d0 >= 0.0:
+            k_s, nu_s, sign, direction = k_plus, nu_plus, -1.0, 1.0
+        else:
+            k_s, nu_s, sign, direction = k_minus, nu_minus, 1.0, -1.0
+        magnitude = abs(d0)
+        k0, nu0 = k_s[0], nu_s[0]
+        if magnitude > 0.0:
+            power = magnitude**nu0
+            slope = nu0 * power / magnitude
+            log_power = power * math.log(magnitude)
+        else:
+            power = 0.0
+            slope = 1.0 if nu0 == 1.0 else 0.0
+            log_power = 0.0
+        out[i, 0] = sign * k0 * power
+        for k in range(1, T):
+            out[i, k] = sign * (
+                k_s[k] * power + k0 * (slope * direction * phi[i, k] + log_power * nu_s[k])
+            )
+
+
+@njit(cache=True, fastmath=FAST)
+def _g_cumulative(out, values, span, s):  # pragma: no cover - compiled
+    """Running trapezoid over theta = theta+ + s span of grid duals values (N, T)."""
+    N, T = values.shape
+    for k in range(T):
+        out[0, k] = 0.0
+    for i in range(1, N):
+        ds = s[i] - s[i - 1]
+        m0 = 0.5 * (values[i, 0] + values[i - 1, 0])
+        out[i, 0] = out[i - 1, 0] + m0 * ds * span[0]
+        for k in range(1, T):
+            mk = 0.5 * (values[i, k] + values[i - 1, k])
+            out[i, k] = out[i - 1, k] + ds * (m0 * span[k] + mk * span[0])
+
+
+@njit(cache=True, fastmath=FAST)
+def orbit_duals(
+    free,
+    theta_minus,
+    springs,
+    damping,
+    c_stat,
+    H,
+    H_inv,
+    swap,
+    theta_row,
+    momentum_row,
+    rows,
+    offsets,
+    Dx,
+    Dz,
+    masses,
+    rot,
+    gravity,
+    mass,
+    B0,
+    B1,
+    B2,
+    s,
+    spring_weights,
+):  # pragma: no cover - compiled
+    """The orbit arrays of one gait as duals (last axis: value, then the seed directions).
+
+    Args:
+        free: alpha_2..alpha_n with seeds, (n_J, n_alpha - 1, T) [rad].
+        theta_minus: (T,) [rad].
+        springs: Per coupling (k+, k-, nu+, nu-, phi_0) with seeds, (C, 5, T).
+        damping: (T,) [N m s/rad]; c_stat: static power coefficient (a constant).
+        spring_weights: (C, S, n_J): per coupling its rows w of phi = w q_J (zero-padded).
+        The rest: the arrays of :class:`hzd.orbit_program.OrbitConstants`.
+
+    Returns:
+        ``(q (n, N, T), time (N, T), ground_force (2, N, T), swing_foot (2, N, T),
+        swing_velocity (2, N, T), L1_squared (N, T), momentum_gain (N, T), impulse (2, T),
+        scalars (6, T))`` with scalars = span, floquet, V0(theta-), delta0, consumed energy,
+        step length.
+    """
+    n_J, _n_free, T = free.shape
+    n = n_J + 1
+    N = s.shape[0]
+    U = rows.shape[0]
+    P = Dx.shape[0]
+    B = P - 1
+    weight = mass * gravity
+    alpha, theta_plus = _complete(
+        free, theta_minus, H, H_inv, swap, theta_row, rows, offsets, Dx, Dz, masses, rot, mass
+    )
+    span = theta_minus - theta_plus
+    inv_span = np.empty(T)
+    inv_span[0] = 1.0 / span[0]
+    for k in range(1, T):
+        inv_span[k] = -span[k] * inv_span[0] * inv_span[0]
+    inv_span2 = np.empty(T)
+    _mul(inv_span2, inv_span, inv_span)
+
+    # virtual constraints: (h, theta), (h_s, 1), (h_ss, 0) on the grid, then q = H^-1 (...)
+    Y, Ys, Yss = np.zeros((n, N, T)), np.zeros((n, N, T)), np.zeros((n, N, T))
+    for j in range(n_J):
+        for m in range(alpha.shape[1]):
+            for i in range(N):
+                b0, b1, b2 = B0[i, m], B1[i, m], B2[i, m]
+                for k in range(T):
+                    a = alpha[j, m, k]
+                    Y[j, i, k] += b0 * a
+                    Ys[j, i, k] += b1 * a
+                    Yss[j, i, k] += b2 * a
+    scratch = np.empty((N, T))
+    for j in range(n_J):
+        scratch[:, :] = Ys[j]
+        _g_mul_point(Ys[j], scratch, inv_span)
+        scratch[:, :] = Yss[j]
+        _g_mul_point(Yss[j], scratch, inv_span2)
+    for i in range(N):
+        for k in range(T):
+            Y[n_J, i, k] = theta_plus[k] + s[i] * span[k]
+        Ys[n_J, i, 0] = 1.0
+    q, sig, sig2 = np.empty((n, N, T)), np.empty((n, N, T)), np.empty((n, N, T))
+    _g_matvec(q, H_inv, Y, False)
+    _g_matvec(sig, H_inv, Ys, False)
+    _g_matvec(sig2, H_inv, Yss, False)
+
+    # link angles, rotated point vectors R(phi_u) D[p, u], link rates
+    phi = np.empty((U, N, T))
+    _g_matvec(phi, rows, q, False)
+    cos_, sin_ = np.empty((U, N, T)), np.empty((U, N, T))
+    for u in range(U):
+        for i in range(N):
+            p0 = phi[u, i, 0] + offsets[u]
+            c, sn = math.cos(p0), math.sin(p0)
+            cos_[u, i, 0], sin_[u, i, 0] = c, sn
+            for k in range(1, T):
+                cos_[u, i, k] = -sn * phi[u, i, k]
+                sin_[u, i, k] = c * phi[u, i, k]
+    RDx, RDz = np.empty((P, U, N, T)), np.empty((P, U, N, T))
+    for p in range(P):
+        for u in range(U):
+            dx, dz = Dx[p, u], Dz[p, u]
+            for i in range(N):
+                for k in range(T):
+                    RDx[p, u, i, k] = dx * cos_[u, i, k] - dz * sin_[u, i, k]
+                    RDz[p, u, i, k] = dx * sin_[u, i, k] + dz * cos_[u, i, k]
+    rate, rate2, rate_sq = np.empty((U, N, T)), np.empty((U, N, T)), np.empty((U, N, T))
+    _g_matvec(rate, rows, sig, False)
+    _g_matvec(rate2, rows, sig2, False)
+    for u in range(U):
+        _g_mul(rate_sq[u], rate[u], rate[u], 1.0, False)
+
+    # point velocities v = J sigma and curvatures k = J sigma' + drift (per unit rate)
+    vx, vz = np.zeros((P, N, T)), np.zeros((P, N, T))
+    kx, kz = np.zeros((P, N, T)), np.zeros((P, N, T))
+    px, pz = np.zeros((P, N, T)), np.zeros((P, N, T))
+    for p in range(P):
+        for u in range(U):
+            _g_mul(vx[p], rate[u], RDz[p, u], -1.0, True)
+            _g_mul(vz[p], rate[u], RDx[p, u], 1.0, True)
+            _g_mul(kx[p], rate2[u], RDz[p, u], -1.0, True)
+            _g_mul(kz[p], rate2[u], RDx[p, u], 1.0, True)
+            _g_mul(kx[p], rate_sq[u], RDx[p, u], -1.0, True)
+            _g_mul(kz[p], rate_sq[u], RDz[p, u], -1.0, True)
+            px[p] += RDx[p, u]
+            pz[p] += RDz[p, u]
+
+    # generalized forces sum_b J_b^T f_b via the per-angle projections
+    per_angle = np.zeros((U, N, T))
+    Ms, K, Gf = np.empty((n, N, T)), np.empty((n, N, T)), np.empty((n, N, T))
+    rows_T = np.ascontiguousarray(rows.T)
+    for u in range(U):
+        for b in range(B):
+            _g_mul(per_angle[u], vz[b], RDx[b, u], masses[b], True)
+            _g_mul(per_angle[u], vx[b], RDz[b, u], -masses[b], True)
+    _g_matvec(Ms, rows_T, per_angle, False)
+    _g_matvec(Ms, rot, sig, True)
+    per_angle[:, :, :] = 0.0
+    for u in range(U):
+        for b in range(B):
+            _g_mul(per_angle[u], kz[b], RDx[b, u], masses[b], True)
+            _g_mul(per_angle[u], kx[b], RDz[b, u], -masses[b], True)
+    _g_matvec(K, rows_T, per_angle, False)
+    _g_matvec(K, rot, sig2, True)
+    per_angle[:, :, :] = 0.0
+    for u in range(U):
+        for b in range(B):
+            per_angle[u] += masses[b] * gravity * RDx[b, u]
+    _g_matvec(Gf, rows_T, per_angle, False)
+
+    fractions = masses / mass
+    com_x, gain = np.empty((N, T)), np.empty((N, T))
+    _g_combine(com_x, fractions, px[:B])
+    gain_rows = np.empty((1, N, T))
+    _g_matvec(gain_rows, momentum_row.reshape(1, n), Ms, False)
+    gain[:, :] = gain_rows[0]
+    com_rate_z = np.empty((N, T))
+    _g_combine(com_rate_z, fractions, vz[:B])
+    body_v, body_c = np.empty((2, N, T)), np.empty((2, N, T))
+    _g_combine(body_v[0], masses, vx[:B])
+    _g_combine(body_v[1], masses, vz[:B])
+    _g_combine(body_c[0], masses, kx[:B])
+    _g_combine(body_c[1], masses, kz[:B])
+
+    # zero dynamics: V0, f_theta, delta0, the fixed point, L1, theta_dot, time
+    integrand = np.empty((N, T))
+    _g_mul(integrand, com_x, gain, -weight, False)  # f_L1 * gain, f_L1 = -m g x_CoM
+    V0 = np.empty((N, T))
+    _g_cumulative(V0, integrand, span, s)
+    f_theta = np.zeros((N, T))
+    for i in range(N):
+        g0 = gain[i, 0]
+        if abs(g0) > TINY:
+            f0 = 1.0 / g0
+            f_theta[i, 0] = f0
+            for k in range(1, T):
+                f_theta[i, k] = -gain[i, k] * f0 * f0
+        else:
+            f_theta[i, 0] = 1.0 / TINY
+    step = np.empty(T)
+    step[:] = px[P - 1, N - 1]
+    tmp = np.empty(T)
+    delta0 = np.empty(T)
+    _mul(tmp, step, com_rate_z[N - 1])
+    _mul(delta0, tmp, f_theta[N - 1])
+    for k in range(T):
+        delta0[k] = -mass * delta0[k]
+    delta0[0] += 1.0
+    floquet = np.empty(T)
+    _mul(floquet, delta0, delta0)
+    V0_minus = V0[N - 1].copy()
+    numerator = np.zeros(T)
+    denominator = np.zeros(T)
+    if 2.0 * V0_minus[0] > TINY:
+        for k in range(T):
+            numerator[k] = 2.0 * V0_minus[k]
+    else:
+        numerator[0] = TINY
+    if 1.0 - floquet[0] > TINY:
+        for k in range(T):
+            denominator[k] = -floquet[k]
+        denominator[0] += 1.0
+    else:
+        denominator[0] = TINY
+    L1_minus = np.empty(T)
+    ratio = numerator[0] / denominator[0]
+    L1_minus[0] = -math.sqrt(ratio)
+    for k in range(1, T):
+        d_ratio = (numerator[k] - ratio * denominator[k]) / denominator[0]
+        L1_minus[k] = -d_ratio / (2.0 * math.sqrt(ratio))
+    L1_plus = np.empty(T)
+    _mul(L1_plus, delta0, L1_minus)
+    plus_sq = np.empty(T)
+    _mul(plus_sq, L1_plus, L1_plus)
+    L1_squared = np.empty((N, T))
+    L1 = np.zeros((N, T))
+    for i in range(N):
+        for k in range(T):
+            L1_squared[i, k] = plus_sq[k] + 2.0 * V0[i, k]
+        if L1_squared[i, 0] > TINY:
+            root = math.sqrt(L1_squared[i, 0])
+            L1[i, 0] = -root
+            for k in range(1, T):
+                L1[i, k] = -L1_squared[i, k] / (2.0 * root)
+        else:
+            L1[i, 0] = -math.sqrt(TINY)
+    theta_dot = np.empty((N, T))
+    _g_mul(theta_dot, f_theta, L1, 1.0, False)
+    inv_rate = np.empty((N, T))
+    for i in range(N):
+        r0 = 1.0 / theta_dot[i, 0]
+        inv_rate[i, 0] = r0
+        for k in range(1, T):
+            inv_rate[i, k] = -theta_dot[i, k] * r0 * r0
+    time = np.empty((N, T))
+    _g_cumulative(time, inv_rate, span, s)
+
+    # accelerations, motor torques, ground force, swing-foot velocity (Eqs. 58-60, 5, 17)
+    rate_sq1 = np.empty((N, T))
+    _g_mul(rate_sq1, theta_dot, theta_dot, 1.0, False)
+    numer = np.empty((N, T))
+    _g_mul(numer, rate_sq1, K[n_J], 1.0, False)
+    numer += Gf[n_J]
+    theta_ddot = np.empty((N, T))
+    for i in range(N):
+        m0 = Ms[n_J, i, 0]
+        t0 = -numer[i, 0] / m0
+        theta_ddot[i, 0] = t0
+        for k in range(1, T):
+            theta_ddot[i, k] = (-numer[i, k] - t0 * Ms[n_J, i, k]) / m0
+    dq = np.empty((n, N, T))
+    for j in range(n):
+        _g_mul(dq[j], sig[j], theta_dot, 1.0, False)
+    torque = np.empty((n_J, N, T))
+    for j in range(n_J):
+        _g_mul(torque[j], Ms[j], theta_ddot, 1.0, False)
+        _g_mul(torque[j], K[j], rate_sq1, 1.0, True)
+        torque[j] += Gf[j]
+        _g_mul_point(scratch, dq[j], damping)  # u = tau - passive, passive = -d dq
+        torque[j] += scratch
+    angle = np.empty((N, T))
+    law = np.empty((N, T))
+    for c in range(springs.shape[0]):
+        for r in range(spring_weights.shape[1]):
+            w = spring_weights[c, r]
+            if not np.any(w != 0.0):
+                continue
+            for i in range(N):
+                for k in range(T):
+                    acc = -springs[c, 4, k]
+                    for j in range(n_J):
+                        acc += w[j] * q[j, i, k]
+                    angle[i, k] = acc
+            _g_spring(angle, springs[c, 0], springs[c, 1], springs[c, 2], springs[c, 3], law)
+            for j in range(n_J):
+                if w[j] != 0.0:
+                    torque[j] -= w[j] * law
+    ground_force = np.empty((2, N, T))
+    swing_velocity = np.empty((2, N, T))
+    for r in range(2):
+        _g_mul(ground_force[r], body_v[r], theta_ddot, 1.0, False)
+        _g_mul(ground_force[r], body_c[r], rate_sq1, 1.0, True)
+    for i in range(N):
+        ground_force[1, i, 0] += weight
+    _g_mul(swing_velocity[0], vx[P - 1], theta_dot, 1.0, False)
+    _g_mul(swing_velocity[1], vz[P - 1], theta_dot, 1.0, False)
+
+    # consumed energy: positive part of c_stat u^2 + u dq_J over time, crossings exact
+    consumed = np.zeros(T)
+    power = np.empty((N, T))
+    part = np.empty(T)
+    width = np.empty(T)
+    for j in range(n_J):
+        _g_mul(power, torque[j], dq[j], 1.0, False)
+        _g_mul(power, torque[j], torque[j], c_stat, True)
+        for i in range(1, N):
+            a0, b0 = power[i - 1, 0], power[i, 0]
+            if a0 * b0 < 0.0:
+                hi = i - 1 if a0 > 0.0 else i
+                lo = i if a0 > 0.0 else i - 1
+                for k in range(T):
+                    width[k] = power[hi, k] - power[lo, k]
+                h0, w0 = power[hi, 0], width[0]
+                part[0] = 0.5 * h0 * h0 / w0
+                for k in range(1, T):
+                    part[k] = (h0 * power[hi, k] - part[0] * width[k]) / w0
+            else:
+                for k in range(T):
+                    part[k] = 0.0
+                if a0 > 0.0:
+                    for k in range(T):
+                        part[k] += 0.5 * power[i - 1, k]
+                if b0 > 0.0:
+                    for k in range(T):
+                        part[k] += 0.5 * power[i, k]
+            dt0 = time[i, 0] - time[i - 1, 0]
+            consumed[0] += part[0] * dt0
+            for k in range(1, T):
+                consumed[k] += part[0] * (time[i, k] - time[i - 1, k]) + part[k] * dt0
+
+    # the impulse of the impact at theta-
+    q_end, dq_end = np.empty((n, T)), np.empty((n, T))
+    for j in range(n):
+        q_end[j] = q[j, N - 1]
+        dq_end[j] = dq[j, N - 1]
+    _, impulse = _impact(q_end, dq_end, rows, offsets, Dx, Dz, masses, rot, mass, swap)
+    foot = np.empty((2, N, T))
+    foot[0] = px[P - 1]
+    foot[1] = pz[P - 1]
+    scalars = np.empty((6, T))
+    scalars[0] = span
+    scalars[1] = floquet
+    scalars[2] = V0_minus
+    scalars[3] = delta0
+    scalars[4] = consumed
+    scalars[5] = step
+    return q, time, ground_force, foot, swing_velocity, L1_squared, gain, impulse, scalars

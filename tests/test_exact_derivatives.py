@@ -1,0 +1,140 @@
+"""The compiled kernel and its exact derivatives, against the numpy program and central
+differences, at random feasible gaits of bauer2015 and rabbit5 with every coupling kind
+and damping."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from hzd import GaitEvaluator, ModelSettings
+from hzd.gait_program import GaitProgram
+from optim.gait_optimizer import optimize_gait
+from robot import ElasticCoupling, PowerLawSpring, load_biped
+
+#: Every coupling kind: a nonlinear leg-leg spring and a two-sided nonlinear trunk-leg stop.
+COUPLINGS = (
+    ElasticCoupling("leg_leg", PowerLawSpring.symmetric(400.0, 1.2)),
+    ElasticCoupling("trunk_leg", PowerLawSpring(30.0, 60.0, 1.5, 2.5, 0.15)),
+)
+CASES = {"bauer2015": 1.1, "rabbit5": 0.8}
+
+
+@pytest.fixture(scope="module", params=sorted(CASES))
+def feasible(request):
+    """(evaluator, speed, random feasible gaits near a verified optimum) of one robot."""
+    robot, speed = request.param, CASES[request.param]
+    evaluator = GaitEvaluator(load_biped(robot), ModelSettings(COUPLINGS, damping=2.0))
+    result = optimize_gait(evaluator, speed)
+    assert result.success, result.message
+    rng = np.random.default_rng(12)
+    x0 = result.params.free_vector()
+    gaits = [x0] + [x0 + rng.normal(0.0, 2e-3, x0.shape) for _ in range(2)]
+    return evaluator, speed, gaits
+
+
+def central_differences(program: GaitProgram, x, speed, h, wrt="x"):
+    """(central differences, forward minus backward slopes), each (outputs, n).
+
+    Where a kink lies within h of x the two one-sided slopes differ by the jump.
+    """
+    centre = program._flat(program._numpy_arrays(x[None]), speed)[0]
+    if wrt == "x":
+        points = np.vstack([x + h * np.eye(len(x)), x - h * np.eye(len(x))])
+        flat = program._flat(program._numpy_arrays(points), speed)
+        plus, minus = flat[: len(x)], flat[len(x) :]
+    else:
+        base = program.physics
+        vector = np.concatenate([np.asarray(base.springs).ravel(), [base.damping]])
+        outs = []
+        for sign in (1.0, -1.0):
+            for i in range(len(vector)):
+                v = vector.copy()
+                v[i] += sign * h
+                program.physics = type(base)(
+                    v[:-1].reshape(np.shape(base.springs)), v[-1], base.c_stat, base.mu0
+                )
+                outs.append(program._flat(program._numpy_arrays(x[None]), speed)[0])
+        program.physics = base
+        plus, minus = np.array(outs[: len(vector)]), np.array(outs[len(vector) :])
+    forward, backward = (plus - centre) / h, (centre - minus) / h
+    return ((plus - minus) / (2 * h)).T, (forward - backward).T
+
+
+def flat_jacobian(program: GaitProgram, x, speed, wrt):
+    _, jac = program.jacobian(x, speed, wrt)
+    rows = [jac.cost_of_transport[None], jac.speed[None]] + [
+        jac.rows[name] for name, _ in program.layout(speed)
+    ]
+    return np.vstack(rows)
+
+
+def check_block(name, exact, central, kink, tolerance=1e-6):
+    """Entries away from kinks agree to ``tolerance`` relative to the block's scale."""
+    scale = np.abs(central).max() + 1e-12
+    smooth = np.abs(kink) <= 0.05 * scale  # one-sided slopes agree: no kink within h
+    assert smooth.mean() > 0.9, f"{name}: too few smooth entries ({smooth.mean():.2f})"
+    error = np.abs(exact - central)[smooth] / scale
+    assert error.max(initial=0.0) <= tolerance, (
+        f"{name}: exact Jacobian deviates by {error.max():.3g} (relative) from central differences"
+    )
+
+
+def test_kernel_values_equal_numpy_program(feasible):
+    evaluator, speed, gaits = feasible
+    exact, numpy_path = evaluator.program("exact"), evaluator.program("fd")
+    for x in gaits:
+        a, b = exact.values(x, speed), numpy_path.values(x, speed)
+        assert_allclose(a.cost_of_transport, b.cost_of_transport, rtol=1e-11)
+        assert_allclose(a.speed, b.speed, rtol=1e-11)
+        for name, rows in b.rows.items():
+            scale = 1.0 + np.abs(rows).max()
+            assert_allclose(a.rows[name], rows, atol=1e-10 * scale, err_msg=name)
+
+
+def test_exact_jacobian_matches_central_differences(feasible):
+    evaluator, speed, gaits = feasible
+    program = evaluator.program("exact")
+    names = ["cost_of_transport", "speed"] + [n for n, _ in program.layout(speed)]
+    counts = [1, 1] + [c for _, c in program.layout(speed)]
+    for x in gaits:
+        assert evaluator.evaluate(program_params(evaluator, x), speed).orbit_exists
+        exact = flat_jacobian(program, x, speed, "x")
+        central, kink = central_differences(program, x, speed, 1e-8)
+        start = 0
+        for name, count in zip(names, counts, strict=True):
+            rows = slice(start, start + count)
+            check_block(name, exact[rows], central[rows], kink[rows])
+            start += count
+
+
+def test_spring_and_damping_derivatives_match_central_differences(feasible):
+    evaluator, speed, gaits = feasible
+    program = evaluator.program("exact")
+    exact = flat_jacobian(program, gaits[0], speed, "physics")
+    assert exact.shape[1] == 5 * len(COUPLINGS) + 1
+    central, kink = central_differences(program, gaits[0], speed, 1e-8, "physics")
+    # c_T and every row block; the rest angles and exponents included
+    check_block("c_T (physics)", exact[:1], central[:1], kink[:1])
+    check_block("all rows (physics)", exact[2:], central[2:], kink[2:])
+    assert np.abs(exact[0]).min() > 0.0, "c_T depends on every spring parameter"
+
+
+def program_params(evaluator, x):
+    from optim.gait_problem import GaitProblem
+
+    return GaitProblem(evaluator, 1.0).parameters(x)
+
+
+def test_program_verdict_equals_the_evaluation_verdict(feasible):
+    evaluator, speed, gaits = feasible
+    program = evaluator.program("exact")
+    rng = np.random.default_rng(3)
+    for x in [*gaits, gaits[0] + rng.normal(0.0, 0.05, gaits[0].shape)]:
+        evaluation = evaluator.evaluate(program_params(evaluator, x), speed)
+        exists, feasible_ = program.values(x, speed).verdict(
+            evaluator.constraint_scales, evaluator.tolerance
+        )
+        assert exists[0] == evaluation.orbit_exists
+        assert feasible_[0] == evaluation.feasible
