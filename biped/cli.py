@@ -8,9 +8,11 @@ Errors caused by the input (a bad URDF, a bad parameter, ...) print one line
 from __future__ import annotations
 
 import argparse
+import importlib.metadata
 import json
 import os
 import sys
+import typing
 from collections.abc import Sequence
 
 from hzd import HzdError
@@ -18,6 +20,21 @@ from optim.exceptions import OptimError
 from robot import RobotError
 
 USER_ERRORS: tuple[type[Exception], ...] = (RobotError, HzdError, OptimError)
+
+
+class OneLineParser(argparse.ArgumentParser):
+    """Argument errors as one line ``biped: error: ...`` with exit code 2 (no usage dump;
+    ``--help`` shows it)."""
+
+    def error(self, message: str) -> typing.NoReturn:
+        self.exit(2, f"biped: error: {message} (see: {self.prog} --help)\n")
+
+
+def _version() -> str:
+    try:
+        return importlib.metadata.version("hzdwalk")
+    except importlib.metadata.PackageNotFoundError:  # pragma: no cover - not installed
+        return "unknown"
 
 
 def _add_info(subparsers: argparse._SubParsersAction) -> None:
@@ -63,12 +80,13 @@ def _run_demo(args: argparse.Namespace) -> int:
 
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of all subcommands."""
-    parser = argparse.ArgumentParser(
+    parser = OneLineParser(
         prog="biped",
         description="Energy-efficient walking gaits of underactuated planar bipeds (HZD).",
     )
+    parser.add_argument("--version", action="version", version=f"biped (hzdwalk) {_version()}")
     parser.add_argument("--debug", action="store_true", help="show tracebacks of errors")
-    subparsers = parser.add_subparsers(dest="command", required=True, metavar="COMMAND")
+    subparsers = parser.add_subparsers(dest="command", metavar="COMMAND")
     from biped import gait_commands, optim_commands, study_commands, viz_commands
 
     for add in (
@@ -94,6 +112,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     """
     parser = build_parser()
     args = parser.parse_args(argv)
+    if args.command is None:
+        parser.print_help()
+        return 0
     from optim.executors import single_thread
 
     single_thread()  # small matrices: threaded BLAS is slower (see robot/__init__.py)

@@ -11,14 +11,20 @@ from pathlib import Path
 from typing import Any
 
 from hzd import GaitCase, write_json_atomic
+from hzd.gait_program import DERIVATIVES
 from hzd.gait_verification import verification_record, verified
 from optim.checkpoint import Checkpoint
 from optim.executors import make_executor
 from optim.gait_optimizer import optimize_gait
 from optim.inner_solve import verify_inner
 from optim.run_config import RunConfig, config_from_mapping, load_config
-from optim.spring_optimizer import ProgressReporter, SpringOptimizationResult, optimize_springs
-from optim.spring_topologies import TOPOLOGIES, embed, get_topology
+from optim.spring_optimizer import (
+    SEARCHES,
+    ProgressReporter,
+    SpringOptimizationResult,
+    optimize_springs,
+)
+from optim.spring_topologies import TOPOLOGIES, TRUNK_LEG_SIDES, embed, get_topology
 
 
 def args_beta(args: argparse.Namespace) -> list[str]:
@@ -46,6 +52,8 @@ def _config(args: argparse.Namespace, **fixed: Any) -> RunConfig:
         "scheduler",
         "out",
         "n_theta",
+        "trunk_leg_sides",
+        "search",
     ):
         value = getattr(args, key, None)
         if value is not None:
@@ -66,7 +74,7 @@ def _config(args: argparse.Namespace, **fixed: Any) -> RunConfig:
     if beta != base.beta:
         given["beta"] = beta
     optimizer = {}
-    for key in ("method", "multistart"):
+    for key in ("method", "multistart", "derivatives"):
         value = getattr(args, key, None)
         if value is not None:
             optimizer[key] = value
@@ -86,8 +94,9 @@ def run_optimize(args: argparse.Namespace) -> int:
     out = Path(config.out or args.out or "gait.json")
     topology = get_topology(config.topology)
     beta = config.beta_vector()
-    couplings = topology.couplings(beta)
-    evaluator = config.settings().evaluator(couplings)
+    settings = config.settings()
+    couplings = topology.couplings(beta, settings.trunk_leg_sides)
+    evaluator = settings.evaluator(couplings)
     result = optimize_gait(evaluator, config.speed, None, config.optimizer)
     biped = evaluator.biped
     case = GaitCase(
@@ -133,6 +142,7 @@ def spring_run(
         "tol_mesh": config.tol_mesh,
         "mesh": config.mesh,
         **({"speed_continuation": True} if config.speed_continuation else {}),
+        **({"search": config.search} if config.search != "pattern" else {}),
     }
     checkpoint = Checkpoint(
         folder / f"{topology.name}.checkpoint.jsonl", identity, config.resume, ("tol_mesh",)
@@ -152,6 +162,7 @@ def spring_run(
                 checkpoint,
                 progress,
                 config.speed_continuation,
+                config.search,
             )
             steps = 0 if no_verify else 2  # full-order checks run where the solves ran
             solved = {v: g for v, g in sorted(result.gaits.items()) if g.success}
@@ -347,10 +358,28 @@ def _common(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--n-theta", dest="n_theta", type=int, help="quadrature samples (401)")
     parser.add_argument("--method", help="scipy method: SLSQP (default) or trust-constr")
     parser.add_argument("--multistart", type=int, help="extra perturbed starts per speed")
+    parser.add_argument(
+        "--trunk-leg-sides",
+        dest="trunk_leg_sides",
+        choices=TRUNK_LEG_SIDES,
+        help="side of phi_0 the paper's k+/nu+ of a trunk-leg spring act on: swapped "
+        "(default: below phi_0, the reading that reproduces Table 3) or printed (Eq. 37)",
+    )
+    parser.add_argument(
+        "--derivatives",
+        choices=DERIVATIVES,
+        help="exact (compiled forward mode, default) or fd (finite differences, to compare)",
+    )
 
 
 def _parallel(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--speeds", type=float, nargs="+", help="speeds of the mean [m/s]")
+    parser.add_argument(
+        "--search",
+        choices=SEARCHES,
+        help="outer search over the springs: global (space-filling starts, speed "
+        "continuation, then pattern search; default) or pattern (the paper's, from the start)",
+    )
     parser.add_argument("--tol-mesh", dest="tol_mesh", type=float, help="TolMesh (1e-5)")
     parser.add_argument("--mesh", type=float, help="initial mesh, scaled parameters (0.25)")
     parser.add_argument(

@@ -19,7 +19,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from hzd.orbit_program import TINY, Arrays, OrbitConstants, PhysicsParameters
+from hzd.orbit_program import TINY, ConstraintInputs, OrbitConstants, PhysicsParameters
 
 
 @dataclass(frozen=True)
@@ -135,7 +135,7 @@ def constraint_rows(
     xp: Any,
     c: OrbitConstants,
     physics: PhysicsParameters,
-    a: Arrays,
+    a: ConstraintInputs,
     target_speed: Any = None,
 ) -> dict[str, Any]:
     """The rows of every block for G gaits, in physical units, each of shape (G, m).
@@ -144,13 +144,13 @@ def constraint_rows(
         xp: Array namespace (numpy or jax.numpy).
         c: Constants of the robot and grid.
         physics: Friction coefficient (and the rest) of the evaluation.
-        a: Orbit arrays of :func:`hzd.orbit_program.orbit`.
+        a: The orbit quantities the constraints read.
         target_speed: Desired speed (Eq. 76) [m/s]; None leaves the speed block out.
     """
     mu0 = physics.mu0
-    force, impulse = a["ground_force"], a["impulse"]
-    height = a["swing_foot"][..., 1]
-    step_time = a["time"][:, -1]
+    force, impulse = a.ground_force, a.impulse
+    height = a.swing_foot[..., 1]
+    step_time = a.time[:, -1]
 
     def column(value: Any) -> Any:
         return value[:, None]
@@ -158,7 +158,7 @@ def constraint_rows(
     rows: dict[str, Any] = {}
     if target_speed is not None:
         safe_time = xp.where(xp.abs(step_time) > 1e-9, step_time, 1e-9)
-        rows["speed"] = column(target_speed - a["step_length"] / safe_time)
+        rows["speed"] = column(target_speed - a.step_length / safe_time)
     rows["contact_closing"] = column(height[:, -1])
     rows["unilateral_stance"] = -force[..., 1]
     rows["stiction_stance"] = xp.concatenate(
@@ -168,19 +168,19 @@ def constraint_rows(
     rows["stiction_impact"] = xp.stack(
         [impulse[:, 0] - mu0 * impulse[:, 1], -impulse[:, 0] - mu0 * impulse[:, 1]], axis=1
     )
-    rows["contact_opening"] = column(-a["swing_velocity"][:, 0, 1])
-    rows["step_length"] = column(-a["step_length"])
-    rows["theta_order"] = column(a["span"])
-    rows["floquet"] = column(a["floquet"] - 1.0)
-    rows["potential_end"] = column(-a["V0_minus"])
-    rows["impact_momentum_sign"] = column(-a["delta0"])
-    rows["momentum_squared"] = -a["L1_squared"]
-    rows["theta_dot"] = -a["momentum_gain"]
+    rows["contact_opening"] = column(-a.swing_velocity[:, 0, 1])
+    rows["step_length"] = column(-a.step_length)
+    rows["theta_order"] = column(a.span)
+    rows["floquet"] = column(a.floquet - 1.0)
+    rows["potential_end"] = column(-a.V0_minus)
+    rows["impact_momentum_sign"] = column(-a.delta0)
+    rows["momentum_squared"] = -a.L1_squared
+    rows["theta_dot"] = -a.momentum_gain
     if c.foot_clearance > 0:
         rows["foot_clearance"] = -height[:, c.swing_window]
         rows["mid_step_clearance"] = column(c.foot_clearance - height[:, c.mid_index])
     if len(c.limit_columns):
-        angles = a["q"][..., c.limit_columns]  # (G, N, L)
+        angles = a.q[..., c.limit_columns]  # (G, N, L)
         G = angles.shape[0]
         rows["joint_limits"] = xp.concatenate(
             [(c.limit_lower - angles).reshape(G, -1), (angles - c.limit_upper).reshape(G, -1)],
@@ -189,10 +189,10 @@ def constraint_rows(
     return rows
 
 
-def cost_of_transport(xp: Any, c: OrbitConstants, a: Arrays) -> Any:
+def cost_of_transport(xp: Any, c: OrbitConstants, a: ConstraintInputs) -> Any:
     """c_T = consumed electric energy / (m g step length) (Eq. 75), shape (G,)."""
-    step = a["step_length"]
-    return a["consumed"] / (c.weight * xp.where(xp.abs(step) > TINY, step, TINY))
+    step = a.step_length
+    return a.consumed / (c.weight * xp.where(xp.abs(step) > TINY, step, TINY))
 
 
 def block_values(rows: dict[str, Any]) -> dict[str, Any]:

@@ -32,9 +32,9 @@ from hzd.exceptions import InvalidGaitError
 from hzd.gait_evaluation import ORBIT_CONSTRAINTS, GaitEvaluation
 from hzd.gait_parameters import GaitParameters
 from hzd.gait_program import GaitProgram
-from hzd.orbit_program import OrbitConstants, PhysicsParameters, orbit
+from hzd.orbit_program import OrbitConstants, PhysicsParameters, constraint_inputs, orbit
 from hzd.reference_gait import symmetric_gait
-from robot import C_STAT_BAUER2015, ActuatorModel, ElasticCoupling, PlanarBiped
+from robot import C_STAT_BAUER2015, ElasticCoupling, PlanarBiped
 from robot.planar_chain import PlanarChain
 
 _TINY = 1e-12
@@ -108,7 +108,6 @@ class GaitEvaluator:
         self._swing_window = (self.s >= 0.05) & (self.s <= 0.95)  # mid-swing samples
         self.basis = BezierBasis(degree, self.s)
         self.passive = biped.passive_elements(self.settings.couplings, self.settings.damping)
-        self.actuator = ActuatorModel(c_stat=self.settings.c_stat)
         d = biped.description
         self.n_J = d.n_actuated
         self._H_inv = np.linalg.inv(d.H)
@@ -124,7 +123,7 @@ class GaitEvaluator:
             and c.spring.k_plus == c.spring.k_minus
         )
         #: Scales that make constraint values dimensionless (see :mod:`hzd.constraint_set`).
-        self.constraint_scales = constraint_scales(self.constants(), self._leg_length())
+        self.constraint_scales = constraint_scales(self.constants(), self.leg_length)
         self.swing_leg_eigenfrequency = math.sqrt(
             (leg_mass * biped.gravity * leg_lever + k_leg_leg) / leg_inertia
         ) / (2 * math.pi)
@@ -224,11 +223,7 @@ class GaitEvaluator:
 
     @property
     def leg_length(self) -> float:
-        """Hip-to-foot distance of leg 1 at the zero pose [m]."""
-        return self._leg_length()
-
-    def _leg_length(self) -> float:
-        """Hip-to-foot distance of leg 1 at the zero pose [m] (a length scale)."""
+        """Hip-to-foot distance l of leg 1 at the zero pose [m] (floored at 0.1 m)."""
         zero = np.zeros(self.biped.model.nq)
         foot = self.biped.frame_position(zero, self.biped.foot_frame_ids[0])
         return float(max(np.hypot(*foot), 0.1))
@@ -322,7 +317,8 @@ class GaitEvaluator:
     ) -> dict[str, np.ndarray]:
         """The value of each block of :mod:`hzd.constraint_set` per gait, shape (G,)."""
         with np.errstate(all="ignore"):
-            rows = constraint_rows(np, self.constants(), self.physics(), arrays, target_speed)
+            inputs = constraint_inputs(arrays)
+            rows = constraint_rows(np, self.constants(), self.physics(), inputs, target_speed)
         values = block_values(rows)
         return {k: np.where(np.isfinite(v), v, 1e12) for k, v in values.items()}
 

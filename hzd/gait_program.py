@@ -16,14 +16,27 @@ Both assemble the rows with the same :func:`hzd.constraint_set.constraint_rows`.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from typing import Any
 
 import numpy as np
 
-from hzd.constraint_set import BLOCKS_BY_NAME, block_values, constraint_rows, violations
+from hzd.constraint_set import (
+    BLOCKS_BY_NAME,
+    block_values,
+    constraint_rows,
+    cost_of_transport,
+    violations,
+)
 from hzd.exceptions import InvalidGaitError
-from hzd.orbit_program import TINY, OrbitConstants, PhysicsParameters, complete, orbit
+from hzd.orbit_program import (
+    ConstraintInputs,
+    OrbitConstants,
+    PhysicsParameters,
+    complete,
+    constraint_inputs,
+    orbit,
+)
 
 DERIVATIVES = ("exact", "fd")
 
@@ -109,7 +122,7 @@ def _kernel_orbit(
     physics: PhysicsParameters,
     x: np.ndarray,
     wrt: str | None,
-) -> tuple[dict[str, np.ndarray], dict[str, np.ndarray] | None]:
+) -> tuple[ConstraintInputs, ConstraintInputs | None]:
     """Orbit arrays of one gait from the compiled kernel: values (leading axis 1) and,
     with ``wrt``, their derivatives (leading axis: the seed directions)."""
     from hzd.orbit_kernel import orbit_duals
@@ -164,8 +177,8 @@ def _kernel_orbit(
         "consumed": scalars[:, 4],
         "step_length": scalars[:, 5],
     }
-    values = {k: v[:1] for k, v in arrays.items()}
-    tangents = {k: v[1:] for k, v in arrays.items()} if wrt else None
+    values = ConstraintInputs(**{k: v[:1] for k, v in arrays.items()})
+    tangents = ConstraintInputs(**{k: v[1:] for k, v in arrays.items()}) if wrt else None
     return values, tangents
 
 
@@ -212,8 +225,9 @@ class GaitProgram:
         with np.errstate(all="ignore"):
             reference = self._numpy_arrays(x[None])
         compiled, _ = _kernel_orbit(self.constants, self._kernel, self.physics, x, None)
-        for name, value in compiled.items():
-            expected = np.asarray(reference[name])
+        for field in fields(compiled):
+            name, value = field.name, getattr(compiled, field.name)
+            expected = np.asarray(getattr(reference, name))
             finite = np.isfinite(expected) & (np.abs(expected) < 1e9)
             error = np.abs(value - expected)[finite]
             scale = 1.0 + np.abs(expected[finite]).max(initial=0.0)
@@ -238,45 +252,42 @@ class GaitProgram:
             self._layouts[key] = [(name, value.shape[1]) for name, value in rows.items()]
         return self._layouts[key]
 
-    def _numpy_arrays(self, X: np.ndarray) -> dict[str, Any]:
+    def _numpy_arrays(self, X: np.ndarray) -> ConstraintInputs:
         c = self.constants
         free = X[:, :-1].reshape(len(X), c.n_J, c.degree - 1)
         alpha, theta_plus = complete(np, c, free, X[:, -1])
-        return orbit(np, c, self.physics, alpha, X[:, -1], theta_plus)
+        return constraint_inputs(orbit(np, c, self.physics, alpha, X[:, -1], theta_plus))
 
-    def _flat(self, arrays: dict[str, Any], target_speed: float | None) -> np.ndarray:
+    def _flat(self, arrays: ConstraintInputs, target_speed: float | None) -> np.ndarray:
         """(G, 2 + rows): c_T, speed, then the rows of every block."""
         rows = constraint_rows(np, self.constants, self.physics, arrays, target_speed)
-        step, step_time = arrays["step_length"], arrays["time"][:, -1]
-        c_T = arrays["consumed"] / (
-            self.constants.weight * np.where(np.abs(step) > TINY, step, TINY)
-        )
+        c_T = cost_of_transport(np, self.constants, arrays)
+        step, step_time = arrays.step_length, arrays.time[:, -1]
         speed = step / np.where(np.abs(step_time) > 1e-9, step_time, 1e-9)
         return np.concatenate([c_T[:, None], speed[:, None], *rows.values()], axis=1)
 
     def _flat_tangents(
-        self,
-        values: dict[str, np.ndarray],
-        tangents: dict[str, np.ndarray],
-        target_speed: float | None,
+        self, values: ConstraintInputs, tangents: ConstraintInputs, target_speed: float | None
     ) -> np.ndarray:
         """Derivatives of :meth:`_flat`, shape (directions, 2 + rows).
 
         Every block but the speed is affine in the orbit arrays, so its derivative is the
         same function of the arrays' derivatives less its value at zero.
         """
-        zeros = {k: np.zeros_like(v[:1]) for k, v in tangents.items()}
+        zeros = ConstraintInputs(
+            **{f.name: np.zeros_like(getattr(tangents, f.name)[:1]) for f in fields(tangents)}
+        )
         c, physics = self.constants, self.physics
         rows = constraint_rows(np, c, physics, tangents, target_speed)
         offset = constraint_rows(np, c, physics, zeros, target_speed)
-        step, step_time = values["step_length"][0], values["time"][0, -1]
-        d_step, d_time = tangents["step_length"], tangents["time"][:, -1]
+        step, step_time = values.step_length[0], values.time[0, -1]
+        d_step, d_time = tangents.step_length, tangents.time[:, -1]
         d_speed = (d_step * step_time - step * d_time) / step_time**2
         columns = {name: rows[name] - offset[name] for name in rows}
         if "speed" in columns:
             columns["speed"] = -d_speed[:, None]
-        consumed = values["consumed"][0]
-        d_c_T = (tangents["consumed"] * step - consumed * d_step) / (c.weight * step**2)
+        consumed = values.consumed[0]
+        d_c_T = (tangents.consumed * step - consumed * d_step) / (c.weight * step**2)
         return np.concatenate([d_c_T[:, None], d_speed[:, None], *columns.values()], axis=1)
 
     def _split(self, flat: np.ndarray, target_speed: float | None) -> ProgramValues:
@@ -297,7 +308,12 @@ class GaitProgram:
                     _kernel_orbit(self.constants, self._kernel, self.physics, x, None)[0]
                     for x in X
                 ]
-                arrays = {k: np.concatenate([p[k] for p in parts]) for k in parts[0]}
+                arrays = ConstraintInputs(
+                    **{
+                        f.name: np.concatenate([getattr(p, f.name) for p in parts])
+                        for f in fields(ConstraintInputs)
+                    }
+                )
             else:
                 arrays = self._numpy_arrays(X)
             flat = self._flat(arrays, target_speed)

@@ -24,11 +24,14 @@ from numba import njit
 TINY = 1e-12
 MIN_SPAN = 1e-9
 #: LLVM may reassociate and contract (fused multiply-add) sums of products; no other
-#: fast-math assumption (NaN and inf stay IEEE).
+#: fast-math assumption (NaN and inf stay IEEE). Division follows numpy (inf or NaN where
+#: no orbit exists, never an exception): ``error_model="numpy"``.
 FAST = {"reassoc", "contract"}
+#: Samples per block of the geometry stage (its scratch arrays stay in the CPU cache).
+BLOCK = 32
 
 
-@njit(cache=True, fastmath=FAST)
+@njit(cache=True, fastmath=FAST, error_model="numpy")
 def _mul(out, a, b):  # pragma: no cover - compiled
     """out = a b for duals (out may not alias a or b)."""
     a0, b0 = a[0], b[0]
@@ -37,7 +40,7 @@ def _mul(out, a, b):  # pragma: no cover - compiled
         out[k] = a0 * b[k] + a[k] * b0
 
 
-@njit(cache=True, fastmath=FAST)
+@njit(cache=True, fastmath=FAST, error_model="numpy")
 def _matvec(out, M, x, accumulate):  # pragma: no cover - compiled
     """out (+)= M x for a constant matrix M (r, n) and duals x (n, T)."""
     r, n = M.shape
@@ -52,7 +55,7 @@ def _matvec(out, M, x, accumulate):  # pragma: no cover - compiled
                     out[i, k] += m * x[j, k]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _links(q, rows, offsets, cos_, sin_):  # pragma: no cover - compiled
     """Dual cos and sin of the link angles phi = rows q + offsets; q (n, T)."""
     U, n = rows.shape
@@ -71,7 +74,7 @@ def _links(q, rows, offsets, cos_, sin_):  # pragma: no cover - compiled
             sin_[u, k] = c * d
 
 
-@njit(cache=True, fastmath=FAST)
+@njit(cache=True, fastmath=FAST, error_model="numpy")
 def _rotated(cos_, sin_, Dx, Dz, RDx, RDz):  # pragma: no cover - compiled
     """R(phi_u) D[p, u] as duals: RDx, RDz of shape (P, U, T)."""
     P, U = Dx.shape
@@ -83,7 +86,7 @@ def _rotated(cos_, sin_, Dx, Dz, RDx, RDz):  # pragma: no cover - compiled
                 RDz[p, u, k] = Dx[p, u] * sin_[u, k] + Dz[p, u] * cos_[u, k]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _impact(q, dq, rows, offsets, Dx, Dz, masses, rot, mass, swap):  # pragma: no cover
     """Plastic impact of foot 2 then relabeling (Eqs. 19-29), duals q, dq of shape (n, T).
 
@@ -145,10 +148,14 @@ def _impact(q, dq, rows, offsets, Dx, Dz, masses, rot, mass, swap):  # pragma: n
             for k in range(T):
                 rhs[r, k] += tmp[k]
     K0 = np.ascontiguousarray(K[:, :, 0])
-    sol0 = np.linalg.solve(K0, np.ascontiguousarray(rhs[:, 0]))
     solution = np.empty((m_all, T))
-    solution[:, 0] = sol0
-    if T > 1:
+    finite = np.all(np.isfinite(K)) and np.all(np.isfinite(rhs))
+    if finite:
+        solution[:, 0] = np.linalg.solve(K0, np.ascontiguousarray(rhs[:, 0]))
+    else:
+        solution[:, :] = np.nan  # no orbit: the rows that read the impact become NaN
+    sol0 = solution[:, 0].copy()
+    if T > 1 and finite:
         R = np.empty((m_all, T - 1))
         for r in range(m_all):
             for k in range(1, T):
@@ -166,7 +173,7 @@ def _impact(q, dq, rows, offsets, Dx, Dz, masses, rot, mass, swap):  # pragma: n
     return dq_plus, impulse
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _complete(
     free, theta_minus, H, H_inv, swap, theta_row, rows, offsets, Dx, Dz, masses, rot, mass
 ):  # pragma: no cover - compiled
@@ -226,7 +233,7 @@ def _complete(
 
 # ------------------------------------------------------------- grid helpers
 # Grid duals have shape (..., N, T): a sample axis, then value and derivatives.
-@njit(cache=True, fastmath=FAST)
+@njit(cache=True, fastmath=FAST, error_model="numpy")
 def _g_mul(out, a, b, sign, accumulate):  # pragma: no cover - compiled
     """out (+)= sign a b for grid duals a, b (N, T)."""
     N, T = a.shape
@@ -240,7 +247,7 @@ def _g_mul(out, a, b, sign, accumulate):  # pragma: no cover - compiled
             out[i, k] += sign * (a0 * b[i, k] + a[i, k] * b0)
 
 
-@njit(cache=True, fastmath=FAST)
+@njit(cache=True, fastmath=FAST, error_model="numpy")
 def _g_mul_point(out, a, b):  # pragma: no cover - compiled
     """out = a b for a grid dual a (N, T) and a point dual b (T,)."""
     N, T = a.shape
@@ -252,7 +259,7 @@ def _g_mul_point(out, a, b):  # pragma: no cover - compiled
             out[i, k] = a0 * b[k] + a[i, k] * b0
 
 
-@njit(cache=True, fastmath=FAST)
+@njit(cache=True, fastmath=FAST, error_model="numpy")
 def _g_matvec(out, M, x, accumulate):  # pragma: no cover - compiled
     """out (r, N, T) (+)= M (r, n) x (n, N, T) for a constant matrix M."""
     r, n = M.shape
@@ -270,7 +277,7 @@ def _g_matvec(out, M, x, accumulate):  # pragma: no cover - compiled
                         out[a, i, k] += m * x[j, i, k]
 
 
-@njit(cache=True, fastmath=FAST)
+@njit(cache=True, fastmath=FAST, error_model="numpy")
 def _g_combine(out, weights, x):  # pragma: no cover - compiled
     """out (N, T) = sum_j weights[j] x[j] for grid duals x (J, N, T)."""
     N, T = out.shape
@@ -285,7 +292,7 @@ def _g_combine(out, weights, x):  # pragma: no cover - compiled
                     out[i, k] += w * x[j, i, k]
 
 
-@njit(cache=True)
+@njit(cache=True, error_model="numpy")
 def _g_spring(phi, k_plus, k_minus, nu_plus, nu_minus, out):  # pragma: no cover
     """Torque law of Eq. 37 on a grid: -k+ d^nu+ (d >= 0), k- |d|^nu- (d < 0).
 
@@ -316,7 +323,7 @@ def _g_spring(phi, k_plus, k_minus, nu_plus, nu_minus, out):  # pragma: no cover
             )
 
 
-@njit(cache=True, fastmath=FAST)
+@njit(cache=True, fastmath=FAST, error_model="numpy")
 def _g_cumulative(out, values, span, s):  # pragma: no cover - compiled
     """Running trapezoid over theta = theta+ + s span of grid duals values (N, T)."""
     N, T = values.shape
@@ -331,7 +338,105 @@ def _g_cumulative(out, values, span, s):  # pragma: no cover - compiled
             out[i, k] = out[i - 1, k] + ds * (m0 * span[k] + mk * span[0])
 
 
-@njit(cache=True, fastmath=FAST)
+@njit(cache=True, fastmath=FAST, error_model="numpy")
+def _geometry(
+    q, sig, sig2, rows, offsets, Dx, Dz, masses, rot, momentum_row, gravity, mass, out
+):  # pragma: no cover - compiled
+    """Stance geometry and dynamics along the constraints on a block of samples.
+
+    Args:
+        q, sig, sig2: q, dq/dtheta, d2q/dtheta2 as grid duals (n, C, T).
+        out: (Ms, K, Gf (n, C, T); com_x, gain, com_rate_z (C, T); body_v, body_c, foot,
+            swing_rate (2, C, T)) written in place: M sigma, the curvature and gravity
+            forces, the CoM x, (M sigma)_theta, d z_CoM / dtheta, the mass-weighted body
+            velocities and curvatures, the swing-foot position and its rate.
+    """
+    Ms, K, Gf, com_x, gain, com_rate_z, body_v, body_c, foot, swing_rate = out
+    U, n = rows.shape
+    P = Dx.shape[0]
+    B = P - 1
+    N, T = q.shape[1], q.shape[2]
+    # link angles, rotated point vectors R(phi_u) D[p, u], link rates
+    phi = np.empty((U, N, T))
+    _g_matvec(phi, rows, q, False)
+    cos_, sin_ = np.empty((U, N, T)), np.empty((U, N, T))
+    for u in range(U):
+        for i in range(N):
+            p0 = phi[u, i, 0] + offsets[u]
+            c, sn = math.cos(p0), math.sin(p0)
+            cos_[u, i, 0], sin_[u, i, 0] = c, sn
+            for k in range(1, T):
+                cos_[u, i, k] = -sn * phi[u, i, k]
+                sin_[u, i, k] = c * phi[u, i, k]
+    RDx, RDz = np.empty((P, U, N, T)), np.empty((P, U, N, T))
+    for p in range(P):
+        for u in range(U):
+            dx, dz = Dx[p, u], Dz[p, u]
+            for i in range(N):
+                for k in range(T):
+                    RDx[p, u, i, k] = dx * cos_[u, i, k] - dz * sin_[u, i, k]
+                    RDz[p, u, i, k] = dx * sin_[u, i, k] + dz * cos_[u, i, k]
+    rate, rate2, rate_sq = np.empty((U, N, T)), np.empty((U, N, T)), np.empty((U, N, T))
+    _g_matvec(rate, rows, sig, False)
+    _g_matvec(rate2, rows, sig2, False)
+    for u in range(U):
+        _g_mul(rate_sq[u], rate[u], rate[u], 1.0, False)
+
+    # point velocities v = J sigma and curvatures k = J sigma' + drift (per unit rate)
+    vx, vz = np.zeros((P, N, T)), np.zeros((P, N, T))
+    kx, kz = np.zeros((P, N, T)), np.zeros((P, N, T))
+    px, pz = np.zeros((P, N, T)), np.zeros((P, N, T))
+    for p in range(P):
+        for u in range(U):
+            _g_mul(vx[p], rate[u], RDz[p, u], -1.0, True)
+            _g_mul(vz[p], rate[u], RDx[p, u], 1.0, True)
+            _g_mul(kx[p], rate2[u], RDz[p, u], -1.0, True)
+            _g_mul(kz[p], rate2[u], RDx[p, u], 1.0, True)
+            _g_mul(kx[p], rate_sq[u], RDx[p, u], -1.0, True)
+            _g_mul(kz[p], rate_sq[u], RDz[p, u], -1.0, True)
+            px[p] += RDx[p, u]
+            pz[p] += RDz[p, u]
+
+    # generalized forces sum_b J_b^T f_b via the per-angle projections
+    per_angle = np.zeros((U, N, T))
+    rows_T = np.ascontiguousarray(rows.T)
+    for u in range(U):
+        for b in range(B):
+            _g_mul(per_angle[u], vz[b], RDx[b, u], masses[b], True)
+            _g_mul(per_angle[u], vx[b], RDz[b, u], -masses[b], True)
+    _g_matvec(Ms, rows_T, per_angle, False)
+    _g_matvec(Ms, rot, sig, True)
+    per_angle[:, :, :] = 0.0
+    for u in range(U):
+        for b in range(B):
+            _g_mul(per_angle[u], kz[b], RDx[b, u], masses[b], True)
+            _g_mul(per_angle[u], kx[b], RDz[b, u], -masses[b], True)
+    _g_matvec(K, rows_T, per_angle, False)
+    _g_matvec(K, rot, sig2, True)
+    per_angle[:, :, :] = 0.0
+    for u in range(U):
+        for b in range(B):
+            per_angle[u] += masses[b] * gravity * RDx[b, u]
+    _g_matvec(Gf, rows_T, per_angle, False)
+
+    fractions = masses / mass
+    _g_combine(com_x, fractions, px[:B])
+    gain_rows = np.empty((1, N, T))
+    _g_matvec(gain_rows, momentum_row.reshape(1, n), Ms, False)
+    gain[:, :] = gain_rows[0]
+    _g_combine(com_rate_z, fractions, vz[:B])
+    _g_combine(body_v[0], masses, vx[:B])
+    _g_combine(body_v[1], masses, vz[:B])
+    _g_combine(body_c[0], masses, kx[:B])
+    _g_combine(body_c[1], masses, kz[:B])
+
+    foot[0] = px[P - 1]
+    foot[1] = pz[P - 1]
+    swing_rate[0] = vx[P - 1]
+    swing_rate[1] = vz[P - 1]
+
+
+@njit(cache=True, fastmath=FAST, error_model="numpy")
 def orbit_duals(
     free,
     theta_minus,
@@ -376,9 +481,6 @@ def orbit_duals(
     n_J, _n_free, T = free.shape
     n = n_J + 1
     N = s.shape[0]
-    U = rows.shape[0]
-    P = Dx.shape[0]
-    B = P - 1
     weight = mass * gravity
     alpha, theta_plus = _complete(
         free, theta_minus, H, H_inv, swap, theta_row, rows, offsets, Dx, Dz, masses, rot, mass
@@ -417,83 +519,35 @@ def orbit_duals(
     _g_matvec(sig, H_inv, Ys, False)
     _g_matvec(sig2, H_inv, Yss, False)
 
-    # link angles, rotated point vectors R(phi_u) D[p, u], link rates
-    phi = np.empty((U, N, T))
-    _g_matvec(phi, rows, q, False)
-    cos_, sin_ = np.empty((U, N, T)), np.empty((U, N, T))
-    for u in range(U):
-        for i in range(N):
-            p0 = phi[u, i, 0] + offsets[u]
-            c, sn = math.cos(p0), math.sin(p0)
-            cos_[u, i, 0], sin_[u, i, 0] = c, sn
-            for k in range(1, T):
-                cos_[u, i, k] = -sn * phi[u, i, k]
-                sin_[u, i, k] = c * phi[u, i, k]
-    RDx, RDz = np.empty((P, U, N, T)), np.empty((P, U, N, T))
-    for p in range(P):
-        for u in range(U):
-            dx, dz = Dx[p, u], Dz[p, u]
-            for i in range(N):
-                for k in range(T):
-                    RDx[p, u, i, k] = dx * cos_[u, i, k] - dz * sin_[u, i, k]
-                    RDz[p, u, i, k] = dx * sin_[u, i, k] + dz * cos_[u, i, k]
-    rate, rate2, rate_sq = np.empty((U, N, T)), np.empty((U, N, T)), np.empty((U, N, T))
-    _g_matvec(rate, rows, sig, False)
-    _g_matvec(rate2, rows, sig2, False)
-    for u in range(U):
-        _g_mul(rate_sq[u], rate[u], rate[u], 1.0, False)
-
-    # point velocities v = J sigma and curvatures k = J sigma' + drift (per unit rate)
-    vx, vz = np.zeros((P, N, T)), np.zeros((P, N, T))
-    kx, kz = np.zeros((P, N, T)), np.zeros((P, N, T))
-    px, pz = np.zeros((P, N, T)), np.zeros((P, N, T))
-    for p in range(P):
-        for u in range(U):
-            _g_mul(vx[p], rate[u], RDz[p, u], -1.0, True)
-            _g_mul(vz[p], rate[u], RDx[p, u], 1.0, True)
-            _g_mul(kx[p], rate2[u], RDz[p, u], -1.0, True)
-            _g_mul(kz[p], rate2[u], RDx[p, u], 1.0, True)
-            _g_mul(kx[p], rate_sq[u], RDx[p, u], -1.0, True)
-            _g_mul(kz[p], rate_sq[u], RDz[p, u], -1.0, True)
-            px[p] += RDx[p, u]
-            pz[p] += RDz[p, u]
-
-    # generalized forces sum_b J_b^T f_b via the per-angle projections
-    per_angle = np.zeros((U, N, T))
+    # stance geometry and dynamics, block by block of samples (the blocks stay in cache)
     Ms, K, Gf = np.empty((n, N, T)), np.empty((n, N, T)), np.empty((n, N, T))
-    rows_T = np.ascontiguousarray(rows.T)
-    for u in range(U):
-        for b in range(B):
-            _g_mul(per_angle[u], vz[b], RDx[b, u], masses[b], True)
-            _g_mul(per_angle[u], vx[b], RDz[b, u], -masses[b], True)
-    _g_matvec(Ms, rows_T, per_angle, False)
-    _g_matvec(Ms, rot, sig, True)
-    per_angle[:, :, :] = 0.0
-    for u in range(U):
-        for b in range(B):
-            _g_mul(per_angle[u], kz[b], RDx[b, u], masses[b], True)
-            _g_mul(per_angle[u], kx[b], RDz[b, u], -masses[b], True)
-    _g_matvec(K, rows_T, per_angle, False)
-    _g_matvec(K, rot, sig2, True)
-    per_angle[:, :, :] = 0.0
-    for u in range(U):
-        for b in range(B):
-            per_angle[u] += masses[b] * gravity * RDx[b, u]
-    _g_matvec(Gf, rows_T, per_angle, False)
-
-    fractions = masses / mass
-    com_x, gain = np.empty((N, T)), np.empty((N, T))
-    _g_combine(com_x, fractions, px[:B])
-    gain_rows = np.empty((1, N, T))
-    _g_matvec(gain_rows, momentum_row.reshape(1, n), Ms, False)
-    gain[:, :] = gain_rows[0]
-    com_rate_z = np.empty((N, T))
-    _g_combine(com_rate_z, fractions, vz[:B])
+    com_x, gain, com_rate_z = np.empty((N, T)), np.empty((N, T)), np.empty((N, T))
     body_v, body_c = np.empty((2, N, T)), np.empty((2, N, T))
-    _g_combine(body_v[0], masses, vx[:B])
-    _g_combine(body_v[1], masses, vz[:B])
-    _g_combine(body_c[0], masses, kx[:B])
-    _g_combine(body_c[1], masses, kz[:B])
+    foot, swing_rate = np.empty((2, N, T)), np.empty((2, N, T))
+    for i0 in range(0, N, BLOCK):
+        i1 = min(i0 + BLOCK, N)
+        C = i1 - i0
+        block_out = (
+            np.empty((n, C, T)), np.empty((n, C, T)), np.empty((n, C, T)),
+            np.empty((C, T)), np.empty((C, T)), np.empty((C, T)),
+            np.empty((2, C, T)), np.empty((2, C, T)), np.empty((2, C, T)),
+            np.empty((2, C, T)),
+        )  # fmt: skip
+        _geometry(
+            np.ascontiguousarray(q[:, i0:i1]), np.ascontiguousarray(sig[:, i0:i1]),
+            np.ascontiguousarray(sig2[:, i0:i1]), rows, offsets, Dx, Dz, masses, rot,
+            momentum_row, gravity, mass, block_out,
+        )  # fmt: skip
+        Ms[:, i0:i1] = block_out[0]
+        K[:, i0:i1] = block_out[1]
+        Gf[:, i0:i1] = block_out[2]
+        com_x[i0:i1] = block_out[3]
+        gain[i0:i1] = block_out[4]
+        com_rate_z[i0:i1] = block_out[5]
+        body_v[:, i0:i1] = block_out[6]
+        body_c[:, i0:i1] = block_out[7]
+        foot[:, i0:i1] = block_out[8]
+        swing_rate[:, i0:i1] = block_out[9]
 
     # zero dynamics: V0, f_theta, delta0, the fixed point, L1, theta_dot, time
     integrand = np.empty((N, T))
@@ -511,7 +565,7 @@ def orbit_duals(
         else:
             f_theta[i, 0] = 1.0 / TINY
     step = np.empty(T)
-    step[:] = px[P - 1, N - 1]
+    step[:] = foot[0, N - 1]
     tmp = np.empty(T)
     delta0 = np.empty(T)
     _mul(tmp, step, com_rate_z[N - 1])
@@ -615,8 +669,8 @@ def orbit_duals(
         _g_mul(ground_force[r], body_c[r], rate_sq1, 1.0, True)
     for i in range(N):
         ground_force[1, i, 0] += weight
-    _g_mul(swing_velocity[0], vx[P - 1], theta_dot, 1.0, False)
-    _g_mul(swing_velocity[1], vz[P - 1], theta_dot, 1.0, False)
+    _g_mul(swing_velocity[0], swing_rate[0], theta_dot, 1.0, False)
+    _g_mul(swing_velocity[1], swing_rate[1], theta_dot, 1.0, False)
 
     # consumed energy: positive part of c_stat u^2 + u dq_J over time, crossings exact
     consumed = np.zeros(T)
@@ -657,9 +711,6 @@ def orbit_duals(
         q_end[j] = q[j, N - 1]
         dq_end[j] = dq[j, N - 1]
     _, impulse = _impact(q_end, dq_end, rows, offsets, Dx, Dz, masses, rot, mass, swap)
-    foot = np.empty((2, N, T))
-    foot[0] = px[P - 1]
-    foot[1] = pz[P - 1]
     scalars = np.empty((6, T))
     scalars[0] = span
     scalars[1] = floquet

@@ -26,7 +26,7 @@ the link rates ``A sigma``.
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from typing import Any
 
 import numpy as np
@@ -115,6 +115,49 @@ class PhysicsParameters:
     damping: Any
     c_stat: Any
     mu0: Any
+
+
+@dataclass(frozen=True)
+class ConstraintInputs:
+    """The orbit quantities the cost and the constraints read, for G gaits.
+
+    Produced by the numpy or JAX program (:func:`constraint_inputs` of :func:`orbit`) and by
+    the compiled kernel (:mod:`hzd.orbit_kernel`, values and derivatives alike). Shapes:
+    (G,) for scalars, (G, N, ...) along the step.
+
+    Attributes:
+        q: Stance coordinates (G, N, n) [rad].
+        time: t(theta) (Eq. 65), (G, N) [s].
+        ground_force: F1 ground-on-robot (x, z) (Eq. 17), (G, N, 2) [N].
+        swing_foot: Foot 2 relative to foot 1 (x, z), (G, N, 2) [m].
+        swing_velocity: Its velocity, (G, N, 2) [m/s].
+        L1_squared: (L1)^2 along the step (Eq. 63), (G, N) [kg^2 m^4/s^2].
+        momentum_gain: (M sigma)_theta, ``L1 = gain dtheta/dt``, (G, N) [kg m^2].
+        impulse: Impact impulse at foot 2, ground-on-robot (Eq. 24), (G, 2) [N s].
+        span: theta- - theta+ [rad]; floquet: delta0^2 (Eq. 70); V0_minus: V0(theta-)
+            (Eq. 64); delta0: Eq. 67; consumed: electric energy per step (Eq. 75) [J];
+            step_length: r2x(theta-) [m].
+    """
+
+    q: Any
+    time: Any
+    ground_force: Any
+    swing_foot: Any
+    swing_velocity: Any
+    L1_squared: Any
+    momentum_gain: Any
+    impulse: Any
+    span: Any
+    floquet: Any
+    V0_minus: Any
+    delta0: Any
+    consumed: Any
+    step_length: Any
+
+
+def constraint_inputs(a: Arrays) -> ConstraintInputs:
+    """The :class:`ConstraintInputs` part of the arrays of :func:`orbit`."""
+    return ConstraintInputs(**{f.name: a[f.name] for f in fields(ConstraintInputs)})
 
 
 # ----------------------------------------------------------------- kinematics

@@ -87,6 +87,9 @@ class GaitOptimizationResult:
         iterations: Solver iterations (summed over starts).
         evaluations: Gait evaluations (including finite differences).
         wall_time: Seconds spent.
+        physics_gradient: d c_T* / d (springs, damping) at the returned optimum (envelope
+            theorem, :meth:`optim.gait_problem.GaitProblem.physics_gradient`); None when
+            no feasible gait was found.
     """
 
     success: bool
@@ -97,6 +100,7 @@ class GaitOptimizationResult:
     iterations: int = 0
     evaluations: int = 0
     wall_time: float = 0.0
+    physics_gradient: np.ndarray | None = field(default=None, repr=False)
 
     @property
     def cost_of_transport(self) -> float:
@@ -200,7 +204,8 @@ def optimize_gait(
         value = evaluation.cost_of_transport if feasible else evaluation.max_violation()
         score = (not feasible, value)
         if best is None or score < best[0]:
-            best = (score, candidate, evaluation, str(result.message))
+            gradient = problem.physics_gradient(candidate.free_vector()) if feasible else None
+            best = (score, candidate, evaluation, str(result.message), gradient)
         return feasible
 
     # the warm start first; the built-in guess only when it fails
@@ -211,7 +216,7 @@ def optimize_gait(
         noise = rng.normal(0.0, 0.03, problem.n_variables)
         attempt(problem.parameters(best[1].free_vector() + noise))
     assert best is not None
-    (infeasible, _), params, evaluation, message = best
+    (infeasible, _), params, evaluation, message, gradient = best
     if infeasible:
         violated = ", ".join(
             f"{k} = {v:.3g}" for k, v in evaluation.violations(options.tol_con).items()
@@ -226,4 +231,5 @@ def optimize_gait(
         iterations=iterations,
         evaluations=problem.evaluations + (search.evaluations if coarse else 0),
         wall_time=time.perf_counter() - start_time,
+        physics_gradient=gradient,
     )

@@ -188,3 +188,19 @@ class GaitProblem:
                 np.nan_to_num(inequality),
             )
         return self._derivatives[key]
+
+    def physics_gradient(self, x: np.ndarray) -> np.ndarray:
+        """d c_T* / d (springs, damping) at a solution x (envelope theorem).
+
+        At a local optimum the derivative of the optimal c_T with respect to a parameter of
+        the problem is that of the Lagrangian at the solution. Springs and damping change
+        only the motor torques: the zero dynamics, the ground forces, the impact and every
+        other constraint do not depend on them (asserted in the tests), so the multiplier
+        terms vanish and the derivative is the partial derivative of c_T at the gait.
+
+        Returns:
+            Shape (5 C + 1,): with respect to each coupling's (k+, k-, nu+, nu-, phi_0),
+            then the damping (:func:`hzd.gait_program.physics_vector`).
+        """
+        _, jac = self.program.jacobian(np.asarray(x, dtype=float), self.target_speed, "physics")
+        return np.nan_to_num(jac.cost_of_transport)

@@ -39,7 +39,7 @@ def initial_guess(evaluator: GaitEvaluator, speed: float, iterations: int = 30) 
 def _tuned_lean(
     evaluator: GaitEvaluator, speed: float, step_length: float, iterations: int
 ) -> GaitParameters:
-    leg = evaluator._leg_length()
+    leg = evaluator.leg_length
     half = math.asin(min(step_length / (2.0 * leg), 0.9))
     degree = evaluator.degree
 

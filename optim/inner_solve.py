@@ -58,6 +58,7 @@ class InnerResult:
         metrics: Evaluation metrics of the gait.
         message: Solver or verification message.
         wall_time: Seconds.
+        beta_gradient: d c_T* / d beta at the gait (envelope theorem), empty when failed.
     """
 
     key: str
@@ -71,6 +72,7 @@ class InnerResult:
     metrics: dict[str, Any] = field(default_factory=dict)
     message: str = ""
     wall_time: float = 0.0
+    beta_gradient: tuple[float, ...] = ()
 
     def to_dict(self) -> dict[str, Any]:
         """JSON form (inf written as null)."""
@@ -86,6 +88,7 @@ class InnerResult:
             "metrics": self.metrics,
             "message": self.message,
             "wall_time": self.wall_time,
+            "beta_gradient": list(self.beta_gradient),
         }
 
     @classmethod
@@ -104,6 +107,7 @@ class InnerResult:
             metrics=data.get("metrics", {}),
             message=data.get("message", ""),
             wall_time=data.get("wall_time", 0.0),
+            beta_gradient=tuple(data.get("beta_gradient", ())),
         )
 
     def params(self) -> GaitParameters:
@@ -112,7 +116,7 @@ class InnerResult:
 
     def gait_case(self, settings: RunSettings, topology: str) -> GaitCase:
         """This gait with its robot and springs, ready to evaluate, simulate or save."""
-        couplings = get_topology(topology).couplings(np.array(self.beta))
+        couplings = get_topology(topology).couplings(np.array(self.beta), settings.trunk_leg_sides)
         return GaitCase(
             settings.robot,
             cached_biped(settings.robot),
@@ -154,7 +158,8 @@ def solve_inner(task: InnerTask) -> InnerResult:
     """Run one inner optimization (the function workers execute)."""
     start = time.perf_counter()
     topology = get_topology(task.topology)
-    evaluator = task.settings.evaluator(topology.couplings(np.array(task.beta)))
+    couplings = topology.couplings(np.array(task.beta), task.settings.trunk_leg_sides)
+    evaluator = task.settings.evaluator(couplings)
     initial = None
     if task.warm_start is not None:
         alpha, theta_minus, theta_plus = task.warm_start
@@ -164,6 +169,10 @@ def solve_inner(task: InnerTask) -> InnerResult:
     kept = {k: metrics[k] for k in _METRICS}
     kept["mean_trunk_angle"] = float(np.mean(result.evaluation.q[:, -1]))
     kept["max_scaled_violation"] = metrics["max_scaled_violation"]
+    gradient: tuple[float, ...] = ()
+    if result.physics_gradient is not None and len(task.beta):
+        jacobian = topology.physics_jacobian(np.array(task.beta), task.settings.trunk_leg_sides)
+        gradient = tuple(float(g) for g in result.physics_gradient[:-1] @ jacobian)
     return InnerResult(
         key=task.key,
         success=result.success,
@@ -176,6 +185,7 @@ def solve_inner(task: InnerTask) -> InnerResult:
         metrics=kept,
         message=result.message,
         wall_time=time.perf_counter() - start,
+        beta_gradient=gradient,
     )
 
 

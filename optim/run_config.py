@@ -31,7 +31,8 @@ import tomllib
 from optim.exceptions import ConfigError
 from optim.gait_optimizer import OptimizerOptions
 from optim.run_settings import PAPER_SPEEDS, RunSettings, validate_speeds
-from optim.spring_topologies import get_topology
+from optim.spring_optimizer import SEARCHES
+from optim.spring_topologies import TRUNK_LEG_SIDES, get_topology
 
 _OPTIMIZER_KEYS = {f.name for f in fields(OptimizerOptions)}
 
@@ -57,6 +58,10 @@ class RunConfig:
         out: Output path (file for ``optimize``, folder otherwise).
         resume: Continue from the checkpoint in ``out``.
         optimizer: Single-speed optimizer options.
+        trunk_leg_sides: Reading of the one-sided trunk-leg parameters, see
+            :class:`RunSettings`.
+        search: Outer search over the springs, ``"global"`` or ``"pattern"``
+            (:func:`optim.spring_optimizer.optimize_springs`).
     """
 
     robot: str = "bauer2015"
@@ -78,9 +83,13 @@ class RunConfig:
     out: str | None = None
     resume: bool = False
     optimizer: OptimizerOptions = field(default_factory=OptimizerOptions)
+    trunk_leg_sides: str = TRUNK_LEG_SIDES[0]
+    search: str = "global"
 
     def __post_init__(self) -> None:
         topology = get_topology(self.topology)
+        if self.search not in SEARCHES:
+            raise ConfigError("search", self.search, f"one of {SEARCHES}", SEARCHES)
         unknown = sorted(set(self.beta) - set(topology.parameters))
         if unknown:
             raise ConfigError(
@@ -125,6 +134,7 @@ class RunConfig:
             self.n_theta,
             self.degree,
             self.optimizer,
+            self.trunk_leg_sides,
         )
 
     def beta_vector(self) -> np.ndarray:

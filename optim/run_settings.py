@@ -9,6 +9,7 @@ from typing import Any
 from hzd import GaitEvaluator, ModelSettings
 from optim.exceptions import ConfigError
 from optim.gait_optimizer import OptimizerOptions
+from optim.spring_topologies import TRUNK_LEG_SIDES
 from robot import C_STAT_BAUER2015, ElasticCoupling, load_biped
 
 #: Midpoints of the 10 subintervals of [0.3, 2.3] m/s (Sec. 3.2).
@@ -28,6 +29,8 @@ class RunSettings:
         n_theta: Quadrature samples.
         degree: Bezier degree n_alpha.
         optimizer: Single-speed optimizer options.
+        trunk_leg_sides: Which side of phi_0 the paper's k+/nu+ of a trunk-leg coupling
+            act on (:data:`optim.spring_topologies.TRUNK_LEG_SIDES`).
     """
 
     robot: str = "bauer2015"
@@ -37,8 +40,16 @@ class RunSettings:
     n_theta: int = 401
     degree: int = 11
     optimizer: OptimizerOptions = field(default_factory=OptimizerOptions)
+    trunk_leg_sides: str = TRUNK_LEG_SIDES[0]
 
     def __post_init__(self) -> None:
+        if self.trunk_leg_sides not in TRUNK_LEG_SIDES:
+            raise ConfigError(
+                "trunk_leg_sides",
+                self.trunk_leg_sides,
+                f"one of {TRUNK_LEG_SIDES}",
+                TRUNK_LEG_SIDES,
+            )
         for name in ("damping", "c_stat"):
             value = getattr(self, name)
             if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):

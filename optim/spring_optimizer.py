@@ -18,8 +18,9 @@ from typing import Any
 import numpy as np
 
 from optim.checkpoint import Checkpoint
-from optim.exceptions import UnreachableSpeedError
+from optim.exceptions import ConfigError, UnreachableSpeedError
 from optim.executors import InlineExecutor, as_completed
+from optim.global_search import GlobalSearchOptions, global_search
 from optim.inner_solve import InnerResult, InnerTask, solve_inner
 from optim.pattern_search import pattern_search
 from optim.run_settings import PAPER_SPEEDS, RunSettings
@@ -214,6 +215,22 @@ def mean_cost(gaits: SpeedResults) -> float:
     return float(np.mean(costs))
 
 
+def mean_cost_and_gradient(gaits: SpeedResults) -> tuple[float, np.ndarray | None]:
+    """Mean c_T and its exact derivative in beta (None when a speed failed)."""
+    value = mean_cost(gaits)
+    gradients = [r.beta_gradient for r in gaits.values()]
+    if not np.isfinite(value) or any(len(g) == 0 for g in gradients):
+        return value, None
+    return value, np.mean(np.array(gradients, dtype=float), axis=0)
+
+
+#: Outer searches: global (space-filling starts + gradient polish, default) or the paper's
+#: pattern search.
+SEARCHES = ("global", "pattern")
+#: The global search screens its starts on every third speed of the grid.
+SCREEN_EVERY = 3
+
+
 def optimize_springs(
     topology: Topology,
     settings: RunSettings | None = None,
@@ -226,6 +243,8 @@ def optimize_springs(
     checkpoint: Checkpoint | None = None,
     progress: Callable[[str], None] | None = None,
     speed_continuation: bool = True,
+    search: str = "global",
+    global_options: GlobalSearchOptions | None = None,
 ) -> SpringOptimizationResult:
     """Optimize the spring parameters of a topology for the mean c_T over speeds.
 
@@ -242,6 +261,10 @@ def optimize_springs(
         progress: Status callback.
         speed_continuation: Improve the gaits of the starting beta and of the best beta by
             continuation over neighbouring speeds (:meth:`SpeedGrid.continue_over_speeds`).
+        search: ``"global"`` (:func:`optim.global_search.global_search`, then the pattern
+            search from its best point) or ``"pattern"`` (the paper's pattern search from
+            beta0 only).
+        global_options: Starts, polishes and evaluation limit of the global search.
 
     Returns:
         The best beta, its gaits and mean c_T; ``success`` only when every speed's gait
@@ -285,15 +308,31 @@ def optimize_springs(
                 f"mesh {step:.2e}"
             )
 
+    if search not in SEARCHES:
+        raise ConfigError("search", search, f"one of {SEARCHES}", SEARCHES)
+    prefix = ""
+    if len(beta) and search == "global":
+        screening = tuple(sorted(speeds))[::SCREEN_EVERY]
+        screen_grid = SpeedGrid(topology, settings, screening, executor, grid.checkpoint, progress)
+        found, seen = global_search(
+            topology, grid.solve, screen_grid.solve, mean_cost_and_gradient,
+            grid.continue_over_speeds, beta, current["gaits"], global_options, progress,
+        )  # fmt: skip
+        grid.solved += screen_grid.solved
+        grid.resumed += screen_grid.resumed
+        centers.update(seen)
+        beta = found.beta
+        current["gaits"] = centers[key(beta)]
+        prefix = found.message + "; then "
     if len(beta):
-        search = pattern_search(
+        pattern = pattern_search(
             objective, beta, topology.lower, topology.upper, mesh, tol_mesh, max_polls, accept
         )
         best, history, converged, message = (
-            search.x,
-            search.history,
-            search.success,
-            search.message,
+            pattern.x,
+            pattern.history,
+            pattern.success,
+            prefix + "pattern search: " + pattern.message,
         )
     else:
         best, converged, message = beta, True, "no spring parameters: speeds solved once"

@@ -26,6 +26,10 @@ PARAMETER_BOUNDS: dict[str, tuple[float, float]] = {
     "nu_tl_plus": (0.5, 12.0),
     "nu_tl_minus": (0.5, 12.0),
 }
+#: Readings of the sides of the paper's one-sided trunk-leg parameters (see
+#: :meth:`Topology.couplings`); the first is the default.
+TRUNK_LEG_SIDES = ("swapped", "printed")
+
 #: Generic starting values of the structure optimization (not the paper's optima).
 PARAMETER_START: dict[str, float] = {
     "k_ll": 500.0,
@@ -86,10 +90,24 @@ class Topology:
                 raise ConfigError(name, float(value), f"a value in [{lo:g}, {hi:g}]")
         return beta
 
-    def couplings(self, beta: np.ndarray) -> tuple[ElasticCoupling, ...]:
-        """The elastic couplings of this topology for parameters beta."""
+    def couplings(
+        self, beta: np.ndarray, trunk_leg_sides: str = "swapped"
+    ) -> tuple[ElasticCoupling, ...]:
+        """The elastic couplings of this topology for parameters beta.
+
+        Args:
+            beta: Parameters in the order of :attr:`parameters`.
+            trunk_leg_sides: ``"swapped"`` (default): the paper's k+/nu+ of a trunk-leg
+                coupling act below its rest angle and k-/nu- above it, the reading that
+                reproduces the paper's one-sided rows (README, Results); ``"printed"``:
+                Eq. 37 as printed, k+/nu+ for phi >= phi_0.
+        """
+        if trunk_leg_sides not in TRUNK_LEG_SIDES:
+            raise ConfigError(
+                "trunk_leg_sides", trunk_leg_sides, f"one of {TRUNK_LEG_SIDES}", TRUNK_LEG_SIDES
+            )
         b = dict(zip(self.parameters, np.asarray(beta, dtype=float).tolist(), strict=True))
-        out = []
+        out: list[ElasticCoupling] = []
         if "k_ll" in b:
             nu = b.get("nu_ll", 1.0)
             out.append(ElasticCoupling("leg_leg", PowerLawSpring.symmetric(b["k_ll"], nu)))
@@ -98,9 +116,44 @@ class Topology:
             k_minus = b.get("k_tl_minus", b.get("k_tl", 0.0))
             nu_plus = b.get("nu_tl_plus", b.get("nu_tl", 1.0))
             nu_minus = b.get("nu_tl_minus", b.get("nu_tl", 1.0))
+            if trunk_leg_sides == "swapped":
+                k_plus, k_minus, nu_plus, nu_minus = k_minus, k_plus, nu_minus, nu_plus
             spring = PowerLawSpring(k_plus, k_minus, nu_plus, nu_minus, b["phi0_tl"])
             out.append(ElasticCoupling("trunk_leg", spring))
         return tuple(out)
+
+    def physics_jacobian(self, beta: np.ndarray, trunk_leg_sides: str = "swapped") -> np.ndarray:
+        """d (springs' k+, k-, nu+, nu-, phi_0 per coupling) / d beta, shape (5 C, len(beta)).
+
+        The map from beta to the spring laws is linear (a selection, with the side reading
+        fixed), so differences of unit steps are exact.
+        """
+        beta = np.asarray(beta, dtype=float)
+        base = _spring_vector(self.couplings(beta, trunk_leg_sides))
+        columns = []
+        for i in range(len(beta)):
+            step = beta.copy()
+            step[i] += 1.0
+            columns.append(_spring_vector(self.couplings(step, trunk_leg_sides)) - base)
+        return np.array(columns).T.reshape(len(base), len(beta))
+
+
+def _spring_vector(couplings: tuple[ElasticCoupling, ...]) -> np.ndarray:
+    """Each coupling's (k+, k-, nu+, nu-, phi_0), concatenated."""
+    return np.array(
+        [
+            value
+            for c in couplings
+            for value in (
+                c.spring.k_plus,
+                c.spring.k_minus,
+                c.spring.nu_plus,
+                c.spring.nu_minus,
+                c.spring.rest_angle,
+            )
+        ],
+        dtype=float,
+    )
 
 
 def _tl(phi0: float) -> float:

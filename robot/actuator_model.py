@@ -19,19 +19,13 @@ class ActuatorModel:
 
     Attributes:
         c_stat: Coefficient of static electric power ``R_A / (k_T i_T)^2`` [W/(N m)^2].
-        transmission_ratio: i_T [-] (informative; its effect is inside c_stat and d_J).
     """
 
     c_stat: float = C_STAT_BAUER2015
-    transmission_ratio: float = 30.0
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.c_stat) and self.c_stat >= 0):
             raise InvalidParameterError("c_stat", self.c_stat, "finite and >= 0 [W/(N m)^2]")
-        if not (math.isfinite(self.transmission_ratio) and self.transmission_ratio > 0):
-            raise InvalidParameterError(
-                "transmission_ratio", self.transmission_ratio, "finite and > 0"
-            )
 
     def electric_power(self, u: np.ndarray, dq: np.ndarray) -> np.ndarray:
         """Electric power input ``c_stat u^2 + u dq`` of each actuator (Eq. 43) [W].

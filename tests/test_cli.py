@@ -6,6 +6,7 @@ import json
 import subprocess
 import sys
 
+import pytest
 from gait_checks import assert_gaits_verified
 
 from biped.cli import main
@@ -48,3 +49,18 @@ def test_demo_writes_summary(tmp_path, capsys):
     assert assert_gaits_verified(tmp_path / "gaits", simulated=True) == 20
     data = json.loads((tmp_path / "robot.json").read_text())
     assert data["consistency"]["success"] is True
+
+
+def test_version_help_and_one_line_argument_errors(capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        main(["--version"])
+    assert exit_info.value.code == 0
+    assert capsys.readouterr().out.startswith("biped (hzdwalk) ")
+    assert main([]) == 0  # no command: the help, not an error
+    assert "COMMAND" in capsys.readouterr().out
+    with pytest.raises(SystemExit) as exit_info:
+        main(["optimize", "--speed", "fast"])
+    assert exit_info.value.code == 2
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1 and err[0].startswith("biped: error: argument --speed"), err
+    assert "'fast'" in err[0] and "--help" in err[0]

@@ -33,7 +33,13 @@ def test_worker_killed_mid_sweep(tmp_path):
     start = np.array([600.0])
     reference_path = tmp_path / "inline.jsonl"
     reference = optimize_springs(
-        topology, FAST, SPEEDS, start, checkpoint=Checkpoint(reference_path, {}), **SEARCH
+        topology,
+        FAST,
+        SPEEDS,
+        start,
+        checkpoint=Checkpoint(reference_path, {}),
+        **SEARCH,
+        search="pattern",
     )
     path = tmp_path / "dask.jsonl"
     with (
@@ -61,6 +67,7 @@ def test_worker_killed_mid_sweep(tmp_path):
             checkpoint=Checkpoint(path, {}),
             progress=kill_one_worker,
             **SEARCH,
+            search="pattern",
         )
         restarted = sorted(client.run(os.getpid).values())
     assert killed, "the worker was never killed"

@@ -27,6 +27,7 @@ speeds = [0.8, 1.2]
 n_theta = 101
 tol_mesh = 0.03
 mesh = 0.1
+search = "pattern"
 workers = {workers}
 [beta]
 k_ll = 600.0

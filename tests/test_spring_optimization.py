@@ -48,9 +48,12 @@ def test_pattern_search_respects_bounds_and_tolerance():
 
 def test_topologies_of_table3():
     assert len(TOPOLOGIES) == 11
-    couplings = get_topology("2nlin-ll+tl").couplings(np.array([800, 1.0, 0.7, 15, 3e4, 11, 2]))
+    beta = np.array([800, 1.0, 0.7, 15, 3e4, 11, 2])
+    couplings = get_topology("2nlin-ll+tl").couplings(beta, "printed")
     assert [c.kind for c in couplings] == ["leg_leg", "trunk_leg"]
     assert couplings[1].spring.k_minus == 3e4 and couplings[1].spring.nu_plus == 11
+    swapped = get_topology("2nlin-ll+tl").couplings(beta)  # the default reading
+    assert swapped[1].spring.k_plus == 3e4 and swapped[1].spring.nu_minus == 11
     with pytest.raises(ConfigError, match="did you mean 'lin-ll'"):
         get_topology("lin_ll")
     with pytest.raises(ConfigError, match="k_ll"):
@@ -101,7 +104,13 @@ def test_nested_rows_start_at_the_smaller_rows_optimum():
 @pytest.fixture(scope="module")
 def uninterrupted():
     return optimize_springs(
-        get_topology("lin-ll"), FAST, SPEEDS, np.array([600.0]), tol_mesh=0.03, mesh=0.1
+        get_topology("lin-ll"),
+        FAST,
+        SPEEDS,
+        np.array([600.0]),
+        tol_mesh=0.03,
+        mesh=0.1,
+        search="pattern",
     )
 
 
@@ -137,6 +146,7 @@ def test_resume_redoes_no_finished_solve(tmp_path, uninterrupted):
             mesh=0.1,
             checkpoint=Checkpoint(path, identity),
             progress=stop_after_five,
+            search="pattern",
         )
     lines = path.read_text().splitlines()
     assert len(lines) == 1 + 5  # identity + five finished solves, written through
@@ -154,6 +164,7 @@ def test_resume_redoes_no_finished_solve(tmp_path, uninterrupted):
         tol_mesh=0.03,
         mesh=0.1,
         checkpoint=resumed_checkpoint,
+        search="pattern",
     )
     assert resumed.resumed_solves == 5
     assert resumed.inner_solves + 5 == uninterrupted.inner_solves

@@ -22,7 +22,13 @@ def results_folder(tmp_path_factory):
     folder = tmp_path_factory.mktemp("results")
     for name, beta in (("none", []), ("lin-ll", [900.0])):
         result = optimize_springs(
-            get_topology(name), SETTINGS, (0.6, 1.0, 1.4), np.array(beta), tol_mesh=0.5, mesh=0.25
+            get_topology(name),
+            SETTINGS,
+            (0.6, 1.0, 1.4),
+            np.array(beta),
+            tol_mesh=0.5,
+            mesh=0.25,
+            search="pattern",
         )
         data = result.to_dict()
         data["settings"] = {"settings": SETTINGS.to_dict()}

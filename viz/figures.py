@@ -9,7 +9,6 @@ the gaits through :mod:`hzd` (forward kinematics of the stored orbit).
 from __future__ import annotations
 
 import json
-import math
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -18,6 +17,7 @@ import numpy as np
 import pinocchio as pin
 
 from hzd import write_text_atomic
+from hzd.pendulum_impact import pendulum_impact_loss
 
 LABELS = {"none": "w/o spring", "lin-ll": "lin. l_l spring"}
 
@@ -146,21 +146,9 @@ def impact_figure(results):
         for gait in (g for g in data["speeds"] if g["success"]):
             case = _case(data, gait)
             e = case.evaluate()
-            biped = case.biped
-            v_full = biped.full_velocity(e.q[-1], e.dq[-1])
-            hip_speed = math.hypot(v_full[biped.base_x_index], v_full[biped.base_z_index])
-            d = biped.description
-            psi = abs(
-                float(np.dot(d.theta, e.q[-1])) - float(np.dot(d.theta, e.q[-1][list(d.swap)]))
-            )
-            leg = math.hypot(
-                *biped.frame_position(np.zeros(biped.model.nq), biped.foot_frame_ids[0])
-            )
             speeds.append(gait["speed"])
             multibody.append(e.e_imp)
-            pendulum.append(
-                hip_speed**2 / (2 * biped.gravity * leg) * math.sin(psi) * math.cos(psi / 2)
-            )
+            pendulum.append(pendulum_impact_loss(case.biped, e.q[-1], e.dq[-1]))
         ax.plot(speeds, multibody, "-o", ms=3, label=f"multibody, {LABELS[row]}")
         ax.plot(
             speeds,

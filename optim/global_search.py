@@ -1,0 +1,201 @@
+"""Global search over the springs: space-filling starts, then gradient polish.
+
+The mean c_T over the speeds has several basins in beta (end stops, one-sided stops), so
+one local search from one start misses the paper's optima. This search
+
+1. screens space-filling starts (a scrambled Sobol sequence, seeded; stiffnesses sampled
+   on a log scale, since the optima range from 1 to 4e4 N m/rad) on a subset of the
+   speeds, each speed warm-started from the start's gaits;
+2. solves the best few at every speed and improves their motions by continuation over
+   the speeds (an end stop is
+   used by a gait only if its motion is shaped for it; continuation carries such a motion
+   from the speeds that found it to the others), and re-ranks them;
+3. optionally polishes the best with L-BFGS-B in parameters scaled to [0, 1], using the
+   exact derivative of the mean c_T: by the envelope theorem the derivative of each speed's
+   optimal c_T is the partial derivative at its optimal gait
+   (:meth:`optim.gait_problem.GaitProblem.physics_gradient`); along a path every speed is
+   warm-started from the previous point's gait (continuation along beta).
+
+The caller then runs the pattern search from the best point.
+
+Every inner solve goes through the :class:`optim.spring_optimizer.SpeedGrid`, so it is
+checkpointed and runs on the executor; a resumed run repeats the same path from the stored
+solves.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass, field
+from typing import Any
+
+import numpy as np
+from scipy.optimize import minimize
+from scipy.stats import qmc
+
+from optim.spring_topologies import Topology
+
+#: Value standing in for a beta at which some speed has no verified gait.
+FAILED_VALUE = 1.0
+
+
+@dataclass(frozen=True)
+class GlobalSearchOptions:
+    """Settings of :func:`global_search`.
+
+    Attributes:
+        starts: Space-filling starts screened besides the given start (on the screening
+            speeds).
+        continued: How many of the best screened points get speed continuation.
+        polish: How many of the best points are then polished by L-BFGS-B (0: none; the
+            pattern search that follows does the local work, README: Results).
+        evaluations: Limit on mean-c_T evaluations of each polish.
+        seed: Seed of the Sobol scrambling.
+    """
+
+    starts: int = 64
+    continued: int = 3
+    polish: int = 0
+    evaluations: int = 30
+    seed: int = 0
+
+
+@dataclass
+class GlobalSearchResult:
+    """Outcome of :func:`global_search`.
+
+    Attributes:
+        beta: Best spring parameters found.
+        value: Its mean c_T.
+        history: ``(beta, mean c_T, stage)`` of every evaluated point in order.
+        message: What was done.
+    """
+
+    beta: np.ndarray
+    value: float
+    history: list[tuple[list[float], float, str]] = field(default_factory=list)
+    message: str = ""
+
+
+def space_filling_starts(topology: Topology, count: int, seed: int) -> np.ndarray:
+    """``count`` starts in the parameter box, shape (count, d).
+
+    Stiffnesses are log-uniform on [1, upper] N m/rad (clipped to the box), the other
+    parameters uniform over their bounds.
+    """
+    d = len(topology.parameters)
+    if count <= 0 or d == 0:
+        return np.zeros((0, d))
+    unit = qmc.Sobol(d, scramble=True, seed=seed).random(count)
+    lower, upper = topology.lower, topology.upper
+    points = lower + unit * (upper - lower)
+    for i, name in enumerate(topology.parameters):
+        if name.startswith("k_"):
+            low = max(lower[i], 1.0)
+            points[:, i] = np.clip(low * (upper[i] / low) ** unit[:, i], lower[i], upper[i])
+    return points
+
+
+def global_search(
+    topology: Topology,
+    evaluate: Callable[[list[np.ndarray], Any], list[Any]],
+    screen: Callable[[list[np.ndarray], Any], list[Any]],
+    mean_and_gradient: Callable[[Any], tuple[float, np.ndarray | None]],
+    improve: Callable[[np.ndarray, Any], Any],
+    start: np.ndarray,
+    start_gaits: Any,
+    options: GlobalSearchOptions | None = None,
+    progress: Callable[[str], None] | None = None,
+) -> tuple[GlobalSearchResult, dict[tuple[float, ...], Any]]:
+    """Minimize the mean c_T over beta from several starts.
+
+    Args:
+        topology: The spring topology (its bounds).
+        evaluate: ``(betas, warm gaits) -> gaits per beta`` (the speed grid's solve).
+        screen: The same on the screening speeds.
+        mean_and_gradient: ``gaits -> (mean c_T, d mean / d beta or None)``.
+        improve: ``(beta, gaits) -> better gaits`` (continuation over the speeds).
+        start: The given start (generic, or a nested row's optimum).
+        start_gaits: Its gaits (warm starts of the screening).
+        options: Numbers of starts and polishes, evaluation limit, seed.
+        progress: Status callback.
+
+    Returns:
+        The result and the gaits of every evaluated beta (by rounded key).
+    """
+    options = options or GlobalSearchOptions()
+    lower, upper = topology.lower, topology.upper
+    span = upper - lower
+    seen: dict[tuple[float, ...], Any] = {}
+    history: list[tuple[list[float], float, str]] = []
+
+    def key(beta: np.ndarray) -> tuple[float, ...]:
+        return tuple(np.round(np.asarray(beta, float), 9).tolist())
+
+    def record(beta: np.ndarray, gaits: Any, stage: str) -> float:
+        seen[key(beta)] = gaits
+        value, _ = mean_and_gradient(gaits)
+        history.append((np.asarray(beta, float).tolist(), value, stage))
+        if progress is not None:
+            progress(f"{topology.name}: {stage} {np.round(beta, 4).tolist()} mean c_T {value:.5f}")
+        return value
+
+    start = np.clip(np.asarray(start, float), lower, upper)
+    record(start, start_gaits, "start")
+    raw = space_filling_starts(topology, options.starts, options.seed)
+    candidates = [np.round(b, 9) for b in raw]
+    screening: dict[tuple[float, ...], float] = {}
+    if candidates:
+        for beta, gaits in zip(candidates, screen(candidates, start_gaits), strict=True):
+            screening[key(beta)] = mean_and_gradient(gaits)[0]
+        if progress is not None:
+            progress(
+                f"{topology.name}: screened {len(candidates)} starts, "
+                f"best {min(screening.values()):.5f}"
+            )
+    chosen = sorted(candidates, key=lambda b: screening[key(b)])[: options.continued]
+    if chosen:
+        for beta, gaits in zip(chosen, evaluate(chosen, start_gaits), strict=True):
+            record(beta, gaits, "full")
+
+    def value_of(beta: np.ndarray) -> float:
+        return mean_and_gradient(seen[key(beta)])[0]
+
+    for beta in [start, *chosen]:
+        record(beta, improve(beta, seen[key(beta)]), "continued")
+    screened = sorted([start, *chosen], key=value_of)
+    for rank, origin in enumerate(screened[: options.polish]):
+        path = {"gaits": seen[key(origin)]}
+
+        def fun(
+            u: np.ndarray, path: dict[str, Any] = path, stage: str = f"polish {rank}"
+        ) -> tuple[float, np.ndarray]:
+            beta = np.round(lower + np.clip(u, 0.0, 1.0) * span, 9)
+            gaits = seen.get(key(beta))
+            if gaits is None:
+                gaits = evaluate([beta], path["gaits"])[0]
+                record(beta, gaits, stage)
+            value, gradient = mean_and_gradient(gaits)
+            if not np.isfinite(value) or gradient is None:
+                return FAILED_VALUE, np.zeros_like(u)
+            path["gaits"] = gaits
+            return value, gradient * span
+
+        minimize(
+            fun,
+            (origin - lower) / span,
+            jac=True,
+            method="L-BFGS-B",
+            bounds=[(0.0, 1.0)] * len(origin),
+            options={"maxfun": options.evaluations, "ftol": 1e-7, "gtol": 1e-9},
+        )
+    best_key = min(seen, key=lambda k: mean_and_gradient(seen[k])[0])
+    best = np.array(best_key)
+    value = mean_and_gradient(seen[best_key])[0]
+    message = (
+        f"global search: {len(candidates)} space-filling starts screened, "
+        f"the best {len(chosen)} and the start solved at every speed and continued over "
+        f"the speeds, {min(options.polish, len(screened))} polished with exact gradients, "
+        f"{len(seen)} points evaluated"
+    )
+    return GlobalSearchResult(best, value, history, message), seen

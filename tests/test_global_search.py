@@ -1,0 +1,94 @@
+"""The global spring search, its space-filling starts, the exact beta-derivative of the
+optimal c_T (envelope theorem) and the trunk-leg side reading."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+
+from hzd import GaitEvaluator, ModelSettings
+from optim.gait_optimizer import OptimizerOptions, optimize_gait
+from optim.gait_problem import GaitProblem
+from optim.global_search import GlobalSearchOptions, space_filling_starts
+from optim.inner_solve import InnerTask, solve_inner
+from optim.run_settings import RunSettings
+from optim.spring_optimizer import optimize_springs
+from optim.spring_topologies import get_topology
+from robot import ElasticCoupling, PowerLawSpring
+
+FAST = RunSettings(n_theta=101, optimizer=OptimizerOptions(max_iterations=120))
+SPEEDS = (0.8, 1.2, 1.6)
+
+
+def test_space_filling_starts_fill_the_box_and_are_seeded():
+    topology = get_topology("2nlin-ll+tl")
+    points = space_filling_starts(topology, 32, seed=4)
+    assert points.shape == (32, len(topology.parameters))
+    assert np.all(points >= topology.lower) and np.all(points <= topology.upper)
+    assert_allclose(points, space_filling_starts(topology, 32, seed=4))
+    assert not np.allclose(points, space_filling_starts(topology, 32, seed=5))
+    k = points[:, topology.parameters.index("k_tl_minus")]
+    # log-uniform stiffness: about a quarter of the points below 15 N m/rad of 5e4
+    assert 0.1 < np.mean(k < 15.0) < 0.4, "stiffnesses spread over the decades"
+
+
+def test_springs_and_damping_leave_every_constraint_unchanged(biped):
+    """The premise of the envelope formula: only the torques depend on them."""
+    couplings = (
+        ElasticCoupling("leg_leg", PowerLawSpring.symmetric(700.0, 1.1)),
+        ElasticCoupling("trunk_leg", PowerLawSpring(40.0, 900.0, 1.3, 3.0, 0.3)),
+    )
+    evaluator = GaitEvaluator(biped, ModelSettings(couplings, damping=1.5))
+    result = optimize_gait(evaluator, 1.0)
+    _, jac = evaluator.program().jacobian(result.params.free_vector(), 1.0, "physics")
+    for name, rows in jac.rows.items():
+        assert np.abs(rows).max() == 0.0, f"{name} depends on the springs or damping"
+    assert np.abs(jac.cost_of_transport).max() > 0.0
+
+
+def test_beta_gradient_is_the_partial_derivative_of_c_t_at_the_gait():
+    topology = get_topology("lin-tl")
+    beta = np.array([0.25, 150.0])
+    task = InnerTask(FAST, topology.name, tuple(beta), 1.2)
+    result = solve_inner(task)
+    assert result.success, result.message
+    gradient = np.array(result.beta_gradient)
+    x = result.params().free_vector()
+    h = 1e-7
+    for i in range(len(beta)):
+        values = []
+        for sign in (1.0, -1.0):
+            b = beta.copy()
+            b[i] += sign * h * max(1.0, abs(beta[i]))
+            evaluator = FAST.evaluator(topology.couplings(b))
+            values.append(GaitProblem(evaluator, 1.2).program.values(x, 1.2).cost_of_transport)
+        step = 2 * h * max(1.0, abs(beta[i]))
+        assert_allclose(gradient[i], (values[0] - values[1])[0] / step, rtol=1e-5, atol=1e-12)
+
+
+def test_global_search_is_no_worse_than_the_pattern_search_from_the_start():
+    topology = get_topology("lin-ll")
+    common = dict(speeds=SPEEDS, beta0=np.array([150.0]), tol_mesh=0.02, mesh=0.1)
+    pattern = optimize_springs(topology, FAST, search="pattern", **common)
+    found = optimize_springs(
+        topology,
+        FAST,
+        search="global",
+        global_options=GlobalSearchOptions(starts=4, continued=2),
+        **common,
+    )
+    assert found.success, found.message
+    assert "4 space-filling starts screened" in found.message
+    assert found.mean_cost_of_transport <= pattern.mean_cost_of_transport * (1 + 1e-3)
+
+
+def test_trunk_leg_sides_reading():
+    topology = get_topology("2lin-tl")
+    beta = np.array([topology.paper_beta[p] for p in topology.parameters])
+    (swapped,) = topology.couplings(beta)  # default: the paper's k- acts above phi_0
+    (printed,) = topology.couplings(beta, "printed")
+    assert swapped.spring.k_plus == printed.spring.k_minus == 1820.0
+    assert swapped.spring.k_minus == printed.spring.k_plus == 61.8
+    with pytest.raises(Exception, match="trunk_leg_sides"):
+        topology.couplings(beta, "sideways")
