@@ -6,6 +6,7 @@ import argparse
 import json
 from typing import Any
 
+from biped.arguments import MAX_STEPS, integer_in, positive_number
 from hzd import GaitCase
 from hzd.gait_evaluation import CONSTRAINT_MEANING, EQUALITY_CONSTRAINTS
 from hzd.gait_verification import simulation_report
@@ -103,14 +104,21 @@ def add_commands(subparsers: argparse._SubParsersAction) -> None:
     evaluate.set_defaults(handler=run_evaluate)
     sim = subparsers.add_parser("simulate", help="full-order closed-loop simulation of a gait")
     sim.add_argument("gait", help="gait file (JSON)")
-    sim.add_argument("--steps", type=int, default=5, help="number of steps (default 5)")
+    sim.add_argument(
+        "--steps",
+        type=integer_in(1, MAX_STEPS),
+        default=5,
+        help=f"number of steps, 1..{MAX_STEPS} (default 5)",
+    )
     sim.add_argument(
         "--perturb",
         type=float,
         default=0.0,
         help="relative perturbation of L1 at the start, along the zero dynamics",
     )
-    sim.add_argument("--kp", type=float, default=400.0, help="K_P of Eq. 55 [1/s^2]")
-    sim.add_argument("--kd", type=float, default=40.0, help="K_D of Eq. 55 [1/s]")
+    sim.add_argument(
+        "--kp", type=positive_number, default=400.0, help="K_P of Eq. 55 [1/s^2] (400)"
+    )
+    sim.add_argument("--kd", type=positive_number, default=40.0, help="K_D of Eq. 55 [1/s] (40)")
     sim.add_argument("--json", action="store_true", help="print one JSON object")
     sim.set_defaults(handler=run_simulate)

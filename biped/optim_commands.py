@@ -11,6 +11,7 @@ from pathlib import Path
 from typing import Any
 
 from hzd import GaitCase, write_json_atomic
+from hzd.gait_file import check_output_path, failed_result_path
 from hzd.gait_program import DERIVATIVES
 from hzd.gait_verification import verification_record, verified
 from optim.checkpoint import Checkpoint
@@ -91,7 +92,7 @@ def run_optimize(args: argparse.Namespace) -> int:
         from optim.exceptions import ConfigError
 
         raise ConfigError("speed", None, "give --speed V [m/s] (or speed = V in the config)")
-    out = Path(config.out or args.out or "gait.json")
+    out = check_output_path(config.out or args.out or "gait.json")
     topology = get_topology(config.topology)
     beta = config.beta_vector()
     settings = config.settings()
@@ -104,6 +105,9 @@ def run_optimize(args: argparse.Namespace) -> int:
     )
     checks = verification_record(case, 0 if args.no_verify else 3)
     checks["optimizer"] = result.summary()
+    good = result.success and verified(checks)
+    if not good:  # never replaces a result: it goes beside it
+        out = failed_result_path(out)
     case.save(out, checks)
     verdict = "verified feasible" if result.success else "NOT feasible: " + result.message
     print(
@@ -118,7 +122,7 @@ def run_optimize(args: argparse.Namespace) -> int:
             f"{sim['relative_error_step_time']:.1e}, "
             f"L1- error {sim['relative_error_L1_minus']:.1e}"
         )
-    return 0 if result.success and verified(checks) else 1
+    return 0 if good else 1
 
 
 def spring_run(

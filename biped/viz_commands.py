@@ -7,6 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
+from biped.arguments import MAX_STEPS, integer_in
 from hzd import GaitCase, InvalidGaitError
 from robot import PlanarBiped, RobotError
 from viz import orbit_playback, show_html, simulation_playback
@@ -48,7 +49,12 @@ def add_commands(subparsers: argparse._SubParsersAction) -> None:
     """Register ``replay`` and ``show``."""
     replay = subparsers.add_parser("replay", help="animate a gait to a standalone HTML file")
     replay.add_argument("gait", help="gait file (JSON)")
-    replay.add_argument("--steps", type=int, default=4, help="consecutive steps (default 4)")
+    replay.add_argument(
+        "--steps",
+        type=integer_in(1, MAX_STEPS),
+        default=4,
+        help=f"consecutive steps, 1..{MAX_STEPS} (default 4)",
+    )
     replay.add_argument("--html", default="gait.html", help="output HTML file")
     replay.add_argument(
         "--from-simulation",

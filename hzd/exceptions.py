@@ -38,3 +38,17 @@ class GaitFileError(HzdError):
         self.reason = reason
         where = f" field {field!r}" if field else ""
         super().__init__(f"gait file {path!r}{where}: {reason}")
+
+
+class OutputPathError(HzdError):
+    """A result cannot be written where it was asked to go.
+
+    Attributes:
+        path: The output path.
+        reason: What is wrong and what is allowed.
+    """
+
+    def __init__(self, path: str, reason: str) -> None:
+        self.path = path
+        self.reason = reason
+        super().__init__(f"output {path!r}: {reason}")

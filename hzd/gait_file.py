@@ -28,7 +28,7 @@ from typing import Any, TextIO
 
 import numpy as np
 
-from hzd.exceptions import GaitFileError, HzdError
+from hzd.exceptions import GaitFileError, HzdError, OutputPathError
 from hzd.gait_evaluator import ModelSettings
 from hzd.gait_parameters import GaitParameters
 from robot import COUPLING_KINDS, ElasticCoupling, PowerLawSpring, RobotError
@@ -234,13 +234,43 @@ def gait_to_dict(
     return data
 
 
+def check_output_path(path: str | Path) -> Path:
+    """Refuse, before any work, an output that could not be written or must not be replaced.
+
+    Only regular files are replaced (never a device, FIFO or folder); the folder must be
+    creatable and writable.
+
+    Raises:
+        OutputPathError: The path names what it is not allowed to replace, or cannot be
+            written.
+    """
+    path = Path(path)
+    if path.exists() and not path.is_file():
+        kind = "a folder" if path.is_dir() else "not a regular file (device, FIFO, socket)"
+        raise OutputPathError(str(path), f"is {kind}; give a file path to write")
+    folder = path.parent
+    try:
+        folder.mkdir(parents=True, exist_ok=True)
+    except OSError as error:
+        raise OutputPathError(str(path), f"cannot create its folder ({error.strerror})") from None
+    if not os.access(folder, os.W_OK | os.X_OK):
+        raise OutputPathError(str(path), f"folder {str(folder)!r} is not writable")
+    return path
+
+
+def failed_result_path(path: str | Path) -> Path:
+    """Where a failed or unverified result goes instead of ``path``: ``NAME.failed.json``."""
+    path = Path(path)
+    return path.with_name(f"{path.stem}.failed{path.suffix or '.json'}")
+
+
 def _write_atomic(path: str | Path, write: Callable[[TextIO], None]) -> Path:
     """Write through a temporary file in the same folder, fsync, then rename.
 
-    A crash or a full disk never leaves a half-written file: the previous file stays.
+    A crash or a full disk never leaves a half-written file: the previous file stays. Only
+    regular files are replaced (:func:`check_output_path`).
     """
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
+    path = check_output_path(path)
     tmp = path.with_name(f".{path.name}.{os.getpid()}.tmp")
     try:
         with open(tmp, "w") as handle:

@@ -27,8 +27,9 @@ MIN_SPAN = 1e-9
 #: fast-math assumption (NaN and inf stay IEEE). Division follows numpy (inf or NaN where
 #: no orbit exists, never an exception): ``error_model="numpy"``.
 FAST = {"reassoc", "contract"}
-#: Samples per block of the geometry stage (its scratch arrays stay in the CPU cache).
-BLOCK = 32
+#: Sample-directions per block of the geometry stage: blocks of BLOCK // T samples (at
+#: least 32) keep its scratch arrays in the CPU cache.
+BLOCK = 2048
 
 
 @njit(cache=True, fastmath=FAST, error_model="numpy")
@@ -524,8 +525,9 @@ def orbit_duals(
     com_x, gain, com_rate_z = np.empty((N, T)), np.empty((N, T)), np.empty((N, T))
     body_v, body_c = np.empty((2, N, T)), np.empty((2, N, T))
     foot, swing_rate = np.empty((2, N, T)), np.empty((2, N, T))
-    for i0 in range(0, N, BLOCK):
-        i1 = min(i0 + BLOCK, N)
+    block = max(32, BLOCK // T)
+    for i0 in range(0, N, block):
+        i1 = min(i0 + block, N)
         C = i1 - i0
         block_out = (
             np.empty((n, C, T)), np.empty((n, C, T)), np.empty((n, C, T)),

@@ -178,3 +178,49 @@ def test_disk_full_keeps_the_previous_result(tmp_path, monkeypatch):
         write_json_atomic(target, {"version": 2})
     assert json.loads(target.read_text()) == {"version": 1}
     assert [p.name for p in tmp_path.iterdir()] == ["result.json"]  # no temporary left
+
+
+def test_output_that_is_not_a_regular_file_is_refused_before_any_work(tmp_path, capsys):
+    import os
+    import time
+
+    fifo = tmp_path / "pipe.json"
+    os.mkfifo(fifo)
+    start = time.perf_counter()
+    _expect_error(["optimize", "--speed", "1.0", "--out", str(fifo)], capsys, "pipe.json")
+    assert time.perf_counter() - start < 5.0, "refused before the optimization"
+    assert fifo.is_fifo(), "the FIFO is left as it was"
+    folder = tmp_path / "a_folder"
+    folder.mkdir()
+    _expect_error(["optimize", "--speed", "1.0", "--out", str(folder)], capsys, "a folder")
+
+
+def test_failed_optimization_never_replaces_a_result(tmp_path, capsys):
+    good = tmp_path / "good.json"
+    good.write_text('{"a": "good result"}\n')
+    config = tmp_path / "run.toml"
+    config.write_text("n_theta = 101\n[optimizer]\nmax_iterations = 1\nsearch_n_theta = 0\n")
+    code = main(["optimize", "--config", str(config), "--speed", "1.0", "--out", str(good)])
+    assert code == 1
+    assert good.read_text() == '{"a": "good result"}\n', "the good file is untouched"
+    failed = json.loads((tmp_path / "good.failed.json").read_text())
+    assert failed["checks"]["optimizer"]["success"] is False
+    assert "good.failed.json" in capsys.readouterr().out
+
+
+@pytest.mark.parametrize(
+    ("argv", "fragment"),
+    [
+        (["simulate", "g.json", "--kp", "nan"], "--kp: 'nan' is not a finite number > 0"),
+        (["simulate", "g.json", "--steps", "-3"], "--steps: -3 is not in [1, 200]"),
+        (["replay", "g.json", "--steps", "0"], "--steps: 0 is not in [1, 200]"),
+        (["replay", "g.json", "--steps", "1000000"], "is not in [1, 200]"),
+    ],
+)
+def test_numeric_options_are_bounded(argv, fragment, capsys):
+    with pytest.raises(SystemExit) as exit_info:
+        main(argv)
+    assert exit_info.value.code == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and err.startswith("biped: error:"), err
+    assert fragment in err, err
