@@ -11,17 +11,16 @@ from robot.exceptions import UrdfNotFoundError
 #: Robots shipped in ``urdf/``: name -> file name.
 BUNDLED_ROBOTS: dict[str, str] = {"bauer2015": "bauer2015.urdf", "rabbit5": "rabbit5.urdf"}
 
-#: example-robot-data names that need an explicit file (the default is ``<name>.urdf``).
-_ERD_FILES: dict[str, tuple[str, str]] = {
+#: example-robot-data's loader names whose file is not ``<name>.urdf`` (used when present).
+_ERD_ALIASES: dict[str, tuple[str, str]] = {
     "talos": ("talos_data", "talos_reduced.urdf"),
+    "talos_full": ("talos_data", "talos_full_v2.urdf"),
     "solo12": ("solo_description", "solo12.urdf"),
     "solo": ("solo_description", "solo.urdf"),
-    "double_pendulum": ("double_pendulum_description", "double_pendulum.urdf"),
     "ur5": ("ur_description", "ur5_robot.urdf"),
-    "panda": ("panda_description", "panda.urdf"),
+    "hyq": ("hyq_description", "hyq_no_sensors.urdf"),
     "anymal": ("anymal_b_simple_description", "anymal.urdf"),
-    "bolt": ("bolt_description", "bolt.urdf"),
-    "cassie": ("cassie_description", "cassie.urdf"),
+    "anymal_c": ("anymal_c_simple_description", "anymal.urdf"),
 }
 
 
@@ -48,27 +47,42 @@ def example_robot_data_dir() -> Path | None:
     return None
 
 
+def example_robot_data_robots() -> dict[str, Path]:
+    """Every robot of the installed example-robot-data files: name -> URDF path.
+
+    Names are the loader names (``talos``, ``hyq``, ``solo12``, ...) and every URDF file's
+    stem (``talos_full_v2``, ``ur5_robot``); found from the files, so the list is exactly
+    what is installed.
+    """
+    root = example_robot_data_dir()
+    if root is None:
+        return {}
+    files = sorted(root.glob("*/urdf/*.urdf")) + sorted(root.glob("*/robots/*.urdf"))
+    robots: dict[str, Path] = {}
+    for path in files:
+        robots.setdefault(path.stem, path)
+        package = path.parents[1].name.removesuffix("_description").removesuffix("_data")
+        if path.stem == package:
+            robots[package] = path
+    for name, (folder, file_name) in _ERD_ALIASES.items():
+        for sub in ("urdf", "robots"):
+            path = root / folder / sub / file_name
+            if path.is_file():
+                robots[name] = path
+                break
+    return dict(sorted(robots.items()))
+
+
 def example_robot_data_urdf(name: str) -> Path | None:
     """Locate an example-robot-data URDF by robot name (``talos``, ``solo12``, ...).
 
     Args:
-        name: Robot name as example-robot-data's loaders spell it.
+        name: A name of :func:`example_robot_data_robots`.
 
     Returns:
         The URDF path, or None when the package or the robot is absent.
     """
-    root = example_robot_data_dir()
-    if root is None:
-        return None
-    if name in _ERD_FILES:
-        folder, file_name = _ERD_FILES[name]
-        path = root / folder / "urdf" / file_name
-        if path.is_file():
-            return path
-        path = root / folder / "robots" / file_name
-        return path if path.is_file() else None
-    matches = sorted(root.glob(f"*/urdf/{name}.urdf")) + sorted(root.glob(f"*/robots/{name}.urdf"))
-    return matches[0] if matches else None
+    return example_robot_data_robots().get(name)
 
 
 def resolve_urdf(robot: str | Path) -> Path:

@@ -121,3 +121,18 @@ def test_invalid_parameters_raise(field, value):
 
     with pytest.raises(InvalidParameterError, match=field):
         BipedParameters(**{field: value})
+
+
+def test_example_robot_data_names_come_from_the_installed_files():
+    from robot.catalog import example_robot_data_dir, example_robot_data_robots
+
+    root = example_robot_data_dir()
+    robots = example_robot_data_robots()
+    assert root is not None and robots, "example-robot-data is a dependency"
+    assert all(path.is_file() for path in robots.values())
+    stems = {p.stem for p in root.glob("*/*/*.urdf")}
+    assert stems <= set(robots), "every installed URDF is found by its file name"
+    if (root / "hyq_description" / "robots" / "hyq_no_sensors.urdf").is_file():
+        assert robots["hyq"].name == "hyq_no_sensors.urdf"
+    if not list((root / "cassie_description").glob("*/*.urdf")):
+        assert "cassie" not in robots, "a package without a URDF is not listed"
