@@ -51,7 +51,11 @@ def run_demo(out: str, workers: int | None = None, no_verify: bool = False) -> i
     mean_without, mean_with = mean_cost(rows["none"]), mean_cost(rows["lin-ll"])
     saving = 1.0 - mean_with / mean_without
     print(f"   mean        {mean_without:8.4f}         {mean_with:8.4f}   saving {saving:.1%}")
-    print(f"   paper       {0.1173:8.4f}         {0.0509:8.4f}   saving {0.566:.1%}")
+    paper_without, paper_with = get_topology("none").paper_cost, get_topology("lin-ll").paper_cost
+    print(
+        f"   paper       {paper_without:8.4f}         {paper_with:8.4f}   "
+        f"saving {1.0 - paper_with / paper_without:.1%}"
+    )
 
     files, simulated = {}, []
     for name, gaits in rows.items():
@@ -104,7 +108,7 @@ def run_demo(out: str, workers: int | None = None, no_verify: bool = False) -> i
                 n: [rows[n][v].cost_of_transport for v in PAPER_SPEEDS] for n in rows
             },
             "mean_cost_of_transport": {"none": mean_without, "lin-ll": mean_with},
-            "paper": {"none": 0.1173, "lin-ll": 0.0509},
+            "paper": {"none": paper_without, "lin-ll": paper_with},
             "all_verified": all_ok,
             "gait_files": files,
             "wall_time": time.perf_counter() - started,
