@@ -234,10 +234,17 @@ def format_study(study: Study, rows: list[dict[str, Any]]) -> str:
 
 
 def tiny(base: RunConfig) -> RunConfig:
-    """A quick configuration for tests: two speeds, coarse grid and loose tolerances."""
+    """A quick configuration for tests: two speeds, coarse grid, loose tolerances and the
+    local pattern search only."""
     optimizer = replace(base.optimizer, max_iterations=80)
     return replace(
-        base, speeds=(0.8, 1.2), n_theta=101, tol_mesh=0.1, mesh=0.1, optimizer=optimizer
+        base,
+        speeds=(0.8, 1.2),
+        n_theta=101,
+        tol_mesh=0.1,
+        mesh=0.1,
+        optimizer=optimizer,
+        search="pattern",
     )
 
 
