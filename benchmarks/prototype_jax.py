@@ -10,26 +10,16 @@ toolkit: ``pip install jax`` first (measured with 0.10.2). Run:
 
 from __future__ import annotations
 
-import statistics
 import sys
 import time
 
 import numpy as np
+from bench_evaluation import per_call
 
 from hzd import GaitEvaluator, ModelSettings, symmetric_gait
 from hzd.constraint_set import constraint_rows
 from hzd.orbit_program import complete, constraint_inputs, orbit
 from robot import ElasticCoupling, PowerLawSpring, load_biped
-
-
-def per_call(function, repeats: int = 5, number: int = 100) -> float:
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        for _ in range(number):
-            function()
-        times.append((time.perf_counter() - start) / number)
-    return statistics.median(times)
 
 
 def main() -> int:
