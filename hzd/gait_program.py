@@ -16,6 +16,7 @@ Both assemble the rows with the same :func:`hzd.constraint_set.constraint_rows`.
 
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass, fields
 from typing import Any
 
@@ -237,6 +238,18 @@ class GaitProgram:
                     f"deviation {error.max():.3g} from the numpy program",
                     "agreement to 1e-9 (report this robot as a bug)",
                 )
+
+    def with_springs(self, springs: np.ndarray) -> GaitProgram:
+        """The same program with other spring parameters (same coupling layout)."""
+        other = copy.copy(self)
+        other.physics = PhysicsParameters(
+            np.asarray(springs, dtype=float).reshape(-1, 5),
+            self.physics.damping,
+            self.physics.c_stat,
+            self.physics.mu0,
+        )
+        other.physics_vec = physics_vector(other.physics)
+        return other
 
     # ------------------------------------------------------------- layout
     def layout(self, target_speed: float | None) -> list[tuple[str, int]]:

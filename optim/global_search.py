@@ -46,6 +46,14 @@ class GlobalSearchOptions:
     Attributes:
         starts: Space-filling starts screened besides the given start (on the screening
             speeds).
+        local_starts: Space-filling starts in a box around the given start (a nested
+            row's optimum is usually near the larger row's, and a zero stiffness there
+            leaves its rest angle without a direction for the pattern search).
+        local_radius: Half width of that box in scaled parameters [0, 1].
+        bound_starts: Starts screened without solving, by walking the start's gaits with
+            their springs (half around the start, half over the box); an upper bound on
+            the optimal mean c_T, since springs change no constraint.
+        bound_chosen: How many of the best of those are solved at every speed.
         continued: How many of the best screened points get speed continuation.
         polish: How many of the best points are then polished by L-BFGS-B (0: none; the
             pattern search that follows does the local work, README: Results).
@@ -54,6 +62,10 @@ class GlobalSearchOptions:
     """
 
     starts: int = 64
+    local_starts: int = 16
+    local_radius: float = 0.1
+    bound_starts: int = 512
+    bound_chosen: int = 2
     continued: int = 3
     polish: int = 0
     evaluations: int = 30
@@ -106,6 +118,7 @@ def global_search(
     start_gaits: Any,
     options: GlobalSearchOptions | None = None,
     progress: Callable[[str], None] | None = None,
+    bound: Callable[[list[np.ndarray]], list[float]] | None = None,
 ) -> tuple[GlobalSearchResult, dict[tuple[float, ...], Any]]:
     """Minimize the mean c_T over beta from several starts.
 
@@ -119,6 +132,7 @@ def global_search(
         start_gaits: Its gaits (warm starts of the screening).
         options: Numbers of starts and polishes, evaluation limit, seed.
         progress: Status callback.
+        bound: ``betas -> mean c_T of the start's gaits walked with them`` (no solve).
 
     Returns:
         The result and the gaits of every evaluated beta (by rounded key).
@@ -142,7 +156,18 @@ def global_search(
 
     start = np.clip(np.asarray(start, float), lower, upper)
     record(start, start_gaits, "start")
+
+    def value_of_start(gaits: Any) -> float:
+        return mean_and_gradient(gaits)[0]
+
     raw = space_filling_starts(topology, options.starts, options.seed)
+    if options.local_starts > 0 and len(start):
+        unit = qmc.Sobol(len(start), scramble=True, seed=options.seed + 1).random(
+            options.local_starts
+        )
+        centre = (start - lower) / span
+        local = np.clip(centre + (2.0 * unit - 1.0) * options.local_radius, 0.0, 1.0)
+        raw = np.vstack([raw, lower + local * span])
     candidates = [np.round(b, 9) for b in raw]
     screening: dict[tuple[float, ...], float] = {}
     if candidates:
@@ -154,6 +179,28 @@ def global_search(
                 f"best {min(screening.values()):.5f}"
             )
     chosen = sorted(candidates, key=lambda b: screening[key(b)])[: options.continued]
+    if bound is not None and options.bound_starts > 0 and len(start):
+        half = options.bound_starts // 2
+        unit = qmc.Sobol(len(start), scramble=True, seed=options.seed + 2).random(half)
+        centre = (start - lower) / span
+        local = np.clip(centre + (2.0 * unit - 1.0) * options.local_radius, 0.0, 1.0)
+        pool = [
+            np.round(b, 9)
+            for b in np.vstack(
+                [
+                    lower + local * span,
+                    space_filling_starts(topology, options.bound_starts - half, options.seed + 3),
+                ]
+            )
+        ]
+        bounds = bound(pool)
+        order = np.argsort(bounds)[: options.bound_chosen]
+        if progress is not None:
+            progress(
+                f"{topology.name}: {len(pool)} starts bounded by the start's gaits, "
+                f"best {bounds[order[0]]:.5f}"
+            )
+        chosen += [pool[i] for i in order if bounds[i] < value_of_start(start_gaits)]
     if chosen:
         for beta, gaits in zip(chosen, evaluate(chosen, start_gaits), strict=True):
             record(beta, gaits, "full")
@@ -193,7 +240,9 @@ def global_search(
     best = np.array(best_key)
     value = mean_and_gradient(seen[best_key])[0]
     message = (
-        f"global search: {len(candidates)} space-filling starts screened, "
+        f"global search: {len(candidates)} space-filling starts screened "
+        f"({options.local_starts} around the start), {options.bound_starts} bounded by "
+        f"the start's gaits, "
         f"the best {len(chosen)} and the start solved at every speed and continued over "
         f"the speeds, {min(options.polish, len(screened))} polished with exact gradients, "
         f"{len(seen)} points evaluated"

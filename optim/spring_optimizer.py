@@ -24,7 +24,7 @@ from optim.global_search import GlobalSearchOptions, global_search
 from optim.inner_solve import InnerResult, InnerTask, solve_inner
 from optim.pattern_search import pattern_search
 from optim.run_settings import PAPER_SPEEDS, RunSettings
-from optim.spring_topologies import Topology
+from optim.spring_topologies import Topology, spring_vector
 
 SpeedResults = dict[float, InnerResult]
 
@@ -224,6 +224,33 @@ def mean_cost_and_gradient(gaits: SpeedResults) -> tuple[float, np.ndarray | Non
     return value, np.mean(np.array(gradients, dtype=float), axis=0)
 
 
+def walked_with(
+    topology: Topology, settings: RunSettings, gaits: SpeedResults
+) -> Callable[[list[np.ndarray]], list[float]]:
+    """``betas -> mean c_T of these gaits walked with each beta's springs``.
+
+    Springs change no constraint (only the torques), so gaits feasible at one beta are
+    feasible at every beta, and this mean bounds the optimal mean c_T at beta from above:
+    a screening that needs no inner solve.
+    """
+    solved = [g for g in gaits.values() if g.success]
+    if not solved or len(solved) < len(gaits):
+        return lambda betas: [np.inf] * len(betas)
+    sides = settings.trunk_leg_sides
+    program = settings.evaluator(topology.couplings(topology.start(), sides)).program()
+    free = [g.params().free_vector() for g in solved]
+
+    def bound(betas: list[np.ndarray]) -> list[float]:
+        out = []
+        for beta in betas:
+            springs = spring_vector(topology.couplings(np.asarray(beta), sides))
+            walking = program.with_springs(springs)
+            out.append(float(np.mean([walking.values(x).cost_of_transport[0] for x in free])))
+        return out
+
+    return bound
+
+
 #: Outer searches: global (space-filling starts + gradient polish, default) or the paper's
 #: pattern search.
 SEARCHES = ("global", "pattern")
@@ -317,6 +344,7 @@ def optimize_springs(
         found, seen = global_search(
             topology, grid.solve, screen_grid.solve, mean_cost_and_gradient,
             grid.continue_over_speeds, beta, current["gaits"], global_options, progress,
+            walked_with(topology, settings, current["gaits"]),
         )  # fmt: skip
         grid.solved += screen_grid.solved
         grid.resumed += screen_grid.resumed

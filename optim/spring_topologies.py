@@ -129,16 +129,16 @@ class Topology:
         fixed), so differences of unit steps are exact.
         """
         beta = np.asarray(beta, dtype=float)
-        base = _spring_vector(self.couplings(beta, trunk_leg_sides))
+        base = spring_vector(self.couplings(beta, trunk_leg_sides))
         columns = []
         for i in range(len(beta)):
             step = beta.copy()
             step[i] += 1.0
-            columns.append(_spring_vector(self.couplings(step, trunk_leg_sides)) - base)
+            columns.append(spring_vector(self.couplings(step, trunk_leg_sides)) - base)
         return np.array(columns).T.reshape(len(base), len(beta))
 
 
-def _spring_vector(couplings: tuple[ElasticCoupling, ...]) -> np.ndarray:
+def spring_vector(couplings: tuple[ElasticCoupling, ...]) -> np.ndarray:
     """Each coupling's (k+, k-, nu+, nu-, phi_0), concatenated."""
     return np.array(
         [

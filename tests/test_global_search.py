@@ -75,11 +75,11 @@ def test_global_search_is_no_worse_than_the_pattern_search_from_the_start():
         topology,
         FAST,
         search="global",
-        global_options=GlobalSearchOptions(starts=4, continued=2),
+        global_options=GlobalSearchOptions(starts=4, local_starts=2, continued=2),
         **common,
     )
     assert found.success, found.message
-    assert "4 space-filling starts screened" in found.message
+    assert "6 space-filling starts screened (2 around the start)" in found.message
     assert found.mean_cost_of_transport <= pattern.mean_cost_of_transport * (1 + 1e-3)
 
 

@@ -20,3 +20,23 @@ def test_readme_python_block_runs(index, tmp_path, monkeypatch, capsys):
     monkeypatch.chdir(tmp_path)
     code = compile(BLOCKS[index], f"README.md python block {index + 1}", "exec")
     exec(code, {"__name__": f"readme_block_{index + 1}"})
+
+
+def test_readme_table3_is_the_committed_run():
+    """Every row of the committed ``results/table3/table3.md`` stands in the README as is,
+    and that table is the committed summary's (mean c_T of each row recomputed)."""
+    import json
+
+    folder = README.parent / "results" / "table3"
+    table = (folder / "table3.md").read_text().strip().splitlines()
+    text = README.read_text()
+    for line in table:
+        assert line in text, f"README lacks the committed Table 3 line: {line}"
+    summary = json.loads((folder / "table3.json").read_text())
+    for row in summary["rows"]:
+        data = json.loads(
+            (folder / row["topology"] / f"springs_{row['topology']}.json").read_text()
+        )
+        costs = [g["cost_of_transport"] for g in data["speeds"]]
+        assert abs(sum(costs) / len(costs) - row["mean_cost_of_transport"]) < 1e-12
+        assert f"| {row['mean_cost_of_transport']:.4f} |" in text, row["label"]
