@@ -21,12 +21,12 @@ Example ``run.toml``::
 from __future__ import annotations
 
 import math
+import tomllib
 from dataclasses import dataclass, field, fields, replace
 from pathlib import Path
 from typing import Any
 
 import numpy as np
-import tomllib
 
 from optim.exceptions import ConfigError
 from optim.gait_optimizer import OptimizerOptions

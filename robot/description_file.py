@@ -16,10 +16,9 @@ Example (the bundled five-link robot, ``urdf/rabbit5.toml``)::
 from __future__ import annotations
 
 import math
+import tomllib
 from pathlib import Path
 from typing import Any
-
-import tomllib
 
 from robot.biped_description import DEFAULT_BASE_JOINTS, DEFAULT_FEET, BipedDescription
 from robot.exceptions import NotPlanarBipedError, UrdfParseError
