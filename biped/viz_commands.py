@@ -26,7 +26,14 @@ def run_replay(args: argparse.Namespace) -> int:
             "OK" if run.success else run.reason or "contact violated"
         )
     else:
-        path = orbit_playback(case, evaluation, args.steps, args.html, trace=not args.no_trace)
+        path = orbit_playback(
+            case,
+            evaluation,
+            args.steps,
+            args.html,
+            trace=not args.no_trace,
+            name=Path(args.gait).name,
+        )
         note = "periodic orbit"
     print(f"wrote {path} ({args.steps} steps, {note}); open it in a browser, no server needed")
     return 0

@@ -72,3 +72,22 @@ def test_cli_replay_and_show(tmp_path, gait_case, capsys):
     assert read_meta(tmp_path / "b.html")["source"] == "full-order simulation"
     assert main(["show", "double_pendulum", "--html", str(tmp_path / "d.html")]) == 0
     assert "not usable for gaits" in capsys.readouterr().out
+
+
+def test_playback_is_captioned_and_traces_have_contrast(tmp_path, gait_case):
+    evaluation = gait_case.evaluate()
+    path = orbit_playback(gait_case, evaluation, steps=2, html=tmp_path / "g.html", name="g.json")
+    meta = read_meta(path)
+    text = path.read_text()
+    assert '<div id="hzdwalk-caption">' in text
+    for part in ("bauer2015", "g.json", f"{evaluation.speed:.2f} m/s", "springs: none", "2 steps"):
+        assert part in meta["caption"], (part, meta["caption"])
+    assert f"c_T {evaluation.cost_of_transport:.4f}" in meta["caption"]
+    colors = {
+        c["object"]["materials"][0]["color"]
+        for c in read_commands(path)
+        if c["type"] == "set_object" and "traces" in c["path"]
+    }
+    assert len(colors) == 3, "hip and feet traces in distinct colours"
+    for color in colors:  # not near black: some channel above half
+        assert max((color >> 16) & 255, (color >> 8) & 255, color & 255) > 128, hex(color)

@@ -55,6 +55,28 @@ def _frames(
     return configurations, traces
 
 
+def caption(case: GaitCase, evaluation: GaitEvaluation, steps: int, name: str = "") -> str:
+    """One line saying what a playback shows: robot, gait, speed, c_T, springs, steps."""
+    springs = ", ".join(
+        f"{c.kind} k+ {c.spring.k_plus:.4g} k- {c.spring.k_minus:.4g}"
+        + (
+            f" nu {c.spring.nu_plus:.3g}/{c.spring.nu_minus:.3g}"
+            if (c.spring.nu_plus, c.spring.nu_minus) != (1.0, 1.0)
+            else ""
+        )
+        for c in case.settings.couplings
+    )
+    parts = [
+        case.robot,
+        name,
+        f"{evaluation.speed:.2f} m/s",
+        f"c_T {evaluation.cost_of_transport:.4f}",
+        f"springs: {springs or 'none'}",
+        f"{steps} steps",
+    ]
+    return " · ".join(p for p in parts if p)
+
+
 def orbit_playback(
     case: GaitCase,
     evaluation: GaitEvaluation,
@@ -62,8 +84,11 @@ def orbit_playback(
     html: str | Path,
     fps: float = 30.0,
     trace: bool = True,
+    name: str = "",
 ) -> Path:
-    """Animate ``steps`` steps of the periodic orbit, timed by its real step time."""
+    """Animate ``steps`` steps of the periodic orbit, timed by its real step time.
+
+    ``name`` (e.g. the gait file) appears in the caption."""
     n = case.biped.n
     times = [evaluation.time] * steps
     states = [evaluation.q[:, :n]] * steps
@@ -75,6 +100,8 @@ def orbit_playback(
         "step_time": evaluation.step_time,
         "source": "hzd orbit",
         "speed": evaluation.speed,
+        "cost_of_transport": evaluation.cost_of_transport,
+        "caption": caption(case, evaluation, steps, name),
     }
     return animation_html(
         RobotScene(case.robot if case.biped.urdf_path is None else str(case.biped.urdf_path)),

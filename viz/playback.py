@@ -20,6 +20,8 @@ from hzd import write_text_atomic
 from viz.robot_scene import RobotScene
 
 META_ID = "hzdwalk-playback"
+#: Trace colours (hip, feet, ...): saturated, distinct, visible on the light ground.
+TRACE_COLORS = (0xD95F02, 0x1B9E77, 0x7570B3, 0xE7298A)
 
 
 def _viewer_script() -> str:
@@ -90,7 +92,14 @@ def scene_commands(scene: RobotScene, q: np.ndarray, ground: bool = True) -> lis
 def write_html(
     path: str | Path, commands: Sequence[Any], meta: dict[str, Any], title: str
 ) -> Path:
-    """Write the standalone HTML atomically."""
+    """Write the standalone HTML atomically; ``meta["caption"]``, when given, is shown over
+    the scene (robot, gait, speed, c_T, springs, steps)."""
+    import html as html_escape
+
+    caption = meta.get("caption")
+    overlay = (
+        f'<div id="hzdwalk-caption">{html_escape.escape(str(caption))}</div>' if caption else ""
+    )
     calls = "\n".join(
         f'viewer.handle_command_bytearray(Uint8Array.from(atob("{_encode(cmd)}"), '
         "ch => ch.charCodeAt(0)));"
@@ -100,9 +109,13 @@ def write_html(
 <html>
 <head><meta charset="utf-8"><title>{title}</title>
 <style>body {{ margin: 0; }}
-#meshcat-pane {{ width: 100vw; height: 100vh; overflow: hidden; }}</style>
+#meshcat-pane {{ width: 100vw; height: 100vh; overflow: hidden; }}
+#hzdwalk-caption {{ position: absolute; top: 12px; left: 12px; z-index: 10;
+  font: 15px/1.4 sans-serif; color: #111; background: rgba(255, 255, 255, 0.85);
+  padding: 6px 10px; border-radius: 4px; pointer-events: none; }}</style>
 </head>
 <body>
+{overlay}
 <div id="meshcat-pane"></div>
 <script type="application/json" id="{META_ID}">{json.dumps(meta)}</script>
 <script>{_viewer_script()}</script>
@@ -160,10 +173,12 @@ def animation_html(
             clip = clips.setdefault(key, ma.AnimationClip(fps=fps))
             clip.set_property(frame, "position", "vector3", matrix[:3, 3].tolist())
             clip.set_property(frame, "quaternion", "quaternion", _quaternion(matrix))
-    for name, points in (traces or {}).items():
+    for index, (name, points) in enumerate((traces or {}).items()):
         vertices = np.column_stack([points[:, 0], np.zeros(len(points)), points[:, 1]]).T
+        color = TRACE_COLORS[index % len(TRACE_COLORS)]
         line = g.Line(
-            g.PointsGeometry(vertices.astype(np.float32)), g.LineBasicMaterial(color=0x202020)
+            g.PointsGeometry(vertices.astype(np.float32)),
+            g.LineBasicMaterial(color=color, linewidth=3),
         )
         commands.append(c.SetObject(line, path=MeshcatPath(("meshcat", "traces", name))))
     commands.append(
