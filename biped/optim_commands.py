@@ -19,6 +19,7 @@ from optim.executors import make_executor
 from optim.gait_optimizer import optimize_gait
 from optim.inner_solve import verify_inner
 from optim.run_config import RunConfig, config_from_mapping, load_config
+from optim.run_lock import run_lock
 from optim.spring_optimizer import (
     SEARCHES,
     ProgressReporter,
@@ -215,7 +216,8 @@ def run_springs(args: argparse.Namespace) -> int:
     """One topology: pattern search over beta, result file with per-speed gaits."""
     config = _config(args)
     folder = Path(config.out or "out/springs")
-    result, written = spring_run(config, folder, args.no_verify)
+    with run_lock(folder):
+        result, written = spring_run(config, folder, args.no_verify)
     cost = result.mean_cost_of_transport
     print(
         f"{config.topology}: beta = {json.dumps({k: round(v, 4) for k, v in result.beta.items()})}"
@@ -327,6 +329,12 @@ def run_table3(args: argparse.Namespace) -> int:
     names = args.rows.split(",") if args.rows else list(TOPOLOGIES)
     for name in names:
         get_topology(name)
+    with run_lock(folder):
+        return _table3_rows(args, base, folder, names)
+
+
+def _table3_rows(args: argparse.Namespace, base: RunConfig, folder: Path, names: list[str]) -> int:
+    """The rows of :func:`run_table3`, in the folder it holds the lock of."""
     started = time.perf_counter()
     results: dict[str, dict[str, Any]] = {}
     for name in TOPOLOGIES:  # rows finished by earlier runs stay in the summary

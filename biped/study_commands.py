@@ -12,6 +12,7 @@ from biped.optim_commands import _config, _parallel, spring_run
 from hzd import write_json_atomic
 from optim.inner_solve import InnerResult
 from optim.run_config import RunConfig, config_from_mapping
+from optim.run_lock import run_lock
 from optim.studies import STUDIES, Study, format_study, get_study, study_rows, tiny, variant_config
 
 
@@ -127,12 +128,13 @@ def run_study(args: argparse.Namespace) -> int:
     if args.tiny:
         base = tiny(base)
     folder = Path(base.out or f"out/study/{args.name}")
-    if isinstance(study, Study):
-        report = run_sweep(study, base, folder, args.no_verify)
-    elif study == "stability":
-        report = run_stability(base, folder, args.no_verify)
-    else:
-        report = run_energy(base, folder, args.no_verify)
+    with run_lock(folder):
+        if isinstance(study, Study):
+            report = run_sweep(study, base, folder, args.no_verify)
+        elif study == "stability":
+            report = run_stability(base, folder, args.no_verify)
+        else:
+            report = run_energy(base, folder, args.no_verify)
     write_json_atomic(folder / f"{args.name}.json", report)
     from viz.study_figures import study_figures
 

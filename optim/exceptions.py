@@ -62,3 +62,20 @@ class CheckpointError(OptimError):
         self.path = path
         self.reason = reason
         super().__init__(f"checkpoint {path!r}: {reason}")
+
+
+class RunLockedError(OptimError):
+    """Another run is writing into the same output folder.
+
+    Attributes:
+        folder: The output folder.
+        holder: The pid recorded by the run that holds it.
+    """
+
+    def __init__(self, folder: str, holder: str) -> None:
+        self.folder = folder
+        self.holder = holder
+        super().__init__(
+            f"output folder {folder!r} is in use by another run (pid {holder}); wait for it "
+            "to finish or choose another --out"
+        )

@@ -224,3 +224,48 @@ def test_numeric_options_are_bounded(argv, fragment, capsys):
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and err.startswith("biped: error:"), err
     assert fragment in err, err
+
+
+def test_one_run_per_output_folder(tmp_path, capsys):
+    from optim.run_lock import run_lock
+
+    folder = tmp_path / "run"
+    argv = ["springs", "--topology", "none", "--speeds", "0.8", "--out", str(folder)]
+    with run_lock(folder):  # another run is writing here
+        _expect_error([*argv, "--no-verify"], capsys, "in use by another run", str(folder))
+    assert not (folder / "springs_none.json").exists()
+    # the lock of a finished (or killed) run is gone with its process: a new run proceeds
+    with run_lock(folder):
+        pass
+
+
+def test_lock_of_a_killed_run_does_not_block(tmp_path):
+    import signal
+    import subprocess
+    import sys
+
+    from optim.run_lock import run_lock
+
+    holder = subprocess.Popen(
+        [
+            sys.executable,
+            "-c",
+            "import sys, time\nfrom optim.run_lock import run_lock\n"
+            f"with run_lock({str(tmp_path)!r}):\n    print('locked', flush=True)\n"
+            "    time.sleep(60)\n",
+        ],
+        stdout=subprocess.PIPE,
+        text=True,
+    )
+    try:
+        assert holder.stdout is not None and holder.stdout.readline().strip() == "locked"
+        from optim.exceptions import RunLockedError
+
+        with pytest.raises(RunLockedError, match=str(holder.pid)), run_lock(tmp_path):
+            pass
+        holder.send_signal(signal.SIGKILL)
+        holder.wait(timeout=10)
+        with run_lock(tmp_path):  # the dead run's lock is released
+            pass
+    finally:
+        holder.kill()
