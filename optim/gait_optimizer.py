@@ -11,6 +11,7 @@ from scipy.optimize import minimize
 
 from hzd import GaitEvaluation, GaitEvaluator, GaitParameters
 from hzd.gait_program import DERIVATIVES
+from optim.config_types import check_integer, check_number, check_text
 from optim.exceptions import ConfigError, UnreachableSpeedError
 from optim.gait_problem import GaitProblem
 from optim.initial_guess import initial_guess
@@ -52,6 +53,14 @@ class OptimizerOptions:
     seed: int = 0
 
     def __post_init__(self) -> None:
+        check_text("optimizer.method", self.method)
+        check_text("optimizer.derivatives", self.derivatives)
+        check_integer("optimizer.max_iterations", self.max_iterations, 1)
+        check_integer("optimizer.search_n_theta", self.search_n_theta, 0)
+        check_integer("optimizer.multistart", self.multistart, 0)
+        check_integer("optimizer.seed", self.seed, 0)
+        for name in ("ftol", "tol_con", "fd_step"):
+            check_number(f"optimizer.{name}", getattr(self, name), 0.0, strict=True)
         if self.method not in METHODS:
             raise ConfigError("method", self.method, f"one of {METHODS}", METHODS)
         if self.max_iterations < 1:

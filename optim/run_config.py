@@ -28,6 +28,7 @@ from typing import Any
 
 import numpy as np
 
+from optim.config_types import check_flag, check_integer, check_number, check_text
 from optim.exceptions import ConfigError
 from optim.gait_optimizer import OptimizerOptions
 from optim.run_settings import PAPER_SPEEDS, RunSettings, validate_speeds
@@ -87,6 +88,22 @@ class RunConfig:
     search: str = "global"
 
     def __post_init__(self) -> None:
+        for name in ("robot", "topology", "search", "trunk_leg_sides"):
+            check_text(name, getattr(self, name))
+        for name in ("scheduler", "out"):
+            check_text(name, getattr(self, name), optional=True)
+        for name in ("speed_continuation", "resume"):
+            check_flag(name, getattr(self, name))
+        check_integer("max_polls", self.max_polls, 1)
+        check_integer("workers", self.workers, 1, optional=True)
+        check_integer("n_theta", self.n_theta, 11)
+        check_integer("degree", self.degree, 3)
+        for name in ("mu0", "tol_mesh", "mesh"):
+            check_number(name, getattr(self, name), 0.0, strict=True)
+        for name in ("c_stat", "damping"):
+            check_number(name, getattr(self, name), 0.0)
+        if self.speed is not None:
+            check_number("speed", self.speed, 0.0, strict=True)
         topology = get_topology(self.topology)
         if self.search not in SEARCHES:
             raise ConfigError("search", self.search, f"one of {SEARCHES}", SEARCHES)
@@ -188,7 +205,9 @@ def load_config(path: str | Path) -> RunConfig:
         ConfigError: Unreadable or malformed TOML, unknown keys, invalid values.
     """
     try:
-        data = tomllib.loads(Path(path).read_text())
+        data = tomllib.loads(Path(path).read_text(encoding="utf-8"))
+    except UnicodeDecodeError as error:
+        raise ConfigError("config", str(path), f"not UTF-8 text ({error.reason})") from None
     except OSError as error:
         raise ConfigError("config", str(path), f"cannot read ({error.strerror})") from None
     except tomllib.TOMLDecodeError as error:

@@ -7,6 +7,7 @@ from dataclasses import asdict, dataclass, field
 from typing import Any
 
 from hzd import GaitEvaluator, ModelSettings
+from optim.config_types import check_integer, check_number, check_text
 from optim.exceptions import ConfigError
 from optim.gait_optimizer import OptimizerOptions
 from optim.spring_topologies import TRUNK_LEG_SIDES
@@ -50,16 +51,12 @@ class RunSettings:
                 f"one of {TRUNK_LEG_SIDES}",
                 TRUNK_LEG_SIDES,
             )
+        check_text("robot", self.robot)
         for name in ("damping", "c_stat"):
-            value = getattr(self, name)
-            if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
-                raise ConfigError(name, value, "a finite number >= 0")
-        if not (isinstance(self.mu0, (int, float)) and math.isfinite(self.mu0) and self.mu0 > 0):
-            raise ConfigError("mu0", self.mu0, "a finite number > 0")
-        if not isinstance(self.n_theta, int) or self.n_theta < 11:
-            raise ConfigError("n_theta", self.n_theta, "an integer >= 11")
-        if not isinstance(self.degree, int) or self.degree < 3:
-            raise ConfigError("degree", self.degree, "an integer >= 3")
+            check_number(name, getattr(self, name), 0.0)
+        check_number("mu0", self.mu0, 0.0, strict=True)
+        check_integer("n_theta", self.n_theta, 11)
+        check_integer("degree", self.degree, 3)
 
     def model_settings(self, couplings: tuple[ElasticCoupling, ...] = ()) -> ModelSettings:
         """The HZD settings with the given springs."""

@@ -127,6 +127,15 @@ CONFIG_CASES = [
     ("tol_mesh <= 0", "tol_mesh = 0.0\n", "tol_mesh"),
     ("malformed", "speeds = [1.0,\n", "malformed TOML"),
     ("unknown topology", 'topology = "spring"\n', "topology"),
+    ("out a number", "out = 5\n", "invalid out = 5: a string"),
+    ("max_polls a string", 'max_polls = "many"\n', "invalid max_polls = 'many': an integer"),
+    ("scheduler a number", "scheduler = 5\n", "invalid scheduler = 5: a string"),
+    ("robot a list", 'robot = ["bauer2015"]\n', "invalid robot"),
+    ("seed a string", '[optimizer]\nseed = "x"\n', "optimizer.seed"),
+    ("multistart a float", "[optimizer]\nmultistart = 1.5\n", "optimizer.multistart"),
+    ("workers a boolean", "workers = true\n", "invalid workers = True: an integer"),
+    ("resume a string", 'resume = "no"\n', "invalid resume = 'no': true or false"),
+    ("damping a boolean", "damping = true\n", "invalid damping = True: a finite number"),
 ]
 
 
@@ -136,6 +145,14 @@ def test_bad_config(label, text, fragment, tmp_path, capsys):
     config.write_text(text)
     _expect_error(
         ["springs", "--config", str(config), "--out", str(tmp_path / "o")], capsys, fragment
+    )
+
+
+def test_config_not_utf8(tmp_path, capsys):
+    config = tmp_path / "run.toml"
+    config.write_bytes(b'robot = "bauer\xff2015"\n')
+    _expect_error(
+        ["springs", "--config", str(config), "--out", str(tmp_path / "o")], capsys, "not UTF-8"
     )
 
 
