@@ -224,6 +224,7 @@ class PlanarBiped:
         self.B = np.vstack([np.eye(d.n_actuated), np.zeros((1, d.n_actuated))])
         self._lower = np.tril_indices(model.nv, -1)
         self._check_mass_matrix()
+        self._validate_geometry()
 
     # ------------------------------------------------------------------ loading
     @classmethod
@@ -283,6 +284,35 @@ class PlanarBiped:
                     float(inertia.inertia[1, 1]),
                     "> 0 [kg m^2] (give a point mass a small positive value)",
                 )
+
+    def _validate_geometry(self) -> None:
+        """Each foot is away from its hip and the two feet coincide at the zero pose.
+
+        A leg of zero length has no phase variable, no step and no impact geometry.
+        """
+        zero = np.zeros(self.model.nq)
+        pin.forwardKinematics(self.model, self.data, zero)
+        pin.updateFramePlacements(self.model, self.data)
+        d = self.description
+        feet = []
+        for hip, foot, frame in zip(d.hips, d.feet, self.foot_frame_ids, strict=True):
+            hip_position = self.data.oMi[self.model.getJointId(hip)].translation[[0, 2]]
+            foot_position = self.data.oMf[frame].translation[[0, 2]]
+            length = float(np.hypot(*(foot_position - hip_position)))
+            if not length > 1e-3:
+                raise NotPlanarBipedError(
+                    f"leg of {hip!r} (hip to {foot!r})",
+                    f"length {length:.3g} m at the zero pose",
+                    "a leg longer than 1 mm (the foot away from its hip)",
+                )
+            feet.append(foot_position)
+        gap = float(np.hypot(*(feet[0] - feet[1])))
+        if gap > 1e-6:
+            raise NotPlanarBipedError(
+                f"feet {d.feet[0]!r}, {d.feet[1]!r}",
+                f"{gap:.3g} m apart at the zero pose",
+                "both feet at the same point with all joint angles zero (legs alike)",
+            )
 
     def _validate_structure(self, description: BipedDescription | None) -> BipedDescription:
         model = self.model

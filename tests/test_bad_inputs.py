@@ -58,6 +58,22 @@ ROBOT_CASES = [
         "foot_2",
     ),
     ("binary", "\udcff\udcfe<robot", "not readable XML"),
+    (
+        "zero-length leg",
+        BAUER.replace(
+            '<child link="foot_1"/>\n    <origin xyz="0 0 -0.892"',
+            '<child link="foot_1"/>\n    <origin xyz="0 0 0"',
+        ),
+        "length 0 m",
+    ),
+    (
+        "legs unlike",
+        BAUER.replace(
+            '<child link="foot_1"/>\n    <origin xyz="0 0 -0.892"',
+            '<child link="foot_1"/>\n    <origin xyz="0 0 -0.7"',
+        ),
+        "apart at the zero pose",
+    ),
     ("negative mass", BAUER.replace('<mass value="48.2"/>', '<mass value="-48.2"/>'), "mass"),
     ("zero mass", BAUER.replace('<mass value="48.2"/>', '<mass value="0"/>'), "mass of body"),
     ("zero inertia", BAUER.replace('iyy="3.09"', 'iyy="0"'), "iyy"),
