@@ -43,6 +43,41 @@ def _worker_init() -> None:
     single_thread()
 
 
+def _connect(client_class: Any, scheduler: str, timeout: float) -> Any:
+    """A Dask client, or a clear error within about ``timeout`` seconds.
+
+    The client is created in a helper thread: an address that accepts the TCP connection
+    but never answers (or a frozen scheduler) would otherwise block the handshake forever.
+    """
+    import threading
+
+    outcome: dict[str, Any] = {}
+
+    def connect() -> None:
+        try:
+            outcome["client"] = client_class(scheduler, timeout=f"{timeout}s")
+        except BaseException as error:  # reported below
+            outcome["error"] = error
+
+    thread = threading.Thread(target=connect, name="dask-connect", daemon=True)
+    thread.start()
+    thread.join(timeout + 2.0)
+    if "client" in outcome:
+        return outcome["client"]
+    error = outcome.get("error")
+    if thread.is_alive():
+        reason = "it accepted the connection but did not answer"
+    elif isinstance(error, (OSError, TimeoutError)):
+        reason = str(error)
+    elif error is not None:
+        raise error
+    else:  # pragma: no cover - the thread ended without a result
+        reason = "no client"
+    raise ConfigError(
+        "scheduler", scheduler, f"no Dask scheduler reachable within {timeout:g} s ({reason})"
+    )
+
+
 @contextmanager
 def make_executor(
     scheduler: str | None = None, workers: int | None = None, timeout: float = 10.0
@@ -64,14 +99,7 @@ def make_executor(
             raise ConfigError(
                 "scheduler", scheduler, "needs Dask: pip install 'hzdwalk[dist]'"
             ) from None
-        try:
-            client = Client(scheduler, timeout=f"{timeout}s")
-        except (OSError, TimeoutError) as error:
-            raise ConfigError(
-                "scheduler",
-                scheduler,
-                f"no Dask scheduler reachable within {timeout:g} s ({error})",
-            ) from None
+        client = _connect(Client, scheduler, timeout)
         try:
             yield client
         finally:

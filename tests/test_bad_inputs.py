@@ -302,3 +302,23 @@ def test_lock_of_a_killed_run_does_not_block(tmp_path):
             pass
     finally:
         holder.kill()
+
+
+def test_silent_scheduler_fails_instead_of_hanging(tmp_path, capsys):
+    import socket
+    import threading
+    import time
+
+    server = socket.socket()
+    server.bind(("127.0.0.1", 0))
+    server.listen(4)
+    accepted = []
+    threading.Thread(
+        target=lambda: accepted.extend(server.accept() for _ in range(4)), daemon=True
+    ).start()
+    address = f"tcp://127.0.0.1:{server.getsockname()[1]}"
+    argv = ["springs", "--topology", "none", "--speeds", "1.0", "--scheduler", address]
+    start = time.perf_counter()
+    _expect_error([*argv, "--out", str(tmp_path / "o")], capsys, "did not answer", address)
+    assert time.perf_counter() - start < 15.0
+    server.close()
