@@ -11,7 +11,9 @@ import argparse
 import importlib.metadata
 import json
 import os
+import signal
 import sys
+import threading
 import typing
 from collections.abc import Sequence
 
@@ -20,6 +22,14 @@ from optim.exceptions import OptimError
 from robot import RobotError
 
 USER_ERRORS: tuple[type[Exception], ...] = (RobotError, HzdError, OptimError)
+
+
+class Terminated(KeyboardInterrupt):
+    """SIGTERM, handled as Ctrl-C is: workers stopped, finished work on disk."""
+
+
+def _terminate(signum: int, frame: object) -> None:
+    raise Terminated()
 
 
 class OneLineParser(argparse.ArgumentParser):
@@ -108,7 +118,8 @@ def main(argv: Sequence[str] | None = None) -> int:
         argv: Arguments without the program name; ``sys.argv[1:]`` when None.
 
     Returns:
-        Exit code: 0 success, 1 a check failed, 2 bad input, 130 interrupted.
+        Exit code: 0 success, 1 a check failed, 2 bad input, 130 interrupted (Ctrl-C),
+        143 terminated (SIGTERM); both stop the workers and keep what is finished.
     """
     parser = build_parser()
     args = parser.parse_args(argv)
@@ -118,6 +129,18 @@ def main(argv: Sequence[str] | None = None) -> int:
     from optim.executors import single_thread
 
     single_thread()  # small matrices: threaded BLAS is slower (see robot/__init__.py)
+    previous = None
+    if threading.current_thread() is threading.main_thread():
+        previous = signal.signal(signal.SIGTERM, _terminate)
+    try:
+        return _dispatch(args)
+    finally:
+        if previous is not None:
+            signal.signal(signal.SIGTERM, previous)
+
+
+def _dispatch(args: argparse.Namespace) -> int:
+    """Run the chosen command; errors and interruptions become exit codes."""
     try:
         return int(args.handler(args))
     except USER_ERRORS as error:
@@ -131,6 +154,9 @@ def main(argv: Sequence[str] | None = None) -> int:
         target = f" {error.filename!r}" if error.filename else ""
         print(f"biped: error: cannot access{target}: {error.strerror or error}", file=sys.stderr)
         return 2
+    except Terminated:
+        print("biped: terminated", file=sys.stderr)
+        return 143
     except KeyboardInterrupt:
         print("biped: interrupted", file=sys.stderr)
         return 130
@@ -144,7 +170,7 @@ def entry() -> None:
     shutdown for the worker pool's threads and queues.
     """
     code = main()
-    if code == 130:
+    if code in (130, 143):
         sys.stdout.flush()
         sys.stderr.flush()
         os._exit(code)

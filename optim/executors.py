@@ -36,10 +36,12 @@ def single_thread() -> None:
 
 
 def _worker_init() -> None:
-    """Worker processes: one BLAS thread; Ctrl-C is the parent's to handle."""
+    """Worker processes: one BLAS thread; Ctrl-C and SIGTERM are the parent's to handle
+    (the parent stops its workers with SIGTERM, which simply ends them)."""
     import signal
 
     signal.signal(signal.SIGINT, signal.SIG_IGN)
+    signal.signal(signal.SIGTERM, signal.SIG_DFL)  # the parent's handler is not theirs
     single_thread()
 
 

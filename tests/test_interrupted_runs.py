@@ -138,3 +138,44 @@ def test_ctrl_c_stops_within_two_seconds_and_resumes(tmp_path, reference):
     finished = subprocess.run(command, capture_output=True, text=True, timeout=300)
     assert finished.returncode == 0, finished.stderr
     assert _result(out) == expected
+
+
+def _children(pid: int) -> list[int]:
+    """Live child processes of pid (from /proc)."""
+    found = []
+    for entry in Path("/proc").iterdir():
+        if entry.name.isdigit():
+            try:
+                fields = (entry / "stat").read_text().rsplit(")", 1)[1].split()
+            except OSError:
+                continue
+            if int(fields[1]) == pid and fields[0] != "Z":
+                found.append(int(entry.name))
+    return found
+
+
+def test_sigterm_takes_the_workers_with_it(tmp_path):
+    out = tmp_path / "out"
+    process = _start(_command(tmp_path, out, workers=2))
+    deadline = time.monotonic() + 120
+    while len(_finished_solves(out)) < 2:
+        assert process.poll() is None and time.monotonic() < deadline, "no progress"
+        time.sleep(0.02)
+    workers = _children(process.pid)
+    assert workers, "a two-worker run has worker processes"
+    process.send_signal(signal.SIGTERM)
+    process.wait(timeout=15)
+    err = process.stderr.read().decode() if process.stderr else ""
+    assert process.returncode == 143, err
+    assert "Traceback" not in err, err
+    time.sleep(0.5)
+    alive = [w for w in workers if Path(f"/proc/{w}").exists() and _state(w) != "Z"]
+    assert not alive, f"workers left running after SIGTERM: {alive}"
+    assert json.loads((out / "springs_lin-ll.partial.json").read_text())["interrupted"]
+
+
+def _state(pid: int) -> str:
+    try:
+        return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
+    except OSError:
+        return "Z"
