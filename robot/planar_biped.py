@@ -286,15 +286,12 @@ class PlanarBiped:
                 )
 
     def _validate_geometry(self) -> None:
-        """Each foot is away from its hip and the two feet coincide at the zero pose.
-
-        A leg of zero length has no phase variable, no step and no impact geometry.
-        """
+        """Each foot is away from its hip: a leg of zero length has no step and no impact
+        geometry."""
         zero = np.zeros(self.model.nq)
         pin.forwardKinematics(self.model, self.data, zero)
         pin.updateFramePlacements(self.model, self.data)
         d = self.description
-        feet = []
         for hip, foot, frame in zip(d.hips, d.feet, self.foot_frame_ids, strict=True):
             hip_position = self.data.oMi[self.model.getJointId(hip)].translation[[0, 2]]
             foot_position = self.data.oMf[frame].translation[[0, 2]]
@@ -305,14 +302,6 @@ class PlanarBiped:
                     f"length {length:.3g} m at the zero pose",
                     "a leg longer than 1 mm (the foot away from its hip)",
                 )
-            feet.append(foot_position)
-        gap = float(np.hypot(*(feet[0] - feet[1])))
-        if gap > 1e-6:
-            raise NotPlanarBipedError(
-                f"feet {d.feet[0]!r}, {d.feet[1]!r}",
-                f"{gap:.3g} m apart at the zero pose",
-                "both feet at the same point with all joint angles zero (legs alike)",
-            )
 
     def _validate_structure(self, description: BipedDescription | None) -> BipedDescription:
         model = self.model

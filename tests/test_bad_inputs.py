@@ -66,14 +66,6 @@ ROBOT_CASES = [
         ),
         "length 0 m",
     ),
-    (
-        "legs unlike",
-        BAUER.replace(
-            '<child link="foot_1"/>\n    <origin xyz="0 0 -0.892"',
-            '<child link="foot_1"/>\n    <origin xyz="0 0 -0.7"',
-        ),
-        "apart at the zero pose",
-    ),
     ("negative mass", BAUER.replace('<mass value="48.2"/>', '<mass value="-48.2"/>'), "mass"),
     ("zero mass", BAUER.replace('<mass value="48.2"/>', '<mass value="0"/>'), "mass of body"),
     ("zero inertia", BAUER.replace('iyy="3.09"', 'iyy="0"'), "iyy"),
@@ -196,7 +188,7 @@ def test_unreachable_scheduler(tmp_path, capsys):
 def test_output_directory_not_writable(tmp_path, biped, capsys):
     blocker = tmp_path / "file"
     blocker.write_text("x")
-    _expect_error(["demo", "--out", str(blocker / "sub")], capsys, "cannot access")
+    _expect_error(["demo", "--out", str(blocker / "sub")], capsys, "cannot create its folder")
 
 
 def test_disk_full_keeps_the_previous_result(tmp_path, monkeypatch):
