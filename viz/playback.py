@@ -20,8 +20,9 @@ from hzd import write_text_atomic
 from viz.robot_scene import RobotScene
 
 META_ID = "hzdwalk-playback"
-#: Trace colours (hip, feet, ...): saturated, distinct, visible on the light ground.
-TRACE_COLORS = (0xD95F02, 0x1B9E77, 0x7570B3, 0xE7298A)
+#: Trace colours (hip, feet, ...): saturated, distinct, visible on the light ground, and
+#: none orange (the colour of leg 2, which the browser test looks for).
+TRACE_COLORS = (0x1B9E77, 0x7570B3, 0xE7298A, 0x66A61E)
 
 
 def _viewer_script() -> str:
