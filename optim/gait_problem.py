@@ -4,9 +4,10 @@ Variables are the free gait parameters ``x = [alpha_2..alpha_n (row-major), thet
 (URDF joint angles [rad]). The objective is the cost of transport c_T (Eq. 75); the
 constraints are Eqs. 76-80 at every quadrature sample plus the orbit-existence conditions
 (delta0^2 < 1, delta0 > 0, V0(theta-) > 0, L1^2 > 0 and dtheta/dt < 0 along the step) and
-a positive step, each divided by its scale (weight, m x 1 m/s, ...) so that SLSQP sees
-comparable magnitudes. Finite-difference derivatives evaluate all perturbed candidates
-in one batched call of the evaluator.
+a positive step: the blocks of :mod:`hzd.constraint_set`, each divided by its scale
+(weight, m x 1 m/s, ...) so that SLSQP sees comparable magnitudes. Values and derivatives
+come from :class:`hzd.gait_program.GaitProgram` (exact, or finite differences from one
+batched call).
 """
 
 from __future__ import annotations
