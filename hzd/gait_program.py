@@ -239,17 +239,20 @@ class GaitProgram:
                     "agreement to 1e-9 (report this robot as a bug)",
                 )
 
-    def with_springs(self, springs: np.ndarray) -> GaitProgram:
-        """The same program with other spring parameters (same coupling layout)."""
+    def with_physics(self, vector: np.ndarray) -> GaitProgram:
+        """The same program at another :func:`physics_vector` (springs, then damping)."""
+        vector = np.asarray(vector, dtype=float)
         other = copy.copy(self)
         other.physics = PhysicsParameters(
-            np.asarray(springs, dtype=float).reshape(-1, 5),
-            self.physics.damping,
-            self.physics.c_stat,
-            self.physics.mu0,
+            vector[:-1].reshape(-1, 5), float(vector[-1]), self.physics.c_stat, self.physics.mu0
         )
         other.physics_vec = physics_vector(other.physics)
         return other
+
+    def with_springs(self, springs: np.ndarray) -> GaitProgram:
+        """The same program with other spring parameters (same coupling layout)."""
+        springs = np.asarray(springs, dtype=float).reshape(-1)
+        return self.with_physics(np.append(springs, self.physics.damping))
 
     # ------------------------------------------------------------- layout
     def layout(self, target_speed: float | None) -> list[tuple[str, int]]:
@@ -374,21 +377,8 @@ class GaitProgram:
             X = np.vstack([x, x + h * np.eye(len(x))])
             out = self._flat(self._numpy_arrays(X), target_speed)
         else:
-            base = self.physics
-            springs = np.asarray(base.springs, dtype=float)
-            outs = []
-            directions = [(None, 0.0)] + [(i, h) for i in range(springs.size + 1)]
-            for index, step in directions:
-                s = springs.copy().reshape(-1)
-                damping = float(base.damping)
-                if index is not None and index < s.size:
-                    s[index] += step
-                elif index is not None:
-                    damping += step
-                self.physics = PhysicsParameters(
-                    s.reshape(springs.shape), damping, base.c_stat, base.mu0
-                )
-                outs.append(self._flat(self._numpy_arrays(x[None]), target_speed))
-            self.physics = base
-            out = np.vstack(outs)
+            base = self.physics_vec
+            steps = [np.zeros_like(base), *(h * np.eye(len(base)))]
+            programs = [self.with_physics(base + step) for step in steps]
+            out = np.vstack([p._flat(p._numpy_arrays(x[None]), target_speed) for p in programs])
         return out[:1], ((out[1:] - out[0]) / h).T

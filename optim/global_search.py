@@ -155,19 +155,17 @@ def global_search(
         return value
 
     start = np.clip(np.asarray(start, float), lower, upper)
-    record(start, start_gaits, "start")
+    start_value = record(start, start_gaits, "start")
 
-    def value_of_start(gaits: Any) -> float:
-        return mean_and_gradient(gaits)[0]
+    def around(count: int, seed: int) -> np.ndarray:
+        """``count`` Sobol points in the box of half width local_radius about the start."""
+        unit = qmc.Sobol(len(start), scramble=True, seed=seed).random(count)
+        centre = (start - lower) / span
+        return lower + np.clip(centre + (2.0 * unit - 1.0) * options.local_radius, 0, 1) * span
 
     raw = space_filling_starts(topology, options.starts, options.seed)
     if options.local_starts > 0 and len(start):
-        unit = qmc.Sobol(len(start), scramble=True, seed=options.seed + 1).random(
-            options.local_starts
-        )
-        centre = (start - lower) / span
-        local = np.clip(centre + (2.0 * unit - 1.0) * options.local_radius, 0.0, 1.0)
-        raw = np.vstack([raw, lower + local * span])
+        raw = np.vstack([raw, around(options.local_starts, options.seed + 1)])
     candidates = [np.round(b, 9) for b in raw]
     screening: dict[tuple[float, ...], float] = {}
     if candidates:
@@ -181,18 +179,8 @@ def global_search(
     chosen = sorted(candidates, key=lambda b: screening[key(b)])[: options.continued]
     if bound is not None and options.bound_starts > 0 and len(start):
         half = options.bound_starts // 2
-        unit = qmc.Sobol(len(start), scramble=True, seed=options.seed + 2).random(half)
-        centre = (start - lower) / span
-        local = np.clip(centre + (2.0 * unit - 1.0) * options.local_radius, 0.0, 1.0)
-        pool = [
-            np.round(b, 9)
-            for b in np.vstack(
-                [
-                    lower + local * span,
-                    space_filling_starts(topology, options.bound_starts - half, options.seed + 3),
-                ]
-            )
-        ]
+        box = space_filling_starts(topology, options.bound_starts - half, options.seed + 3)
+        pool = [np.round(b, 9) for b in np.vstack([around(half, options.seed + 2), box])]
         bounds = bound(pool)
         order = np.argsort(bounds)[: options.bound_chosen]
         if progress is not None:
@@ -200,7 +188,7 @@ def global_search(
                 f"{topology.name}: {len(pool)} starts bounded by the start's gaits, "
                 f"best {bounds[order[0]]:.5f}"
             )
-        chosen += [pool[i] for i in order if bounds[i] < value_of_start(start_gaits)]
+        chosen += [pool[i] for i in order if bounds[i] < start_value]
     if chosen:
         for beta, gaits in zip(chosen, evaluate(chosen, start_gaits), strict=True):
             record(beta, gaits, "full")

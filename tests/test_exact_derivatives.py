@@ -45,19 +45,15 @@ def central_differences(program: GaitProgram, x, speed, h, wrt="x"):
         flat = program._flat(program._numpy_arrays(points), speed)
         plus, minus = flat[: len(x)], flat[len(x) :]
     else:
-        base = program.physics
-        vector = np.concatenate([np.asarray(base.springs).ravel(), [base.damping]])
-        outs = []
-        for sign in (1.0, -1.0):
-            for i in range(len(vector)):
-                v = vector.copy()
-                v[i] += sign * h
-                program.physics = type(base)(
-                    v[:-1].reshape(np.shape(base.springs)), v[-1], base.c_stat, base.mu0
-                )
-                outs.append(program._flat(program._numpy_arrays(x[None]), speed)[0])
-        program.physics = base
-        plus, minus = np.array(outs[: len(vector)]), np.array(outs[len(vector) :])
+        vector = program.physics_vec
+        steps = h * np.eye(len(vector))
+
+        def at(v):
+            other = program.with_physics(v)
+            return other._flat(other._numpy_arrays(x[None]), speed)[0]
+
+        plus = np.array([at(vector + step) for step in steps])
+        minus = np.array([at(vector - step) for step in steps])
     forward, backward = (plus - centre) / h, (centre - minus) / h
     return ((plus - minus) / (2 * h)).T, (forward - backward).T
 
