@@ -27,9 +27,6 @@ MIN_SPAN = 1e-9
 #: fast-math assumption (NaN and inf stay IEEE). Division follows numpy (inf or NaN where
 #: no orbit exists, never an exception): ``error_model="numpy"``.
 FAST = {"reassoc", "contract"}
-#: Sample-directions per block of the geometry stage: blocks of BLOCK // T samples (at
-#: least 32) keep its scratch arrays in the CPU cache.
-BLOCK = 2048
 
 
 @njit(cache=True, fastmath=FAST, error_model="numpy")
@@ -240,12 +237,11 @@ def _g_mul(out, a, b, sign, accumulate):  # pragma: no cover - compiled
     N, T = a.shape
     for i in range(N):
         a0, b0 = a[i, 0], b[i, 0]
-        if not accumulate:
-            for k in range(T):
-                out[i, k] = 0.0
-        out[i, 0] += sign * a0 * b0
+        v = sign * a0 * b0
+        out[i, 0] = out[i, 0] + v if accumulate else v
         for k in range(1, T):
-            out[i, k] += sign * (a0 * b[i, k] + a[i, k] * b0)
+            d = sign * (a0 * b[i, k] + a[i, k] * b0)
+            out[i, k] = out[i, k] + d if accumulate else d
 
 
 @njit(cache=True, fastmath=FAST, error_model="numpy")
@@ -266,16 +262,12 @@ def _g_matvec(out, M, x, accumulate):  # pragma: no cover - compiled
     r, n = M.shape
     N, T = x.shape[1], x.shape[2]
     for a in range(r):
-        if not accumulate:
-            for i in range(N):
-                for k in range(T):
-                    out[a, i, k] = 0.0
-        for j in range(n):
-            m = M[a, j]
-            if m != 0.0:
-                for i in range(N):
-                    for k in range(T):
-                        out[a, i, k] += m * x[j, i, k]
+        for i in range(N):
+            for k in range(T):
+                acc = out[a, i, k] if accumulate else 0.0
+                for j in range(n):
+                    acc += M[a, j] * x[j, i, k]
+                out[a, i, k] = acc
 
 
 @njit(cache=True, fastmath=FAST, error_model="numpy")
@@ -284,13 +276,10 @@ def _g_combine(out, weights, x):  # pragma: no cover - compiled
     N, T = out.shape
     for i in range(N):
         for k in range(T):
-            out[i, k] = 0.0
-    for j in range(x.shape[0]):
-        w = weights[j]
-        if w != 0.0:
-            for i in range(N):
-                for k in range(T):
-                    out[i, k] += w * x[j, i, k]
+            acc = 0.0
+            for j in range(x.shape[0]):
+                acc += weights[j] * x[j, i, k]
+            out[i, k] = acc
 
 
 @njit(cache=True, error_model="numpy")
@@ -343,12 +332,16 @@ def _g_cumulative(out, values, span, s):  # pragma: no cover - compiled
 def _geometry(
     q, sig, sig2, rows, offsets, Dx, Dz, masses, rot, momentum_row, gravity, mass, out
 ):  # pragma: no cover - compiled
-    """Stance geometry and dynamics along the constraints on a block of samples.
+    """Stance geometry and dynamics along the constraints, sample by sample.
+
+    Each sample is finished in small scratch arrays (link, point and angle duals) that stay
+    in the CPU's first-level cache; values (index 0) are scalar products, the derivative
+    directions (indices 1..) the product rule on them.
 
     Args:
-        q, sig, sig2: q, dq/dtheta, d2q/dtheta2 as grid duals (n, C, T).
-        out: (Ms, K, Gf (n, C, T); com_x, gain, com_rate_z (C, T); body_v, body_c, foot,
-            swing_rate (2, C, T)) written in place: M sigma, the curvature and gravity
+        q, sig, sig2: q, dq/dtheta, d2q/dtheta2 as grid duals (n, N, T).
+        out: (Ms, K, Gf (n, N, T); com_x, gain, com_rate_z (N, T); body_v, body_c, foot,
+            swing_rate (2, N, T)) written in place: M sigma, the curvature and gravity
             forces, the CoM x, (M sigma)_theta, d z_CoM / dtheta, the mass-weighted body
             velocities and curvatures, the swing-foot position and its rate.
     """
@@ -357,84 +350,113 @@ def _geometry(
     P = Dx.shape[0]
     B = P - 1
     N, T = q.shape[1], q.shape[2]
-    # link angles, rotated point vectors R(phi_u) D[p, u], link rates
-    phi = np.empty((U, N, T))
-    _g_matvec(phi, rows, q, False)
-    cos_, sin_ = np.empty((U, N, T)), np.empty((U, N, T))
-    for u in range(U):
-        for i in range(N):
-            p0 = phi[u, i, 0] + offsets[u]
-            c, sn = math.cos(p0), math.sin(p0)
-            cos_[u, i, 0], sin_[u, i, 0] = c, sn
-            for k in range(1, T):
-                cos_[u, i, k] = -sn * phi[u, i, k]
-                sin_[u, i, k] = c * phi[u, i, k]
-    RDx, RDz = np.empty((P, U, N, T)), np.empty((P, U, N, T))
-    for p in range(P):
-        for u in range(U):
-            dx, dz = Dx[p, u], Dz[p, u]
-            for i in range(N):
-                for k in range(T):
-                    RDx[p, u, i, k] = dx * cos_[u, i, k] - dz * sin_[u, i, k]
-                    RDz[p, u, i, k] = dx * sin_[u, i, k] + dz * cos_[u, i, k]
-    rate, rate2, rate_sq = np.empty((U, N, T)), np.empty((U, N, T)), np.empty((U, N, T))
-    _g_matvec(rate, rows, sig, False)
-    _g_matvec(rate2, rows, sig2, False)
-    for u in range(U):
-        _g_mul(rate_sq[u], rate[u], rate[u], 1.0, False)
-
-    # point velocities v = J sigma and curvatures k = J sigma' + drift (per unit rate)
-    vx, vz = np.zeros((P, N, T)), np.zeros((P, N, T))
-    kx, kz = np.zeros((P, N, T)), np.zeros((P, N, T))
-    px, pz = np.zeros((P, N, T)), np.zeros((P, N, T))
-    for p in range(P):
-        for u in range(U):
-            _g_mul(vx[p], rate[u], RDz[p, u], -1.0, True)
-            _g_mul(vz[p], rate[u], RDx[p, u], 1.0, True)
-            _g_mul(kx[p], rate2[u], RDz[p, u], -1.0, True)
-            _g_mul(kz[p], rate2[u], RDx[p, u], 1.0, True)
-            _g_mul(kx[p], rate_sq[u], RDx[p, u], -1.0, True)
-            _g_mul(kz[p], rate_sq[u], RDz[p, u], -1.0, True)
-            px[p] += RDx[p, u]
-            pz[p] += RDz[p, u]
-
-    # generalized forces sum_b J_b^T f_b via the per-angle projections
-    per_angle = np.zeros((U, N, T))
-    rows_T = np.ascontiguousarray(rows.T)
-    for u in range(U):
-        for b in range(B):
-            _g_mul(per_angle[u], vz[b], RDx[b, u], masses[b], True)
-            _g_mul(per_angle[u], vx[b], RDz[b, u], -masses[b], True)
-    _g_matvec(Ms, rows_T, per_angle, False)
-    _g_matvec(Ms, rot, sig, True)
-    per_angle[:, :, :] = 0.0
-    for u in range(U):
-        for b in range(B):
-            _g_mul(per_angle[u], kz[b], RDx[b, u], masses[b], True)
-            _g_mul(per_angle[u], kx[b], RDz[b, u], -masses[b], True)
-    _g_matvec(K, rows_T, per_angle, False)
-    _g_matvec(K, rot, sig2, True)
-    per_angle[:, :, :] = 0.0
-    for u in range(U):
-        for b in range(B):
-            per_angle[u] += masses[b] * gravity * RDx[b, u]
-    _g_matvec(Gf, rows_T, per_angle, False)
-
+    phi, cos_, sin_ = np.empty((U, T)), np.empty((U, T)), np.empty((U, T))
+    rate, rate2, rate_sq = np.empty((U, T)), np.empty((U, T)), np.empty((U, T))
+    RDx, RDz = np.empty((P, U, T)), np.empty((P, U, T))
+    vx, vz, kx, kz = np.empty((P, T)), np.empty((P, T)), np.empty((P, T)), np.empty((P, T))
+    px, pz = np.empty((P, T)), np.empty((P, T))
+    pm, pk, pg = np.empty((U, T)), np.empty((U, T)), np.empty((U, T))
     fractions = masses / mass
-    _g_combine(com_x, fractions, px[:B])
-    gain_rows = np.empty((1, N, T))
-    _g_matvec(gain_rows, momentum_row.reshape(1, n), Ms, False)
-    gain[:, :] = gain_rows[0]
-    _g_combine(com_rate_z, fractions, vz[:B])
-    _g_combine(body_v[0], masses, vx[:B])
-    _g_combine(body_v[1], masses, vz[:B])
-    _g_combine(body_c[0], masses, kx[:B])
-    _g_combine(body_c[1], masses, kz[:B])
-
-    foot[0] = px[P - 1]
-    foot[1] = pz[P - 1]
-    swing_rate[0] = vx[P - 1]
-    swing_rate[1] = vz[P - 1]
+    for s in range(N):
+        # link angles phi = rows q + offsets, their rates, cos and sin
+        for u in range(U):
+            for k in range(T):
+                a = 0.0
+                b = 0.0
+                c = 0.0
+                for i in range(n):
+                    w = rows[u, i]
+                    a += w * q[i, s, k]
+                    b += w * sig[i, s, k]
+                    c += w * sig2[i, s, k]
+                phi[u, k], rate[u, k], rate2[u, k] = a, b, c
+            p0 = phi[u, 0] + offsets[u]
+            co, si = math.cos(p0), math.sin(p0)
+            cos_[u, 0], sin_[u, 0] = co, si
+            r0 = rate[u, 0]
+            rate_sq[u, 0] = r0 * r0
+            for k in range(1, T):
+                cos_[u, k] = -si * phi[u, k]
+                sin_[u, k] = co * phi[u, k]
+                rate_sq[u, k] = 2.0 * r0 * rate[u, k]
+        # rotated point vectors R(phi_u) D[p, u]; point position, velocity and curvature
+        for p in range(P):
+            for k in range(T):
+                vx[p, k] = vz[p, k] = kx[p, k] = kz[p, k] = px[p, k] = pz[p, k] = 0.0
+            for u in range(U):
+                dx, dz = Dx[p, u], Dz[p, u]
+                for k in range(T):
+                    RDx[p, u, k] = dx * cos_[u, k] - dz * sin_[u, k]
+                    RDz[p, u, k] = dx * sin_[u, k] + dz * cos_[u, k]
+                a0, r2, rq = rate[u, 0], rate2[u, 0], rate_sq[u, 0]
+                c0, b0 = RDx[p, u, 0], RDz[p, u, 0]
+                vx[p, 0] -= a0 * b0
+                vz[p, 0] += a0 * c0
+                kx[p, 0] -= r2 * b0 + rq * c0
+                kz[p, 0] += r2 * c0 - rq * b0
+                px[p, 0] += c0
+                pz[p, 0] += b0
+                for k in range(1, T):
+                    ck, bk = RDx[p, u, k], RDz[p, u, k]
+                    ak, r2k, rqk = rate[u, k], rate2[u, k], rate_sq[u, k]
+                    vx[p, k] -= a0 * bk + ak * b0
+                    vz[p, k] += a0 * ck + ak * c0
+                    kx[p, k] -= r2 * bk + r2k * b0 + rq * ck + rqk * c0
+                    kz[p, k] += r2 * ck + r2k * c0 - rq * bk - rqk * b0
+                    px[p, k] += ck
+                    pz[p, k] += bk
+        # generalized forces sum_b J_b^T f_b through the per-angle projections
+        for u in range(U):
+            for k in range(T):
+                pm[u, k] = pk[u, k] = pg[u, k] = 0.0
+            for b in range(B):
+                m = masses[b]
+                c0, b0 = RDx[b, u, 0], RDz[b, u, 0]
+                pm[u, 0] += m * (vz[b, 0] * c0 - vx[b, 0] * b0)
+                pk[u, 0] += m * (kz[b, 0] * c0 - kx[b, 0] * b0)
+                pg[u, 0] += m * gravity * c0
+                for k in range(1, T):
+                    ck, bk = RDx[b, u, k], RDz[b, u, k]
+                    pm[u, k] += m * (
+                        vz[b, 0] * ck + vz[b, k] * c0 - vx[b, 0] * bk - vx[b, k] * b0
+                    )
+                    pk[u, k] += m * (
+                        kz[b, 0] * ck + kz[b, k] * c0 - kx[b, 0] * bk - kx[b, k] * b0
+                    )
+                    pg[u, k] += m * gravity * ck
+        for a in range(n):
+            for k in range(T):
+                ms = 0.0
+                kk = 0.0
+                gf = 0.0
+                for u in range(U):
+                    w = rows[u, a]
+                    ms += w * pm[u, k]
+                    kk += w * pk[u, k]
+                    gf += w * pg[u, k]
+                for j in range(n):
+                    ms += rot[a, j] * sig[j, s, k]
+                    kk += rot[a, j] * sig2[j, s, k]
+                Ms[a, s, k], K[a, s, k], Gf[a, s, k] = ms, kk, gf
+        for k in range(T):
+            g = 0.0
+            for a in range(n):
+                g += momentum_row[a] * Ms[a, s, k]
+            gain[s, k] = g
+            cx = cz = bvx = bvz = bcx = bcz = 0.0
+            for b in range(B):
+                f, m = fractions[b], masses[b]
+                cx += f * px[b, k]
+                cz += f * vz[b, k]
+                bvx += m * vx[b, k]
+                bvz += m * vz[b, k]
+                bcx += m * kx[b, k]
+                bcz += m * kz[b, k]
+            com_x[s, k], com_rate_z[s, k] = cx, cz
+            body_v[0, s, k], body_v[1, s, k] = bvx, bvz
+            body_c[0, s, k], body_c[1, s, k] = bcx, bcz
+            foot[0, s, k], foot[1, s, k] = px[P - 1, k], pz[P - 1, k]
+            swing_rate[0, s, k], swing_rate[1, s, k] = vx[P - 1, k], vz[P - 1, k]
 
 
 @njit(cache=True, fastmath=FAST, error_model="numpy")
@@ -520,36 +542,15 @@ def orbit_duals(
     _g_matvec(sig, H_inv, Ys, False)
     _g_matvec(sig2, H_inv, Yss, False)
 
-    # stance geometry and dynamics, block by block of samples (the blocks stay in cache)
+    # stance geometry and dynamics, sample by sample
     Ms, K, Gf = np.empty((n, N, T)), np.empty((n, N, T)), np.empty((n, N, T))
     com_x, gain, com_rate_z = np.empty((N, T)), np.empty((N, T)), np.empty((N, T))
     body_v, body_c = np.empty((2, N, T)), np.empty((2, N, T))
     foot, swing_rate = np.empty((2, N, T)), np.empty((2, N, T))
-    block = max(32, BLOCK // T)
-    for i0 in range(0, N, block):
-        i1 = min(i0 + block, N)
-        C = i1 - i0
-        block_out = (
-            np.empty((n, C, T)), np.empty((n, C, T)), np.empty((n, C, T)),
-            np.empty((C, T)), np.empty((C, T)), np.empty((C, T)),
-            np.empty((2, C, T)), np.empty((2, C, T)), np.empty((2, C, T)),
-            np.empty((2, C, T)),
-        )  # fmt: skip
-        _geometry(
-            np.ascontiguousarray(q[:, i0:i1]), np.ascontiguousarray(sig[:, i0:i1]),
-            np.ascontiguousarray(sig2[:, i0:i1]), rows, offsets, Dx, Dz, masses, rot,
-            momentum_row, gravity, mass, block_out,
-        )  # fmt: skip
-        Ms[:, i0:i1] = block_out[0]
-        K[:, i0:i1] = block_out[1]
-        Gf[:, i0:i1] = block_out[2]
-        com_x[i0:i1] = block_out[3]
-        gain[i0:i1] = block_out[4]
-        com_rate_z[i0:i1] = block_out[5]
-        body_v[:, i0:i1] = block_out[6]
-        body_c[:, i0:i1] = block_out[7]
-        foot[:, i0:i1] = block_out[8]
-        swing_rate[:, i0:i1] = block_out[9]
+    geometry = (Ms, K, Gf, com_x, gain, com_rate_z, body_v, body_c, foot, swing_rate)
+    _geometry(
+        q, sig, sig2, rows, offsets, Dx, Dz, masses, rot, momentum_row, gravity, mass, geometry
+    )
 
     # zero dynamics: V0, f_theta, delta0, the fixed point, L1, theta_dot, time
     integrand = np.empty((N, T))
