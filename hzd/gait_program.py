@@ -183,6 +183,16 @@ def _kernel_orbit(
     return values, tangents
 
 
+def _stacked(parts: list[ConstraintInputs]) -> ConstraintInputs:
+    """One :class:`ConstraintInputs` of several candidates (leading axes concatenated)."""
+    return ConstraintInputs(
+        **{
+            f.name: np.concatenate([getattr(p, f.name) for p in parts])
+            for f in fields(ConstraintInputs)
+        }
+    )
+
+
 class GaitProgram:
     """c_T, speed and constraint rows of one robot on one grid, with derivatives.
 
@@ -324,12 +334,7 @@ class GaitProgram:
                     _kernel_orbit(self.constants, self._kernel, self.physics, x, None)[0]
                     for x in X
                 ]
-                arrays = ConstraintInputs(
-                    **{
-                        f.name: np.concatenate([getattr(p, f.name) for p in parts])
-                        for f in fields(ConstraintInputs)
-                    }
-                )
+                arrays = parts[0] if len(parts) == 1 else _stacked(parts)
             else:
                 arrays = self._numpy_arrays(X)
             flat = self._flat(arrays, target_speed)

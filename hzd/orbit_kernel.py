@@ -417,12 +417,8 @@ def _geometry(
                 pg[u, 0] += m * gravity * c0
                 for k in range(1, T):
                     ck, bk = RDx[b, u, k], RDz[b, u, k]
-                    pm[u, k] += m * (
-                        vz[b, 0] * ck + vz[b, k] * c0 - vx[b, 0] * bk - vx[b, k] * b0
-                    )
-                    pk[u, k] += m * (
-                        kz[b, 0] * ck + kz[b, k] * c0 - kx[b, 0] * bk - kx[b, k] * b0
-                    )
+                    pm[u, k] += m * (vz[b, 0] * ck + vz[b, k] * c0 - vx[b, 0] * bk - vx[b, k] * b0)
+                    pk[u, k] += m * (kz[b, 0] * ck + kz[b, k] * c0 - kx[b, 0] * bk - kx[b, k] * b0)
                     pg[u, k] += m * gravity * ck
         for a in range(n):
             for k in range(T):
@@ -457,6 +453,110 @@ def _geometry(
             body_c[0, s, k], body_c[1, s, k] = bcx, bcz
             foot[0, s, k], foot[1, s, k] = px[P - 1, k], pz[P - 1, k]
             swing_rate[0, s, k], swing_rate[1, s, k] = vx[P - 1, k], vz[P - 1, k]
+
+
+@njit(cache=True, fastmath=FAST, error_model="numpy")
+def _geometry_values(
+    q, sig, sig2, rows, offsets, Dx, Dz, masses, rot, momentum_row, gravity, mass, out
+):  # pragma: no cover - compiled
+    """:func:`_geometry` without derivative directions (the plain evaluation, T = 1).
+
+    The same arrays without their last axis: q, sig, sig2 (n, N); out (n, N), (N,),
+    (2, N). Loops over the samples, each finishing a point's or an angle's sums.
+    """
+    Ms, K, Gf, com_x, gain, com_rate_z, body_v, body_c, foot, swing_rate = out
+    U, n = rows.shape
+    P = Dx.shape[0]
+    B = P - 1
+    N = q.shape[1]
+    cos_, sin_ = np.empty((U, N)), np.empty((U, N))
+    rate, rate2 = np.empty((U, N)), np.empty((U, N))
+    for u in range(U):
+        for i in range(N):
+            ph = offsets[u]
+            r1 = 0.0
+            r2 = 0.0
+            for j in range(n):
+                w = rows[u, j]
+                ph += w * q[j, i]
+                r1 += w * sig[j, i]
+                r2 += w * sig2[j, i]
+            cos_[u, i] = math.cos(ph)
+            sin_[u, i] = math.sin(ph)
+            rate[u, i] = r1
+            rate2[u, i] = r2
+    V = np.empty((6, P, N))
+    RDx, RDz = np.empty((P, U, N)), np.empty((P, U, N))
+    for p in range(P):
+        for i in range(N):
+            a0 = a1 = a2 = a3 = a4 = a5 = 0.0
+            for u in range(U):
+                c, s = cos_[u, i], sin_[u, i]
+                rx = Dx[p, u] * c - Dz[p, u] * s
+                rz = Dx[p, u] * s + Dz[p, u] * c
+                RDx[p, u, i] = rx
+                RDz[p, u, i] = rz
+                r, rr, r2 = rate[u, i], rate[u, i] * rate[u, i], rate2[u, i]
+                a0 -= r * rz
+                a1 += r * rx
+                a2 -= r2 * rz + rr * rx
+                a3 += r2 * rx - rr * rz
+                a4 += rx
+                a5 += rz
+            V[0, p, i] = a0
+            V[1, p, i] = a1
+            V[2, p, i] = a2
+            V[3, p, i] = a3
+            V[4, p, i] = a4
+            V[5, p, i] = a5
+    for i in range(N):
+        for a in range(n):
+            ms = 0.0
+            kk = 0.0
+            gf = 0.0
+            for j in range(n):
+                ms += rot[a, j] * sig[j, i]
+                kk += rot[a, j] * sig2[j, i]
+            Ms[a, i] = ms
+            K[a, i] = kk
+            Gf[a, i] = gf
+        for u in range(U):
+            pm = pk = pg = 0.0
+            for b in range(B):
+                m = masses[b]
+                cx = RDx[b, u, i]
+                cz = RDz[b, u, i]
+                pm += m * (V[1, b, i] * cx - V[0, b, i] * cz)
+                pk += m * (V[3, b, i] * cx - V[2, b, i] * cz)
+                pg += m * gravity * cx
+            for a in range(n):
+                w = rows[u, a]
+                Ms[a, i] += w * pm
+                K[a, i] += w * pk
+                Gf[a, i] += w * pg
+        g = 0.0
+        for a in range(n):
+            g += momentum_row[a] * Ms[a, i]
+        gain[i] = g
+        cx = cz = bvx = bvz = bcx = bcz = 0.0
+        for b in range(B):
+            f, m = masses[b] / mass, masses[b]
+            cx += f * V[4, b, i]
+            cz += f * V[1, b, i]
+            bvx += m * V[0, b, i]
+            bvz += m * V[1, b, i]
+            bcx += m * V[2, b, i]
+            bcz += m * V[3, b, i]
+        com_x[i] = cx
+        com_rate_z[i] = cz
+        body_v[0, i] = bvx
+        body_v[1, i] = bvz
+        body_c[0, i] = bcx
+        body_c[1, i] = bcz
+        foot[0, i] = V[4, P - 1, i]
+        foot[1, i] = V[5, P - 1, i]
+        swing_rate[0, i] = V[0, P - 1, i]
+        swing_rate[1, i] = V[1, P - 1, i]
 
 
 @njit(cache=True, fastmath=FAST, error_model="numpy")
@@ -548,9 +648,19 @@ def orbit_duals(
     body_v, body_c = np.empty((2, N, T)), np.empty((2, N, T))
     foot, swing_rate = np.empty((2, N, T)), np.empty((2, N, T))
     geometry = (Ms, K, Gf, com_x, gain, com_rate_z, body_v, body_c, foot, swing_rate)
-    _geometry(
-        q, sig, sig2, rows, offsets, Dx, Dz, masses, rot, momentum_row, gravity, mass, geometry
-    )
+    if T == 1:
+        _geometry_values(
+            q.reshape(n, N), sig.reshape(n, N), sig2.reshape(n, N), rows, offsets, Dx, Dz,
+            masses, rot, momentum_row, gravity, mass,
+            (Ms.reshape(n, N), K.reshape(n, N), Gf.reshape(n, N), com_x.reshape(N),
+             gain.reshape(N), com_rate_z.reshape(N), body_v.reshape(2, N),
+             body_c.reshape(2, N), foot.reshape(2, N), swing_rate.reshape(2, N)),
+        )  # fmt: skip
+    else:
+        _geometry(
+            q, sig, sig2, rows, offsets, Dx, Dz, masses, rot, momentum_row, gravity, mass,
+            geometry,
+        )  # fmt: skip
 
     # zero dynamics: V0, f_theta, delta0, the fixed point, L1, theta_dot, time
     integrand = np.empty((N, T))

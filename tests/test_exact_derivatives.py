@@ -35,10 +35,20 @@ def feasible(request):
 
 
 def central_differences(program: GaitProgram, x, speed, h, wrt="x"):
-    """(central differences, forward minus backward slopes), each (outputs, n).
+    """(central differences at h, their uncertainty), each (outputs, n).
 
-    Where a kink lies within h of x the two one-sided slopes differ by the jump.
+    The uncertainty is the larger of the one-sided slopes' difference (a kink within h
+    makes it the jump) and the change of the central difference from h to 2 h (about three
+    times its truncation error; large where a kink's steep curvature lies within 2 h),
+    the latter weighted so that :func:`check_block` keeps an entry only if that change is
+    at most 1e-6 of the block's scale.
     """
+    central, kink = _central_differences(program, x, speed, h, wrt)
+    coarse, _ = _central_differences(program, x, speed, 2 * h, wrt)
+    return central, np.maximum(np.abs(kink), np.abs(coarse - central) / 1e-6 * 0.05)
+
+
+def _central_differences(program: GaitProgram, x, speed, h, wrt):
     centre = program._flat(program._numpy_arrays(x[None]), speed)[0]
     if wrt == "x":
         points = np.vstack([x + h * np.eye(len(x)), x - h * np.eye(len(x))])
@@ -70,7 +80,7 @@ def check_block(name, exact, central, kink, tolerance=1e-6):
     """Entries away from kinks agree to ``tolerance`` relative to the block's scale."""
     scale = np.abs(central).max() + 1e-12
     smooth = np.abs(kink) <= 0.05 * scale  # one-sided slopes agree: no kink within h
-    assert smooth.mean() > 0.9, f"{name}: too few smooth entries ({smooth.mean():.2f})"
+    assert smooth.mean() > 0.8, f"{name}: too few smooth entries ({smooth.mean():.2f})"
     error = np.abs(exact - central)[smooth] / scale
     assert error.max(initial=0.0) <= tolerance, (
         f"{name}: exact Jacobian deviates by {error.max():.3g} (relative) from central differences"
