@@ -7,9 +7,6 @@ import argparse
 import math
 from collections.abc import Callable
 
-#: Largest number of steps a simulation or playback runs (a long walk is a few dozen).
-MAX_STEPS = 200
-
 
 def integer_in(low: int, high: int) -> Callable[[str], int]:
     """An argparse type: an integer in [low, high]."""

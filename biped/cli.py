@@ -22,6 +22,9 @@ from optim.exceptions import OptimError
 from robot import RobotError
 
 USER_ERRORS: tuple[type[Exception], ...] = (RobotError, HzdError, OptimError)
+#: Optional packages by import name -> the extra of pyproject.toml that installs them.
+EXTRAS = {"meshcat": "viz", "umsgpack": "viz", "matplotlib": "viz", "distributed": "dist",
+          "dask": "dist", "hypothesis": "dev"}  # fmt: skip
 
 
 class Terminated(KeyboardInterrupt):
@@ -119,7 +122,8 @@ def main(argv: Sequence[str] | None = None) -> int:
 
     Returns:
         Exit code: 0 success, 1 a check failed, 2 bad input, 130 interrupted (Ctrl-C),
-        143 terminated (SIGTERM); both stop the workers and keep what is finished.
+        143 terminated (SIGTERM); both stop the workers and keep what is finished; 141
+        the output pipe was closed by its reader (quietly, as ``head`` expects).
     """
     parser = build_parser()
     args = parser.parse_args(argv)
@@ -148,6 +152,20 @@ def _dispatch(args: argparse.Namespace) -> int:
             raise
         print(f"biped: error: {error}", file=sys.stderr)
         return 2
+    except ModuleNotFoundError as error:
+        package = (error.name or "").split(".")[0]
+        if args.debug or package not in EXTRAS:
+            raise
+        print(
+            f"biped: error: {args.command} needs the optional package {package!r}: "
+            f"pip install 'hzdwalk[{EXTRAS[package]}]' (or: make test, which installs all)",
+            file=sys.stderr,
+        )
+        return 2
+    except BrokenPipeError:  # the reader left (`biped evaluate G | head -2`): stop quietly
+        devnull = os.open(os.devnull, os.O_WRONLY)
+        os.dup2(devnull, sys.stdout.fileno())  # nothing more to flush at exit
+        return 141  # 128 + SIGPIPE, as a tool killed by the closed pipe reports
     except OSError as error:
         if args.debug:
             raise

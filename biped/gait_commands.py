@@ -6,10 +6,11 @@ import argparse
 import json
 from typing import Any
 
-from biped.arguments import MAX_STEPS, integer_in, positive_number
+from biped.arguments import integer_in, positive_number
 from hzd import GaitCase
 from hzd.gait_evaluation import CONSTRAINT_MEANING, EQUALITY_CONSTRAINTS
 from hzd.gait_verification import simulation_report
+from hzd.limits import MAX_STEPS
 
 _SHOWN = [
     ("cost_of_transport", "cost of transport c_T (Eq. 75)", "-"),

@@ -149,12 +149,13 @@ def spring_run(
         **({"speed_continuation": True} if config.speed_continuation else {}),
         **({"search": config.search} if config.search != "pattern" else {}),
     }
-    checkpoint = Checkpoint(
-        folder / f"{topology.name}.checkpoint.jsonl", identity, config.resume, ("tol_mesh",)
-    )
+    checkpoint_path = folder / f"{topology.name}.checkpoint.jsonl"
+    checkpoint: Checkpoint | None = None
     progress = ProgressReporter(f"{topology.name}: inner solves")
     try:
         with make_executor(config.scheduler, config.workers) as executor:
+            # opened once the workers answer: an unreachable scheduler leaves no file behind
+            checkpoint = Checkpoint(checkpoint_path, identity, config.resume, ("tol_mesh",))
             result = optimize_springs(
                 topology,
                 config.settings(),
@@ -182,8 +183,8 @@ def spring_run(
             {
                 "topology": topology.name,
                 "interrupted": True,
-                "finished_inner_solves": len(checkpoint.results),
-                "checkpoint": str(checkpoint.path),
+                "finished_inner_solves": len(checkpoint.results) if checkpoint else 0,
+                "checkpoint": str(checkpoint_path),
                 "resume": "run the same command again with --resume",
             },
         )

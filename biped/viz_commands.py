@@ -7,8 +7,9 @@ from pathlib import Path
 
 import numpy as np
 
-from biped.arguments import MAX_STEPS, integer_in
+from biped.arguments import integer_in
 from hzd import GaitCase, InvalidGaitError
+from hzd.limits import MAX_STEPS
 from robot import PlanarBiped, RobotError
 from viz import orbit_playback, show_html, simulation_playback
 
@@ -79,7 +80,13 @@ def add_commands(subparsers: argparse._SubParsersAction) -> None:
     show = subparsers.add_parser("show", help="render a robot (any URDF) to HTML")
     show.add_argument("robot", help="bundled name, URDF path or example-robot-data name")
     show.add_argument("--html", default="robot.html", help="output HTML file")
-    show.add_argument("--q", type=float, nargs="+", help="configuration (default neutral)")
+    show.add_argument(
+        "--q",
+        type=float,
+        nargs="+",
+        help="configuration: one value per joint coordinate in the URDF's joint order, "
+        "base joints first (a wrong count lists them; default: neutral)",
+    )
     show.set_defaults(handler=run_show)
     add_figure_command(subparsers)
 

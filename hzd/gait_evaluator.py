@@ -32,12 +32,18 @@ from hzd.exceptions import InvalidGaitError
 from hzd.gait_evaluation import ORBIT_CONSTRAINTS, GaitEvaluation
 from hzd.gait_parameters import GaitParameters
 from hzd.gait_program import GaitProgram
+from hzd.limits import MAX_DEGREE, MAX_N_THETA
 from hzd.orbit_program import OrbitConstants, PhysicsParameters, constraint_inputs, orbit
 from hzd.reference_gait import symmetric_gait
 from robot import C_STAT_BAUER2015, ElasticCoupling, PlanarBiped
 from robot.planar_chain import PlanarChain
 
 _TINY = 1e-12
+
+
+def _integer_in(value: object, low: int, high: int) -> bool:
+    """An int (not bool) in low..high."""
+    return isinstance(value, int) and not isinstance(value, bool) and low <= value <= high
 
 
 @dataclass(frozen=True)
@@ -92,8 +98,12 @@ class GaitEvaluator:
         degree: int = 11,
         tolerance: float = 1e-5,
     ) -> None:
-        if n_theta < 3:
-            raise InvalidGaitError("n_theta", n_theta, "an integer >= 3")
+        for name, value, high in (
+            ("n_theta", n_theta, MAX_N_THETA),
+            ("degree", degree, MAX_DEGREE),
+        ):
+            if not _integer_in(value, 3, high):
+                raise InvalidGaitError(name, value, f"an integer in 3..{high}")
         self.biped = biped
         self.settings = settings or ModelSettings()
         self.n_theta = n_theta

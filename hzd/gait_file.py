@@ -31,6 +31,7 @@ import numpy as np
 from hzd.exceptions import GaitFileError, HzdError, OutputPathError
 from hzd.gait_evaluator import ModelSettings
 from hzd.gait_parameters import GaitParameters
+from hzd.limits import MAX_DEGREE, MAX_N_THETA
 from robot import COUPLING_KINDS, ElasticCoupling, PowerLawSpring, RobotError
 
 FORMAT = "hzdwalk-gait"
@@ -165,11 +166,12 @@ def load_gait(path: str | Path) -> GaitFile:
         alpha = np.array(data.get("alpha"), dtype=float)
     except (TypeError, ValueError):
         raise GaitFileError(text_path, "alpha", "must be a list of rows of numbers") from None
-    if alpha.ndim != 2 or alpha.shape[1] < 4:
+    if alpha.ndim != 2 or not 4 <= alpha.shape[1] <= MAX_DEGREE + 1 or len(alpha) > 64:
         raise GaitFileError(
             text_path,
             "alpha",
-            f"shape {alpha.shape}: need one row per actuated joint, n_alpha + 1 >= 4 columns",
+            f"shape {alpha.shape}: need one row per actuated joint and n_alpha + 1 columns, "
+            f"3 <= n_alpha <= {MAX_DEGREE}",
         )
     if not np.all(np.isfinite(alpha)):
         raise GaitFileError(text_path, "alpha", "contains NaN or infinite values")
@@ -190,8 +192,14 @@ def load_gait(path: str | Path) -> GaitFile:
         raise GaitFileError(text_path, getattr(error, "name", ""), str(error)) from None
     target = data.get("target_speed")
     n_theta = data.get("n_theta", 401)
-    if not isinstance(n_theta, int) or n_theta < 3:
-        raise GaitFileError(text_path, "n_theta", f"must be an integer >= 3, got {n_theta!r}")
+    if (
+        not isinstance(n_theta, int)
+        or isinstance(n_theta, bool)
+        or not 3 <= n_theta <= MAX_N_THETA
+    ):
+        raise GaitFileError(
+            text_path, "n_theta", f"must be an integer in 3..{MAX_N_THETA}, got {n_theta!r}"
+        )
     return GaitFile(
         robot=robot,
         alpha=alpha,

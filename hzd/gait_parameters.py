@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from hzd.exceptions import InvalidGaitError
+from hzd.limits import MAX_DEGREE
 from robot import PlanarBiped
 
 
@@ -42,9 +43,11 @@ class GaitParameters:
 
     def __post_init__(self) -> None:
         alpha = np.array(self.alpha, dtype=float)
-        if alpha.ndim != 2 or alpha.shape[1] < 4:
+        if alpha.ndim != 2 or not 4 <= alpha.shape[1] <= MAX_DEGREE + 1:
             raise InvalidGaitError(
-                "alpha shape", alpha.shape, "(n_actuated, n_alpha + 1) with n_alpha >= 3"
+                "alpha shape",
+                alpha.shape,
+                f"(n_actuated, n_alpha + 1) with 3 <= n_alpha <= {MAX_DEGREE}",
             )
         if not np.all(np.isfinite(alpha)):
             raise InvalidGaitError("alpha", "non-finite entries", "finite angles [rad]")

@@ -21,14 +21,17 @@ def check_number(key: str, value: Any, low: float | None = None, strict: bool = 
         raise ConfigError(key, value, f"a number {'>' if strict else '>='} {low:g}")
 
 
-def check_integer(key: str, value: Any, low: int | None = None, optional: bool = False) -> None:
-    """An int (not bool), >= low; None allowed when optional."""
+def check_integer(
+    key: str, value: Any, low: int | None = None, optional: bool = False, high: int | None = None
+) -> None:
+    """An int (not bool), low <= value <= high; None allowed when optional."""
     if optional and value is None:
         return
     if isinstance(value, bool) or not isinstance(value, int):
         raise ConfigError(key, value, "an integer" + (" or absent" if optional else ""))
-    if low is not None and value < low:
-        raise ConfigError(key, value, f"an integer >= {low}")
+    if (low is not None and value < low) or (high is not None and value > high):
+        allowed = f"an integer in {low}..{high}" if high is not None else f"an integer >= {low}"
+        raise ConfigError(key, value, allowed)
 
 
 def check_flag(key: str, value: Any) -> None:

@@ -11,6 +11,7 @@ from scipy.optimize import minimize
 
 from hzd import GaitEvaluation, GaitEvaluator, GaitParameters
 from hzd.gait_program import DERIVATIVES
+from hzd.limits import MAX_N_THETA
 from optim.config_types import check_integer, check_number, check_text
 from optim.exceptions import ConfigError, UnreachableSpeedError
 from optim.gait_problem import GaitProblem
@@ -56,7 +57,7 @@ class OptimizerOptions:
         check_text("optimizer.method", self.method)
         check_text("optimizer.derivatives", self.derivatives)
         check_integer("optimizer.max_iterations", self.max_iterations, 1)
-        check_integer("optimizer.search_n_theta", self.search_n_theta, 0)
+        check_integer("optimizer.search_n_theta", self.search_n_theta, 0, high=MAX_N_THETA)
         check_integer("optimizer.multistart", self.multistart, 0)
         check_integer("optimizer.seed", self.seed, 0)
         for name in ("ftol", "tol_con", "fd_step"):

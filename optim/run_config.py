@@ -28,6 +28,7 @@ from typing import Any
 
 import numpy as np
 
+from hzd.limits import MAX_DEGREE, MAX_N_THETA
 from optim.config_types import check_flag, check_integer, check_number, check_text
 from optim.exceptions import ConfigError
 from optim.gait_optimizer import OptimizerOptions
@@ -96,8 +97,8 @@ class RunConfig:
             check_flag(name, getattr(self, name))
         check_integer("max_polls", self.max_polls, 1)
         check_integer("workers", self.workers, 1, optional=True)
-        check_integer("n_theta", self.n_theta, 11)
-        check_integer("degree", self.degree, 3)
+        check_integer("n_theta", self.n_theta, 11, high=MAX_N_THETA)
+        check_integer("degree", self.degree, 3, high=MAX_DEGREE)
         for name in ("mu0", "tol_mesh", "mesh"):
             check_number(name, getattr(self, name), 0.0, strict=True)
         for name in ("c_stat", "damping"):

@@ -7,6 +7,7 @@ from dataclasses import asdict, dataclass, field
 from typing import Any
 
 from hzd import GaitEvaluator, ModelSettings
+from hzd.limits import MAX_DEGREE, MAX_N_THETA
 from optim.config_types import check_integer, check_number, check_text
 from optim.exceptions import ConfigError
 from optim.gait_optimizer import OptimizerOptions
@@ -55,8 +56,8 @@ class RunSettings:
         for name in ("damping", "c_stat"):
             check_number(name, getattr(self, name), 0.0)
         check_number("mu0", self.mu0, 0.0, strict=True)
-        check_integer("n_theta", self.n_theta, 11)
-        check_integer("degree", self.degree, 3)
+        check_integer("n_theta", self.n_theta, 11, high=MAX_N_THETA)
+        check_integer("degree", self.degree, 3, high=MAX_DEGREE)
 
     def model_settings(self, couplings: tuple[ElasticCoupling, ...] = ()) -> ModelSettings:
         """The HZD settings with the given springs."""

@@ -27,59 +27,97 @@ KEYS = {"base_joints", "actuated_joints", "feet", "hips", "swap", "theta", "join
         "foot_clearance", "couplings"}  # fmt: skip
 
 
+def _bad(key: str, value: Any, allowed: str) -> NotPlanarBipedError:
+    return NotPlanarBipedError(f"description key {key!r}", repr(value), allowed)
+
+
+def _names(
+    data: dict[str, Any],
+    key: str,
+    default: Any,
+    count: int | None = None,
+    what: str = "joint or frame names",
+) -> tuple:
+    """A list of non-empty strings (of ``count`` entries when given)."""
+    value = data.get(key, default)
+    if (
+        not isinstance(value, (list, tuple))
+        or not all(isinstance(v, str) and v for v in value)
+        or (count is not None and len(value) != count)
+    ):
+        size = f"{count} " if count is not None else ""
+        raise _bad(key, value, f"a list of {size}{what} (strings)")
+    return tuple(value)
+
+
+def _finite(value: Any) -> bool:
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
 def load_description(path: str | Path) -> BipedDescription:
-    """Read and validate a TOML robot description.
+    """Read and validate a TOML robot description (types, then the names it refers to).
 
     Raises:
-        UrdfParseError: The file is not readable TOML.
-        NotPlanarBipedError: A field names an unknown joint or is malformed.
+        UrdfParseError: The file is not readable UTF-8 TOML.
+        NotPlanarBipedError: A key is unknown or malformed, or names an unknown joint.
     """
     try:
-        data: dict[str, Any] = tomllib.loads(Path(path).read_text())
-    except (OSError, tomllib.TOMLDecodeError) as error:
+        data: dict[str, Any] = tomllib.loads(Path(path).read_text(encoding="utf-8"))
+    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as error:
         raise UrdfParseError(str(path), f"robot description: {error}") from None
     unknown = sorted(set(data) - KEYS)
     if unknown:
         raise NotPlanarBipedError(f"description key {unknown[0]!r}", "unknown key",
                                   f"one of {sorted(KEYS)}")  # fmt: skip
-    actuated = tuple(data.get("actuated_joints", ()))
-    if not actuated:
+    if "actuated_joints" not in data:
         raise NotPlanarBipedError(
             "actuated_joints", "missing", "the actuated joints in URDF order"
         )
-    base = tuple(data.get("base_joints", DEFAULT_BASE_JOINTS))
-    coordinates = [*actuated, base[2] if len(base) == 3 else "base_pitch"]
+    actuated = _names(data, "actuated_joints", ())
+    if not actuated:
+        raise _bad("actuated_joints", [], "the actuated joints in URDF order")
+    base = _names(data, "base_joints", DEFAULT_BASE_JOINTS, 3)
+    feet = _names(data, "feet", DEFAULT_FEET, 2)
+    hips = _names(data, "hips", ())
+    couplings = _names(data, "couplings", ("leg_leg", "trunk_leg"), what="coupling kinds")
+    coordinates = [*actuated, base[2]]
     swap = list(range(len(coordinates)))
-    for pair in data.get("swap", []):
-        if len(pair) != 2 or any(j not in actuated for j in pair):
+    pairs = data.get("swap", [])
+    if not isinstance(pairs, list):
+        raise _bad("swap", pairs, "a list of [joint, joint] pairs")
+    for pair in pairs:
+        if not isinstance(pair, list) or len(pair) != 2 or any(j not in actuated for j in pair):
             raise NotPlanarBipedError(f"swap pair {pair}", "unknown joints",
                                       f"pairs of actuated joints {list(actuated)}")  # fmt: skip
         a, b = (actuated.index(j) for j in pair)
         swap[a], swap[b] = b, a
     theta_map = data.get("theta", {})
+    if not isinstance(theta_map, dict):
+        raise _bad("theta", theta_map, f"a table of coefficients on {coordinates}")
     for name, value in theta_map.items():
-        if (
-            name not in coordinates
-            or not isinstance(value, (int, float))
-            or not math.isfinite(value)
-        ):
+        if name not in coordinates or not _finite(value):
             raise NotPlanarBipedError(f"theta coefficient {name!r}", repr(value),
                                       f"finite numbers on {coordinates}")  # fmt: skip
     theta = tuple(float(theta_map.get(name, 0.0)) for name in coordinates)
-    limits = tuple(
-        (name, float(bounds[0]), float(bounds[1]))
-        for name, bounds in data.get("joint_limits", {}).items()
-    )
-    if len(base) != 3:
-        raise NotPlanarBipedError("base_joints", str(list(base)), "three names: x, z, pitch")
+    limit_map = data.get("joint_limits", {})
+    if not isinstance(limit_map, dict):
+        raise _bad("joint_limits", limit_map, "a table joint = [lower, upper] [rad]")
+    for name, bounds in limit_map.items():
+        if not (isinstance(bounds, list) and len(bounds) == 2 and all(map(_finite, bounds))):
+            raise NotPlanarBipedError(f"joint limit of {name!r}", repr(bounds),
+                                      "[lower, upper], two finite angles [rad]")  # fmt: skip
+    limits = tuple((name, float(lo), float(hi)) for name, (lo, hi) in limit_map.items())
+    clearance = data.get("foot_clearance", 0.0)
+    if not _finite(clearance) or clearance < 0.0:
+        raise _bad("foot_clearance", clearance, "a finite height >= 0 [m]")
     return BipedDescription(
         base_joints=(base[0], base[1], base[2]),
         actuated_joints=actuated,
-        feet=tuple(data.get("feet", DEFAULT_FEET)),
+        feet=feet,
         swap=tuple(swap),
         theta=theta,
-        hips=tuple(data.get("hips", ())),
+        hips=hips,
         joint_limits=limits,
-        foot_clearance=float(data.get("foot_clearance", 0.0)),
-        couplings=tuple(data.get("couplings", ("leg_leg", "trunk_leg"))),
+        foot_clearance=float(clearance),
+        couplings=couplings,
     )

@@ -24,6 +24,7 @@ import xml.etree.ElementTree as ET
 from collections.abc import Sequence
 from dataclasses import dataclass
 from pathlib import Path
+from typing import IO
 
 import numpy as np
 import pinocchio as pin
@@ -155,6 +156,15 @@ def _check_numbers(path: Path, root: ET.Element) -> None:
                     )
 
 
+def _parser_reason(captured: IO[bytes]) -> str:
+    """The URDF parser's own error line from its captured stderr ('' when none)."""
+    captured.flush()
+    captured.seek(0)
+    lines = captured.read().decode("utf-8", "replace").splitlines()
+    errors = [line.split("Error:", 1)[1].strip() for line in lines if "Error:" in line]
+    return errors[0] if errors else ""
+
+
 def _build_model(path: Path) -> pin.Model:
     """Parse a URDF with Pinocchio; parser chatter on stderr goes into the error instead."""
     try:
@@ -172,7 +182,9 @@ def _build_model(path: Path) -> pin.Model:
             model = pin.buildModelFromUrdf(str(path))
         except (RuntimeError, ValueError) as error:
             message = str(error).strip().splitlines()[0]
-            raise UrdfParseError(str(path), message) from None
+            reason = _parser_reason(captured)
+            detail = f"{reason} ({message})" if reason else message
+            raise UrdfParseError(str(path), detail) from None
         finally:
             os.dup2(saved, 2)
             os.close(saved)

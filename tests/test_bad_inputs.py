@@ -4,6 +4,9 @@ from __future__ import annotations
 
 import errno
 import json
+import subprocess
+import sys
+from pathlib import Path
 
 import pytest
 
@@ -12,6 +15,7 @@ from hzd import GaitCase, ModelSettings, symmetric_gait, write_json_atomic
 from robot import bundled_urdf_path
 
 BAUER = bundled_urdf_path("bauer2015").read_text()
+RESULTS = Path(__file__).resolve().parents[1] / "results"
 
 
 def _urdf(tmp_path, text, name="robot.urdf"):
@@ -102,6 +106,50 @@ def test_description_names_unknown_joints(tmp_path, capsys):
     _expect_error(["info", str(tmp_path / "rabbit5.urdf")], capsys, "unknown: ['ankle_2']")
 
 
+#: Mutations of urdf/rabbit5.toml (line start -> replacement) and a fragment of the error.
+DESCRIPTION_CASES = [
+    ("theta a list", "theta = ", "theta = [1.0, 2.0]", "'theta'"),
+    ("theta not a number", "theta = ", "theta = { base_pitch = true }", "base_pitch"),
+    ("limit one number", "joint_limits = ", "joint_limits = { knee_1 = 1.0 }", "[lower, upper]"),
+    ("limit a string", "joint_limits = ", 'joint_limits = { knee_1 = [0.0, "a"] }', "knee_1"),
+    ("swap of numbers", "swap = ", "swap = [1, 2]", "swap pair"),
+    ("clearance a string", "foot_clearance = ", 'foot_clearance = "high"', "foot_clearance"),
+    ("clearance nan", "foot_clearance = ", "foot_clearance = nan", "foot_clearance"),
+    ("one foot", "feet = ", 'feet = ["foot_1"]', "list of 2"),
+    ("feet a string", "feet = ", 'feet = "foot_1"', "'feet'"),
+    ("couplings a number", "couplings = ", "couplings = 5", "coupling kinds"),
+    ("hips numbers", "hips = ", "hips = [1, 2]", "'hips'"),
+    ("base joint boolean", "base_joints = ", "base_joints = [true]", "base_joints"),
+]
+
+
+def _rabbit_variant(tmp_path, line_start, replacement):
+    """rabbit5 with one line of its description replaced; the URDF path."""
+    urdf = bundled_urdf_path("rabbit5")
+    (tmp_path / "rabbit5.urdf").write_text(urdf.read_text())
+    lines = urdf.with_suffix(".toml").read_text().splitlines()
+    changed = [replacement if line.startswith(line_start) else line for line in lines]
+    assert changed != lines, line_start
+    (tmp_path / "rabbit5.toml").write_text("\n".join(changed) + "\n")
+    return str(tmp_path / "rabbit5.urdf")
+
+
+@pytest.mark.parametrize(
+    "label,start,replacement,fragment", DESCRIPTION_CASES, ids=[c[0] for c in DESCRIPTION_CASES]
+)
+def test_bad_description_types(label, start, replacement, fragment, tmp_path, capsys):
+    _expect_error(["info", _rabbit_variant(tmp_path, start, replacement)], capsys, fragment)
+
+
+@pytest.mark.parametrize("element", ["joint", "link"])
+def test_duplicate_names_say_which(element, tmp_path, capsys):
+    name = {"joint": "hip_2", "link": "leg_2"}[element]
+    first = {"joint": "hip_1", "link": "leg_1"}[element]
+    assert f'<{element} name="{name}"' in BAUER
+    text = BAUER.replace(f'<{element} name="{name}"', f'<{element} name="{first}"')
+    _expect_error(["info", _urdf(tmp_path, text)], capsys, f"{element} '{first}' is not unique")
+
+
 GAIT_CASES = [
     ("wrong version", {"version": 99}, "version"),
     ("alpha shape", {"alpha": [[0.1, 0.2, 0.3]]}, "alpha"),
@@ -113,6 +161,10 @@ GAIT_CASES = [
     ("zero exponent", {"couplings": [{"kind": "leg_leg", "k": 3.0, "nu": 0.0}]}, "nu"),
     ("unknown robot", {"robot": "walker9000"}, "walker9000"),
     ("bad friction", {"mu0": -0.5}, "mu0"),
+    ("alpha too long", {"alpha": [[0.1] * 200_000] * 2}, "n_alpha <= 30"),
+    ("degree 2000", {"alpha": [[0.1] * 2001] * 2}, "n_alpha <= 30"),
+    ("n_theta huge", {"n_theta": 10**9}, "3..10001"),
+    ("n_theta boolean", {"n_theta": True}, "n_theta"),
 ]
 
 
@@ -144,6 +196,8 @@ CONFIG_CASES = [
     ("workers a boolean", "workers = true\n", "invalid workers = True: an integer"),
     ("resume a string", 'resume = "no"\n', "invalid resume = 'no': true or false"),
     ("damping a boolean", "damping = true\n", "invalid damping = True: a finite number"),
+    ("n_theta huge", "n_theta = 1000000000\n", "invalid n_theta = 1000000000: an integer in 11"),
+    ("degree huge", "degree = 2000\n", "invalid degree = 2000: an integer in 3..30"),
 ]
 
 
@@ -314,3 +368,36 @@ def test_silent_scheduler_fails_instead_of_hanging(tmp_path, capsys):
     _expect_error([*argv, "--out", str(tmp_path / "o")], capsys, "did not answer", address)
     assert time.perf_counter() - start < 15.0
     server.close()
+
+
+def test_show_configuration_of_the_wrong_length(tmp_path, capsys):
+    argv = ["show", "bauer2015", "--q", "1", "2", "--html", str(tmp_path / "s.html")]
+    _expect_error(argv, capsys, "5 finite values", "base_x (1)", "hip_2 (1)")
+    assert not (tmp_path / "s.html").exists()
+
+
+@pytest.mark.parametrize(
+    "command,package",
+    [("replay", "meshcat"), ("show", "meshcat"), ("figures", "matplotlib")],
+)
+def test_missing_extra_is_one_line(command, package, tmp_path, biped, monkeypatch, capsys):
+    for module in ("meshcat", "matplotlib"):  # the core install: no viz extra
+        monkeypatch.setitem(sys.modules, module, None)
+    target = {
+        "replay": [_gait(tmp_path, biped), "--html", str(tmp_path / "r.html")],
+        "show": ["bauer2015", "--html", str(tmp_path / "s.html")],
+        "figures": [str(RESULTS / "table3"), "--out", str(tmp_path / "figs")],
+    }[command]
+    _expect_error([command, *target], capsys, f"'{package}'", "pip install 'hzdwalk[viz]'")
+
+
+def test_closed_output_pipe_is_quiet(tmp_path, biped):
+    """`biped evaluate G | head -2`: the reader leaves; no error message, exit 141."""
+    gait = _gait(tmp_path, biped)
+    command = [sys.executable, "-m", "biped", "evaluate", gait]
+    process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    assert process.stdout is not None and process.stderr is not None
+    process.stdout.close()  # before the program writes its first line
+    err = process.stderr.read().decode()
+    assert process.wait(timeout=120) == 141, err
+    assert err == "", err

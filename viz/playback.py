@@ -31,7 +31,9 @@ def _viewer_script() -> str:
 
     spec = importlib.util.find_spec("meshcat")
     if spec is None or not spec.submodule_search_locations:
-        raise ImportError("playback needs meshcat: pip install 'hzdwalk[viz]'")
+        raise ModuleNotFoundError(
+            "playback needs meshcat: pip install 'hzdwalk[viz]'", name="meshcat"
+        )
     folder = Path(next(iter(spec.submodule_search_locations)))
     return (folder / "viewer" / "dist" / "main.min.js").read_text()
 
@@ -133,11 +135,31 @@ var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
 def show_html(robot: str, path: str | Path, q: np.ndarray | None = None) -> Path:
     """Render a robot (any URDF) in a configuration to a standalone HTML file."""
     scene = RobotScene(robot)
-    q = np.asarray(q, dtype=float) if q is not None else _neutral(scene)
+    q = _configuration(scene, q) if q is not None else _neutral(scene)
     commands = scene_commands(scene, q, ground=False)
     commands += camera_commands((0.0, 0.5), 3.0)
     meta = {"robot": robot, "objects": [o.name for o in scene.objects], "frames": 0}
     return write_html(path, commands, meta, f"{robot} (hzdwalk)")
+
+
+def _configuration(scene: RobotScene, q: np.ndarray) -> np.ndarray:
+    """q checked against the model: nq finite values in Pinocchio's joint order.
+
+    Raises:
+        InvalidParameterError: Wrong length or non-finite entries.
+    """
+    from robot import InvalidParameterError
+
+    q = np.asarray(q, dtype=float).reshape(-1)
+    model = scene.model
+    if q.shape != (model.nq,) or not np.all(np.isfinite(q)):
+        order = ", ".join(
+            f"{name} ({model.joints[i].nq})" for i, name in enumerate(model.names) if i > 0
+        )
+        raise InvalidParameterError(
+            "--q", q.tolist(), f"{model.nq} finite values in the joint order {order}"
+        )
+    return q
 
 
 def _neutral(scene: RobotScene) -> np.ndarray:

@@ -20,8 +20,10 @@ from robot.exceptions import UrdfParseError
 def _meshcat():
     try:
         import meshcat.geometry as g
-    except ImportError:  # pragma: no cover - a declared extra
-        raise ImportError("playback needs meshcat: pip install 'hzdwalk[viz]'") from None
+    except ImportError:  # a declared extra: the command line names it in one line
+        raise ModuleNotFoundError(
+            "playback needs meshcat: pip install 'hzdwalk[viz]'", name="meshcat"
+        ) from None
     return g
 
 
