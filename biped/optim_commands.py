@@ -217,6 +217,16 @@ def run_springs(args: argparse.Namespace) -> int:
     """One topology: pattern search over beta, result file with per-speed gaits."""
     config = _config(args)
     folder = Path(config.out or "out/springs")
+    if args.check:  # validated (config, robot, speeds, beta, folder): say what would run
+        config.settings().evaluator()
+        check_output_path(folder / f"springs_{config.topology}.json")
+        names = get_topology(config.topology).parameters
+        beta = {n: round(float(v), 6) for n, v in zip(names, config.beta_vector(), strict=True)}
+        print(
+            f"ok: {config.topology} on {config.robot}, speeds {list(config.speeds)}, "
+            f"start beta {json.dumps(beta)}, search {config.search}, into {folder}"
+        )
+        return 0
     with run_lock(folder):
         result, written = spring_run(config, folder, args.no_verify)
     cost = result.mean_cost_of_transport
@@ -429,6 +439,11 @@ def add_commands(subparsers: argparse._SubParsersAction) -> None:
     springs.add_argument("--topology", help=f"one of {', '.join(TOPOLOGIES)}")
     springs.add_argument("--beta", action="append", metavar="NAME=VALUE", help="start value")
     springs.add_argument("--out", help="output folder (default out/springs)")
+    springs.add_argument(
+        "--check",
+        action="store_true",
+        help="validate the config, robot, speeds and output folder, solve nothing",
+    )
     _common(springs)
     _parallel(springs)
     springs.set_defaults(handler=run_springs)
