@@ -64,6 +64,23 @@ class CheckpointError(OptimError):
         super().__init__(f"checkpoint {path!r}: {reason}")
 
 
+class StalledRunError(OptimError):
+    """No inner solve finished for longer than the stall timeout (workers or scheduler stuck).
+
+    Attributes:
+        seconds: The timeout that passed without a result [s].
+        pending: Solves still outstanding.
+    """
+
+    def __init__(self, seconds: float, pending: int) -> None:
+        self.seconds = seconds
+        self.pending = pending
+        super().__init__(
+            f"no inner solve finished within {seconds:g} s ({pending} pending): the workers or "
+            "the scheduler are stuck; finished solves are checkpointed, rerun with --resume"
+        )
+
+
 class RunLockedError(OptimError):
     """Another run is writing into the same output folder.
 

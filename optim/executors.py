@@ -9,7 +9,7 @@ from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from typing import Any
 
-from optim.exceptions import ConfigError
+from optim.exceptions import ConfigError, StalledRunError
 
 
 class InlineExecutor(cf.Executor):
@@ -131,11 +131,32 @@ def make_executor(
     pool.shutdown(wait=True)
 
 
-def as_completed(futures: Sequence[Any]) -> Iterator[Any]:
-    """Futures in completion order, for concurrent.futures and Dask futures alike."""
-    if futures and type(futures[0]).__module__.startswith("distributed"):
-        from distributed import as_completed as dask_as_completed
+#: Seconds without any finished solve after which a run is declared stalled (one solve
+#: takes about a second; a large robot's a few tens of seconds).
+STALL_TIMEOUT = 600.0
 
-        yield from dask_as_completed(list(futures))
-    else:
-        yield from cf.as_completed(futures)
+
+def as_completed(futures: Sequence[Any], stall_timeout: float = STALL_TIMEOUT) -> Iterator[Any]:
+    """Futures in completion order, for concurrent.futures and Dask futures alike.
+
+    Raises:
+        StalledRunError: None finished within ``stall_timeout`` seconds of the previous one
+            (a frozen scheduler or worker; the connection itself may look alive).
+    """
+    pending = set(futures)
+    dask = bool(futures) and type(futures[0]).__module__.startswith("distributed")
+    while pending:
+        if dask:
+            from distributed import wait as dask_wait
+
+            try:
+                done, _ = dask_wait(list(pending), stall_timeout, "FIRST_COMPLETED")
+            except TimeoutError:
+                done = set()
+        else:
+            done, _ = cf.wait(pending, stall_timeout, cf.FIRST_COMPLETED)
+        if not done:
+            raise StalledRunError(stall_timeout, len(pending))
+        for future in done:
+            pending.discard(future)
+            yield future

@@ -401,3 +401,26 @@ def test_closed_output_pipe_is_quiet(tmp_path, biped):
     err = process.stderr.read().decode()
     assert process.wait(timeout=120) == 141, err
     assert err == "", err
+
+
+def test_stalled_workers_end_in_an_error_not_a_hang():
+    """A worker (or scheduler) that stops answering: StalledRunError after the timeout."""
+    import concurrent.futures as cf
+    import threading
+    import time
+
+    from optim.exceptions import StalledRunError
+    from optim.executors import as_completed
+
+    release = threading.Event()
+    with cf.ThreadPoolExecutor(2) as pool:
+        quick = pool.submit(lambda: 1)
+        stuck = pool.submit(release.wait, 30.0)
+        start = time.perf_counter()
+        finished = []
+        with pytest.raises(StalledRunError, match="1 pending"):
+            for future in as_completed([quick, stuck], stall_timeout=0.3):
+                finished.append(future)
+        assert finished == [quick], "the finished solve is delivered before the error"
+        assert time.perf_counter() - start < 5.0
+        release.set()
