@@ -136,13 +136,19 @@ def make_executor(
 STALL_TIMEOUT = 600.0
 
 
-def as_completed(futures: Sequence[Any], stall_timeout: float = STALL_TIMEOUT) -> Iterator[Any]:
+def as_completed(futures: Sequence[Any], stall_timeout: float | None = None) -> Iterator[Any]:
     """Futures in completion order, for concurrent.futures and Dask futures alike.
+
+    Args:
+        futures: The submitted solves.
+        stall_timeout: Seconds [s]; None reads :data:`STALL_TIMEOUT` at call time (set it
+            for robots whose single solve takes longer).
 
     Raises:
         StalledRunError: None finished within ``stall_timeout`` seconds of the previous one
             (a frozen scheduler or worker; the connection itself may look alive).
     """
+    stall_timeout = STALL_TIMEOUT if stall_timeout is None else stall_timeout
     pending = set(futures)
     dask = bool(futures) and type(futures[0]).__module__.startswith("distributed")
     while pending:
