@@ -93,6 +93,9 @@ def coupling_to_dict(coupling: ElasticCoupling) -> dict[str, Any]:
     }
 
 
+_COUPLING_FIELDS = ("kind", "k_plus", "k_minus", "nu_plus", "nu_minus", "rest_angle")
+
+
 def coupling_from_dict(data: dict[str, Any], path: str = "<config>") -> ElasticCoupling:
     """Parse one coupling (full form, or ``{"kind", "k", "nu"}`` for symmetric springs)."""
     where = "couplings"
@@ -103,6 +106,20 @@ def coupling_from_dict(data: dict[str, Any], path: str = "<config>") -> ElasticC
         raise GaitFileError(
             path, where, f"unknown coupling kind {kind!r}; known: {COUPLING_KINDS}"
         )
+    short, full = {"kind", "k", "nu", "rest_angle"}, set(_COUPLING_FIELDS)
+    known = short if "k" in data else full
+    unknown = sorted(set(data) - known)
+    if unknown:
+        form = "symmetric form (k given)" if "k" in data else "full form"
+        raise GaitFileError(
+            path,
+            where,
+            f"coupling field {unknown[0]!r} unknown in the {form}; known: "
+            f"{sorted(known)} (other form: {sorted((short | full) - known)})",
+        )
+    for name, value in data.items():
+        if name != "kind" and (isinstance(value, bool) or not isinstance(value, (int, float))):
+            raise GaitFileError(path, where, f"coupling {name} = {value!r}: must be a number")
     try:
         if "k" in data:
             spring = PowerLawSpring.symmetric(

@@ -122,7 +122,10 @@ class RunConfig:
                 topology.upper[topology.parameters.index(name)],
             )
             if not (
-                isinstance(value, (int, float)) and math.isfinite(value) and lo <= value <= hi
+                isinstance(value, (int, float))
+                and not isinstance(value, bool)
+                and math.isfinite(value)
+                and lo <= value <= hi
             ):
                 raise ConfigError(f"beta.{name}", value, f"a value in [{lo:g}, {hi:g}]")
         object.__setattr__(self, "speeds", validate_speeds(self.speeds))

@@ -161,6 +161,8 @@ GAIT_CASES = [
     ("zero exponent", {"couplings": [{"kind": "leg_leg", "k": 3.0, "nu": 0.0}]}, "nu"),
     ("unknown robot", {"robot": "walker9000"}, "walker9000"),
     ("bad friction", {"mu0": -0.5}, "mu0"),
+    ("stiffness a boolean", {"couplings": [{"kind": "leg_leg", "k_plus": True}]}, "k_plus"),
+    ("coupling typo", {"couplings": [{"kind": "leg_leg", "k_pluss": 3.0}]}, "k_pluss"),
     ("alpha too long", {"alpha": [[0.1] * 200_000] * 2}, "n_alpha <= 30"),
     ("degree 2000", {"alpha": [[0.1] * 2001] * 2}, "n_alpha <= 30"),
     ("n_theta huge", {"n_theta": 10**9}, "3..10001"),
@@ -196,6 +198,7 @@ CONFIG_CASES = [
     ("workers a boolean", "workers = true\n", "invalid workers = True: an integer"),
     ("resume a string", 'resume = "no"\n', "invalid resume = 'no': true or false"),
     ("damping a boolean", "damping = true\n", "invalid damping = True: a finite number"),
+    ("beta a boolean", 'topology = "lin-ll"\n[beta]\nk_ll = true\n', "beta.k_ll = True"),
     ("n_theta huge", "n_theta = 1000000000\n", "invalid n_theta = 1000000000: an integer in 11"),
     ("degree huge", "degree = 2000\n", "invalid degree = 2000: an integer in 3..30"),
 ]
