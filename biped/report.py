@@ -37,6 +37,7 @@ def robot_summary(robot: str) -> dict[str, Any]:
         "base_joints": list(d.base_joints),
         "actuated_joints": list(d.actuated_joints),
         "feet": list(d.feet),
+        "urdf_changes": list(biped.urdf_notes),
         "stance_coordinates": [*d.actuated_joints, d.base_joints[2]],
         "leg_swap": list(d.swap),
         "theta_coefficients": list(d.theta),
@@ -71,6 +72,7 @@ def format_summary(summary: dict[str, Any]) -> str:
         f"  stance coordinates q  ({', '.join(summary['stance_coordinates'])})  URDF angles [rad]",
         f"  theta (URDF)          {theta}   (paper: theta + pi)",
         f"  leg swap at impact    q+ = q-[{summary['leg_swap']}]",
+        *(f"  URDF read as          {note}" for note in summary["urdf_changes"]),
         "  bodies:",
     ]
     for body in summary["bodies"]:

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 import re
 from collections.abc import Sequence
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import numpy as np
 
@@ -42,6 +42,8 @@ class BipedDescription:
         foot_clearance: Minimum swing-foot height at mid-step [m]; 0 for robots that
             cannot lift the foot (kneeless), whose scuffing is not modelled.
         couplings: Coupling topologies that make sense for this robot.
+        foot_links: Feet given as a point on a link: ``(frame name, link, offset)``, the
+            offset [m] in the link's frame; the frames are added to the model on loading.
     """
 
     base_joints: tuple[str, str, str]
@@ -53,6 +55,7 @@ class BipedDescription:
     joint_limits: tuple[tuple[str, float, float], ...] = ()
     foot_clearance: float = 0.0
     couplings: tuple[str, ...] = ("leg_leg", "trunk_leg")
+    foot_links: tuple[tuple[str, str, tuple[float, float, float]], ...] = ()
 
     def __post_init__(self) -> None:
         n = len(self.actuated_joints) + 1
@@ -94,6 +97,21 @@ class BipedDescription:
                 f"{list(self.hips)}",
                 f"two of the actuated joints {list(self.actuated_joints)}",
             )
+
+    def folded(self, joints: Sequence[str]) -> BipedDescription:
+        """The description in the toolkit's angles of joints whose URDF axis was ``0 1 0``.
+
+        Their angle is minus the URDF's, so their theta coefficient and limits change sign
+        (:mod:`robot.urdf_normalization`).
+        """
+        coordinates = [*self.actuated_joints, self.base_joints[2]]
+        pairs = zip(coordinates, self.theta, strict=True)
+        theta = tuple(-c if name in joints else c for name, c in pairs)
+        limits = tuple(
+            (name, -hi, -lo) if name in joints else (name, lo, hi)
+            for name, lo, hi in self.joint_limits
+        )
+        return replace(self, theta=theta, joint_limits=limits)
 
     @property
     def hip_indices(self) -> tuple[int, int]:

@@ -50,6 +50,33 @@ def _names(
     return tuple(value)
 
 
+def _feet(value: Any) -> tuple[tuple[str, str], tuple[tuple[str, str, Any], ...]]:
+    """Two feet, each a frame name or ``{ link = "...", offset = [x, y, z], name = "..." }``."""
+    allowed = (
+        "a list of 2 feet, each a frame name or { link = NAME, offset = [x, y, z] } "
+        "(offset [m] in the link's frame; optional name)"
+    )
+    if not isinstance(value, list) or len(value) != 2:
+        raise _bad("feet", value, allowed)
+    names: list[str] = []
+    links: list[tuple[str, str, Any]] = []
+    for index, foot in enumerate(value):
+        if isinstance(foot, str) and foot:
+            names.append(foot)
+            continue
+        if not isinstance(foot, dict) or set(foot) - {"link", "offset", "name"}:
+            raise _bad("feet", value, allowed)
+        link, offset = foot.get("link"), foot.get("offset", [0.0, 0.0, 0.0])
+        name = foot.get("name", f"foot_{index + 1}")
+        if not (isinstance(link, str) and link and isinstance(name, str) and name):
+            raise _bad("feet", value, allowed)
+        if not (isinstance(offset, list) and len(offset) == 3 and all(map(_finite, offset))):
+            raise _bad("feet", value, allowed)
+        names.append(name)
+        links.append((name, link, tuple(float(v) for v in offset)))
+    return (names[0], names[1]), tuple(links)
+
+
 def _finite(value: Any) -> bool:
     return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
 
@@ -77,7 +104,7 @@ def load_description(path: str | Path) -> BipedDescription:
     if not actuated:
         raise _bad("actuated_joints", [], "the actuated joints in URDF order")
     base = _names(data, "base_joints", DEFAULT_BASE_JOINTS, 3)
-    feet = _names(data, "feet", DEFAULT_FEET, 2)
+    feet, foot_links = _feet(data.get("feet", list(DEFAULT_FEET)))
     hips = _names(data, "hips", ())
     couplings = _names(data, "couplings", ("leg_leg", "trunk_leg"), what="coupling kinds")
     coordinates = [*actuated, base[2]]
@@ -120,4 +147,5 @@ def load_description(path: str | Path) -> BipedDescription:
         joint_limits=limits,
         foot_clearance=float(clearance),
         couplings=couplings,
+        foot_links=foot_links,
     )

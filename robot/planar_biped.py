@@ -44,6 +44,7 @@ from robot.exceptions import (
     NotPlanarBipedError,
     UrdfParseError,
 )
+from robot.urdf_normalization import NormalizedUrdf, normalize_urdf
 
 _XZ = (0, 2)  # world x and z rows of a 3D vector
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
@@ -165,8 +166,18 @@ def _parser_reason(captured: IO[bytes]) -> str:
     return errors[0] if errors else ""
 
 
-def _build_model(path: Path) -> pin.Model:
-    """Parse a URDF with Pinocchio; parser chatter on stderr goes into the error instead."""
+def read_urdf(
+    path: Path, foot_links: tuple[tuple[str, str, tuple[float, float, float]], ...] = ()
+) -> NormalizedUrdf:
+    """Read, check and normalize a URDF (:mod:`robot.urdf_normalization`).
+
+    Args:
+        path: The URDF file.
+        foot_links: Feet given as points on links (:attr:`BipedDescription.foot_links`).
+
+    Raises:
+        UrdfParseError: Not readable XML, not a ``<robot>``, or a non-finite number.
+    """
     try:
         root = ET.parse(path).getroot()
     except (ET.ParseError, OSError) as error:
@@ -174,15 +185,21 @@ def _build_model(path: Path) -> pin.Model:
     if root.tag != "robot":
         raise UrdfParseError(str(path), f"root element is <{root.tag}>, expected <robot>")
     _check_numbers(path, root)
+    return normalize_urdf(root, foot_links)
+
+
+def _build_model(path: Path, urdf: NormalizedUrdf) -> pin.Model:
+    """Parse a URDF with Pinocchio; parser chatter on stderr goes into the error instead."""
     with tempfile.TemporaryFile(mode="w+b") as captured:
         sys.stderr.flush()
         saved = os.dup(2)
         os.dup2(captured.fileno(), 2)
         try:
-            model = pin.buildModelFromUrdf(str(path))
+            model = pin.buildModelFromXML(urdf.xml)
         except (RuntimeError, ValueError) as error:
             message = str(error).strip().splitlines()[0]
             reason = _parser_reason(captured)
+            message = message.replace("The XML stream", f"The file {path.name}")
             detail = f"{reason} ({message})" if reason else message
             raise UrdfParseError(str(path), detail) from None
         finally:
@@ -217,6 +234,8 @@ class PlanarBiped:
     ) -> None:
         self.model = model
         self.name = name or model.name
+        #: What :mod:`robot.urdf_normalization` changed in the URDF (for ``biped info``).
+        self.urdf_notes: tuple[str, ...] = ()
         self.urdf_path = urdf_path
         self.gravity = float(gravity)
         model.gravity.linear = np.array([0.0, 0.0, -self.gravity])
@@ -258,7 +277,12 @@ class PlanarBiped:
             from robot.description_file import load_description
 
             description = load_description(beside)
-        return cls(_build_model(path), description, name=str(robot), urdf_path=path)
+        urdf = read_urdf(path, description.foot_links if description else ())
+        if description is not None and urdf.folded:
+            description = description.folded(urdf.folded)
+        biped = cls(_build_model(path, urdf), description, name=str(robot), urdf_path=path)
+        biped.urdf_notes = urdf.notes
+        return biped
 
     # --------------------------------------------------------------- validation
     def _validate_inertias(self) -> None:

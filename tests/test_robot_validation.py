@@ -2,8 +2,6 @@
 
 from __future__ import annotations
 
-import re
-
 import pytest
 
 from robot import (
@@ -33,12 +31,14 @@ def test_example_robot_data_robot_is_not_planar():
     assert path is not None and path.is_file()
     with pytest.raises(NotPlanarBipedError) as info:
         load_biped(str(path))
-    assert info.value.item == "joint 1"
-    assert "base_x" in info.value.expected
+    # a planar base is added above its root link (robot.urdf_normalization); then its first
+    # joint, about z, is what makes it no planar biped
+    assert info.value.item == "joint 'shoulder_pan_joint'"
+    assert "0 -1 0" in info.value.expected
 
 
 def test_example_robot_data_by_name_resolves():
-    with pytest.raises(NotPlanarBipedError, match="base_x"):
+    with pytest.raises(NotPlanarBipedError, match="joint 'joint1': found JointModelRX"):
         load_biped("double_pendulum")
 
 
@@ -51,16 +51,6 @@ def test_missing_foot_frame(tmp_path):
     assert info.value.frame == "foot_2"
 
 
-def test_axis_plus_y_is_refused(tmp_path):
-    text = BAUER.split('<joint name="hip_2"')
-    head, tail = text[0], text[1].replace('axis xyz="0 -1 0"', 'axis xyz="0 1 0"', 1)
-    path = tmp_path / "plus_y.urdf"
-    path.write_text(head + '<joint name="hip_2"' + tail)
-    with pytest.raises(NotPlanarBipedError, match=re.escape("axis 0 -1 0")) as info:
-        load_biped(str(path))
-    assert info.value.item == "joint 'hip_2'"
-
-
 def test_non_planar_joint_axis(tmp_path):
     text = BAUER.split('<joint name="hip_1"')
     tail = text[1].replace('axis xyz="0 -1 0"', 'axis xyz="1 0 0"', 1)
@@ -70,12 +60,14 @@ def test_non_planar_joint_axis(tmp_path):
         load_biped(str(path))
 
 
-def test_continuous_joint_refused(tmp_path):
+def test_continuous_joint_about_x_refused(tmp_path):
+    """Continuous joints are read as revolute (tests/test_urdf_variants.py), still planar."""
     text = BAUER.split('<joint name="hip_1"')
     tail = text[1].replace('type="revolute"', 'type="continuous"', 1)
+    tail = tail.replace('axis xyz="0 -1 0"', 'axis xyz="1 0 0"', 1)
     path = tmp_path / "continuous.urdf"
     path.write_text(text[0] + '<joint name="hip_1"' + tail)
-    with pytest.raises(NotPlanarBipedError, match="nq=2"):
+    with pytest.raises(NotPlanarBipedError, match="hip_1"):
         load_biped(str(path))
 
 

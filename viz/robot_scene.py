@@ -15,6 +15,7 @@ import pinocchio as pin
 
 from robot.catalog import example_robot_data_dir, resolve_urdf
 from robot.exceptions import UrdfParseError
+from robot.planar_biped import read_urdf
 
 
 def _meshcat():
@@ -62,10 +63,11 @@ class RobotScene:
         erd = example_robot_data_dir()
         if erd is not None:
             package_dirs += [str(erd), str(erd.parent.parent)]
+        urdf = read_urdf(self.path)  # the toolkit's form: folded axes, a planar base
         try:
-            self.model = pin.buildModelFromUrdf(str(self.path))
-            self.visual = pin.buildGeomFromUrdf(
-                self.model, str(self.path), pin.GeometryType.VISUAL, package_dirs=package_dirs
+            self.model = pin.buildModelFromXML(urdf.xml)
+            self.visual = pin.buildGeomFromUrdfString(
+                self.model, urdf.xml, pin.GeometryType.VISUAL, package_dirs=package_dirs
             )
         except (RuntimeError, ValueError) as error:
             raise UrdfParseError(str(self.path), str(error).strip().splitlines()[0]) from None

@@ -1,0 +1,156 @@
+"""Planar biped URDFs as others write them, rewritten to the form the toolkit reads.
+
+Three rewrites of the XML before Pinocchio parses it (Pinocchio itself adds a root joint
+on request; here the planar base is added the same way), each reported in a note:
+
+* a revolute or continuous joint about ``0 1 0`` is folded to ``0 -1 0`` with its limits
+  negated: the toolkit's angle of that joint is minus its URDF angle (the physical motion,
+  and so every result, is the same);
+* a ``continuous`` joint becomes ``revolute`` with limits of +-1000 rad (one coordinate,
+  no wrap-around; Pinocchio would give it two, cos and sin);
+* a root link without base joints (the trunk, as most robot URDFs have it) gets the planar
+  base of :data:`robot.biped_description.DEFAULT_BASE_JOINTS` added above it: prismatic x,
+  prismatic z, then pitch about ``0 -1 0`` at the root link's origin.
+"""
+
+from __future__ import annotations
+
+import xml.etree.ElementTree as ET
+from dataclasses import dataclass
+
+import numpy as np
+
+from robot.biped_description import DEFAULT_BASE_JOINTS
+from robot.exceptions import NotPlanarBipedError
+
+#: Limits given to a continuous joint [rad] (effectively none; no wrap-around).
+CONTINUOUS_LIMIT = 1000.0
+_AXIS_PLUS_Y = np.array([0.0, 1.0, 0.0])
+
+
+@dataclass(frozen=True)
+class NormalizedUrdf:
+    """The rewritten URDF text and what was changed.
+
+    Attributes:
+        xml: URDF text for Pinocchio.
+        folded: Joints whose axis was folded from ``0 1 0`` (toolkit angle = -URDF angle).
+        notes: One line per change, for ``biped info``.
+    """
+
+    xml: str
+    folded: tuple[str, ...]
+    notes: tuple[str, ...]
+
+
+def _axis(joint: ET.Element) -> np.ndarray:
+    element = joint.find("axis")
+    text = element.get("xyz", "1 0 0") if element is not None else "1 0 0"  # URDF default
+    try:
+        return np.array([float(v) for v in text.split()], dtype=float)
+    except ValueError:
+        return np.full(3, np.nan)  # reported by the validation of the parsed model
+
+
+def _fold_axis(joint: ET.Element) -> None:
+    """Axis 0 1 0 -> 0 -1 0; limits [lo, hi] -> [-hi, -lo]."""
+    axis = joint.find("axis")
+    assert axis is not None
+    axis.set("xyz", "0 -1 0")
+    limit = joint.find("limit")
+    if limit is not None and "lower" in limit.attrib and "upper" in limit.attrib:
+        lower, upper = float(limit.get("lower", "0")), float(limit.get("upper", "0"))
+        limit.set("lower", repr(-upper))
+        limit.set("upper", repr(-lower))
+
+
+def _unbounded_revolute(joint: ET.Element) -> None:
+    joint.set("type", "revolute")
+    limit = joint.find("limit")
+    if limit is None:
+        limit = ET.SubElement(joint, "limit", effort="0", velocity="0")
+    limit.set("lower", repr(-CONTINUOUS_LIMIT))
+    limit.set("upper", repr(CONTINUOUS_LIMIT))
+    limit.attrib.setdefault("effort", "0")
+    limit.attrib.setdefault("velocity", "0")
+
+
+def _add_planar_base(root: ET.Element, top: str) -> str:
+    """world -> prismatic x -> prismatic z -> pitch (0 -1 0) -> ``top``; the new root's name."""
+    links = {link.get("name") for link in root.iter("link")}
+    world = next(n for n in ("world", "hzd_world", "hzd_base_world") if n not in links)
+    x_name, z_name, pitch_name = DEFAULT_BASE_JOINTS
+    chain = [
+        (x_name, "prismatic", "1 0 0", world, f"{x_name}_link"),
+        (z_name, "prismatic", "0 0 1", f"{x_name}_link", f"{z_name}_link"),
+        (pitch_name, "revolute", "0 -1 0", f"{z_name}_link", top),
+    ]
+    for name in (world, f"{x_name}_link", f"{z_name}_link"):
+        root.insert(0, ET.Element("link", name=name))
+    for name, kind, axis, parent, child in chain:
+        joint = ET.SubElement(root, "joint", name=name, type=kind)
+        ET.SubElement(joint, "parent", link=parent)
+        ET.SubElement(joint, "child", link=child)
+        ET.SubElement(joint, "origin", xyz="0 0 0", rpy="0 0 0")
+        ET.SubElement(joint, "axis", xyz=axis)
+        bound = repr(CONTINUOUS_LIMIT)
+        ET.SubElement(joint, "limit", effort="0", velocity="0", lower="-" + bound, upper=bound)
+    return world
+
+
+def _add_foot(root: ET.Element, name: str, link: str, offset: tuple[float, ...]) -> None:
+    """A foot frame as a massless link fixed to ``link`` at ``offset`` [m]."""
+    links = {element.get("name") for element in root.iter("link")}
+    if link not in links:
+        raise NotPlanarBipedError(
+            f"foot {name!r}", f"link {link!r} not in the URDF", "a link of the model"
+        )
+    if name in links:
+        raise NotPlanarBipedError(
+            f"foot {name!r}", "a link of that name exists", "a new frame name (key 'name')"
+        )
+    root.append(ET.Element("link", name=name))
+    joint = ET.SubElement(root, "joint", name=f"{name}_joint", type="fixed")
+    ET.SubElement(joint, "parent", link=link)
+    ET.SubElement(joint, "child", link=name)
+    ET.SubElement(joint, "origin", xyz=" ".join(repr(float(v)) for v in offset), rpy="0 0 0")
+
+
+def normalize_urdf(
+    root: ET.Element, foot_links: tuple[tuple[str, str, tuple[float, float, float]], ...] = ()
+) -> NormalizedUrdf:
+    """Rewrite a parsed URDF (``<robot>`` element, modified in place) for the toolkit.
+
+    Args:
+        root: The URDF's ``<robot>`` element.
+        foot_links: Feet given as ``(frame name, link, offset [m])`` to add as frames.
+
+    Raises:
+        NotPlanarBipedError: A foot's link does not exist or its name is taken.
+    """
+    notes: list[str] = []
+    for name, link, offset in foot_links:
+        _add_foot(root, name, link, offset)
+        notes.append(f"foot {name!r}: point {list(offset)} m on link {link!r}")
+    folded: list[str] = []
+    joints = list(root.iter("joint"))
+    for joint in joints:
+        name, kind = joint.get("name", "?"), joint.get("type", "")
+        if kind not in ("revolute", "continuous"):
+            continue
+        if kind == "continuous":
+            _unbounded_revolute(joint)
+            notes.append(f"joint {name!r}: continuous, read as revolute without limits")
+        if np.allclose(_axis(joint), _AXIS_PLUS_Y, atol=1e-9):
+            _fold_axis(joint)
+            folded.append(name)
+            notes.append(f"joint {name!r}: axis 0 1 0 folded to 0 -1 0 (its angle is -URDF's)")
+    names = {joint.get("name") for joint in joints}
+    children = {c.get("link") for joint in joints for c in joint.findall("child")}
+    roots = [link.get("name") for link in root.findall("link") if link.get("name") not in children]
+    has_base = any(joint.get("type") in ("prismatic", "planar") for joint in joints)
+    if not has_base and len(roots) == 1 and not names & set(DEFAULT_BASE_JOINTS):
+        top = str(roots[0])
+        _add_planar_base(root, top)
+        notes.append(f"root link {top!r} without base joints: planar base x, z, pitch added")
+    return NormalizedUrdf(ET.tostring(root, encoding="unicode"), tuple(folded), tuple(notes))

@@ -1,0 +1,111 @@
+"""URDFs as others write them: each variant of a bundled robot loads and gives its gaits'
+cost of transport to 1e-9 (robot.urdf_normalization)."""
+
+from __future__ import annotations
+
+import dataclasses
+import re
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from hzd import GaitCase, GaitEvaluator, ModelSettings
+from hzd.gait_parameters import impact_invariant
+from optim.initial_guess import initial_guess
+from robot import bundled_urdf_path, load_biped
+
+ROOT = Path(__file__).resolve().parents[1]
+GAIT = ROOT / "results" / "table3" / "lin-ll" / "gaits" / "lin-ll_v1.00.json"
+BAUER = bundled_urdf_path("bauer2015").read_text()
+RABBIT = bundled_urdf_path("rabbit5")
+
+
+def plus_y(text: str) -> str:
+    """Every revolute axis written 0 1 0 (the more common sign)."""
+    return text.replace('<axis xyz="0 -1 0"/>', '<axis xyz="0 1 0"/>')
+
+
+def continuous(text: str) -> str:
+    """The hips and the base pitch written as continuous joints."""
+    return re.sub(
+        r'(<joint name="(?:hip_\d|base_pitch)") type="revolute"', r'\1 type="continuous"', text
+    )
+
+
+def without_base(text: str) -> str:
+    """No planar base: the trunk is the root link (as most robot URDFs have it)."""
+    text = re.sub(r'\s*<joint name="base_[xz]".*?</joint>', "", text, flags=re.S)
+    text = re.sub(r'\s*<joint name="base_pitch".*?</joint>', "", text, flags=re.S)
+    return re.sub(r'\s*<link name="(world|base_x_link|base_z_link)"/>', "", text)
+
+
+def _write(tmp_path: Path, name: str, text: str) -> str:
+    path = tmp_path / f"{name}.urdf"
+    path.write_text(text)
+    return str(path)
+
+
+def _cost(biped, case: GaitCase) -> float:
+    params = impact_invariant(biped, case.params.alpha[:, 2:], case.params.theta_minus)
+    evaluation = GaitEvaluator(biped, case.settings, case.n_theta).evaluate(params)
+    assert evaluation.feasible, evaluation.violations()
+    return float(evaluation.cost_of_transport)
+
+
+@pytest.mark.parametrize(
+    "variant", [plus_y, continuous, without_base, lambda t: without_base(continuous(plus_y(t)))]
+)
+def test_bauer2015_variants_reproduce_the_gait(variant, tmp_path):
+    text = variant(BAUER)
+    assert text != BAUER
+    case = GaitCase.from_file(GAIT)
+    biped = load_biped(_write(tmp_path, "variant", text))
+    assert biped.model.nq == case.biped.model.nq == 5
+    assert biped.urdf_notes, "the changes are reported"
+    np.testing.assert_allclose(_cost(biped, case), case.evaluate().cost_of_transport, rtol=1e-9)
+
+
+def test_folded_axes_are_reported_and_angles_keep_their_physical_meaning(tmp_path):
+    biped = load_biped(_write(tmp_path, "plus_y", plus_y(BAUER)))
+    assert any("hip_1" in note and "folded" in note for note in biped.urdf_notes)
+    reference = load_biped("bauer2015")
+    q = np.array([0.1, 0.9, -0.05, 0.25, -0.2])
+    expected = reference.mass_matrix_full(q)
+    np.testing.assert_allclose(biped.mass_matrix_full(q), expected, atol=1e-12, err_msg="dynamics")
+
+
+def test_rabbit5_with_plus_y_axes_and_its_description_in_urdf_angles(tmp_path):
+    """A +y URDF's description is written in its own angles: knees bend positive."""
+    (tmp_path / "rabbit5.urdf").write_text(plus_y(RABBIT.read_text()))
+    toml = RABBIT.with_suffix(".toml").read_text()
+    toml = toml.replace("theta = { base_pitch = 1.0, hip_1 = 1.0, knee_1 = 0.5 }",
+                        "theta = { base_pitch = -1.0, hip_1 = -1.0, knee_1 = -0.5 }")  # fmt: skip
+    toml = toml.replace("[-1.5, 0.0]", "[0.0, 1.5]")
+    (tmp_path / "rabbit5.toml").write_text(toml)
+    variant, reference = load_biped(str(tmp_path / "rabbit5.urdf")), load_biped("rabbit5")
+    assert dataclasses.asdict(variant.description) == dataclasses.asdict(reference.description)
+    evaluator = GaitEvaluator(reference, ModelSettings())
+    params = initial_guess(evaluator, 0.8)
+    expected = evaluator.evaluate(params).cost_of_transport
+    got = GaitEvaluator(variant, ModelSettings()).evaluate(params).cost_of_transport
+    np.testing.assert_allclose(got, expected, rtol=1e-9)
+
+
+def test_feet_as_points_on_links(tmp_path):
+    """No foot frames in the URDF: the description names a link and an offset."""
+    text = re.sub(r'\s*<link name="foot_\d">.*?</link>', "", BAUER, flags=re.S)
+    text = re.sub(r'\s*<joint name="foot_\d_joint".*?</joint>', "", text, flags=re.S)
+    assert "foot_1" not in text and "foot_2" not in text
+    path = _write(tmp_path, "pointfeet", text)
+    (tmp_path / "pointfeet.toml").write_text(
+        'actuated_joints = ["hip_1", "hip_2"]\n'
+        'feet = [{ link = "leg_1", offset = [0.0, 0.0, -0.892] },\n'
+        '        { link = "leg_2", offset = [0.0, 0.0, -0.892] }]\n'
+        'swap = [["hip_1", "hip_2"]]\n'
+        "theta = { base_pitch = 1.0, hip_1 = 1.0 }\n"
+    )
+    case = GaitCase.from_file(GAIT)
+    biped = load_biped(path)
+    assert biped.description.feet == ("foot_1", "foot_2")
+    np.testing.assert_allclose(_cost(biped, case), case.evaluate().cost_of_transport, rtol=1e-9)
