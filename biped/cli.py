@@ -13,6 +13,7 @@ import json
 import os
 import signal
 import sys
+import textwrap
 import threading
 import typing
 from collections.abc import Sequence
@@ -33,6 +34,13 @@ class Terminated(KeyboardInterrupt):
 
 def _terminate(signum: int, frame: object) -> None:
     raise Terminated()
+
+
+class GuideFormatter(argparse.RawDescriptionHelpFormatter):
+    """Help without breaking names at hyphens (``nlin-tl``); descriptions pre-wrapped."""
+
+    def _split_lines(self, text: str, width: int) -> list[str]:
+        return textwrap.wrap(" ".join(text.split()), width, break_on_hyphens=False)
 
 
 class OneLineParser(argparse.ArgumentParser):
@@ -91,6 +99,84 @@ def _run_demo(args: argparse.Namespace) -> int:
     return run_demo(args.out, args.workers, args.no_verify)
 
 
+#: Per subcommand: what it does (beyond the one-line help) and examples, shown by --help.
+GUIDE: dict[str, tuple[str, tuple[str, ...]]] = {
+    "info": (
+        "Load a robot (bundled name, URDF path or example-robot-data name), print its model "
+        "(base, actuated joints, feet, leg swap, theta, bodies) and a physics self-check; "
+        "exit 1 if the check fails, 2 if it is no planar point-foot biped.",
+        ("biped info bauer2015", "biped info path/to/my.urdf --json"),
+    ),
+    "demo": (
+        "The main job on the local default: optimal gaits without spring and with the "
+        "paper's linear leg-leg spring at 0.4 ... 2.2 m/s, verified, with playbacks.",
+        ("biped demo", "biped demo --out out/demo --workers 2"),
+    ),
+    "evaluate": (
+        "Re-evaluate a gait file: cost of transport, energies, every constraint with its "
+        "equation; exit 1 if infeasible.",
+        ("biped evaluate out/demo/gaits/none_v1.2.json", "biped evaluate gait.json --json"),
+    ),
+    "simulate": (
+        "Integrate the full-order closed-loop dynamics (Pinocchio) over several steps and "
+        "compare with the HZD orbit; exit 1 if a contact condition or the orbit fails.",
+        ("biped simulate gait.json --steps 10", "biped simulate gait.json --kp 400 --kd 40"),
+    ),
+    "optimize": (
+        "Minimize the cost of transport at one speed by SQP (Sec. 3.1), verify the gait "
+        "and write it; a failed gait goes to NAME.failed.json, never over NAME.",
+        (
+            "biped optimize --speed 1.2 --out gait.json",
+            "biped optimize --speed 1.2 --topology lin-ll --beta k_ll=928",
+        ),
+    ),
+    "springs": (
+        "Optimize the spring parameters of one topology for the mean cost of transport "
+        "over the speed grid (global search, then the paper's pattern search); "
+        "checkpointed, --resume continues.",
+        (
+            "biped springs --topology lin-ll --out out/lin-ll --workers 2",
+            "biped springs --config run.toml --check",
+            "biped springs --topology nlin-tl --scheduler tcp://HOST:8786",
+        ),
+    ),
+    "table3": (
+        "Reproduce Table 3: every topology's spring search, with the comparison to the "
+        "paper written to table3.md and table3.json.",
+        ("biped table3 --out out/table3 --workers 2", "biped table3 --rows none,lin-ll"),
+    ),
+    "replay": (
+        "Animate a gait (full-order simulation, or the periodic orbit) to a standalone "
+        "HTML file that opens in any browser, no server needed.",
+        ("biped replay gait.json --steps 8 --html walk.html",),
+    ),
+    "show": (
+        "Render any robot (URDF, bundled or example-robot-data) to a standalone HTML file "
+        "and say whether it is usable for gaits.",
+        ("biped show bauer2015 --html robot.html", "biped show talos"),
+    ),
+    "figures": (
+        "Regenerate the paper's figures (PNG, with an index.html) from the results of "
+        "`biped table3` or `biped springs`; figures without data are skipped.",
+        ("biped figures results/table3 --out out/figures",),
+    ),
+    "study": (
+        "A parameter study of the paper (Sec. 4, App. A): each value's spring search or "
+        "gaits, with the paper's numbers beside ours where the paper has them.",
+        ("biped study damping --tiny", "biped study stability --out out/stability"),
+    ),
+}
+
+
+def _add_guides(subparsers: argparse._SubParsersAction) -> None:
+    """Description and examples on every subcommand's --help."""
+    for name, parser in subparsers.choices.items():
+        description, examples = GUIDE[name]
+        parser.description = textwrap.fill(description, 79)
+        parser.epilog = "examples:\n" + "\n".join(f"  {e}" for e in examples)
+        parser.formatter_class = GuideFormatter
+
+
 def build_parser() -> argparse.ArgumentParser:
     """The argument parser of all subcommands."""
     parser = OneLineParser(
@@ -111,6 +197,7 @@ def build_parser() -> argparse.ArgumentParser:
         study_commands.add_commands,
     ):
         add(subparsers)
+    _add_guides(subparsers)
     return parser
 
 

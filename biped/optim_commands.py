@@ -96,6 +96,10 @@ def run_optimize(args: argparse.Namespace) -> int:
     out = check_output_path(config.out or args.out or "gait.json")
     topology = get_topology(config.topology)
     beta = config.beta_vector()
+    defaulted = [p for p in topology.parameters if p not in config.beta]
+    if defaulted:  # say which spring values the user did not choose
+        values = ", ".join(f"{p} = {v:g}" for p, v in zip(topology.parameters, beta, strict=True))
+        print(f"{topology.name}: {values} ({', '.join(defaulted)} by default; set with --beta)")
     settings = config.settings()
     couplings = topology.couplings(beta, settings.trunk_leg_sides)
     evaluator = settings.evaluator(couplings)
@@ -424,7 +428,13 @@ def add_commands(subparsers: argparse._SubParsersAction) -> None:
     opt = subparsers.add_parser("optimize", help="optimize the gait at one speed")
     opt.add_argument("--speed", type=float, help="target speed [m/s]")
     opt.add_argument("--out", help="gait file to write (default gait.json)")
-    opt.add_argument("--topology", help="spring topology (default none)")
+    opt.add_argument(
+        "--topology",
+        choices=list(TOPOLOGIES),
+        metavar="TOPOLOGY",
+        help=f"spring topology: {', '.join(TOPOLOGIES)} (default none; without --beta its "
+        "generic start values, printed)",
+    )
     opt.add_argument(
         "--beta",
         action="append",
@@ -436,8 +446,19 @@ def add_commands(subparsers: argparse._SubParsersAction) -> None:
     opt.set_defaults(handler=run_optimize)
 
     springs = subparsers.add_parser("springs", help="optimize the springs of one topology")
-    springs.add_argument("--topology", help=f"one of {', '.join(TOPOLOGIES)}")
-    springs.add_argument("--beta", action="append", metavar="NAME=VALUE", help="start value")
+    springs.add_argument(
+        "--topology",
+        choices=list(TOPOLOGIES),
+        metavar="TOPOLOGY",
+        help=f"spring topology: {', '.join(TOPOLOGIES)} (default none)",
+    )
+    springs.add_argument(
+        "--beta",
+        action="append",
+        metavar="NAME=VALUE",
+        help="start value of a spring parameter, e.g. k_ll=500 (repeatable; others: the "
+        "topology's generic start)",
+    )
     springs.add_argument("--out", help="output folder (default out/springs)")
     springs.add_argument(
         "--check",

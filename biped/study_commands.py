@@ -8,7 +8,7 @@ import time
 from pathlib import Path
 from typing import Any
 
-from biped.optim_commands import _config, _parallel, spring_run
+from biped.optim_commands import _common, _config, _parallel, spring_run
 from hzd import write_json_atomic
 from optim.inner_solve import InnerResult
 from optim.run_config import RunConfig, config_from_mapping
@@ -162,7 +162,7 @@ def add_commands(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser("study", help="a parameter study of the paper (Sec. 4, App. A)")
     parser.add_argument("name", help=f"one of {', '.join([*STUDIES, 'stability', 'energy'])}")
     parser.add_argument("--out", help="output folder (default out/study/NAME)")
-    parser.add_argument("--config", help="TOML run configuration")
+    _common(parser)  # --config, --robot, --mu0, ... as for springs
     parser.add_argument(
         "--tiny",
         action="store_true",

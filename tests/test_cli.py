@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import shlex
 import subprocess
 import sys
 
@@ -35,7 +36,8 @@ def test_bad_robot_exit_code_2_without_traceback(tmp_path):
 
 def test_non_planar_example_robot_data_exit_2(capsys):
     assert main(["info", "ur5"]) == 2
-    assert "base_x" in capsys.readouterr().err
+    err = capsys.readouterr().err
+    assert "not a planar x-z point-foot biped" in err and "shoulder_pan_joint" in err, err
 
 
 def test_consistency_report(biped):
@@ -64,3 +66,30 @@ def test_version_help_and_one_line_argument_errors(capsys):
     err = capsys.readouterr().err.strip().splitlines()
     assert len(err) == 1 and err[0].startswith("biped: error: argument --speed"), err
     assert "'fast'" in err[0] and "--help" in err[0]
+
+
+def test_every_subcommand_has_a_description_and_examples_that_parse(capsys):
+    from biped.cli import GUIDE, build_parser
+
+    parser = build_parser()
+    commands = parser._subparsers._group_actions[0].choices  # type: ignore[union-attr]
+    assert set(commands) == set(GUIDE), "a guide entry per subcommand"
+    for name in commands:
+        with pytest.raises(SystemExit):
+            main([name, "--help"])
+        text = capsys.readouterr().out
+        assert "examples:\n  biped " + name in text, name
+        assert GUIDE[name][0].split()[0] in text, name
+        for example in GUIDE[name][1]:
+            args = parser.parse_args(shlex.split(example)[1:])  # exits 2 if it does not parse
+            assert args.command == name, example
+
+
+def test_choices_are_listed_and_defaults_the_user_did_not_choose_are_printed(capsys):
+    with pytest.raises(SystemExit):
+        main(["optimize", "--help"])
+    assert "lin-ll, nlin-ll" in capsys.readouterr().out
+    with pytest.raises(SystemExit) as exit_info:
+        main(["optimize", "--topology", "spring", "--speed", "1"])
+    assert exit_info.value.code == 2
+    assert "invalid choice: 'spring'" in capsys.readouterr().err
