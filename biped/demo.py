@@ -11,6 +11,7 @@ Outputs (written atomically) go below ``OUT``: robot.json, summary.json, gaits/*
 
 from __future__ import annotations
 
+import sys
 import time
 from pathlib import Path
 
@@ -21,13 +22,18 @@ from hzd import GaitCase, write_json_atomic
 from hzd.gait_verification import verification_record
 from optim.executors import make_executor
 from optim.run_settings import PAPER_SPEEDS, RunSettings
-from optim.spring_optimizer import SpeedGrid, mean_cost
+from optim.spring_optimizer import ProgressReporter, SpeedGrid, mean_cost
 from optim.spring_topologies import get_topology
 from viz import orbit_playback
 from viz.figures import make_figures, write_index
 
 #: Leg-leg stiffness used by the demo [N m/rad]: our pattern-search optimum (README).
 DEMO_K_LL = 928.0
+
+
+def step(line: str) -> None:
+    """A progress line on stderr (the results go to stdout)."""
+    print(f"demo: {line} ...", file=sys.stderr, flush=True)
 
 
 def run_demo(out: str, workers: int | None = None, no_verify: bool = False) -> int:
@@ -40,10 +46,18 @@ def run_demo(out: str, workers: int | None = None, no_verify: bool = False) -> i
 
     settings = RunSettings()
     rows = {}
-    with make_executor(workers=workers) as executor:
-        for name, beta in (("none", np.array([])), ("lin-ll", np.array([DEMO_K_LL]))):
-            grid = SpeedGrid(get_topology(name), settings, PAPER_SPEEDS, executor)
-            rows[name] = grid.first_gaits(beta)
+    step(f"optimizing {2 * len(PAPER_SPEEDS)} gaits: {len(PAPER_SPEEDS)} speeds, without "
+         f"spring and with k_ll = {DEMO_K_LL:g} N m/rad")  # fmt: skip
+    progress = ProgressReporter("demo: gaits")
+    try:
+        with make_executor(workers=workers) as executor:
+            for name, beta in (("none", np.array([])), ("lin-ll", np.array([DEMO_K_LL]))):
+                grid = SpeedGrid(
+                    get_topology(name), settings, PAPER_SPEEDS, executor, None, progress
+                )
+                rows[name] = grid.first_gaits(beta)
+    finally:
+        progress.close()
     print(f"\nspeed [m/s]   c_T w/o spring   c_T lin. l_l (k = {DEMO_K_LL:.0f} N m/rad)")
     for v in PAPER_SPEEDS:
         a, b = rows["none"][v], rows["lin-ll"][v]
@@ -58,6 +72,8 @@ def run_demo(out: str, workers: int | None = None, no_verify: bool = False) -> i
     )
 
     files, simulated = {}, []
+    if not no_verify:
+        step(f"verifying the {2 * len(PAPER_SPEEDS)} gaits (full-order simulation, two steps)")
     for name, gaits in rows.items():
         for v, result in gaits.items():
             case = result.gait_case(settings, name)
@@ -87,6 +103,7 @@ def run_demo(out: str, workers: int | None = None, no_verify: bool = False) -> i
                 "settings": {"settings": settings.to_dict()},
             },
         )
+    step("drawing the figures and the playbacks")
     figures = make_figures(folder, figures_folder)
     playbacks = []
     for name in rows:
