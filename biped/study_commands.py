@@ -38,13 +38,14 @@ def run_sweep(study: Study, base: RunConfig, folder: Path, no_verify: bool) -> d
             config = variant_config(base, variant, where, topology)
             result, _ = spring_run(config, where / topology, no_verify)
             results[f"{variant.label}/{topology}"] = result.to_dict()
-    rows = study_rows(study, results)
+    rows = study_rows(study, results, base.speeds)
     return {
         "study": study.name,
         "parameter": study.parameter,
         "figure": study.figure,
         "rows": rows,
-        "table": format_study(study, rows),
+        "speeds": list(base.speeds),
+        "table": format_study(study, rows, base.speeds),
         "wall_time": time.perf_counter() - started,
     }
 

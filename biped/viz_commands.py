@@ -96,12 +96,17 @@ def run_figures(args: argparse.Namespace) -> int:
     from viz.figures import load_results, make_figures, write_index
 
     if not load_results(args.results):
+        where = "does not exist" if not Path(args.results).exists() else "holds no springs_*.json"
         raise InvalidGaitError(
-            args.results,
-            "no springs_*.json results",
-            "a table3/springs output folder or result file",
+            "results",
+            f"{args.results!r} ({where})",
+            "a folder written by `biped table3 --out DIR` or `biped springs --out DIR` (run "
+            "one first), or the committed results/table3",
         )
-    figures = make_figures(args.results, args.out)
+    skipped: list[str] = []
+    figures = make_figures(args.results, args.out, skipped)
+    if skipped:
+        print(f"skipped (no data in these results): {', '.join(skipped)}")
     playbacks = sorted(Path(args.out).glob("*.html"))
     playbacks = [p for p in playbacks if p.name != "index.html"]
     index = write_index(args.out, figures, playbacks)

@@ -8,7 +8,7 @@ the speed grid. Results are checkpointed per variant, so a study resumes like an
 from __future__ import annotations
 
 import math
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
@@ -17,6 +17,7 @@ import numpy as np
 
 from optim.exceptions import ConfigError
 from optim.run_config import RunConfig, config_from_mapping
+from optim.run_settings import PAPER_SPEEDS
 from robot import BipedParameters, write_urdf
 
 
@@ -144,8 +145,20 @@ def variant_config(base: RunConfig, variant: Variant, folder: Path, topology: st
     return config_from_mapping({"topology": topology, "beta": {}, **changes}, base)
 
 
-def study_rows(study: Study, results: dict[str, dict[str, Any]]) -> list[dict[str, Any]]:
-    """Table rows: ours beside the paper's, per variant (results keyed ``label/topology``)."""
+def comparable_with_paper(speeds: Sequence[float]) -> bool:
+    """The paper's means are over 0.4, 0.6, ..., 2.2 m/s: only a run on them compares."""
+    return len(speeds) == len(PAPER_SPEEDS) and bool(np.allclose(speeds, PAPER_SPEEDS))
+
+
+def study_rows(
+    study: Study, results: dict[str, dict[str, Any]], speeds: Sequence[float] = PAPER_SPEEDS
+) -> list[dict[str, Any]]:
+    """Table rows: ours beside the paper's, per variant (results keyed ``label/topology``).
+
+    A reduced run (other speeds than the paper's grid) shows no paper values: its means are
+    other quantities.
+    """
+    comparable = comparable_with_paper(speeds)
     rows = []
     nominal: float | None = None
     for variant in study.variants:
@@ -169,7 +182,7 @@ def study_rows(study: Study, results: dict[str, dict[str, Any]]) -> list[dict[st
             "saving": None,
             "e_stat_saving": None,
             "change": None,
-            "paper": variant.paper,
+            "paper": variant.paper if comparable else {},
         }
         if without is not None and with_spring is not None:
             row["saving_absolute"] = without - with_spring
@@ -179,7 +192,7 @@ def study_rows(study: Study, results: dict[str, dict[str, Any]]) -> list[dict[st
         if without is not None and nominal is not None:
             row["change"] = without / nominal - 1
         deviations = {}
-        for key, paper_value in variant.paper.items():
+        for key, paper_value in row["paper"].items():
             ours = row.get(key)
             if ours is not None and paper_value:
                 deviations[key] = ours / paper_value - 1 if key != "change" else ours - paper_value
@@ -205,15 +218,27 @@ def deviation_text(row: dict[str, Any]) -> str:
     return ", ".join(parts) or "-"
 
 
-def format_study(study: Study, rows: list[dict[str, Any]]) -> str:
-    """Markdown table of a study (ours / paper)."""
+def format_study(
+    study: Study, rows: list[dict[str, Any]], speeds: Sequence[float] = PAPER_SPEEDS
+) -> str:
+    """Markdown table of a study (ours / paper), headed by the speeds of its means."""
 
     def cell(value: Any, percent: bool = False) -> str:
         if value is None or (isinstance(value, float) and not math.isfinite(value)):
             return "-"
         return f"{100 * value:.1f} %" if percent else f"{value:.4g}"
 
+    grid = ", ".join(f"{v:g}" for v in speeds)
+    if comparable_with_paper(speeds):
+        head = f"Means over the paper's {len(speeds)} speeds ({grid} m/s); paper in brackets."
+    else:
+        head = (
+            f"Reduced run: means over {len(speeds)} speeds ({grid} m/s), not comparable with "
+            "the paper's means over 0.4 ... 2.2 m/s (no paper values shown)."
+        )
     lines = [
+        head,
+        "",
         f"| {study.parameter} | mean c_T w/o (paper) | with lin. l_l (paper) | k_ll | "
         "Δc_T (paper) | saving (paper) | e_stat saving (paper) | c_T w/o change (paper) | "
         "deviation from the paper |",

@@ -25,7 +25,11 @@ def test_study_tiny(name, tmp_path, capsys):
         for r in rows:
             assert r["without"] is not None and r["with"] is not None, r
             assert 0 < r["with"] < r["without"]  # the spring saves energy
-        assert (out / f"{name}.md").read_text().count("\n") == len(rows) + 2
+        table = (out / f"{name}.md").read_text()
+        assert table.count("\n") == len(rows) + 4  # head, blank, header, separator
+        # two speeds: its means are no paper quantity, so no paper value is compared
+        assert table.startswith("Reduced run: means over 2 speeds (0.8, 1.2 m/s)"), table
+        assert all(r["paper"] == {} and r["deviation"] == {} for r in rows)
     elif name == "stability":
         assert all(0 < r["floquet_multiplier"] < 1 for r in report["rows"])
         assert all(r["inside_converges"] for r in report["rows"])

@@ -79,3 +79,20 @@ def test_figure_axes_are_sensible(results_folder, name):
             low, high = ax.get_xlim()
             assert low < 0.6 and high > 1.4
     plt.close(fig)
+
+
+def test_figures_without_data_are_skipped_without_warnings(tmp_path):
+    """Results of one topology (lin. l_l only, as a RABBIT run may be): no empty figure."""
+    import shutil
+    import warnings
+    from pathlib import Path
+
+    source = Path(__file__).resolve().parents[1] / "results" / "table3" / "lin-ll"
+    folder = tmp_path / "lin-ll"
+    shutil.copytree(source, folder, ignore=shutil.ignore_patterns("*.checkpoint.jsonl"))
+    skipped: list[str] = []
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")  # e.g. matplotlib's "no artists with labels"
+        written = make_figures(folder, tmp_path / "figures", skipped)
+    assert skipped == ["fig07_motion_without_spring", "fig08_specific_energies"]
+    assert {p.stem for p in written} == set(FIGURES) - set(skipped)

@@ -63,11 +63,16 @@ def _line_figure(
     rows: tuple[str, ...] = ("none", "lin-ll"),
     scale: float = 1.0,
 ):
+    present = [
+        row
+        for row in rows
+        if row in results and any(np.isfinite(_series(results[row], k)[1]).any() for k, _ in keys)
+    ]
+    if not present:
+        return None  # no data for this figure: skipped
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(6, 4))
-    for row in rows:
-        if row not in results:
-            continue
+    for row in present:
         style = "-" if row == "none" else "--"
         for key, label in keys:
             v, y = _series(results[row], key)
@@ -136,6 +141,8 @@ def stick_figure(results, row: str, title: str):
 
 def impact_figure(results):
     """Fig. 11: impact loss of the multibody model vs the inverted pendulum (Eq. 88)."""
+    if not any(row in results for row in ("none", "lin-ll")):
+        return None  # no data: skipped
     plt = _pyplot()
     fig, ax = plt.subplots(figsize=(6, 4))
     for row in ("none", "lin-ll"):
@@ -261,19 +268,31 @@ FIGURES: dict[str, tuple[Callable[..., Any], tuple]] = {
 }
 
 
-def make_figures(source: str | Path, out: str | Path) -> list[Path]:
-    """Write every figure the results allow into ``out``; returns the files written."""
+def make_figures(
+    source: str | Path, out: str | Path, skipped: list[str] | None = None
+) -> list[Path]:
+    """Write every figure the results allow into ``out``; returns the files written.
+
+    Args:
+        source: A results folder (searched for ``springs_*.json``) or one result file.
+        out: Folder of the PNG files.
+        skipped: If given, receives the names of the figures without data.
+    """
     plt = _pyplot()
     results = load_results(source)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
     written = []
     for name, (function, arguments) in FIGURES.items():
-        if function is stick_figure and arguments[0] not in results:
-            continue
         if not results:
             break
-        fig = function(results, *arguments)
+        fig = None
+        if function is not stick_figure or arguments[0] in results:
+            fig = function(results, *arguments)
+        if fig is None:
+            if skipped is not None:
+                skipped.append(name)
+            continue
         path = out / f"{name}.png"
         fig.savefig(path, dpi=110)
         plt.close(fig)
