@@ -83,15 +83,17 @@ def run_simulate(args: argparse.Namespace) -> int:
         f"Floquet multiplier {h['floquet_multiplier']:.4g}"
     )
     print(
-        "  step  L1-         step time  step length  max|y|     min F1z   max|F1x/F1z|  violations"
+        "  step  L1- [kg m^2/s]  step time [s]  step length [m]  max|y| [rad]  min F1z [N]  "
+        "max|F1x/F1z| [-]  violations"
     )
     for s in report["steps"]:
         violations = ", ".join(s["violations"]) or "-"
         print(
-            f"  {s['index']:>4}  {s['L1_minus']:<11.6g} {s['step_time']:<10.6g} "
-            f"{s['step_length']:<12.5g} {s['max_output_error']:<10.2e} "
-            f"{s['min_normal_force']:<9.4g} {s['max_friction_ratio']:<13.4g} {violations}"
+            f"  {s['index']:>4}  {s['L1_minus']:<15.6g} {s['step_time']:<14.6g} "
+            f"{s['step_length']:<16.5g} {s['max_output_error']:<13.2e} "
+            f"{s['min_normal_force']:<12.4g} {s['max_friction_ratio']:<17.4g} {violations}"
         )
+    print("  (y: output error of the virtual constraints; F1: ground force on the stance foot)")
     verdict = "OK" if result.success else "FAILED: " + (result.reason or "contact violated")
     print(f"  result: {verdict}")
     return 0 if result.success else 1

@@ -9,6 +9,7 @@ import numpy as np
 
 from biped.arguments import integer_in
 from hzd import GaitCase, InvalidGaitError
+from hzd.gait_file import check_output_path
 from hzd.limits import MAX_STEPS
 from robot import PlanarBiped, RobotError
 from viz import orbit_playback, show_html, simulation_playback
@@ -16,6 +17,9 @@ from viz import orbit_playback, show_html, simulation_playback
 
 def run_replay(args: argparse.Namespace) -> int:
     """Animate a gait file: the ideal orbit, or the full-order simulation of a perturbed start."""
+    if args.html is None:  # beside nothing the user did not name: GAIT.html here
+        args.html = Path(args.gait).with_suffix(".html").name
+    check_output_path(args.html)  # before the work
     case = GaitCase.from_file(args.gait)
     evaluation = case.evaluate()
     if not evaluation.orbit_exists:
@@ -36,13 +40,19 @@ def run_replay(args: argparse.Namespace) -> int:
             name=Path(args.gait).name,
         )
         note = "periodic orbit"
-    print(f"wrote {path} ({args.steps} steps, {note}); open it in a browser, no server needed")
+    print(
+        f"wrote {Path(path).resolve()} ({args.steps} steps, {note}); open it in a browser, "
+        "no server needed"
+    )
     return 0
 
 
 def run_show(args: argparse.Namespace) -> int:
     """Render any robot; say whether it can be used for gaits."""
     q = np.array(args.q, dtype=float) if args.q else None
+    if args.html is None:
+        args.html = f"{Path(args.robot).stem}.html"
+    check_output_path(args.html)
     path = show_html(args.robot, args.html, q)
     try:
         PlanarBiped.from_urdf(args.robot)
@@ -63,7 +73,7 @@ def add_commands(subparsers: argparse._SubParsersAction) -> None:
         default=4,
         help=f"consecutive steps, 1..{MAX_STEPS} (default 4)",
     )
-    replay.add_argument("--html", default="gait.html", help="output HTML file")
+    replay.add_argument("--html", help="output HTML file (default: GAIT's name, .html, here)")
     replay.add_argument(
         "--from-simulation",
         action="store_true",
@@ -79,7 +89,7 @@ def add_commands(subparsers: argparse._SubParsersAction) -> None:
     replay.set_defaults(handler=run_replay)
     show = subparsers.add_parser("show", help="render a robot (any URDF) to HTML")
     show.add_argument("robot", help="bundled name, URDF path or example-robot-data name")
-    show.add_argument("--html", default="robot.html", help="output HTML file")
+    show.add_argument("--html", help="output HTML file (default: ROBOT's name, .html, here)")
     show.add_argument(
         "--q",
         type=float,
