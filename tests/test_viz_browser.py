@@ -11,6 +11,7 @@ import pytest
 
 from hzd import GaitCase, ModelSettings, symmetric_gait
 from viz import orbit_playback
+from viz.playback import read_meta
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 
@@ -19,6 +20,63 @@ CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
     CHROMIUM is None and not os.environ.get("CI"),
     reason="chromium not installed (make test installs it)",
 )
+def _screenshot(url: str, png, profile) -> np.ndarray:
+    """The page at ``url`` rendered by headless chromium (900 x 600), as RGB pixels."""
+    import matplotlib.image as image
+
+    command = [
+        CHROMIUM,
+        "--headless",
+        "--no-sandbox",
+        "--disable-gpu",
+        "--use-gl=swiftshader",
+        "--enable-unsafe-swiftshader",
+        "--disable-quic",
+        "--no-first-run",
+        "--disable-background-networking",
+        "--disable-component-update",
+        "--disable-sync",
+        f"--user-data-dir={profile}",
+        "--window-size=900,600",
+        "--virtual-time-budget=2000",
+        f"--screenshot={png}",
+        url,
+    ]
+    subprocess.run(command, capture_output=True, timeout=120, check=False)
+    assert png.is_file(), "chromium wrote no screenshot"
+    return image.imread(png)[..., :3]
+
+
+def _legs(pixels: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+    """Rows and columns of the legs' pixels (leg 1 blue, leg 2 orange materials)."""
+    red, green, blue = pixels[..., 0], pixels[..., 1], pixels[..., 2]
+    orange = (red > 0.7) & (green > 0.3) & (green < 0.7) & (blue < 0.35)
+    blue_leg = (blue > 0.6) & (red < 0.35) & (green > 0.25) & (green < 0.55)
+    return np.nonzero(orange | blue_leg)
+
+
+@pytest.mark.skipif(
+    CHROMIUM is None and not os.environ.get("CI"),
+    reason="chromium not installed (make test installs it)",
+)
+def test_the_camera_frames_the_robot_at_the_first_and_the_last_frame(tmp_path, biped):
+    """A side view that follows the walk: the robot's legs are a sensible part of the canvas,
+    near its middle, on the first and the last frame of an eight-step walk."""
+    assert CHROMIUM is not None, "the set-up (make test) installs Debian's chromium"
+    case = GaitCase("bauer2015", biped, symmetric_gait(biped, 0.2, -0.1), ModelSettings())
+    html = orbit_playback(case, case.evaluate(), steps=8, html=tmp_path / "walk.html")
+    last = read_meta(html)["duration"]
+    for label, t in (("first", 0.0), ("last", last)):
+        pixels = _screenshot(f"{html.as_uri()}#t={t}", tmp_path / f"{label}.png", tmp_path / "p")
+        rows, cols = _legs(pixels)
+        height, width = pixels.shape[:2]
+        assert len(rows) > 200, f"{label} frame: only {len(rows)} leg pixels"
+        box_height = (rows.max() - rows.min()) / height
+        assert 0.15 < box_height < 0.7, f"{label} frame: legs {box_height:.2f} of the height"
+        assert 0.3 < cols.mean() / width < 0.7, f"{label} frame: legs at x {cols.mean():.0f}"
+        assert 0.3 < rows.mean() / height < 0.8, f"{label} frame: legs at y {rows.mean():.0f}"
+
+
 def test_screenshot_shows_the_robot(tmp_path, biped):
     assert CHROMIUM is not None, "the set-up (make test) installs Debian's chromium"
     import matplotlib.image as image

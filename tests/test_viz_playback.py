@@ -33,7 +33,11 @@ def test_orbit_playback_has_geometry_and_timed_animation(tmp_path, gait_case):
     assert sum("traces" in c["path"] for c in objects) == 3  # hip and both feet
     animation = next(c for c in commands if c["type"] == "set_animation")
     clips = animation["animations"]
-    assert len(clips) == len(meta["objects"]) == 5
+    # one clip per robot object, and the scene's shift that keeps the robot in view
+    assert len(clips) == len(meta["objects"]) + 1 == 6
+    follow = next(c for c in clips if c["path"] == "/meshcat")["clip"]["tracks"][0]["keys"]
+    assert_allclose(follow[-1]["value"][0] - follow[0]["value"][0], -3 * evaluation.step_length,
+                    rtol=0.15)  # fmt: skip
     for clip in clips:
         for track in clip["clip"]["tracks"]:
             assert len(track["keys"]) == meta["frames"]
@@ -47,8 +51,9 @@ def test_orbit_playback_has_geometry_and_timed_animation(tmp_path, gait_case):
 def test_show_example_robot_data_robot(tmp_path):
     path = show_html("solo12", tmp_path / "solo.html")
     commands = read_commands(path)
-    meshes = [c for c in commands if c["type"] == "set_object"]
+    meshes = [c for c in commands if c["type"] == "set_object" and "/robot/" in c["path"]]
     assert len(meshes) == len(read_meta(path)["objects"]) > 10
+    assert any(c["type"] == "set_object" and "ground" in c["path"] for c in commands)
 
 
 def test_cli_replay_and_show(tmp_path, gait_case, capsys):

@@ -52,19 +52,37 @@ def _quaternion(matrix: np.ndarray) -> list[float]:
     return [float(x), float(y), float(z), float(w)]
 
 
-def camera_commands(target: Sequence[float], distance: float) -> list[Any]:
-    """Look at the x-z plane from the side (-y), centered on ``target`` (x, z) [m]."""
+#: Distance of the side-view camera from the walking plane [m]: a 1.8 m robot fills about
+#: half the canvas height (vertical field of view 75 degrees).
+CAMERA_DISTANCE = 2.4
+
+
+def camera_commands(distance: float = CAMERA_DISTANCE) -> list[Any]:
+    """A true side view: the camera on -y looking at the world origin, +x to the right.
+
+    The viewer's orbit controls look at the world origin, so the scene is moved to put the
+    point to look at there (:func:`world_shift`), not the camera.
+    """
     import meshcat.commands as c
     from meshcat.path import Path as MeshcatPath
 
-    rig = np.eye(4)
-    rig[:3, 3] = [target[0], 0.0, target[1]]
-    # the rotated camera node is y-up (three.js): world (x, y, z) -> (x, z, -y)
-    eye = [0.0, 0.3 * distance, distance]
+    # the camera node is y-up (three.js), rotated +90 deg about x: its (x, y, z) is the
+    # world's (x, -z, y); so (0, 0, d) puts the camera at world (0, -d, 0)
+    camera = MeshcatPath(("Cameras", "default", "rotated", "<object>"))
     return [
-        c.SetTransform(rig, MeshcatPath(("Cameras", "default"))),
-        c.SetProperty("position", eye, MeshcatPath(("Cameras", "default", "rotated", "<object>"))),
+        c.SetTransform(np.eye(4), MeshcatPath(("Cameras", "default"))),
+        c.SetProperty("position", [0.0, 0.0, distance], camera),
+        # the viewer's grid and axes sit at the look-at origin, not on the ground: hidden
+        c.SetProperty("visible", False, MeshcatPath(("Grid",))),
+        c.SetProperty("visible", False, MeshcatPath(("Axes",))),
     ]
+
+
+def world_shift(point: Sequence[float]) -> np.ndarray:
+    """Transform of the scene that brings world ``point`` (x, z) [m] to the look-at origin."""
+    shift = np.eye(4)
+    shift[:3, 3] = [-point[0], 0.0, -point[1]]
+    return shift
 
 
 def scene_commands(scene: RobotScene, q: np.ndarray, ground: bool = True) -> list[Any]:
@@ -125,6 +143,12 @@ def write_html(
 <script>
 var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
 {calls}
+// FILE.html#t=1.5 shows the still frame at 1.5 s (for talks, papers and the tests)
+var still = new URLSearchParams(location.hash.slice(1)).get("t");
+if (still !== null && viewer.animator) {{
+  viewer.animator.pause();
+  viewer.animator.seek(parseFloat(still));
+}}
 </script>
 </body>
 </html>
@@ -135,9 +159,13 @@ var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
 def show_html(robot: str, path: str | Path, q: np.ndarray | None = None) -> Path:
     """Render a robot (any URDF) in a configuration to a standalone HTML file."""
     scene = RobotScene(robot)
-    q = _configuration(scene, q) if q is not None else _neutral(scene)
-    commands = scene_commands(scene, q, ground=False)
-    commands += camera_commands((0.0, 0.5), 3.0)
+    q = _configuration(scene, q) if q is not None else standing_pose(scene)
+    q = on_ground(scene, q)
+    commands = scene_commands(scene, q)
+    low, high = scene.extent(q)
+    centre = ((low[0] + high[0]) / 2, (low[1] + high[1]) / 2)
+    commands.append(_shift_command(world_shift(centre)))
+    commands += camera_commands(max(CAMERA_DISTANCE, 1.4 * float(np.max(high - low))))
     meta = {"robot": robot, "objects": [o.name for o in scene.objects], "frames": 0}
     return write_html(path, commands, meta, f"{robot} (hzdwalk)")
 
@@ -162,10 +190,38 @@ def _configuration(scene: RobotScene, q: np.ndarray) -> np.ndarray:
     return q
 
 
-def _neutral(scene: RobotScene) -> np.ndarray:
+def _shift_command(matrix: np.ndarray) -> Any:
+    import meshcat.commands as c
+    from meshcat.path import Path as MeshcatPath
+
+    return c.SetTransform(matrix, MeshcatPath(("meshcat",)))
+
+
+def standing_pose(scene: RobotScene, spread: float = 0.25) -> np.ndarray:
+    """The neutral pose, with a planar biped's hips spread +-``spread`` rad (legs apart)."""
     import pinocchio as pin
 
-    return pin.neutral(scene.model)
+    q = pin.neutral(scene.model)
+    model = scene.model
+    for name, sign in (("hip_1", 1.0), ("hip_2", -1.0)):
+        if model.existJointName(name) and model.joints[model.getJointId(name)].nq == 1:
+            q[model.joints[model.getJointId(name)].idx_q] = sign * spread
+    return q
+
+
+def on_ground(scene: RobotScene, q: np.ndarray) -> np.ndarray:
+    """q with the base lifted (or lowered) so that the lowest visual point is at z = 0.
+
+    Only for models with a vertical base joint (``base_z``, which the toolkit adds to any
+    URDF without base joints); others are returned unchanged.
+    """
+    model = scene.model
+    if not model.existJointName("base_z"):
+        return q
+    low, _ = scene.extent(q)
+    q = q.copy()
+    q[model.joints[model.getJointId("base_z")].idx_q] -= low[1]
+    return q
 
 
 def animation_html(
@@ -184,12 +240,17 @@ def animation_html(
 
     commands = scene_commands(scene, configurations[0])
     clips: dict[Any, ma.AnimationClip] = {}
-    hip_path = np.array(
-        [scene.placements(q)[scene.objects[0].name][:3, 3] for q in configurations]
-    )
-    span = float(np.ptp(hip_path[:, 0]))
-    center = (float(np.mean(hip_path[[0, -1], 0])), 0.8)
-    commands += camera_commands(center, max(3.0, 1.3 * span + 1.5))
+    # the camera follows the walk: each frame the scene is shifted to put the robot's
+    # middle (x of its visual extent, half its height) at the look-at origin
+    extents = [scene.extent(q) for q in configurations]
+    height = max(float(high[1]) for _, high in extents)
+    follow = [((low[0] + high[0]) / 2, height / 2) for low, high in extents]
+    commands.append(_shift_command(world_shift(follow[0])))
+    commands += camera_commands(max(CAMERA_DISTANCE, 1.3 * height))
+    shift_clip = ma.AnimationClip(fps=fps)
+    for frame, point in enumerate(follow):
+        shift_clip.set_property(frame, "position", "vector3", [-point[0], 0.0, -point[1]])
+    clips[MeshcatPath(("meshcat",))] = shift_clip
     for frame, q in enumerate(configurations):
         for name, matrix in scene.placements(q).items():
             key = MeshcatPath(("meshcat", "robot", name))
