@@ -1,12 +1,15 @@
-"""Where robot descriptions come from: bundled URDFs, example-robot-data, or a path."""
+"""Where robot descriptions come from: bundled URDFs, example-robot-data, robot_descriptions
+(when installed), or a path."""
 
 from __future__ import annotations
 
+import importlib
+import importlib.util
 import sys
 from importlib import resources
 from pathlib import Path
 
-from robot.exceptions import UrdfNotFoundError
+from robot.exceptions import UrdfNotFoundError, UrdfParseError
 
 #: Robots shipped in ``urdf/``: name -> file name.
 BUNDLED_ROBOTS: dict[str, str] = {"bauer2015": "bauer2015.urdf", "rabbit5": "rabbit5.urdf"}
@@ -107,4 +110,33 @@ def resolve_urdf(robot: str | Path) -> Path:
         erd = example_robot_data_urdf(text)
         if erd is not None:
             return erd
+        described = robot_descriptions_urdf(text)
+        if described is not None:
+            return described
     raise UrdfNotFoundError(text, tuple(BUNDLED_ROBOTS))
+
+
+def robot_descriptions_urdf(name: str) -> Path | None:
+    """The URDF of a ``robot_descriptions`` entry (``go1`` or ``go1_description``).
+
+    Only when that package is installed (``pip install robot_descriptions``); it fetches
+    the robot's repository on first use.
+
+    Raises:
+        UrdfParseError: The entry exists but could not be fetched or has no URDF.
+    """
+    if importlib.util.find_spec("robot_descriptions") is None:
+        return None
+    module_name = name if name.endswith("_description") else f"{name}_description"
+    try:
+        module = importlib.import_module(f"robot_descriptions.{module_name}")
+    except ModuleNotFoundError as error:
+        if error.name == f"robot_descriptions.{module_name}":
+            return None  # no such entry
+        raise UrdfParseError(name, f"robot_descriptions entry needs {error.name!r}") from None
+    except Exception as error:  # a failed download: say so instead of "unknown robot"
+        raise UrdfParseError(name, f"robot_descriptions could not fetch it ({error})") from None
+    urdf = getattr(module, "URDF_PATH", None)
+    if not urdf or not Path(urdf).is_file():
+        raise UrdfParseError(name, "this robot_descriptions entry has no URDF file")
+    return Path(urdf)

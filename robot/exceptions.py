@@ -25,7 +25,8 @@ class UrdfNotFoundError(RobotError):
         self.known = known
         super().__init__(
             f"robot {name!r} is neither a bundled robot ({', '.join(known)}), "
-            "an example-robot-data robot, nor an existing URDF file"
+            "an example-robot-data robot, a robot_descriptions entry (if installed), nor an "
+            "existing URDF file"
         )
 
 

@@ -108,3 +108,26 @@ def test_description_theta_must_depend_on_trunk():
             (1, 0, 2),
             (1.0, 0.0, 0.0),
         )
+
+
+def test_robot_descriptions_entries_by_name(tmp_path, monkeypatch):
+    """With robot_descriptions installed, `name` or `name_description` finds its URDF."""
+    import importlib.machinery
+    import sys
+    import types
+
+    from robot.catalog import resolve_urdf
+
+    urdf = tmp_path / "walker.urdf"
+    urdf.write_text(BAUER)
+    package = types.ModuleType("robot_descriptions")
+    package.__path__ = []  # a package
+    package.__spec__ = importlib.machinery.ModuleSpec("robot_descriptions", None, is_package=True)
+    entry = types.ModuleType("robot_descriptions.walker_description")
+    entry.URDF_PATH = str(urdf)  # type: ignore[attr-defined]
+    monkeypatch.setitem(sys.modules, "robot_descriptions", package)
+    monkeypatch.setitem(sys.modules, "robot_descriptions.walker_description", entry)
+    assert resolve_urdf("walker") == urdf == resolve_urdf("walker_description")
+    assert load_biped("walker").model.nq == 5
+    with pytest.raises(UrdfNotFoundError, match="robot_descriptions entry"):
+        resolve_urdf("no_such_walker")
