@@ -72,7 +72,7 @@ def run_simulate(args: argparse.Namespace) -> int:
     case = GaitCase.from_file(args.gait)
     evaluation = case.evaluate()
     result = case.simulate(args.steps, args.perturb, evaluation, kp=args.kp, kd=args.kd)
-    report = simulation_report(case, result, evaluation.metrics())
+    report = simulation_report(result, evaluation, case.biped.total_mass * case.biped.gravity)
     if args.json:
         print(json.dumps(report, indent=2))
         return 0 if result.success else 1

@@ -13,7 +13,7 @@ from typing import Any
 from hzd import GaitCase, write_json_atomic
 from hzd.gait_file import check_output_path, failed_result_path
 from hzd.gait_program import DERIVATIVES
-from hzd.gait_verification import verification_record, verified
+from hzd.gait_verification import checks_passed
 from optim.checkpoint import Checkpoint
 from optim.executors import make_executor
 from optim.gait_optimizer import optimize_gait
@@ -108,9 +108,9 @@ def run_optimize(args: argparse.Namespace) -> int:
     case = GaitCase(
         config.robot, biped, result.params, evaluator.settings, config.speed, config.n_theta
     )
-    checks = verification_record(case, 0 if args.no_verify else 3)
+    checks = case.verification(0 if args.no_verify else 3)
     checks["optimizer"] = result.summary()
-    good = result.success and verified(checks)
+    good = result.success and checks_passed(checks)
     if not good:  # never replaces a result: it goes beside it
         out = failed_result_path(out)
     case.save(out, checks)
@@ -202,7 +202,7 @@ def spring_run(
         path = folder / "gaits" / f"{topology.name}_v{v:.2f}.json"
         solved[v].gait_case(config.settings(), topology.name).save(path, checks)
         gaits[f"{v:g}"] = {"file": str(path.relative_to(folder)), "checks": checks}
-        if not verified(checks):
+        if not checks_passed(checks):
             unverified.append(v)
     data["gait_files"] = gaits
     data["unverified_gaits"] = unverified

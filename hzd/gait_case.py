@@ -99,6 +99,17 @@ class GaitCase:
         q0, dq0 = orbit_start(self.biped, self.params, theta_dot_plus)
         return simulate(self.biped, self.params, self.settings, q0, dq0, steps, **options)
 
+    def verification(self, steps: int, evaluation: GaitEvaluation | None = None) -> dict[str, Any]:
+        """Re-evaluate and (steps > 0, an orbit existing) simulate ``steps`` full-order steps.
+
+        Returns:
+            The record of :func:`hzd.gait_verification.verification_record`.
+        """
+        evaluation = evaluation or self.evaluate()
+        simulated = steps > 0 and evaluation.orbit_exists
+        run = self.simulate(steps, evaluation=evaluation) if simulated else None
+        return verification_record(evaluation, run, self.biped.total_mass * self.biped.gravity)
+
     def save(self, path: str | Path, checks: dict[str, Any] | None = None, steps: int = 0) -> Path:
         """Write the gait file (atomically), re-evaluated, with its verification records.
 
@@ -116,7 +127,7 @@ class GaitCase:
         record = dict(checks or {})
         if "reevaluation" not in record or "simulation" not in record:
             todo = steps if "simulation" not in record else 0
-            for key, value in verification_record(self, todo, evaluation).items():
+            for key, value in self.verification(todo, evaluation).items():
                 record.setdefault(key, value)
         return save_gait(
             path,

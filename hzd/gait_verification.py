@@ -8,22 +8,25 @@ or, with ``--no-verify``, a record saying the simulation was skipped.
 
 from __future__ import annotations
 
-from typing import TYPE_CHECKING, Any
+from typing import Any
 
 from hzd.full_order_simulation import SimulationResult
 from hzd.gait_evaluation import GaitEvaluation
-
-if TYPE_CHECKING:
-    from hzd.gait_case import GaitCase
 
 SKIPPED = {"skipped": True, "reason": "--no-verify"}
 
 
 def simulation_report(
-    case: GaitCase, result: SimulationResult, hzd: dict[str, Any]
+    result: SimulationResult, evaluation: GaitEvaluation, weight: float
 ) -> dict[str, Any]:
-    """JSON-ready summary of a full-order simulation beside the HZD prediction."""
-    weight = case.biped.total_mass * case.biped.gravity
+    """JSON-ready summary of a full-order simulation beside the HZD prediction.
+
+    Args:
+        result: The simulation.
+        evaluation: The HZD evaluation of the simulated gait.
+        weight: The robot's weight m g [N] (for each step's cost of transport).
+    """
+    hzd = evaluation.metrics()
     steps = []
     for s in result.steps:
         distance = weight * s.step_length if s.step_length else float("nan")
@@ -54,20 +57,20 @@ def simulation_report(
 
 
 def verification_record(
-    case: GaitCase, steps: int, evaluation: GaitEvaluation | None = None
+    evaluation: GaitEvaluation, run: SimulationResult | None, weight: float
 ) -> dict[str, Any]:
-    """Re-evaluate a gait and (steps > 0) simulate it in full order, as a JSON record.
+    """The checks of a gait as a JSON record: a pure function of its evaluation and run.
 
     Args:
-        case: The gait with its robot and settings.
-        steps: Full-order steps to simulate; 0 records the simulation as skipped.
-        evaluation: A fresh evaluation of ``case`` (computed when None).
+        evaluation: A fresh evaluation of the gait.
+        run: Its full-order simulation (:meth:`hzd.GaitCase.verification` runs it), or None
+            when it was skipped on request or there is no orbit to simulate.
+        weight: The robot's weight m g [N].
 
     Returns:
         ``{"reevaluation": {...}, "simulation": {...}}``; the simulation record has
         ``success`` and the relative errors of step time and L1- against the orbit.
     """
-    evaluation = evaluation or case.evaluate()
     checks: dict[str, Any] = {
         "reevaluation": {
             "feasible": evaluation.feasible,
@@ -75,13 +78,12 @@ def verification_record(
             "tolerance": evaluation.tolerance,
         }
     }
-    if steps <= 0:
-        checks["simulation"] = dict(SKIPPED)
-    elif not evaluation.orbit_exists:
+    if not evaluation.orbit_exists:
         checks["simulation"] = {"success": False, "reason": "no periodic orbit to simulate"}
+    elif run is None:
+        checks["simulation"] = dict(SKIPPED)
     else:
-        run = case.simulate(steps=steps, evaluation=evaluation)
-        report = simulation_report(case, run, evaluation.metrics())
+        report = simulation_report(run, evaluation, weight)
         last = run.steps[-1]
         report["relative_error_step_time"] = abs(last.step_time / evaluation.step_time - 1)
         report["relative_error_L1_minus"] = abs(last.L1_minus / evaluation.L1_minus - 1)
@@ -92,6 +94,13 @@ def verification_record(
 def verified(checks: dict[str, Any]) -> bool:
     """True when a record shows a feasible re-evaluation and a successful simulation."""
     simulation = checks.get("simulation", {})
-    return bool(checks.get("reevaluation", {}).get("feasible")) and (
-        simulation.get("skipped") is True or simulation.get("success") is True
+    return (
+        bool(checks.get("reevaluation", {}).get("feasible")) and simulation.get("success") is True
     )
+
+
+def checks_passed(checks: dict[str, Any]) -> bool:
+    """:func:`verified`, or feasible with the simulation skipped on request (``--no-verify``)."""
+    simulation = checks.get("simulation", {})
+    feasible = bool(checks.get("reevaluation", {}).get("feasible"))
+    return verified(checks) or (feasible and simulation.get("skipped") is True)

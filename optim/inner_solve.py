@@ -9,7 +9,6 @@ from typing import Any
 import numpy as np
 
 from hzd import GaitCase, GaitParameters
-from hzd.gait_verification import verification_record
 from optim.gait_optimizer import optimize_gait
 from optim.run_settings import RunSettings, cached_biped
 from optim.spring_topologies import get_topology
@@ -193,4 +192,4 @@ def verify_inner(
     settings: RunSettings, topology: str, result: InnerResult, steps: int
 ) -> dict[str, Any]:
     """Verification record of a solved gait (re-evaluation, full-order steps); for workers."""
-    return verification_record(result.gait_case(settings, topology), steps)
+    return result.gait_case(settings, topology).verification(steps)

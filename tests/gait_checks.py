@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from hzd.gait_verification import verified
+from hzd.gait_verification import checks_passed, verified
 
 
 def _gait_files(folder: Path) -> list[Path]:
@@ -33,5 +33,5 @@ def assert_gaits_verified(folder: Path, simulated: bool) -> int:
             assert simulation["relative_error_step_time"] < 1e-4, path
         else:
             assert simulation == {"skipped": True, "reason": "--no-verify"}, path
-        assert verified(checks), path
+        assert verified(checks) == simulated and checks_passed(checks), path
     return len(files)
