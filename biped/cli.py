@@ -219,7 +219,7 @@ def main(argv: Sequence[str] | None = None) -> int:
         return 0
     from optim.executors import single_thread
 
-    single_thread()  # small matrices: threaded BLAS is slower (see robot/__init__.py)
+    single_thread()  # small matrices: threaded BLAS is slower (optim.executors)
     previous = None
     if threading.current_thread() is threading.main_thread():
         previous = signal.signal(signal.SIGTERM, _terminate)

@@ -26,13 +26,24 @@ class InlineExecutor(cf.Executor):
         return future
 
 
+_LIMITED_IN: int | None = None  # the process whose thread pools are limited
+
+
 def single_thread() -> None:
-    """Limit BLAS/OpenMP to one thread in this process (worker initializer)."""
-    try:
-        from threadpoolctl import threadpool_limits
-    except ImportError:  # pragma: no cover - a declared dependency
+    """Limit BLAS/OpenMP to one thread in this process, once (no environment variables).
+
+    The hot paths are many small matrix products: threaded BLAS only adds overhead and,
+    with several worker processes, oversubscribes the cores (measured: 5x slower). Called
+    by the command line, by pool workers at start and by every inner solve (so Dask workers
+    are limited too); a forked child limits itself again.
+    """
+    global _LIMITED_IN
+    if os.getpid() == _LIMITED_IN:
         return
+    from threadpoolctl import threadpool_limits
+
     threadpool_limits(1)
+    _LIMITED_IN = os.getpid()
 
 
 def _worker_init() -> None:
@@ -115,6 +126,7 @@ def make_executor(
         return
     # fork where available (no __main__ guard needed in user scripts), spawn elsewhere
     method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
+    before = set(multiprocessing.active_children())
     pool = cf.ProcessPoolExecutor(
         max_workers=count,
         mp_context=multiprocessing.get_context(method),
@@ -124,7 +136,7 @@ def make_executor(
         yield pool
     except BaseException:
         # Ctrl-C or an error: stop at once; finished solves are already checkpointed
-        for process in list(getattr(pool, "_processes", {}).values()):
+        for process in set(multiprocessing.active_children()) - before:  # the pool's workers
             process.terminate()
         pool.shutdown(wait=False, cancel_futures=True)
         raise

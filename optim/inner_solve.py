@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 
 from hzd import GaitCase, GaitParameters
+from optim.executors import single_thread
 from optim.gait_optimizer import optimize_gait
 from optim.run_settings import RunSettings, cached_biped
 from optim.spring_topologies import get_topology
@@ -155,6 +156,7 @@ _METRICS = (
 
 def solve_inner(task: InnerTask) -> InnerResult:
     """Run one inner optimization (the function workers execute)."""
+    single_thread()  # once per process: pool, Dask or inline
     start = time.perf_counter()
     topology = get_topology(task.topology)
     couplings = topology.couplings(np.array(task.beta), task.settings.trunk_leg_sides)

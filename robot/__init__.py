@@ -4,14 +4,6 @@ Everything here is true of the machine whatever it does: no virtual constraints,
 optimization. See :class:`PlanarBiped` for the coordinate conventions.
 """
 
-import os as _os
-
-# The hot paths are many small matrix products: threaded BLAS only adds overhead and, with
-# several worker processes, oversubscribes the cores (measured: 5x slower). Effective when
-# this package is imported before numpy; set the variables yourself to override.
-for _name in ("OPENBLAS_NUM_THREADS", "OMP_NUM_THREADS", "MKL_NUM_THREADS"):
-    _os.environ.setdefault(_name, "1")
-
 from robot.actuator_model import C_STAT_BAUER2015, ActuatorModel
 from robot.biped_description import BipedDescription, description_from_conventions
 from robot.biped_parameters import STANDARD_GRAVITY, BipedParameters, build_urdf, write_urdf

@@ -22,13 +22,13 @@ from hzd.pendulum_impact import pendulum_impact_loss
 LABELS = {"none": "w/o spring", "lin-ll": "lin. l_l spring"}
 
 
-def _pyplot():
-    import matplotlib
+def new_figure(figsize: tuple[float, float], ncols: int = 1, squeeze: bool = True) -> Any:
+    """(figure, axes) drawn off-screen: a matplotlib ``Figure`` without pyplot, so neither
+    the process's backend nor pyplot's figure list is touched (saved with ``savefig``)."""
+    from matplotlib.figure import Figure
 
-    matplotlib.use("Agg")
-    import matplotlib.pyplot as plt
-
-    return plt
+    figure = Figure(figsize=figsize)
+    return figure, figure.subplots(1, ncols, squeeze=squeeze)
 
 
 def load_results(source: str | Path) -> dict[str, dict[str, Any]]:
@@ -70,8 +70,7 @@ def _line_figure(
     ]
     if not present:
         return None  # no data for this figure: skipped
-    plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(6, 4))
+    fig, ax = new_figure((6, 4))
     for row in present:
         style = "-" if row == "none" else "--"
         for key, label in keys:
@@ -98,11 +97,10 @@ def _case(data: dict[str, Any], gait: dict[str, Any]):
 
 def stick_figure(results, row: str, title: str):
     """Figs. 7 and 14: the robot at five equidistant instants of a step, three speeds."""
-    plt = _pyplot()
     data = results[row]
     gaits = [g for g in data["speeds"] if g["success"]]
     chosen = [gaits[0], gaits[len(gaits) // 2], gaits[-1]] if len(gaits) >= 3 else gaits
-    fig, axes = plt.subplots(1, len(chosen), figsize=(3.2 * len(chosen), 3.6), squeeze=False)
+    fig, axes = new_figure((3.2 * len(chosen), 3.6), len(chosen), squeeze=False)
     for ax, gait in zip(axes[0], chosen, strict=True):
         case = _case(data, gait)
         e = case.evaluate()
@@ -143,8 +141,7 @@ def impact_figure(results):
     """Fig. 11: impact loss of the multibody model vs the inverted pendulum (Eq. 88)."""
     if not any(row in results for row in ("none", "lin-ll")):
         return None  # no data: skipped
-    plt = _pyplot()
-    fig, ax = plt.subplots(figsize=(6, 4))
+    fig, ax = new_figure((6, 4))
     for row in ("none", "lin-ll"):
         if row not in results:
             continue
@@ -176,9 +173,8 @@ def impact_figure(results):
 
 def table3_figure(table: dict[str, Any]):
     """Table 3 comparison: mean c_T of every topology, ours beside the paper's."""
-    plt = _pyplot()
     rows = [r for r in table["rows"] if r.get("mean_cost_of_transport") is not None]
-    fig, ax = plt.subplots(figsize=(7, 4))
+    fig, ax = new_figure((7, 4))
     x = np.arange(len(rows))
     ax.bar(x - 0.2, [r["mean_cost_of_transport"] for r in rows], 0.4, label="ours")
     ax.bar(x + 0.2, [r["paper_mean_cost_of_transport"] for r in rows], 0.4, label="paper")
@@ -278,7 +274,6 @@ def make_figures(
         out: Folder of the PNG files.
         skipped: If given, receives the names of the figures without data.
     """
-    plt = _pyplot()
     results = load_results(source)
     out = Path(out)
     out.mkdir(parents=True, exist_ok=True)
@@ -295,14 +290,12 @@ def make_figures(
             continue
         path = out / f"{name}.png"
         fig.savefig(path, dpi=110)
-        plt.close(fig)
         written.append(path)
     table = Path(source) / "table3.json" if Path(source).is_dir() else None
     if table is not None and table.is_file():
         fig = table3_figure(json.loads(table.read_text()))
         path = out / "table3_comparison.png"
         fig.savefig(path, dpi=110)
-        plt.close(fig)
         written.append(path)
     return written
 

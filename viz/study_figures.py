@@ -5,17 +5,16 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from viz.figures import FIGURES, _pyplot
+from viz.figures import FIGURES, new_figure
 
 
 def study_figures(report: dict[str, Any], folder: str | Path) -> list[Path]:
     """Write the study's figure(s) into ``folder``; returns the files."""
-    plt = _pyplot()
     folder = Path(folder)
     written = []
     if "parameter" in report:
         rows = report["rows"]
-        fig, (left, right) = plt.subplots(1, 2, figsize=(10, 4))
+        fig, (left, right) = new_figure((10, 4), 2)
         x = [r["value"] for r in rows]
         for key, label in (("without", "w/o spring"), ("with", "lin. l_l spring")):
             left.plot(x, [r[key] for r in rows], "-o", label=f"{label} (ours)")
@@ -26,13 +25,14 @@ def study_figures(report: dict[str, Any], folder: str | Path) -> list[Path]:
         left.set_ylabel("mean cost of transport [-]")
         right.plot(x, [100 * (r["saving"] or 0) for r in rows], "-o", label="ours")
         paper = [r["paper"].get("saving") for r in rows]
-        right.plot(
-            x,
-            [100 * p if p is not None else float("nan") for p in paper],
-            "x",
-            ms=8,
-            label="paper",
-        )
+        if any(p is not None for p in paper):  # a reduced run has no paper values
+            right.plot(
+                x,
+                [100 * p if p is not None else float("nan") for p in paper],
+                "x",
+                ms=8,
+                label="paper",
+            )
         right.set_xlabel(report["parameter"])
         right.set_ylabel("relative saving by the spring [%]")
         for ax in (left, right):
@@ -42,7 +42,6 @@ def study_figures(report: dict[str, Any], folder: str | Path) -> list[Path]:
         fig.tight_layout()
         path = folder / f"{report['study']}.png"
         fig.savefig(path, dpi=110)
-        plt.close(fig)
         written.append(path)
     else:
         names = {
@@ -59,8 +58,9 @@ def study_figures(report: dict[str, Any], folder: str | Path) -> list[Path]:
         for name in names:
             function, arguments = FIGURES[name]
             fig = function(results, *arguments)
+            if fig is None:  # no data for it in these results
+                continue
             path = folder / f"{name}.png"
             fig.savefig(path, dpi=110)
-            plt.close(fig)
             written.append(path)
     return written
