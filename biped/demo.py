@@ -19,6 +19,7 @@ import numpy as np
 
 from biped.report import format_summary, robot_summary
 from hzd import GaitCase, write_json_atomic
+from hzd.gait_verification import VERIFICATION_STEPS
 from optim.executors import make_executor
 from optim.run_settings import PAPER_SPEEDS, RunSettings
 from optim.spring_optimizer import ProgressReporter, SpeedGrid, mean_cost
@@ -77,7 +78,7 @@ def run_demo(out: str, workers: int | None = None, no_verify: bool = False) -> i
         for v, result in gaits.items():
             case = result.gait_case(settings, name)
             path = folder / "gaits" / f"{name}_v{v:.1f}.json"
-            checks = case.verification(0 if no_verify else 2)
+            checks = case.verification(0 if no_verify else VERIFICATION_STEPS)
             case.save(path, checks)
             files[f"{name}@{v:g}"] = str(path)
             if not no_verify:

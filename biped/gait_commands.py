@@ -8,6 +8,7 @@ from typing import Any
 
 from biped.arguments import integer_in, positive_number
 from hzd import GaitCase
+from hzd.full_order_simulation import KD, KP
 from hzd.gait_evaluation import CONSTRAINT_MEANING, EQUALITY_CONSTRAINTS
 from hzd.gait_verification import simulation_report
 from hzd.limits import MAX_STEPS
@@ -120,8 +121,10 @@ def add_commands(subparsers: argparse._SubParsersAction) -> None:
         help="relative perturbation of L1 at the start, along the zero dynamics",
     )
     sim.add_argument(
-        "--kp", type=positive_number, default=400.0, help="K_P of Eq. 55 [1/s^2] (400)"
+        "--kp", type=positive_number, default=KP, help=f"K_P of Eq. 55 [1/s^2] ({KP:g})"
     )
-    sim.add_argument("--kd", type=positive_number, default=40.0, help="K_D of Eq. 55 [1/s] (40)")
+    sim.add_argument(
+        "--kd", type=positive_number, default=KD, help=f"K_D of Eq. 55 [1/s] ({KD:g})"
+    )
     sim.add_argument("--json", action="store_true", help="print one JSON object")
     sim.set_defaults(handler=run_simulate)

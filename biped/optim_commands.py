@@ -11,9 +11,10 @@ from pathlib import Path
 from typing import Any
 
 from hzd import GaitCase, write_json_atomic
+from hzd.gait_evaluator import MU0_BAUER2015
 from hzd.gait_file import check_output_path, failed_result_path
 from hzd.gait_program import DERIVATIVES
-from hzd.gait_verification import checks_passed
+from hzd.gait_verification import VERIFICATION_STEPS, checks_passed
 from optim.checkpoint import Checkpoint
 from optim.executors import make_executor
 from optim.gait_optimizer import optimize_gait
@@ -27,6 +28,7 @@ from optim.spring_optimizer import (
     optimize_springs,
 )
 from optim.spring_topologies import TOPOLOGIES, TRUNK_LEG_SIDES, embed, get_topology
+from robot import C_STAT_BAUER2015
 
 
 def args_beta(args: argparse.Namespace) -> list[str]:
@@ -108,7 +110,7 @@ def run_optimize(args: argparse.Namespace) -> int:
     case = GaitCase(
         config.robot, biped, result.params, evaluator.settings, config.speed, config.n_theta
     )
-    checks = case.verification(0 if args.no_verify else 3)
+    checks = case.verification(0 if args.no_verify else VERIFICATION_STEPS)
     checks["optimizer"] = result.summary()
     good = result.success and checks_passed(checks)
     if not good:  # never replaces a result: it goes beside it
@@ -174,7 +176,7 @@ def spring_run(
                 config.speed_continuation,
                 config.search,
             )
-            steps = 0 if no_verify else 2  # full-order checks run where the solves ran
+            steps = 0 if no_verify else VERIFICATION_STEPS  # where the solves ran
             solved = {v: g for v, g in sorted(result.gaits.items()) if g.success}
             futures = {
                 v: executor.submit(verify_inner, config.settings(), topology.name, g, steps)
@@ -379,8 +381,12 @@ def _table3_rows(args: argparse.Namespace, base: RunConfig, folder: Path, names:
 def _common(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--config", help="TOML run configuration (options below override it)")
     parser.add_argument("--robot", help="bundled robot name or URDF path (default bauer2015)")
-    parser.add_argument("--mu0", type=float, help="coefficient of static friction (0.6)")
-    parser.add_argument("--c-stat", dest="c_stat", type=float, help="W/(N m)^2 (1.81e-3)")
+    parser.add_argument(
+        "--mu0", type=float, help=f"coefficient of static friction ({MU0_BAUER2015:g})"
+    )
+    parser.add_argument(
+        "--c-stat", dest="c_stat", type=float, help=f"W/(N m)^2 ({C_STAT_BAUER2015:g})"
+    )
     parser.add_argument("--damping", type=float, help="joint damping d_J [N m s/rad] (0)")
     parser.add_argument("--n-theta", dest="n_theta", type=int, help="quadrature samples (401)")
     parser.add_argument("--method", help="scipy method: SLSQP (default) or trust-constr")

@@ -21,6 +21,10 @@ from hzd.gait_parameters import GaitParameters
 from hzd.quadrature import cumulative_trapezoid, positive_part_integral
 from robot import ActuatorModel, PlanarBiped
 
+#: Controller gains of Eq. 55 (the paper's K_P [1/s^2] and K_D [1/s]).
+KP = 400.0
+KD = 40.0
+
 
 @dataclass(frozen=True)
 class StepRecord:
@@ -100,8 +104,8 @@ class ClosedLoopBiped:
         biped: PlanarBiped,
         params: GaitParameters,
         settings: ModelSettings,
-        kp: float = 400.0,
-        kd: float = 40.0,
+        kp: float = KP,
+        kd: float = KD,
     ) -> None:
         self.biped = biped
         self.params = params
@@ -170,8 +174,8 @@ def simulate(
     q0: np.ndarray,
     dq0: np.ndarray,
     steps: int = 5,
-    kp: float = 400.0,
-    kd: float = 40.0,
+    kp: float = KP,
+    kd: float = KD,
     samples_per_step: int = 1001,
     max_step_time: float = 5.0,
     rtol: float = 1e-10,

@@ -41,6 +41,10 @@ from robot.planar_chain import PlanarChain
 _TINY = 1e-12
 
 
+#: Coefficient of static friction of the paper's robot and ground (Table 2).
+MU0_BAUER2015 = 0.6
+
+
 def _integer_in(value: object, low: int, high: int) -> bool:
     """An int (not bool) in low..high."""
     return isinstance(value, int) and not isinstance(value, bool) and low <= value <= high
@@ -61,7 +65,7 @@ class ModelSettings:
     couplings: tuple[ElasticCoupling, ...] = ()
     damping: float = 0.0
     c_stat: float = C_STAT_BAUER2015
-    mu0: float = 0.6
+    mu0: float = MU0_BAUER2015
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "couplings", tuple(self.couplings))

@@ -29,10 +29,10 @@ from typing import Any, TextIO
 import numpy as np
 
 from hzd.exceptions import GaitFileError, HzdError, OutputPathError
-from hzd.gait_evaluator import ModelSettings
+from hzd.gait_evaluator import MU0_BAUER2015, ModelSettings
 from hzd.gait_parameters import GaitParameters
 from hzd.limits import MAX_DEGREE, MAX_N_THETA
-from robot import COUPLING_KINDS, ElasticCoupling, PowerLawSpring, RobotError
+from robot import C_STAT_BAUER2015, COUPLING_KINDS, ElasticCoupling, PowerLawSpring, RobotError
 
 FORMAT = "hzdwalk-gait"
 VERSION = 1
@@ -200,8 +200,8 @@ def load_gait(path: str | Path) -> GaitFile:
         settings = ModelSettings(
             couplings=tuple(coupling_from_dict(c, text_path) for c in couplings),
             damping=_number(data, "damping", text_path, 0.0),
-            c_stat=_number(data, "c_stat", text_path, 1.81e-3),
-            mu0=_number(data, "mu0", text_path, 0.6),
+            c_stat=_number(data, "c_stat", text_path, C_STAT_BAUER2015),
+            mu0=_number(data, "mu0", text_path, MU0_BAUER2015),
         )
     except (HzdError, RobotError) as error:
         if isinstance(error, GaitFileError):

@@ -14,6 +14,8 @@ from hzd.full_order_simulation import SimulationResult
 from hzd.gait_evaluation import GaitEvaluation
 
 SKIPPED = {"skipped": True, "reason": "--no-verify"}
+#: Full-order steps simulated to verify every gait file a command writes.
+VERIFICATION_STEPS = 2
 
 
 def simulation_report(

@@ -28,6 +28,7 @@ from typing import Any
 
 import numpy as np
 
+from hzd.gait_evaluator import MU0_BAUER2015
 from hzd.limits import MAX_DEGREE, MAX_N_THETA
 from optim.config_types import check_flag, check_integer, check_number, check_text
 from optim.exceptions import ConfigError
@@ -35,6 +36,7 @@ from optim.gait_optimizer import OptimizerOptions
 from optim.run_settings import PAPER_SPEEDS, RunSettings, validate_speeds
 from optim.spring_optimizer import SEARCHES
 from optim.spring_topologies import TRUNK_LEG_SIDES, get_topology
+from robot import C_STAT_BAUER2015
 
 _OPTIMIZER_KEYS = {f.name for f in fields(OptimizerOptions)}
 
@@ -71,8 +73,8 @@ class RunConfig:
     beta: dict[str, float] = field(default_factory=dict)
     speed: float | None = None
     speeds: tuple[float, ...] = PAPER_SPEEDS
-    mu0: float = 0.6
-    c_stat: float = 1.81e-3
+    mu0: float = MU0_BAUER2015
+    c_stat: float = C_STAT_BAUER2015
     damping: float = 0.0
     n_theta: int = 401
     degree: int = 11

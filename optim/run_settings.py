@@ -7,6 +7,7 @@ from dataclasses import asdict, dataclass, field
 from typing import Any
 
 from hzd import GaitEvaluator, ModelSettings
+from hzd.gait_evaluator import MU0_BAUER2015
 from hzd.limits import MAX_DEGREE, MAX_N_THETA
 from optim.config_types import check_integer, check_number, check_text
 from optim.exceptions import ConfigError
@@ -38,7 +39,7 @@ class RunSettings:
     robot: str = "bauer2015"
     damping: float = 0.0
     c_stat: float = C_STAT_BAUER2015
-    mu0: float = 0.6
+    mu0: float = MU0_BAUER2015
     n_theta: int = 401
     degree: int = 11
     optimizer: OptimizerOptions = field(default_factory=OptimizerOptions)

@@ -18,7 +18,7 @@ import numpy as np
 from optim.exceptions import ConfigError
 from optim.run_config import RunConfig, config_from_mapping
 from optim.run_settings import PAPER_SPEEDS
-from robot import BipedParameters, write_urdf
+from robot import C_STAT_BAUER2015, BipedParameters, write_urdf
 
 
 @dataclass(frozen=True)
@@ -57,7 +57,7 @@ class Study:
     figure: str
 
 
-C_STAT = 1.81e-3
+C_STAT = C_STAT_BAUER2015
 STUDIES: dict[str, Study] = {
     s.name: s
     for s in (
