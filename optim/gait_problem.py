@@ -43,6 +43,10 @@ class ProblemValues:
     inequality: np.ndarray
 
 
+#: Range of theta- [rad]: behind the hip (< 0) by at least 1 mrad, and above -1.3 rad
+#: (the stance leg 75 degrees from the vertical, far beyond any walking step).
+THETA_MINUS_BOUNDS = (-1.3, -1e-3)
+
 class GaitProblem:
     """Objective and constraints of the gait optimization at one target speed.
 
@@ -103,9 +107,10 @@ class GaitProblem:
     def bounds(self) -> list[tuple[float, float]]:
         """Box bounds that keep the search physical: joint angles within +-pi, theta- < 0.
 
-        theta- is the URDF phase at impact: the stance leg must end behind the hip.
+        theta- is the URDF phase at impact: the stance leg must end behind the hip, by at
+        least :data:`THETA_MINUS_BOUNDS`.
         """
-        return [(-np.pi, np.pi)] * (self.n_variables - 1) + [(-1.3, -1e-3)]
+        return [(-np.pi, np.pi)] * (self.n_variables - 1) + [THETA_MINUS_BOUNDS]
 
     # ---------------------------------------------------------------- values
     def _pack(self, rows: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:

@@ -76,13 +76,21 @@ def test_mass_matrix_optional(biped, rng):
 
 
 @pytest.mark.parametrize("count", [1, 401])
-def test_shapes(biped, rng, count):
+def test_swing_foot_drift_is_the_second_derivative_of_its_position(biped, rng, count):
+    """J_dot dq of the swing foot against central differences of its position along
+    q(t) = q + t dq (where q_ddot = 0, the acceleration is exactly J_dot dq), for one
+    sample and a whole grid."""
     chain = PlanarChain(biped)
     q, dq, _ = _states(rng, count)
-    samples = chain.samples(q)
-    assert samples.M.shape == (count, 3, 3)
-    assert chain.bias(samples, dq).shape == (count, 3)
-    assert chain.drift(samples, dq).shape == (2, chain.n_points, count)
+    drift = chain.drift(chain.samples(q), dq)[:, -1].T  # foot 2, (N, 2)
+    h = 1e-4
+    plus, minus = chain.samples(q + h * dq).foot_2, chain.samples(q - h * dq).foot_2
+    second = (plus - 2.0 * chain.samples(q).foot_2 + minus) / h**2
+    assert drift.shape == (count, 2)
+    assert_allclose(drift, second, atol=1e-5, err_msg="swing-foot J_dot dq")
+    # and its velocity J dq against the first difference
+    velocity = chain.point_velocities(chain.samples(q), dq)[:, -1].T
+    assert_allclose(velocity, (plus - minus) / (2 * h), atol=1e-7, err_msg="swing-foot J dq")
 
 
 def test_batched_impact_matches_pinocchio(biped, rng):

@@ -3,16 +3,26 @@
 from __future__ import annotations
 
 import json
+from pathlib import Path
 
 import numpy as np
 import pytest
+from numpy.testing import assert_allclose
 
 from hzd import write_json_atomic
 from optim.gait_optimizer import OptimizerOptions
 from optim.run_settings import RunSettings
 from optim.spring_optimizer import optimize_springs
 from optim.spring_topologies import get_topology
-from viz.figures import FIGURES, load_results, make_figures, write_index
+from viz.figures import (
+    FIGURES,
+    _line_figure,
+    _series,
+    load_results,
+    make_figures,
+    table3_figure,
+    write_index,
+)
 
 SETTINGS = RunSettings(n_theta=101, optimizer=OptimizerOptions(max_iterations=200))
 
@@ -34,15 +44,8 @@ def results_folder(tmp_path_factory):
         data["settings"] = {"settings": SETTINGS.to_dict()}
         assert all(g.success for g in result.gaits.values()), name
         write_json_atomic(folder / name / f"springs_{name}.json", data)
-    rows = [
-        {"label": "w/o", "mean_cost_of_transport": 0.11, "paper_mean_cost_of_transport": 0.1173},
-        {
-            "label": "lin. l_l",
-            "mean_cost_of_transport": 0.05,
-            "paper_mean_cost_of_transport": 0.0509,
-        },
-    ]
-    (folder / "table3.json").write_text(json.dumps({"rows": rows}))
+    table = Path(__file__).resolve().parents[1] / "results" / "table3" / "table3.json"
+    (folder / "table3.json").write_text(table.read_text())  # the committed Table 3
     return folder
 
 
@@ -62,8 +65,6 @@ def test_all_figures_written(results_folder, tmp_path):
 
 @pytest.mark.parametrize("name", sorted(FIGURES))
 def test_figure_axes_are_sensible(results_folder, name):
-    import matplotlib.pyplot as plt
-
     results = load_results(results_folder)
     function, arguments = FIGURES[name]
     fig = function(results, *arguments)
@@ -78,7 +79,31 @@ def test_figure_axes_are_sensible(results_folder, name):
         if "speed" in ax.get_xlabel():
             low, high = ax.get_xlim()
             assert low < 0.6 and high > 1.4
-    plt.close(fig)
+    if function is _line_figure:  # the curves are the results' metrics, in plotting order
+        keys, rows = arguments[0], arguments[3] if len(arguments) > 3 else ("none", "lin-ll")
+        scale = arguments[4] if len(arguments) > 4 else 1.0
+        expected = [_series(results[r], k) for r in rows if r in results for k, _ in keys]
+        plotted = fig.axes[0].get_lines()
+        assert len(plotted) == len(expected), name
+        for line, (speeds, values) in zip(plotted, expected, strict=True):
+            assert_allclose(line.get_xdata(), speeds, err_msg=name)
+            assert_allclose(
+                line.get_ydata(), scale * values, err_msg=f"{name}: {line.get_label()}"
+            )
+
+
+def test_table3_figure_shows_the_committed_numbers(results_folder):
+    table = json.loads((results_folder / "table3.json").read_text())
+    fig = table3_figure(table)
+    bars = fig.axes[0].patches
+    rows = [r for r in table["rows"] if r.get("mean_cost_of_transport") is not None]
+    assert len(rows) == 11 and len(bars) == 2 * len(rows)
+    ours = [b.get_height() for b in bars[: len(rows)]]
+    paper = [b.get_height() for b in bars[len(rows) :]]
+    assert_allclose(ours, [r["mean_cost_of_transport"] for r in rows])
+    assert_allclose(paper, [r["paper_mean_cost_of_transport"] for r in rows])
+    labels = [t.get_text() for t in fig.axes[0].get_xticklabels()]
+    assert labels == [r["label"] for r in rows]
 
 
 def test_figures_without_data_are_skipped_without_warnings(tmp_path):
