@@ -45,6 +45,7 @@ def run_sweep(study: Study, base: RunConfig, folder: Path, no_verify: bool) -> d
         "figure": study.figure,
         "rows": rows,
         "speeds": list(base.speeds),
+        "all_solved": all(g["success"] for r in results.values() for g in r["speeds"]),
         "table": format_study(study, rows, base.speeds),
         "wall_time": time.perf_counter() - started,
     }
@@ -77,6 +78,7 @@ def run_stability(base: RunConfig, folder: Path, no_verify: bool) -> dict[str, A
             rows.append(row)
     return {
         "study": "stability",
+        "all_solved": all(g["success"] for r in nominal.values() for g in r["speeds"]),
         "rows": rows,
         "nominal": nominal,
         "wall_time": time.perf_counter() - started,
@@ -114,6 +116,7 @@ def run_energy(base: RunConfig, folder: Path, no_verify: bool) -> dict[str, Any]
     within = [abs(r["ratio"] - 1) <= 0.015 for r in resonance]
     return {
         "study": "energy",
+        "all_solved": all(g["success"] for r in nominal.values() for g in r["speeds"]),
         "rows": rows,
         "resonance": resonance,
         "resonance_within_1.5_percent": f"{sum(within)}/{len(within)} speeds",
@@ -123,7 +126,11 @@ def run_energy(base: RunConfig, folder: Path, no_verify: bool) -> dict[str, Any]
 
 
 def run_study(args: argparse.Namespace) -> int:
-    """Run one study (or analysis) and write its table and figure."""
+    """Run one study (or analysis) and write its table and figure.
+
+    Returns 1 when a speed has no verified gait or a stability point is not confirmed by
+    its full-order simulations (inside the basin converging, outside falling).
+    """
     study = get_study(args.name)
     base = _config(args)
     if args.tiny:
@@ -140,12 +147,14 @@ def run_study(args: argparse.Namespace) -> int:
     from viz.study_figures import study_figures
 
     figures = study_figures(report, folder)
+    confirmed = True  # the stability analysis sets it from its full-order checks
     if "table" in report:
         (folder / f"{args.name}.md").write_text(report["table"] + "\n")
         print(report["table"])
     elif args.name == "stability":
         ok = sum(r["inside_converges"] and r["outside_fails"] for r in report["rows"])
         print(f"stability: {ok}/{len(report['rows'])} points confirmed by full-order simulation")
+        confirmed = ok == len(report["rows"]) > 0
     else:
         print(
             f"energy: double-step frequency within 1.5 % of the swing-leg eigenfrequency at "
@@ -155,7 +164,7 @@ def run_study(args: argparse.Namespace) -> int:
         f"wrote {folder / (args.name + '.json')} and {len(figures)} figures "
         f"in {report['wall_time']:.0f} s"
     )
-    return 0
+    return 0 if confirmed and report.get("all_solved", True) else 1
 
 
 def add_commands(subparsers: argparse._SubParsersAction) -> None:

@@ -17,7 +17,7 @@ from optim.gait_optimizer import OptimizerOptions
 from optim.pattern_search import pattern_search
 from optim.run_config import config_from_mapping, load_config
 from optim.run_settings import RunSettings
-from optim.spring_optimizer import SpeedGrid, optimize_springs
+from optim.spring_optimizer import SpeedGrid, mean_cost, optimize_springs
 from optim.spring_topologies import TOPOLOGIES, embed, get_topology
 
 FAST = RunSettings(n_theta=101, optimizer=OptimizerOptions(max_iterations=80))
@@ -120,10 +120,20 @@ def test_spring_search_improves_and_verifies(uninterrupted):
     assert all(g.success for g in r.gaits.values())
     start = r.history[0][1]
     assert r.mean_cost_of_transport <= start
-    assert r.beta["k_ll"] != 600.0  # it moved
     assert_allclose(
         r.mean_cost_of_transport, np.mean([g.cost_of_transport for g in r.gaits.values()])
     )
+    # a local optimum at the final resolution: the neighbours one TolMesh away (in the
+    # search's box-scaled units), solved as the search solves its polls, are no better
+    topology = get_topology("lin-ll")
+    step = 0.03 * (topology.upper - topology.lower)
+    beta = np.array([r.beta["k_ll"]])
+    grid = SpeedGrid(topology, FAST, SPEEDS)
+    for neighbour in grid.solve([beta - step, beta + step], r.gaits):
+        assert mean_cost(neighbour) >= r.mean_cost_of_transport - 1e-9, (
+            f"a neighbour of k_ll = {beta[0]:.1f} is better: {mean_cost(neighbour):.6f} < "
+            f"{r.mean_cost_of_transport:.6f}"
+        )
 
 
 def test_resume_redoes_no_finished_solve(tmp_path, uninterrupted):

@@ -33,6 +33,8 @@ def test_study_tiny(name, tmp_path, capsys):
     elif name == "stability":
         assert all(0 < r["floquet_multiplier"] < 1 for r in report["rows"])
         assert all(r["inside_converges"] for r in report["rows"])
+        # a start beyond the basin's slow bound falls back before the impact
+        assert all(r["outside_fails"] for r in report["rows"]), report["rows"]
     else:
         assert {r["topology"] for r in report["rows"]} == {"none", "lin-ll"}
 
