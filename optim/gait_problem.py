@@ -47,6 +47,7 @@ class ProblemValues:
 #: (the stance leg 75 degrees from the vertical, far beyond any walking step).
 THETA_MINUS_BOUNDS = (-1.3, -1e-3)
 
+
 class GaitProblem:
     """Objective and constraints of the gait optimization at one target speed.
 

@@ -9,7 +9,6 @@ import pytest
 from numpy.testing import assert_allclose
 
 from biped.cli import main
-from biped.optim_commands import nested_start
 from optim.checkpoint import Checkpoint
 from optim.exceptions import CheckpointError, ConfigError
 from optim.executors import make_executor
@@ -19,6 +18,7 @@ from optim.run_config import config_from_mapping, load_config
 from optim.run_settings import RunSettings
 from optim.spring_optimizer import SpeedGrid, mean_cost, optimize_springs
 from optim.spring_topologies import TOPOLOGIES, embed, get_topology
+from optim.table3 import nested_start
 
 FAST = RunSettings(n_theta=101, optimizer=OptimizerOptions(max_iterations=80))
 SPEEDS = (0.8, 1.2)
@@ -279,7 +279,11 @@ def test_config_validation(tmp_path):
     ],
 )
 def test_cli_bad_configs_exit_2(argv, message, capsys, tmp_path):
-    assert main([*argv, "--out", str(tmp_path / "o")]) == 2
+    try:
+        code = main([*argv, "--out", str(tmp_path / "o")])
+    except SystemExit as exit_info:  # an argument error (argparse's exit, one line)
+        code = exit_info.code
+    assert code == 2
     err = capsys.readouterr().err
     assert err.startswith("biped: error:") and message in err
 

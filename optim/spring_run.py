@@ -1,0 +1,103 @@
+"""One topology's spring search as a run: checkpointed, verified, its files written."""
+
+from __future__ import annotations
+
+import sys
+from pathlib import Path
+from typing import Any
+
+from hzd import write_json_atomic
+from hzd.gait_verification import VERIFICATION_STEPS, checks_passed
+from optim.checkpoint import Checkpoint
+from optim.executors import make_executor
+from optim.inner_solve import verify_inner
+from optim.run_config import RunConfig
+from optim.spring_optimizer import ProgressReporter, SpringOptimizationResult, optimize_springs
+from optim.spring_topologies import get_topology
+
+
+def spring_run(
+    config: RunConfig, folder: Path, no_verify: bool = False
+) -> tuple[SpringOptimizationResult, dict[str, Any]]:
+    """Optimize one topology, checkpointed in ``folder``; writes its result and gait files.
+
+    Every gait file is re-evaluated and, unless ``no_verify``, simulated for two steps; gaits
+    failing either check are listed under ``unverified_gaits`` and reported on stderr.
+
+    Returns:
+        The result and the record written to ``springs_<topology>.json``.
+    """
+    topology = get_topology(config.topology)
+    folder.mkdir(parents=True, exist_ok=True)
+    identity = {
+        "settings": config.settings().to_dict(),
+        "topology": topology.name,
+        "speeds": list(config.speeds),
+        "beta0": config.beta_vector().tolist(),
+        "tol_mesh": config.tol_mesh,
+        "mesh": config.mesh,
+        **({"speed_continuation": True} if config.speed_continuation else {}),
+        **({"search": config.search} if config.search != "pattern" else {}),
+    }
+    checkpoint_path = folder / f"{topology.name}.checkpoint.jsonl"
+    checkpoint: Checkpoint | None = None
+    progress = ProgressReporter(f"{topology.name}: inner solves")
+    try:
+        with make_executor(config.scheduler, config.workers) as executor:
+            # opened once the workers answer: an unreachable scheduler leaves no file behind
+            checkpoint = Checkpoint(checkpoint_path, identity, config.resume, ("tol_mesh",))
+            result = optimize_springs(
+                topology,
+                config.settings(),
+                config.speeds,
+                config.beta_vector(),
+                config.tol_mesh,
+                config.mesh,
+                config.max_polls,
+                executor,
+                checkpoint,
+                progress,
+                config.speed_continuation,
+                config.search,
+            )
+            steps = 0 if no_verify else VERIFICATION_STEPS  # where the solves ran
+            solved = {v: g for v, g in sorted(result.gaits.items()) if g.success}
+            futures = {
+                v: executor.submit(verify_inner, config.settings(), topology.name, g, steps)
+                for v, g in solved.items()
+            }
+            checks_of = {v: future.result() for v, future in futures.items()}
+    except KeyboardInterrupt:
+        write_json_atomic(
+            folder / f"springs_{topology.name}.partial.json",
+            {
+                "topology": topology.name,
+                "interrupted": True,
+                "finished_inner_solves": len(checkpoint.results) if checkpoint else 0,
+                "checkpoint": str(checkpoint_path),
+                "resume": "run the same command again with --resume",
+            },
+        )
+        raise
+    finally:
+        progress.close()
+    data = result.to_dict()
+    data["settings"] = identity
+    gaits, unverified = {}, []
+    for v, checks in checks_of.items():
+        path = folder / "gaits" / f"{topology.name}_v{v:.2f}.json"
+        solved[v].gait_case(config.settings(), topology.name).save(path, checks)
+        gaits[f"{v:g}"] = {"file": str(path.relative_to(folder)), "checks": checks}
+        if not checks_passed(checks):
+            unverified.append(v)
+    data["gait_files"] = gaits
+    data["unverified_gaits"] = unverified
+    if unverified:
+        print(
+            f"biped: warning: {topology.name}: gaits at {unverified} m/s failed the "
+            "re-evaluation or the full-order simulation (see checks in their files)",
+            file=sys.stderr,
+        )
+    write_json_atomic(folder / f"springs_{topology.name}.json", data)
+    (folder / f"springs_{topology.name}.partial.json").unlink(missing_ok=True)  # superseded
+    return result, data

@@ -1,0 +1,167 @@
+"""Table 3 reproduced: every topology's spring search, nested starts, the comparison."""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Any
+
+from hzd import write_json_atomic
+from optim.run_config import RunConfig, config_from_mapping
+from optim.spring_run import spring_run
+from optim.spring_topologies import TOPOLOGIES, embed
+
+
+def _paper_beta(name: str) -> dict[str, float]:
+    beta = dict(TOPOLOGIES[name].paper_beta)
+    if "phi0_tl" in beta:
+        beta["phi0_tl"] += math.pi  # show in the paper's convention
+    return beta
+
+
+def table3_rows(results: dict[str, dict[str, Any]]) -> list[dict[str, Any]]:
+    """Rows of the comparison with the paper (ours beside theirs, with deviations)."""
+    reference = results.get("none", {}).get("mean_cost_of_transport")
+    rows = []
+    for name, data in results.items():
+        t = TOPOLOGIES[name]
+        ours = data.get("mean_cost_of_transport")
+        beta = dict(data.get("beta", {}))
+        if "phi0_tl" in beta:
+            beta["phi0_tl"] += math.pi
+        rows.append(
+            {
+                "topology": name,
+                "label": t.label,
+                "beta": beta,
+                "paper_beta": _paper_beta(name),
+                "mean_cost_of_transport": ours,
+                "paper_mean_cost_of_transport": t.paper_cost,
+                "deviation": (ours / t.paper_cost - 1) if ours else None,
+                "saving": (1 - ours / reference) if ours and reference else None,
+                "paper_saving": 1 - t.paper_cost / TOPOLOGIES["none"].paper_cost,
+                "success": data.get("success"),
+                "wall_time": data.get("wall_time"),
+            }
+        )
+    return rows
+
+
+def format_table3(rows: list[dict[str, Any]]) -> str:
+    """Markdown table of :func:`table3_rows` (phi_0 in the paper's convention)."""
+    lines = [
+        "| topology | beta (ours) | beta (paper) | mean c_T ours | paper | deviation | saving ours"
+        " | saving paper | wall time |",
+        "|---|---|---|---|---|---|---|---|---|",
+    ]
+
+    def fmt(beta: dict[str, float]) -> str:
+        return ", ".join(f"{k} {v:.3g}" for k, v in beta.items()) or "-"
+
+    for r in rows:
+        cost = r["mean_cost_of_transport"]
+        lines.append(
+            f"| {r['label']} | {fmt(r['beta'])} | {fmt(r['paper_beta'])} | "
+            f"{cost:.4f} | {r['paper_mean_cost_of_transport']:.4f} | "
+            f"{r['deviation'] * 100:+.1f} % | "
+            + (f"{r['saving'] * 100:.1f} %" if r["saving"] is not None else "-")
+            + f" | {r['paper_saving'] * 100:.1f} % | {r['wall_time']:.0f} s |"
+            if cost is not None
+            else f"| {r['label']} | - | {fmt(r['paper_beta'])} | failed | "
+            f"{r['paper_mean_cost_of_transport']:.4f} | - | - | - | - |"
+        )
+    return "\n".join(lines)
+
+
+def checkpoint_start(path: Path, name: str, resume: bool) -> dict[str, Any] | None:
+    """Start beta and speed continuation recorded in an existing checkpoint (resuming)."""
+    if not resume or not path.is_file():
+        return None
+    try:
+        with open(path) as handle:
+            identity = json.loads(handle.readline())["identity"]
+        beta = dict(zip(TOPOLOGIES[name].parameters, identity["beta0"], strict=True))
+        return {"beta": beta, "speed_continuation": identity.get("speed_continuation", False)}
+    except (json.JSONDecodeError, KeyError, TypeError, ValueError):
+        return None  # the checkpoint itself reports what is wrong with it
+
+
+def nested_start(
+    name: str, finished: dict[str, dict[str, Any]]
+) -> tuple[str | None, dict[str, float]]:
+    """Start of a row's search: the best finished row it contains as a special case.
+
+    Returns:
+        The parent row's name (None: the generic start) and the starting beta by name.
+    """
+    child = TOPOLOGIES[name]
+    best: tuple[float, str | None, dict[str, float]] = (math.inf, None, {})
+    for parent_name, data in finished.items():
+        cost = data.get("mean_cost_of_transport")
+        if parent_name in (name, "none") or not data.get("success") or cost is None:
+            continue  # (no springs at all is a worse start than the generic one)
+        beta = embed(TOPOLOGIES[parent_name], data["beta"], child)
+        if beta is not None and cost < best[0]:
+            best = (cost, parent_name, dict(zip(child.parameters, beta.tolist(), strict=True)))
+    return best[1], best[2]
+
+
+@dataclass(frozen=True)
+class Table3Result:
+    """The rows of Table 3 run, with the comparison to the paper.
+
+    Attributes:
+        results: Spring result (``SpringOptimizationResult.to_dict``) by topology.
+        rows: :func:`table3_rows` of every finished topology.
+        table: :func:`format_table3` of the rows (Markdown).
+        wall_time: Seconds of this run.
+    """
+
+    results: dict[str, dict[str, Any]]
+    rows: list[dict[str, Any]]
+    table: str
+    wall_time: float
+
+    @property
+    def success(self) -> bool:
+        """Every row's search converged with a verified gait at every speed."""
+        return all(r.get("success") for r in self.results.values())
+
+
+def reproduce_table3(
+    base: RunConfig, folder: Path, names: list[str] | None = None, no_verify: bool = False
+) -> Table3Result:
+    """Run the rows ``names`` (default: all) of Table 3 into ``folder`` (one subfolder each).
+
+    Each row starts from the best finished row it contains (:func:`nested_start`; rows
+    finished by earlier runs in ``folder`` count), or, resuming, as its checkpoint was
+    started. ``table3.json`` is rewritten after every row, ``table3.md`` at the end. The
+    caller holds the folder's run lock (:func:`optim.run_lock.run_lock`).
+    """
+    names = list(TOPOLOGIES) if names is None else names
+    started = time.perf_counter()
+    results: dict[str, dict[str, Any]] = {}
+    for name in TOPOLOGIES:  # rows finished by earlier runs stay in the summary
+        earlier = folder / name / f"springs_{name}.json"
+        if earlier.is_file() and name not in names:
+            results[name] = json.loads(earlier.read_text())
+    summary_path = folder / "table3.json"
+    rows: list[dict[str, Any]] = []
+    for name in names:
+        parent, beta0 = nested_start(name, results)
+        start: dict[str, Any] = {"beta": beta0}
+        recorded = checkpoint_start(folder / name / f"{name}.checkpoint.jsonl", name, base.resume)
+        if recorded is not None:  # --resume continues the run as it was started
+            parent, start = "checkpoint", recorded
+        config = config_from_mapping({"topology": name, **start}, base)
+        result, _ = spring_run(config, folder / name, no_verify)
+        results[name] = result.to_dict()
+        results[name]["started_from"] = parent
+        rows = table3_rows({n: results[n] for n in TOPOLOGIES if n in results})
+        write_json_atomic(summary_path, {"rows": rows, "wall_time": time.perf_counter() - started})
+    table = format_table3(rows)
+    (folder / "table3.md").write_text(table + "\n")
+    return Table3Result(results, rows, table, time.perf_counter() - started)
