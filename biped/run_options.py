@@ -4,6 +4,7 @@ flags, and the run configuration they give (a TOML file overridden by the flags)
 from __future__ import annotations
 
 import argparse
+from dataclasses import fields
 from typing import Any
 
 from hzd.gait_evaluator import MU0_BAUER2015
@@ -19,29 +20,18 @@ def args_beta(args: argparse.Namespace) -> list[str]:
     return list(getattr(args, "beta", None) or [])
 
 
+#: Run-config keys that are also flags (same name, ``-`` for ``_``); the rest are set in the
+#: TOML only: ``beta`` (``--beta NAME=VALUE``), ``resume`` (a switch), ``optimizer`` (its
+#: own flags below) and ``degree``.
+CONFIG_ONLY = ("beta", "resume", "optimizer", "degree")
+FLAG_KEYS = tuple(f.name for f in fields(RunConfig) if f.name not in CONFIG_ONLY)
+
+
 def config_from_args(args: argparse.Namespace, **fixed: Any) -> RunConfig:
     """Config file (if any) overridden by the options given on the command line."""
     base = load_config(args.config) if getattr(args, "config", None) else RunConfig()
     given: dict[str, Any] = {}
-    for key in (
-        "robot",
-        "topology",
-        "speed",
-        "speeds",
-        "mu0",
-        "c_stat",
-        "damping",
-        "tol_mesh",
-        "mesh",
-        "speed_continuation",
-        "max_polls",
-        "workers",
-        "scheduler",
-        "out",
-        "n_theta",
-        "trunk_leg_sides",
-        "search",
-    ):
+    for key in FLAG_KEYS:
         value = getattr(args, key, None)
         if value is not None:
             given[key] = value

@@ -93,3 +93,27 @@ def test_choices_are_listed_and_defaults_the_user_did_not_choose_are_printed(cap
         main(["optimize", "--topology", "spring", "--speed", "1"])
     assert exit_info.value.code == 2
     assert "invalid choice: 'spring'" in capsys.readouterr().err
+
+
+def test_run_flags_and_config_keys_are_one_set():
+    """Every run-config key is a flag of `springs` (or set in the TOML only, listed), and
+    every run flag is a config key or an optimizer option: nothing restated by hand."""
+    from dataclasses import fields
+
+    from biped.cli import build_parser
+    from biped.run_options import CONFIG_ONLY, FLAG_KEYS
+    from optim.gait_optimizer import OptimizerOptions
+    from optim.run_config import RunConfig
+
+    parser = build_parser()
+    commands = parser._subparsers._group_actions[0].choices  # type: ignore[union-attr]
+    springs = {a.dest for a in commands["springs"]._actions}
+    keys = {f.name for f in fields(RunConfig)}
+    assert set(FLAG_KEYS) | set(CONFIG_ONLY) == keys
+    assert set(FLAG_KEYS) - {"speed"} <= springs, set(FLAG_KEYS) - springs  # speed: optimize
+    optimizer = {f.name for f in fields(OptimizerOptions)}
+    cli_only = {"help", "config", "check", "no_verify", "beta", "resume"}
+    assert springs - keys - optimizer - cli_only == set()
+    for name in ("optimize", "table3", "study"):
+        flags = {a.dest for a in commands[name]._actions}
+        assert {"robot", "mu0", "c_stat", "damping", "n_theta"} <= flags, name
