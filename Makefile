@@ -3,6 +3,8 @@ PYTHON ?= python3
 VENV := .venv
 BIN := $(VENV)/bin
 STAMP := $(VENV)/.installed-stamp
+# The design's top-level folders, installed as hzdwalk.<folder> (pyproject.toml).
+PACKAGES := biped robot hzd optim viz urdf
 
 .PHONY: demo test lint bench clean browser
 
@@ -27,7 +29,10 @@ test: $(STAMP) browser
 lint: $(STAMP)
 	$(BIN)/ruff check .
 	$(BIN)/ruff format --check .
-	$(BIN)/mypy
+	rm -rf build/typecheck && mkdir -p build/typecheck/hzdwalk
+	for p in $(PACKAGES); do ln -s ../../../$$p build/typecheck/hzdwalk/$$p; done
+	$(BIN)/mypy $(foreach p,$(PACKAGES),-p hzdwalk.$(p))
+	$(BIN)/mypy examples
 
 bench: $(STAMP)
 	$(BIN)/python benchmarks/bench_evaluation.py

@@ -25,8 +25,8 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from closed_form_3link import ThreeLink
 from closed_form_hzd import ClosedFormGait
 
-from hzd import GaitEvaluator, ModelSettings, symmetric_gait
-from robot import ElasticCoupling, PowerLawSpring, load_biped
+from hzdwalk.hzd import GaitEvaluator, ModelSettings, symmetric_gait
+from hzdwalk.robot import ElasticCoupling, PowerLawSpring, load_biped
 
 
 def per_call(function, repeats: int = 7, number: int = 100) -> float:

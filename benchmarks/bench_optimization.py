@@ -21,11 +21,11 @@ import time
 
 import numpy as np
 
-from optim.executors import make_executor, single_thread
-from optim.gait_optimizer import OptimizerOptions, optimize_gait
-from optim.run_settings import PAPER_SPEEDS, RunSettings
-from optim.spring_optimizer import SpeedGrid, optimize_springs
-from optim.spring_topologies import get_topology
+from hzdwalk.optim.executors import make_executor, single_thread
+from hzdwalk.optim.gait_optimizer import OptimizerOptions, optimize_gait
+from hzdwalk.optim.run_settings import PAPER_SPEEDS, RunSettings
+from hzdwalk.optim.spring_optimizer import SpeedGrid, optimize_springs
+from hzdwalk.optim.spring_topologies import get_topology
 
 EXACT = OptimizerOptions()
 FINITE_DIFFERENCES = OptimizerOptions(derivatives="fd", search_n_theta=0)

@@ -16,10 +16,10 @@ import time
 import numpy as np
 from bench_evaluation import per_call
 
-from hzd import GaitEvaluator, ModelSettings, symmetric_gait
-from hzd.constraint_set import constraint_rows
-from hzd.orbit_program import complete, constraint_inputs, orbit
-from robot import ElasticCoupling, PowerLawSpring, load_biped
+from hzdwalk.hzd import GaitEvaluator, ModelSettings, symmetric_gait
+from hzdwalk.hzd.constraint_set import constraint_rows
+from hzdwalk.hzd.orbit_program import complete, constraint_inputs, orbit
+from hzdwalk.robot import ElasticCoupling, PowerLawSpring, load_biped
 
 
 def main() -> int:

@@ -1,5 +1,5 @@
-"""``python -m biped`` entry point."""
+"""``python -m hzdwalk.biped`` entry point."""
 
-from biped.cli import entry
+from hzdwalk.biped.cli import entry
 
 entry()

@@ -18,9 +18,9 @@ import threading
 import typing
 from collections.abc import Sequence
 
-from hzd import HzdError
-from optim.exceptions import OptimError
-from robot import RobotError
+from hzdwalk.hzd import HzdError
+from hzdwalk.optim.exceptions import OptimError
+from hzdwalk.robot import RobotError
 
 USER_ERRORS: tuple[type[Exception], ...] = (RobotError, HzdError, OptimError)
 #: Optional packages by import name -> the extra of pyproject.toml that installs them.
@@ -73,13 +73,13 @@ def _add_info(subparsers: argparse._SubParsersAction) -> None:
 
 
 def _run_info(args: argparse.Namespace) -> int:
-    from biped.report import robot_summary
+    from hzdwalk.biped.report import robot_summary
 
     summary = robot_summary(args.robot)
     if args.json:
         print(json.dumps(summary, indent=2))
     else:
-        from biped.report import format_summary
+        from hzdwalk.biped.report import format_summary
 
         print(format_summary(summary))
     return 0 if summary["consistency"]["success"] else 1
@@ -94,7 +94,7 @@ def _add_demo(subparsers: argparse._SubParsersAction) -> None:
 
 
 def _run_demo(args: argparse.Namespace) -> int:
-    from biped.demo import run_demo
+    from hzdwalk.biped.demo import run_demo
 
     return run_demo(args.out, args.workers, args.no_verify)
 
@@ -186,7 +186,7 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"biped (hzdwalk) {_version()}")
     parser.add_argument("--debug", action="store_true", help="show tracebacks of errors")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND")
-    from biped import gait_commands, optim_commands, study_commands, viz_commands
+    from hzdwalk.biped import gait_commands, optim_commands, study_commands, viz_commands
 
     for add in (
         _add_info,
@@ -217,7 +217,7 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.command is None:
         parser.print_help()
         return 0
-    from optim.executors import single_thread
+    from hzdwalk.optim.executors import single_thread
 
     single_thread()  # small matrices: threaded BLAS is slower (optim.executors)
     previous = None

@@ -17,15 +17,15 @@ from pathlib import Path
 
 import numpy as np
 
-from biped.report import format_summary, robot_summary
-from hzd import GaitCase, write_json_atomic
-from hzd.gait_verification import VERIFICATION_STEPS
-from optim.executors import make_executor
-from optim.run_settings import PAPER_SPEEDS, RunSettings
-from optim.spring_optimizer import ProgressReporter, SpeedGrid, mean_cost
-from optim.spring_topologies import get_topology
-from viz import orbit_playback
-from viz.figures import make_figures, write_index
+from hzdwalk.biped.report import format_summary, robot_summary
+from hzdwalk.hzd import GaitCase, write_json_atomic
+from hzdwalk.hzd.gait_verification import VERIFICATION_STEPS
+from hzdwalk.optim.executors import make_executor
+from hzdwalk.optim.run_settings import PAPER_SPEEDS, RunSettings
+from hzdwalk.optim.spring_optimizer import ProgressReporter, SpeedGrid, mean_cost
+from hzdwalk.optim.spring_topologies import get_topology
+from hzdwalk.viz import orbit_playback
+from hzdwalk.viz.figures import make_figures, write_index
 
 #: Leg-leg stiffness used by the demo [N m/rad]: our pattern-search optimum (README).
 DEMO_K_LL = 928.0

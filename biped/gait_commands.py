@@ -6,12 +6,12 @@ import argparse
 import json
 from typing import Any
 
-from biped.arguments import integer_in, positive_number
-from hzd import GaitCase
-from hzd.full_order_simulation import KD, KP
-from hzd.gait_evaluation import CONSTRAINT_MEANING, EQUALITY_CONSTRAINTS
-from hzd.gait_verification import simulation_report
-from hzd.limits import MAX_STEPS
+from hzdwalk.biped.arguments import integer_in, positive_number
+from hzdwalk.hzd import GaitCase
+from hzdwalk.hzd.full_order_simulation import KD, KP
+from hzdwalk.hzd.gait_evaluation import CONSTRAINT_MEANING, EQUALITY_CONSTRAINTS
+from hzdwalk.hzd.gait_verification import simulation_report
+from hzdwalk.hzd.limits import MAX_STEPS
 
 _SHOWN = [
     ("cost_of_transport", "cost of transport c_T (Eq. 75)", "-"),

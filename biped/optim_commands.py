@@ -6,22 +6,22 @@ import argparse
 import json
 from pathlib import Path
 
-from biped.run_options import add_model_options, add_run_options, config_from_args
-from hzd import GaitCase
-from hzd.gait_file import check_output_path, failed_result_path
-from hzd.gait_verification import VERIFICATION_STEPS, checks_passed
-from optim.gait_optimizer import optimize_gait
-from optim.run_lock import run_lock
-from optim.spring_run import spring_run
-from optim.spring_topologies import TOPOLOGIES, get_topology
-from optim.table3 import reproduce_table3
+from hzdwalk.biped.run_options import add_model_options, add_run_options, config_from_args
+from hzdwalk.hzd import GaitCase
+from hzdwalk.hzd.gait_file import check_output_path, failed_result_path
+from hzdwalk.hzd.gait_verification import VERIFICATION_STEPS, checks_passed
+from hzdwalk.optim.gait_optimizer import optimize_gait
+from hzdwalk.optim.run_lock import run_lock
+from hzdwalk.optim.spring_run import spring_run
+from hzdwalk.optim.spring_topologies import TOPOLOGIES, get_topology
+from hzdwalk.optim.table3 import reproduce_table3
 
 
 def run_optimize(args: argparse.Namespace) -> int:
     """One speed: optimize, verify, write the gait file."""
     config = config_from_args(args)
     if config.speed is None:
-        from optim.exceptions import ConfigError
+        from hzdwalk.optim.exceptions import ConfigError
 
         raise ConfigError("speed", None, "give --speed V [m/s] (or speed = V in the config)")
     out = check_output_path(config.out or args.out or "gait.json")

@@ -5,8 +5,8 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from robot import load_biped
-from robot.consistency_check import check_consistency
+from hzdwalk.robot import load_biped
+from hzdwalk.robot.consistency_check import check_consistency
 
 
 def robot_summary(robot: str) -> dict[str, Any]:

@@ -7,12 +7,12 @@ import argparse
 from dataclasses import fields
 from typing import Any
 
-from hzd.gait_evaluator import MU0_BAUER2015
-from hzd.gait_program import DERIVATIVES
-from optim.run_config import RunConfig, config_from_mapping, load_config
-from optim.spring_optimizer import SEARCHES
-from optim.spring_topologies import TRUNK_LEG_SIDES
-from robot import C_STAT_BAUER2015
+from hzdwalk.hzd.gait_evaluator import MU0_BAUER2015
+from hzdwalk.hzd.gait_program import DERIVATIVES
+from hzdwalk.optim.run_config import RunConfig, config_from_mapping, load_config
+from hzdwalk.optim.spring_optimizer import SEARCHES
+from hzdwalk.optim.spring_topologies import TRUNK_LEG_SIDES
+from hzdwalk.robot import C_STAT_BAUER2015
 
 
 def args_beta(args: argparse.Namespace) -> list[str]:
@@ -43,7 +43,7 @@ def config_from_args(args: argparse.Namespace, **fixed: Any) -> RunConfig:
         try:
             beta[name] = float(value)
         except ValueError:
-            from optim.exceptions import ConfigError
+            from hzdwalk.optim.exceptions import ConfigError
 
             raise ConfigError(f"beta.{name}", value, "NAME=VALUE with a number") from None
     if "topology" in given and given["topology"] != base.topology and not args_beta(args):

@@ -5,11 +5,11 @@ from __future__ import annotations
 import argparse
 from pathlib import Path
 
-from biped.run_options import add_model_options, add_run_options, config_from_args
-from hzd import write_json_atomic
-from optim.run_lock import run_lock
-from optim.studies import STUDIES, Study, get_study, tiny
-from optim.study_runs import run_energy, run_stability, run_sweep
+from hzdwalk.biped.run_options import add_model_options, add_run_options, config_from_args
+from hzdwalk.hzd import write_json_atomic
+from hzdwalk.optim.run_lock import run_lock
+from hzdwalk.optim.studies import STUDIES, Study, get_study, tiny
+from hzdwalk.optim.study_runs import run_energy, run_stability, run_sweep
 
 
 def run_study(args: argparse.Namespace) -> int:
@@ -31,7 +31,7 @@ def run_study(args: argparse.Namespace) -> int:
         else:
             report = run_energy(base, folder, args.no_verify)
     write_json_atomic(folder / f"{args.name}.json", report)
-    from viz.study_figures import study_figures
+    from hzdwalk.viz.study_figures import study_figures
 
     figures = study_figures(report, folder)
     confirmed = True  # the stability analysis sets it from its full-order checks

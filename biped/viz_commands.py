@@ -7,12 +7,12 @@ from pathlib import Path
 
 import numpy as np
 
-from biped.arguments import integer_in
-from hzd import GaitCase, InvalidGaitError
-from hzd.gait_file import check_output_path
-from hzd.limits import MAX_STEPS
-from robot import PlanarBiped, RobotError
-from viz import orbit_playback, show_html, simulation_playback
+from hzdwalk.biped.arguments import integer_in
+from hzdwalk.hzd import GaitCase, InvalidGaitError
+from hzdwalk.hzd.gait_file import check_output_path
+from hzdwalk.hzd.limits import MAX_STEPS
+from hzdwalk.robot import PlanarBiped, RobotError
+from hzdwalk.viz import orbit_playback, show_html, simulation_playback
 
 
 def run_replay(args: argparse.Namespace) -> int:
@@ -103,7 +103,7 @@ def add_commands(subparsers: argparse._SubParsersAction) -> None:
 
 def run_figures(args: argparse.Namespace) -> int:
     """The paper's figures from ``springs``/``table3`` results, with an index.html."""
-    from viz.figures import load_results, make_figures, write_index
+    from hzdwalk.viz.figures import load_results, make_figures, write_index
 
     if not load_results(args.results):
         where = "does not exist" if not Path(args.results).exists() else "holds no springs_*.json"

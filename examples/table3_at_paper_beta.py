@@ -18,12 +18,12 @@ from typing import Any
 
 import numpy as np
 
-from hzd import write_json_atomic, write_text_atomic
-from optim.checkpoint import Checkpoint
-from optim.executors import make_executor
-from optim.run_settings import PAPER_SPEEDS, RunSettings
-from optim.spring_optimizer import optimize_springs
-from optim.spring_topologies import TOPOLOGIES
+from hzdwalk.hzd import write_json_atomic, write_text_atomic
+from hzdwalk.optim.checkpoint import Checkpoint
+from hzdwalk.optim.executors import make_executor
+from hzdwalk.optim.run_settings import PAPER_SPEEDS, RunSettings
+from hzdwalk.optim.spring_optimizer import optimize_springs
+from hzdwalk.optim.spring_topologies import TOPOLOGIES
 
 
 def main(argv: list[str] | None = None) -> int:

@@ -15,11 +15,11 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from hzd.bezier import bernstein
-from hzd.gait_evaluator import ModelSettings
-from hzd.gait_parameters import GaitParameters
-from hzd.quadrature import cumulative_trapezoid, positive_part_integral
-from robot import ActuatorModel, PlanarBiped
+from hzdwalk.hzd.bezier import bernstein
+from hzdwalk.hzd.gait_evaluator import ModelSettings
+from hzdwalk.hzd.gait_parameters import GaitParameters
+from hzdwalk.hzd.quadrature import cumulative_trapezoid, positive_part_integral
+from hzdwalk.robot import ActuatorModel, PlanarBiped
 
 #: Controller gains of Eq. 55 (the paper's K_P [1/s^2] and K_D [1/s]).
 KP = 400.0

@@ -8,14 +8,14 @@ from typing import Any
 
 import numpy as np
 
-from hzd.exceptions import GaitFileError
-from hzd.full_order_simulation import SimulationResult, orbit_start, simulate
-from hzd.gait_evaluation import GaitEvaluation
-from hzd.gait_evaluator import GaitEvaluator, ModelSettings
-from hzd.gait_file import load_gait, save_gait
-from hzd.gait_parameters import GaitParameters, impact_invariant
-from hzd.gait_verification import verification_record
-from robot import PlanarBiped, load_biped
+from hzdwalk.hzd.exceptions import GaitFileError
+from hzdwalk.hzd.full_order_simulation import SimulationResult, orbit_start, simulate
+from hzdwalk.hzd.gait_evaluation import GaitEvaluation
+from hzdwalk.hzd.gait_evaluator import GaitEvaluator, ModelSettings
+from hzdwalk.hzd.gait_file import load_gait, save_gait
+from hzdwalk.hzd.gait_parameters import GaitParameters, impact_invariant
+from hzdwalk.hzd.gait_verification import verification_record
+from hzdwalk.robot import PlanarBiped, load_biped
 
 
 def hip_ahead_at_touchdown(biped: PlanarBiped, params: GaitParameters) -> float:

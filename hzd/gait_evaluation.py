@@ -7,7 +7,7 @@ from typing import Any
 
 import numpy as np
 
-from hzd.constraint_set import CONSTRAINT_BLOCKS, scaled_violation, violations
+from hzdwalk.hzd.constraint_set import CONSTRAINT_BLOCKS, scaled_violation, violations
 
 #: Constraints that are equalities (value must be 0); all others are ``value <= 0``.
 EQUALITY_CONSTRAINTS = tuple(b.name for b in CONSTRAINT_BLOCKS if b.equality)

@@ -26,17 +26,17 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
-from hzd.bezier import BezierBasis
-from hzd.constraint_set import block_values, constraint_rows, constraint_scales
-from hzd.exceptions import InvalidGaitError
-from hzd.gait_evaluation import ORBIT_CONSTRAINTS, GaitEvaluation
-from hzd.gait_parameters import GaitParameters
-from hzd.gait_program import GaitProgram
-from hzd.limits import MAX_DEGREE, MAX_N_THETA
-from hzd.orbit_program import OrbitConstants, PhysicsParameters, constraint_inputs, orbit
-from hzd.reference_gait import symmetric_gait
-from robot import C_STAT_BAUER2015, ElasticCoupling, PlanarBiped
-from robot.planar_chain import PlanarChain
+from hzdwalk.hzd.bezier import BezierBasis
+from hzdwalk.hzd.constraint_set import block_values, constraint_rows, constraint_scales
+from hzdwalk.hzd.exceptions import InvalidGaitError
+from hzdwalk.hzd.gait_evaluation import ORBIT_CONSTRAINTS, GaitEvaluation
+from hzdwalk.hzd.gait_parameters import GaitParameters
+from hzdwalk.hzd.gait_program import GaitProgram
+from hzdwalk.hzd.limits import MAX_DEGREE, MAX_N_THETA
+from hzdwalk.hzd.orbit_program import OrbitConstants, PhysicsParameters, constraint_inputs, orbit
+from hzdwalk.hzd.reference_gait import symmetric_gait
+from hzdwalk.robot import C_STAT_BAUER2015, ElasticCoupling, PlanarBiped
+from hzdwalk.robot.planar_chain import PlanarChain
 
 _TINY = 1e-12
 

@@ -28,11 +28,17 @@ from typing import Any, TextIO
 
 import numpy as np
 
-from hzd.exceptions import GaitFileError, HzdError, OutputPathError
-from hzd.gait_evaluator import MU0_BAUER2015, ModelSettings
-from hzd.gait_parameters import GaitParameters
-from hzd.limits import MAX_DEGREE, MAX_N_THETA
-from robot import C_STAT_BAUER2015, COUPLING_KINDS, ElasticCoupling, PowerLawSpring, RobotError
+from hzdwalk.hzd.exceptions import GaitFileError, HzdError, OutputPathError
+from hzdwalk.hzd.gait_evaluator import MU0_BAUER2015, ModelSettings
+from hzdwalk.hzd.gait_parameters import GaitParameters
+from hzdwalk.hzd.limits import MAX_DEGREE, MAX_N_THETA
+from hzdwalk.robot import (
+    C_STAT_BAUER2015,
+    COUPLING_KINDS,
+    ElasticCoupling,
+    PowerLawSpring,
+    RobotError,
+)
 
 FORMAT = "hzdwalk-gait"
 VERSION = 1

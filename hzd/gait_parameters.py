@@ -22,9 +22,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from hzd.exceptions import InvalidGaitError
-from hzd.limits import MAX_DEGREE
-from robot import PlanarBiped
+from hzdwalk.hzd.exceptions import InvalidGaitError
+from hzdwalk.hzd.limits import MAX_DEGREE
+from hzdwalk.robot import PlanarBiped
 
 
 @dataclass(frozen=True)

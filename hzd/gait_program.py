@@ -22,15 +22,15 @@ from typing import Any
 
 import numpy as np
 
-from hzd.constraint_set import (
+from hzdwalk.hzd.constraint_set import (
     BLOCKS_BY_NAME,
     block_values,
     constraint_rows,
     cost_of_transport,
     violations,
 )
-from hzd.exceptions import InvalidGaitError
-from hzd.orbit_program import (
+from hzdwalk.hzd.exceptions import InvalidGaitError
+from hzdwalk.hzd.orbit_program import (
     ConstraintInputs,
     OrbitConstants,
     PhysicsParameters,
@@ -126,7 +126,7 @@ def _kernel_orbit(
 ) -> tuple[ConstraintInputs, ConstraintInputs | None]:
     """Orbit arrays of one gait from the compiled kernel: values (leading axis 1) and,
     with ``wrt``, their derivatives (leading axis: the seed directions)."""
-    from hzd.orbit_kernel import orbit_duals
+    from hzdwalk.hzd.orbit_kernel import orbit_duals
 
     kernel: Any = orbit_duals  # a numba dispatcher
 

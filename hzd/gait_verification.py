@@ -10,8 +10,8 @@ from __future__ import annotations
 
 from typing import Any
 
-from hzd.full_order_simulation import SimulationResult
-from hzd.gait_evaluation import GaitEvaluation
+from hzdwalk.hzd.full_order_simulation import SimulationResult
+from hzdwalk.hzd.gait_evaluation import GaitEvaluation
 
 SKIPPED = {"skipped": True, "reason": "--no-verify"}
 #: Full-order steps simulated to verify every gait file a command writes.

@@ -12,7 +12,7 @@ import math
 
 import numpy as np
 
-from robot import PlanarBiped
+from hzdwalk.robot import PlanarBiped
 
 
 def pendulum_impact_loss(biped: PlanarBiped, q_minus: np.ndarray, dq_minus: np.ndarray) -> float:

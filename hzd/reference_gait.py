@@ -4,8 +4,8 @@ from __future__ import annotations
 
 import numpy as np
 
-from hzd.gait_parameters import GaitParameters, impact_invariant
-from robot import PlanarBiped
+from hzdwalk.hzd.gait_parameters import GaitParameters, impact_invariant
+from hzdwalk.robot import PlanarBiped
 
 
 def symmetric_gait(

@@ -3,13 +3,13 @@ studies, as library functions a script calls with the same results as the comman
 
 Example::
 
-    from optim import RunSettings, get_topology, optimize_springs
+    from hzdwalk.optim import RunSettings, get_topology, optimize_springs
 
     result = optimize_springs(get_topology("lin-ll"), RunSettings(), (0.8, 1.2))
     print(result.beta, result.mean_cost_of_transport)
 """
 
-from optim.exceptions import (
+from hzdwalk.optim.exceptions import (
     CheckpointError,
     ConfigError,
     OptimError,
@@ -17,17 +17,17 @@ from optim.exceptions import (
     StalledRunError,
     UnreachableSpeedError,
 )
-from optim.executors import make_executor
-from optim.gait_optimizer import GaitOptimizationResult, OptimizerOptions, optimize_gait
-from optim.run_config import RunConfig, config_from_mapping, load_config
-from optim.run_lock import run_lock
-from optim.run_settings import PAPER_SPEEDS, RunSettings
-from optim.spring_optimizer import SpringOptimizationResult, optimize_springs
-from optim.spring_run import spring_run
-from optim.spring_topologies import TOPOLOGIES, get_topology
-from optim.studies import STUDIES, get_study
-from optim.study_runs import run_energy, run_stability, run_sweep
-from optim.table3 import Table3Result, nested_start, reproduce_table3
+from hzdwalk.optim.executors import make_executor
+from hzdwalk.optim.gait_optimizer import GaitOptimizationResult, OptimizerOptions, optimize_gait
+from hzdwalk.optim.run_config import RunConfig, config_from_mapping, load_config
+from hzdwalk.optim.run_lock import run_lock
+from hzdwalk.optim.run_settings import PAPER_SPEEDS, RunSettings
+from hzdwalk.optim.spring_optimizer import SpringOptimizationResult, optimize_springs
+from hzdwalk.optim.spring_run import spring_run
+from hzdwalk.optim.spring_topologies import TOPOLOGIES, get_topology
+from hzdwalk.optim.studies import STUDIES, get_study
+from hzdwalk.optim.study_runs import run_energy, run_stability, run_sweep
+from hzdwalk.optim.table3 import Table3Result, nested_start, reproduce_table3
 
 __all__ = [
     "PAPER_SPEEDS",

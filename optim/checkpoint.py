@@ -12,8 +12,8 @@ import os
 from pathlib import Path
 from typing import Any
 
-from optim.exceptions import CheckpointError
-from optim.inner_solve import InnerResult
+from hzdwalk.optim.exceptions import CheckpointError
+from hzdwalk.optim.inner_solve import InnerResult
 
 
 class Checkpoint:

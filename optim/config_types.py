@@ -10,7 +10,7 @@ from __future__ import annotations
 import math
 from typing import Any
 
-from optim.exceptions import ConfigError
+from hzdwalk.optim.exceptions import ConfigError
 
 
 def check_number(key: str, value: Any, low: float | None = None, strict: bool = False) -> None:

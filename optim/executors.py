@@ -9,7 +9,7 @@ from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from typing import Any
 
-from optim.exceptions import ConfigError, StalledRunError
+from hzdwalk.optim.exceptions import ConfigError, StalledRunError
 
 
 class InlineExecutor(cf.Executor):

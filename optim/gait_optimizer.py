@@ -9,13 +9,13 @@ from typing import Any
 import numpy as np
 from scipy.optimize import minimize
 
-from hzd import GaitEvaluation, GaitEvaluator, GaitParameters
-from hzd.gait_program import DERIVATIVES
-from hzd.limits import MAX_N_THETA
-from optim.config_types import check_integer, check_number, check_text
-from optim.exceptions import ConfigError, UnreachableSpeedError
-from optim.gait_problem import GaitProblem
-from optim.initial_guess import initial_guess
+from hzdwalk.hzd import GaitEvaluation, GaitEvaluator, GaitParameters
+from hzdwalk.hzd.gait_program import DERIVATIVES
+from hzdwalk.hzd.limits import MAX_N_THETA
+from hzdwalk.optim.config_types import check_integer, check_number, check_text
+from hzdwalk.optim.exceptions import ConfigError, UnreachableSpeedError
+from hzdwalk.optim.gait_problem import GaitProblem
+from hzdwalk.optim.initial_guess import initial_guess
 
 METHODS = ("SLSQP", "trust-constr")
 #: Objective scale: keeps SLSQP's first quasi-Newton step (identity Hessian) modest.

@@ -17,9 +17,9 @@ from typing import Any
 
 import numpy as np
 
-from hzd import GaitEvaluator, GaitParameters
-from hzd.constraint_set import BLOCKS_BY_NAME
-from hzd.gait_parameters import complete_batch
+from hzdwalk.hzd import GaitEvaluator, GaitParameters
+from hzdwalk.hzd.constraint_set import BLOCKS_BY_NAME
+from hzdwalk.hzd.gait_parameters import complete_batch
 
 #: Floor of the step length in the objective's denominator, where no orbit exists [m].
 OBJECTIVE_STEP_FLOOR = 0.01

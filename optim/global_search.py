@@ -33,7 +33,7 @@ import numpy as np
 from scipy.optimize import minimize
 from scipy.stats import qmc
 
-from optim.spring_topologies import Topology
+from hzdwalk.optim.spring_topologies import Topology
 
 #: Value standing in for a beta at which some speed has no verified gait.
 FAILED_VALUE = 1.0

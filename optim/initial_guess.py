@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import math
 
-from hzd import GaitEvaluator, GaitParameters, symmetric_gait
+from hzdwalk.hzd import GaitEvaluator, GaitParameters, symmetric_gait
 
 
 def step_length_guess(speed: float) -> float:

@@ -8,11 +8,11 @@ from typing import Any
 
 import numpy as np
 
-from hzd import GaitCase, GaitParameters
-from optim.executors import single_thread
-from optim.gait_optimizer import optimize_gait
-from optim.run_settings import RunSettings, cached_biped
-from optim.spring_topologies import get_topology
+from hzdwalk.hzd import GaitCase, GaitParameters
+from hzdwalk.optim.executors import single_thread
+from hzdwalk.optim.gait_optimizer import optimize_gait
+from hzdwalk.optim.run_settings import RunSettings, cached_biped
+from hzdwalk.optim.spring_topologies import get_topology
 
 
 @dataclass(frozen=True)

@@ -10,7 +10,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from optim.exceptions import ConfigError
+from hzdwalk.optim.exceptions import ConfigError
 
 
 @dataclass(frozen=True)

@@ -28,15 +28,15 @@ from typing import Any
 
 import numpy as np
 
-from hzd.gait_evaluator import MU0_BAUER2015
-from hzd.limits import MAX_DEGREE, MAX_N_THETA
-from optim.config_types import check_flag, check_integer, check_number, check_text
-from optim.exceptions import ConfigError
-from optim.gait_optimizer import OptimizerOptions
-from optim.run_settings import PAPER_SPEEDS, RunSettings, validate_speeds
-from optim.spring_optimizer import SEARCHES
-from optim.spring_topologies import TRUNK_LEG_SIDES, get_topology
-from robot import C_STAT_BAUER2015
+from hzdwalk.hzd.gait_evaluator import MU0_BAUER2015
+from hzdwalk.hzd.limits import MAX_DEGREE, MAX_N_THETA
+from hzdwalk.optim.config_types import check_flag, check_integer, check_number, check_text
+from hzdwalk.optim.exceptions import ConfigError
+from hzdwalk.optim.gait_optimizer import OptimizerOptions
+from hzdwalk.optim.run_settings import PAPER_SPEEDS, RunSettings, validate_speeds
+from hzdwalk.optim.spring_optimizer import SEARCHES
+from hzdwalk.optim.spring_topologies import TRUNK_LEG_SIDES, get_topology
+from hzdwalk.robot import C_STAT_BAUER2015
 
 _OPTIMIZER_KEYS = {f.name for f in fields(OptimizerOptions)}
 

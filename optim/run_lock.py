@@ -13,7 +13,7 @@ from collections.abc import Iterator
 from contextlib import contextmanager
 from pathlib import Path
 
-from optim.exceptions import RunLockedError
+from hzdwalk.optim.exceptions import RunLockedError
 
 LOCK_NAME = ".run.lock"
 

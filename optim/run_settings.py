@@ -6,14 +6,14 @@ import math
 from dataclasses import asdict, dataclass, field
 from typing import Any
 
-from hzd import GaitEvaluator, ModelSettings
-from hzd.gait_evaluator import MU0_BAUER2015
-from hzd.limits import MAX_DEGREE, MAX_N_THETA
-from optim.config_types import check_integer, check_number, check_text
-from optim.exceptions import ConfigError
-from optim.gait_optimizer import OptimizerOptions
-from optim.spring_topologies import TRUNK_LEG_SIDES
-from robot import C_STAT_BAUER2015, ElasticCoupling, load_biped
+from hzdwalk.hzd import GaitEvaluator, ModelSettings
+from hzdwalk.hzd.gait_evaluator import MU0_BAUER2015
+from hzdwalk.hzd.limits import MAX_DEGREE, MAX_N_THETA
+from hzdwalk.optim.config_types import check_integer, check_number, check_text
+from hzdwalk.optim.exceptions import ConfigError
+from hzdwalk.optim.gait_optimizer import OptimizerOptions
+from hzdwalk.optim.spring_topologies import TRUNK_LEG_SIDES
+from hzdwalk.robot import C_STAT_BAUER2015, ElasticCoupling, load_biped
 
 #: Midpoints of the 10 subintervals of [0.3, 2.3] m/s (Sec. 3.2).
 PAPER_SPEEDS = tuple(round(0.4 + 0.2 * i, 10) for i in range(10))

@@ -17,14 +17,14 @@ from typing import Any
 
 import numpy as np
 
-from optim.checkpoint import Checkpoint
-from optim.exceptions import ConfigError, UnreachableSpeedError
-from optim.executors import InlineExecutor, as_completed
-from optim.global_search import GlobalSearchOptions, global_search
-from optim.inner_solve import InnerResult, InnerTask, solve_inner
-from optim.pattern_search import pattern_search
-from optim.run_settings import PAPER_SPEEDS, RunSettings
-from optim.spring_topologies import Topology, spring_vector
+from hzdwalk.optim.checkpoint import Checkpoint
+from hzdwalk.optim.exceptions import ConfigError, UnreachableSpeedError
+from hzdwalk.optim.executors import InlineExecutor, as_completed
+from hzdwalk.optim.global_search import GlobalSearchOptions, global_search
+from hzdwalk.optim.inner_solve import InnerResult, InnerTask, solve_inner
+from hzdwalk.optim.pattern_search import pattern_search
+from hzdwalk.optim.run_settings import PAPER_SPEEDS, RunSettings
+from hzdwalk.optim.spring_topologies import Topology, spring_vector
 
 SpeedResults = dict[float, InnerResult]
 

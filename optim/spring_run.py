@@ -6,14 +6,18 @@ import sys
 from pathlib import Path
 from typing import Any
 
-from hzd import write_json_atomic
-from hzd.gait_verification import VERIFICATION_STEPS, checks_passed
-from optim.checkpoint import Checkpoint
-from optim.executors import make_executor
-from optim.inner_solve import verify_inner
-from optim.run_config import RunConfig
-from optim.spring_optimizer import ProgressReporter, SpringOptimizationResult, optimize_springs
-from optim.spring_topologies import get_topology
+from hzdwalk.hzd import write_json_atomic
+from hzdwalk.hzd.gait_verification import VERIFICATION_STEPS, checks_passed
+from hzdwalk.optim.checkpoint import Checkpoint
+from hzdwalk.optim.executors import make_executor
+from hzdwalk.optim.inner_solve import verify_inner
+from hzdwalk.optim.run_config import RunConfig
+from hzdwalk.optim.spring_optimizer import (
+    ProgressReporter,
+    SpringOptimizationResult,
+    optimize_springs,
+)
+from hzdwalk.optim.spring_topologies import get_topology
 
 
 def spring_run(

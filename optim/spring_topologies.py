@@ -11,8 +11,8 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from optim.exceptions import ConfigError
-from robot import ElasticCoupling, PowerLawSpring
+from hzdwalk.optim.exceptions import ConfigError
+from hzdwalk.robot import ElasticCoupling, PowerLawSpring
 
 #: Bounds that keep springs physical: stiffness >= 0, exponent > 0, rest angle near straight.
 PARAMETER_BOUNDS: dict[str, tuple[float, float]] = {

@@ -15,10 +15,10 @@ from typing import Any
 
 import numpy as np
 
-from optim.exceptions import ConfigError
-from optim.run_config import RunConfig, config_from_mapping
-from optim.run_settings import PAPER_SPEEDS
-from robot import C_STAT_BAUER2015, BipedParameters, write_urdf
+from hzdwalk.optim.exceptions import ConfigError
+from hzdwalk.optim.run_config import RunConfig, config_from_mapping
+from hzdwalk.optim.run_settings import PAPER_SPEEDS
+from hzdwalk.robot import C_STAT_BAUER2015, BipedParameters, write_urdf
 
 
 @dataclass(frozen=True)

@@ -7,10 +7,10 @@ import time
 from pathlib import Path
 from typing import Any
 
-from optim.inner_solve import InnerResult
-from optim.run_config import RunConfig, config_from_mapping
-from optim.spring_run import spring_run
-from optim.studies import Study, format_study, study_rows, variant_config
+from hzdwalk.optim.inner_solve import InnerResult
+from hzdwalk.optim.run_config import RunConfig, config_from_mapping
+from hzdwalk.optim.spring_run import spring_run
+from hzdwalk.optim.studies import Study, format_study, study_rows, variant_config
 
 
 def _slug(label: str) -> str:

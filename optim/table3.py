@@ -9,10 +9,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
-from hzd import write_json_atomic
-from optim.run_config import RunConfig, config_from_mapping
-from optim.spring_run import spring_run
-from optim.spring_topologies import TOPOLOGIES, embed
+from hzdwalk.hzd import write_json_atomic
+from hzdwalk.optim.run_config import RunConfig, config_from_mapping
+from hzdwalk.optim.spring_run import spring_run
+from hzdwalk.optim.spring_topologies import TOPOLOGIES, embed
 
 
 def _paper_beta(name: str) -> dict[str, float]:

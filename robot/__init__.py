@@ -4,17 +4,22 @@ Everything here is true of the machine whatever it does: no virtual constraints,
 optimization. See :class:`PlanarBiped` for the coordinate conventions.
 """
 
-from robot.actuator_model import C_STAT_BAUER2015, ActuatorModel
-from robot.biped_description import BipedDescription, description_from_conventions
-from robot.biped_parameters import STANDARD_GRAVITY, BipedParameters, build_urdf, write_urdf
-from robot.catalog import BUNDLED_ROBOTS, bundled_urdf_path, resolve_urdf
-from robot.elastic_coupling import (
+from hzdwalk.robot.actuator_model import C_STAT_BAUER2015, ActuatorModel
+from hzdwalk.robot.biped_description import BipedDescription, description_from_conventions
+from hzdwalk.robot.biped_parameters import (
+    STANDARD_GRAVITY,
+    BipedParameters,
+    build_urdf,
+    write_urdf,
+)
+from hzdwalk.robot.catalog import BUNDLED_ROBOTS, bundled_urdf_path, resolve_urdf
+from hzdwalk.robot.elastic_coupling import (
     COUPLING_KINDS,
     ElasticCoupling,
     PassiveElements,
     PowerLawSpring,
 )
-from robot.exceptions import (
+from hzdwalk.robot.exceptions import (
     InvalidParameterError,
     MissingFrameError,
     NotPlanarBipedError,
@@ -22,7 +27,7 @@ from robot.exceptions import (
     UrdfNotFoundError,
     UrdfParseError,
 )
-from robot.planar_biped import ImpactResult, PlanarBiped, StanceTerms
+from hzdwalk.robot.planar_biped import ImpactResult, PlanarBiped, StanceTerms
 
 
 def load_biped(

@@ -7,7 +7,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from robot.exceptions import InvalidParameterError
+from hzdwalk.robot.exceptions import InvalidParameterError
 
 #: Coefficient of static electric power of the paper's actuators, Table 1 [W/(N m)^2].
 C_STAT_BAUER2015 = 1.81e-3

@@ -18,7 +18,7 @@ from dataclasses import dataclass, replace
 
 import numpy as np
 
-from robot.exceptions import NotPlanarBipedError
+from hzdwalk.robot.exceptions import NotPlanarBipedError
 
 #: Joint names of the planar floating base, in the required order.
 DEFAULT_BASE_JOINTS = ("base_x", "base_z", "base_pitch")

@@ -15,7 +15,7 @@ from pathlib import Path
 
 import numpy as np
 
-from robot.exceptions import InvalidParameterError
+from hzdwalk.robot.exceptions import InvalidParameterError
 
 #: Standard gravity used throughout [m/s^2] (Table 1).
 STANDARD_GRAVITY = 9.81

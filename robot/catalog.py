@@ -9,7 +9,7 @@ import sys
 from importlib import resources
 from pathlib import Path
 
-from robot.exceptions import UrdfNotFoundError, UrdfParseError
+from hzdwalk.robot.exceptions import UrdfNotFoundError, UrdfParseError
 
 #: Robots shipped in ``urdf/``: name -> file name.
 BUNDLED_ROBOTS: dict[str, str] = {"bauer2015": "bauer2015.urdf", "rabbit5": "rabbit5.urdf"}
@@ -38,7 +38,7 @@ def bundled_urdf_path(name: str) -> Path:
     """
     if name not in BUNDLED_ROBOTS:
         raise UrdfNotFoundError(name, tuple(BUNDLED_ROBOTS))
-    return Path(str(resources.files("urdf").joinpath(BUNDLED_ROBOTS[name])))
+    return Path(str(resources.files("hzdwalk.urdf").joinpath(BUNDLED_ROBOTS[name])))
 
 
 def example_robot_data_dir() -> Path | None:

@@ -11,7 +11,7 @@ from dataclasses import dataclass
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from robot.planar_biped import PlanarBiped
+from hzdwalk.robot.planar_biped import PlanarBiped
 
 
 @dataclass(frozen=True)

@@ -20,8 +20,8 @@ import tomllib
 from pathlib import Path
 from typing import Any
 
-from robot.biped_description import DEFAULT_BASE_JOINTS, DEFAULT_FEET, BipedDescription
-from robot.exceptions import NotPlanarBipedError, UrdfParseError
+from hzdwalk.robot.biped_description import DEFAULT_BASE_JOINTS, DEFAULT_FEET, BipedDescription
+from hzdwalk.robot.exceptions import NotPlanarBipedError, UrdfParseError
 
 KEYS = {"base_joints", "actuated_joints", "feet", "hips", "swap", "theta", "joint_limits",
         "foot_clearance", "couplings"}  # fmt: skip

@@ -19,7 +19,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from robot.exceptions import InvalidParameterError
+from hzdwalk.robot.exceptions import InvalidParameterError
 
 COUPLING_KINDS = ("leg_leg", "trunk_leg")
 

@@ -29,22 +29,22 @@ from typing import IO
 import numpy as np
 import pinocchio as pin
 
-from robot.biped_description import (
+from hzdwalk.robot.biped_description import (
     DEFAULT_BASE_JOINTS,
     DEFAULT_FEET,
     BipedDescription,
     description_from_conventions,
 )
-from robot.biped_parameters import STANDARD_GRAVITY
-from robot.catalog import resolve_urdf
-from robot.elastic_coupling import ElasticCoupling, PassiveElements
-from robot.exceptions import (
+from hzdwalk.robot.biped_parameters import STANDARD_GRAVITY
+from hzdwalk.robot.catalog import resolve_urdf
+from hzdwalk.robot.elastic_coupling import ElasticCoupling, PassiveElements
+from hzdwalk.robot.exceptions import (
     InvalidParameterError,
     MissingFrameError,
     NotPlanarBipedError,
     UrdfParseError,
 )
-from robot.urdf_normalization import NormalizedUrdf, normalize_urdf
+from hzdwalk.robot.urdf_normalization import NormalizedUrdf, normalize_urdf
 
 _XZ = (0, 2)  # world x and z rows of a 3D vector
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
@@ -274,7 +274,7 @@ class PlanarBiped:
         path = resolve_urdf(robot)
         beside = path.with_suffix(".toml")
         if description is None and beside.is_file():
-            from robot.description_file import load_description
+            from hzdwalk.robot.description_file import load_description
 
             description = load_description(beside)
         urdf = read_urdf(path, description.foot_links if description else ())

@@ -26,8 +26,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from robot.exceptions import NotPlanarBipedError
-from robot.planar_biped import PlanarBiped
+from hzdwalk.robot.exceptions import NotPlanarBipedError
+from hzdwalk.robot.planar_biped import PlanarBiped
 
 
 @dataclass(frozen=True)

@@ -20,8 +20,8 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from robot.biped_description import DEFAULT_BASE_JOINTS
-from robot.exceptions import NotPlanarBipedError
+from hzdwalk.robot.biped_description import DEFAULT_BASE_JOINTS
+from hzdwalk.robot.exceptions import NotPlanarBipedError
 
 #: Limits given to a continuous joint [rad] (effectively none; no wrap-around).
 CONTINUOUS_LIMIT = 1000.0

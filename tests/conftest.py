@@ -12,7 +12,7 @@ sys.path.insert(0, str(Path(__file__).parent))
 
 from closed_form_3link import ThreeLink
 
-from robot import PlanarBiped, load_biped
+from hzdwalk.robot import PlanarBiped, load_biped
 
 
 @pytest.fixture(scope="session")

@@ -5,7 +5,7 @@ from __future__ import annotations
 import json
 from pathlib import Path
 
-from hzd.gait_verification import checks_passed, verified
+from hzdwalk.hzd.gait_verification import checks_passed, verified
 
 
 def _gait_files(folder: Path) -> list[Path]:

@@ -10,9 +10,9 @@ from pathlib import Path
 
 import pytest
 
-from biped.cli import main
-from hzd import GaitCase, ModelSettings, symmetric_gait, write_json_atomic
-from robot import bundled_urdf_path
+from hzdwalk.biped.cli import main
+from hzdwalk.hzd import GaitCase, ModelSettings, symmetric_gait, write_json_atomic
+from hzdwalk.robot import bundled_urdf_path
 
 BAUER = bundled_urdf_path("bauer2015").read_text()
 RESULTS = Path(__file__).resolve().parents[1] / "results"
@@ -309,7 +309,7 @@ def test_numeric_options_are_bounded(argv, fragment, capsys):
 
 
 def test_one_run_per_output_folder(tmp_path, capsys):
-    from optim.run_lock import run_lock
+    from hzdwalk.optim.run_lock import run_lock
 
     folder = tmp_path / "run"
     argv = ["springs", "--topology", "none", "--speeds", "0.8", "--out", str(folder)]
@@ -326,7 +326,7 @@ def test_lock_of_a_killed_run_does_not_block(tmp_path):
     import subprocess
     import sys
 
-    from optim.run_lock import run_lock
+    from hzdwalk.optim.run_lock import run_lock
 
     holder = subprocess.Popen(
         [
@@ -341,7 +341,7 @@ def test_lock_of_a_killed_run_does_not_block(tmp_path):
     )
     try:
         assert holder.stdout is not None and holder.stdout.readline().strip() == "locked"
-        from optim.exceptions import RunLockedError
+        from hzdwalk.optim.exceptions import RunLockedError
 
         with pytest.raises(RunLockedError, match=str(holder.pid)), run_lock(tmp_path):
             pass
@@ -397,7 +397,7 @@ def test_missing_extra_is_one_line(command, package, tmp_path, biped, monkeypatc
 def test_closed_output_pipe_is_quiet(tmp_path, biped):
     """`biped evaluate G | head -2`: the reader leaves; no error message, exit 141."""
     gait = _gait(tmp_path, biped)
-    command = [sys.executable, "-m", "biped", "evaluate", gait]
+    command = [sys.executable, "-m", "hzdwalk.biped", "evaluate", gait]
     process = subprocess.Popen(command, stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     assert process.stdout is not None and process.stderr is not None
     process.stdout.close()  # before the program writes its first line
@@ -412,8 +412,8 @@ def test_stalled_workers_end_in_an_error_not_a_hang():
     import threading
     import time
 
-    from optim.exceptions import StalledRunError
-    from optim.executors import as_completed
+    from hzdwalk.optim.exceptions import StalledRunError
+    from hzdwalk.optim.executors import as_completed
 
     release = threading.Event()
     with cf.ThreadPoolExecutor(2) as pool:

@@ -10,8 +10,8 @@ import sys
 import pytest
 from gait_checks import assert_gaits_verified
 
-from biped.cli import main
-from robot.consistency_check import check_consistency
+from hzdwalk.biped.cli import main
+from hzdwalk.robot.consistency_check import check_consistency
 
 
 def test_info_json(capsys):
@@ -26,7 +26,7 @@ def test_bad_robot_exit_code_2_without_traceback(tmp_path):
     bad = tmp_path / "broken.urdf"
     bad.write_text("this is not xml")
     result = subprocess.run(
-        [sys.executable, "-m", "biped", "info", str(bad)], capture_output=True, text=True
+        [sys.executable, "-m", "hzdwalk.biped", "info", str(bad)], capture_output=True, text=True
     )
     assert result.returncode == 2
     assert result.stderr.startswith("biped: error:") and "broken.urdf" in result.stderr
@@ -69,7 +69,7 @@ def test_version_help_and_one_line_argument_errors(capsys):
 
 
 def test_every_subcommand_has_a_description_and_examples_that_parse(capsys):
-    from biped.cli import GUIDE, build_parser
+    from hzdwalk.biped.cli import GUIDE, build_parser
 
     parser = build_parser()
     commands = parser._subparsers._group_actions[0].choices  # type: ignore[union-attr]
@@ -100,10 +100,10 @@ def test_run_flags_and_config_keys_are_one_set():
     every run flag is a config key or an optimizer option: nothing restated by hand."""
     from dataclasses import fields
 
-    from biped.cli import build_parser
-    from biped.run_options import CONFIG_ONLY, FLAG_KEYS
-    from optim.gait_optimizer import OptimizerOptions
-    from optim.run_config import RunConfig
+    from hzdwalk.biped.cli import build_parser
+    from hzdwalk.biped.run_options import CONFIG_ONLY, FLAG_KEYS
+    from hzdwalk.optim.gait_optimizer import OptimizerOptions
+    from hzdwalk.optim.run_config import RunConfig
 
     parser = build_parser()
     commands = parser._subparsers._group_actions[0].choices  # type: ignore[union-attr]

@@ -7,8 +7,8 @@ from closed_form_3link import ThreeLink
 from closed_form_hzd import ClosedFormGait
 from numpy.testing import assert_allclose
 
-from hzd import GaitEvaluator, ModelSettings, impact_invariant, symmetric_gait
-from robot import ElasticCoupling, PowerLawSpring
+from hzdwalk.hzd import GaitEvaluator, ModelSettings, impact_invariant, symmetric_gait
+from hzdwalk.robot import ElasticCoupling, PowerLawSpring
 
 KEYS = [
     "cost_of_transport",

@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from robot import ActuatorModel, ElasticCoupling, InvalidParameterError, PowerLawSpring
+from hzdwalk.robot import ActuatorModel, ElasticCoupling, InvalidParameterError, PowerLawSpring
 
 SPRINGS = [
     ("leg_leg", PowerLawSpring.symmetric(940.0)),

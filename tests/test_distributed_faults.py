@@ -10,12 +10,12 @@ from collections import Counter
 import numpy as np
 import pytest
 
-from optim.checkpoint import Checkpoint
-from optim.executors import make_executor
-from optim.gait_optimizer import OptimizerOptions
-from optim.run_settings import RunSettings
-from optim.spring_optimizer import optimize_springs
-from optim.spring_topologies import get_topology
+from hzdwalk.optim.checkpoint import Checkpoint
+from hzdwalk.optim.executors import make_executor
+from hzdwalk.optim.gait_optimizer import OptimizerOptions
+from hzdwalk.optim.run_settings import RunSettings
+from hzdwalk.optim.spring_optimizer import optimize_springs
+from hzdwalk.optim.spring_topologies import get_topology
 
 FAST = RunSettings(n_theta=101, optimizer=OptimizerOptions(max_iterations=80))
 SPEEDS = (0.8, 1.2)

@@ -30,7 +30,49 @@ def test_every_function_of_the_equation_index_exists():
     missing = []
     for name in sorted(names):
         try:
-            resolve(name)
+            resolve(f"hzdwalk.{name}")  # the index names them without the namespace
         except (ModuleNotFoundError, AttributeError):
             missing.append(name)
     assert not missing, f"docs/equations.md names what does not exist: {missing}"
+
+
+LAYERS = {"robot": set(), "hzd": {"robot"}, "optim": {"robot", "hzd"}}
+PACKAGES = ("biped", "robot", "hzd", "optim", "viz", "urdf")
+
+
+def _imports(path: Path) -> set[str]:
+    """The packages of hzdwalk a module imports, and any top-level import of their names."""
+    import ast
+
+    found = set()
+    for node in ast.walk(ast.parse(path.read_text())):
+        names = []
+        if isinstance(node, ast.ImportFrom) and node.module and node.level == 0:
+            names = [node.module]
+        elif isinstance(node, ast.Import):
+            names = [alias.name for alias in node.names]
+        for name in names:
+            parts = name.split(".")
+            if parts[0] == "hzdwalk" and len(parts) > 1:
+                found.add(parts[1])
+            elif parts[0] in PACKAGES:
+                found.add(f"top-level {parts[0]}")
+    return found
+
+
+def test_one_namespace_and_one_way_layering():
+    """Every module imports the toolkit as hzdwalk.*; robot <- hzd <- optim, nothing upward
+    (viz and the command line read every layer)."""
+    problems = []
+    for package in PACKAGES:
+        for path in sorted((ROOT / package).rglob("*.py")):
+            imported = _imports(path)
+            top_level = {i for i in imported if i.startswith("top-level")}
+            if top_level:
+                problems.append(f"{path.relative_to(ROOT)} imports {sorted(top_level)}")
+            allowed = LAYERS.get(package)
+            if allowed is not None:
+                upward = imported - allowed - {package} - top_level
+                if upward:
+                    problems.append(f"{path.relative_to(ROOT)} imports upward: {sorted(upward)}")
+    assert not problems, problems

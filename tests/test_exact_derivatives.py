@@ -8,10 +8,10 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from hzd import GaitEvaluator, ModelSettings
-from hzd.gait_program import GaitProgram
-from optim.gait_optimizer import optimize_gait
-from robot import ElasticCoupling, PowerLawSpring, load_biped
+from hzdwalk.hzd import GaitEvaluator, ModelSettings
+from hzdwalk.hzd.gait_program import GaitProgram
+from hzdwalk.optim.gait_optimizer import optimize_gait
+from hzdwalk.robot import ElasticCoupling, PowerLawSpring, load_biped
 
 #: Every coupling kind: a nonlinear leg-leg spring and a two-sided nonlinear trunk-leg stop.
 COUPLINGS = (
@@ -128,7 +128,7 @@ def test_spring_and_damping_derivatives_match_central_differences(feasible):
 
 
 def program_params(evaluator, x):
-    from optim.gait_problem import GaitProblem
+    from hzdwalk.optim.gait_problem import GaitProblem
 
     return GaitProblem(evaluator, 1.0).parameters(x)
 

@@ -7,10 +7,10 @@ import pinocchio as pin
 import pytest
 from numpy.testing import assert_allclose
 
-from hzd import GaitCase, GaitEvaluator, ModelSettings, symmetric_gait
-from robot import NotPlanarBipedError, bundled_urdf_path, load_biped
-from robot.consistency_check import check_consistency
-from robot.description_file import load_description
+from hzdwalk.hzd import GaitCase, GaitEvaluator, ModelSettings, symmetric_gait
+from hzdwalk.robot import NotPlanarBipedError, bundled_urdf_path, load_biped
+from hzdwalk.robot.consistency_check import check_consistency
+from hzdwalk.robot.description_file import load_description
 
 
 @pytest.fixture(scope="module")
@@ -99,7 +99,7 @@ def _description_with(tmp_path, old, new):
 
 
 def test_description_errors(tmp_path, rabbit):
-    from robot import PlanarBiped
+    from hzdwalk.robot import PlanarBiped
 
     with pytest.raises(NotPlanarBipedError, match="foot_3"):
         PlanarBiped(rabbit.model, _description_with(tmp_path, '"foot_2"]', '"foot_3"]'))
@@ -132,7 +132,7 @@ def test_non_planar_joint_in_a_kneed_robot(tmp_path):
 def test_cli_optimizes_rabbit_with_clearance(tmp_path):
     import json
 
-    from biped.cli import main
+    from hzdwalk.biped.cli import main
 
     out = tmp_path / "rabbit.json"
     assert (

@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from hzd import GaitCase, ModelSettings, symmetric_gait
-from robot import ElasticCoupling, PowerLawSpring
+from hzdwalk.hzd import GaitCase, ModelSettings, symmetric_gait
+from hzdwalk.robot import ElasticCoupling, PowerLawSpring
 
 LEG_SPRING = (ElasticCoupling("leg_leg", PowerLawSpring.symmetric(600.0)),)
 TRUNK_SPRINGS = (ElasticCoupling("trunk_leg", PowerLawSpring(200.0, 120.0, 1.0, 1.5, 0.05)),)

@@ -18,8 +18,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
-from biped.cli import main
-from robot import bundled_urdf_path
+from hzdwalk.biped.cli import main
+from hzdwalk.robot import bundled_urdf_path
 
 ROOT = Path(__file__).resolve().parents[1]
 GAIT = ROOT / "results" / "table3" / "lin-ll" / "gaits" / "lin-ll_v1.00.json"

@@ -8,9 +8,9 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from biped.cli import main
-from hzd import GaitCase, GaitFileError, ModelSettings, load_gait, symmetric_gait
-from robot import ElasticCoupling, PowerLawSpring
+from hzdwalk.biped.cli import main
+from hzdwalk.hzd import GaitCase, GaitFileError, ModelSettings, load_gait, symmetric_gait
+from hzdwalk.robot import ElasticCoupling, PowerLawSpring
 
 REQUIRED_KEYS = {
     "cost_of_transport",

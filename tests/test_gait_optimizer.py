@@ -8,12 +8,12 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from hzd import GaitEvaluator, ModelSettings
-from optim.exceptions import ConfigError, UnreachableSpeedError
-from optim.gait_optimizer import OptimizerOptions, optimize_gait
-from optim.gait_problem import GaitProblem
-from optim.initial_guess import initial_guess
-from robot import ElasticCoupling, PowerLawSpring
+from hzdwalk.hzd import GaitEvaluator, ModelSettings
+from hzdwalk.optim.exceptions import ConfigError, UnreachableSpeedError
+from hzdwalk.optim.gait_optimizer import OptimizerOptions, optimize_gait
+from hzdwalk.optim.gait_problem import GaitProblem
+from hzdwalk.optim.initial_guess import initial_guess
+from hzdwalk.robot import ElasticCoupling, PowerLawSpring
 
 
 @pytest.fixture(scope="module")

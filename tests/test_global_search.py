@@ -7,15 +7,15 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from hzd import GaitEvaluator, ModelSettings
-from optim.gait_optimizer import OptimizerOptions, optimize_gait
-from optim.gait_problem import GaitProblem
-from optim.global_search import GlobalSearchOptions, space_filling_starts
-from optim.inner_solve import InnerTask, solve_inner
-from optim.run_settings import RunSettings
-from optim.spring_optimizer import optimize_springs
-from optim.spring_topologies import get_topology
-from robot import ElasticCoupling, PowerLawSpring
+from hzdwalk.hzd import GaitEvaluator, ModelSettings
+from hzdwalk.optim.gait_optimizer import OptimizerOptions, optimize_gait
+from hzdwalk.optim.gait_problem import GaitProblem
+from hzdwalk.optim.global_search import GlobalSearchOptions, space_filling_starts
+from hzdwalk.optim.inner_solve import InnerTask, solve_inner
+from hzdwalk.optim.run_settings import RunSettings
+from hzdwalk.optim.spring_optimizer import optimize_springs
+from hzdwalk.optim.spring_topologies import get_topology
+from hzdwalk.robot import ElasticCoupling, PowerLawSpring
 
 FAST = RunSettings(n_theta=101, optimizer=OptimizerOptions(max_iterations=120))
 SPEEDS = (0.8, 1.2, 1.6)

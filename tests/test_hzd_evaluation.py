@@ -8,7 +8,7 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from hzd import (
+from hzdwalk.hzd import (
     BezierBasis,
     GaitEvaluator,
     InvalidGaitError,
@@ -17,8 +17,8 @@ from hzd import (
     invariance_residual,
     symmetric_gait,
 )
-from hzd.quadrature import cumulative_trapezoid, positive_part_integral
-from robot import ElasticCoupling, PowerLawSpring
+from hzdwalk.hzd.quadrature import cumulative_trapezoid, positive_part_integral
+from hzdwalk.robot import ElasticCoupling, PowerLawSpring
 
 
 def test_bezier_derivatives_match_finite_differences(rng):

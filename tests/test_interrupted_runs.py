@@ -40,7 +40,7 @@ def _command(tmp_path: Path, out: Path, workers: int = 1) -> list[str]:
     config = tmp_path / f"run_{workers}.toml"
     config.write_text(CONFIG.format(workers=workers))
     run = ["--config", str(config), "--out", str(out), "--no-verify", "--resume"]
-    return [sys.executable, "-m", "biped", "springs", *run]
+    return [sys.executable, "-m", "hzdwalk.biped", "springs", *run]
 
 
 def _foreground_signals() -> None:

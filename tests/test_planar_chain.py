@@ -6,8 +6,8 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from robot import bundled_urdf_path, load_biped
-from robot.planar_chain import PlanarChain
+from hzdwalk.robot import bundled_urdf_path, load_biped
+from hzdwalk.robot.planar_chain import PlanarChain
 
 
 def _states(rng, count=25):

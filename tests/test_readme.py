@@ -48,8 +48,8 @@ def test_results_study_tables_are_recomputed_from_the_committed_reports(name):
     """Each study table in docs/results.md, regenerated from its committed report."""
     import json
 
-    from optim.run_settings import PAPER_SPEEDS
-    from optim.studies import STUDIES, format_study
+    from hzdwalk.optim.run_settings import PAPER_SPEEDS
+    from hzdwalk.optim.studies import STUDIES, format_study
 
     report = json.loads(
         (README.parent / "results" / "studies" / name / f"{name}.json").read_text()

@@ -4,7 +4,7 @@ from __future__ import annotations
 
 import pytest
 
-from robot import (
+from hzdwalk.robot import (
     BipedDescription,
     InvalidParameterError,
     MissingFrameError,
@@ -14,7 +14,7 @@ from robot import (
     bundled_urdf_path,
     load_biped,
 )
-from robot.catalog import example_robot_data_urdf
+from hzdwalk.robot.catalog import example_robot_data_urdf
 
 BAUER = bundled_urdf_path("bauer2015").read_text()
 
@@ -116,7 +116,7 @@ def test_robot_descriptions_entries_by_name(tmp_path, monkeypatch):
     import sys
     import types
 
-    from robot.catalog import resolve_urdf
+    from hzdwalk.robot.catalog import resolve_urdf
 
     urdf = tmp_path / "walker.urdf"
     urdf.write_text(BAUER)

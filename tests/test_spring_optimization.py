@@ -8,17 +8,17 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from biped.cli import main
-from optim.checkpoint import Checkpoint
-from optim.exceptions import CheckpointError, ConfigError
-from optim.executors import make_executor
-from optim.gait_optimizer import OptimizerOptions
-from optim.pattern_search import pattern_search
-from optim.run_config import config_from_mapping, load_config
-from optim.run_settings import RunSettings
-from optim.spring_optimizer import SpeedGrid, mean_cost, optimize_springs
-from optim.spring_topologies import TOPOLOGIES, embed, get_topology
-from optim.table3 import nested_start
+from hzdwalk.biped.cli import main
+from hzdwalk.optim.checkpoint import Checkpoint
+from hzdwalk.optim.exceptions import CheckpointError, ConfigError
+from hzdwalk.optim.executors import make_executor
+from hzdwalk.optim.gait_optimizer import OptimizerOptions
+from hzdwalk.optim.pattern_search import pattern_search
+from hzdwalk.optim.run_config import config_from_mapping, load_config
+from hzdwalk.optim.run_settings import RunSettings
+from hzdwalk.optim.spring_optimizer import SpeedGrid, mean_cost, optimize_springs
+from hzdwalk.optim.spring_topologies import TOPOLOGIES, embed, get_topology
+from hzdwalk.optim.table3 import nested_start
 
 FAST = RunSettings(n_theta=101, optimizer=OptimizerOptions(max_iterations=80))
 SPEEDS = (0.8, 1.2)

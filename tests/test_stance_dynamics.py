@@ -7,7 +7,7 @@ from conftest import random_states
 from numpy.testing import assert_allclose
 from scipy.integrate import solve_ivp
 
-from robot import ElasticCoupling, PowerLawSpring
+from hzdwalk.robot import ElasticCoupling, PowerLawSpring
 
 
 def test_mass_matrix_and_bias_match_closed_form(biped, closed_form, rng):

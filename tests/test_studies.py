@@ -6,9 +6,9 @@ import json
 
 import pytest
 
-from biped.cli import main
-from optim.exceptions import ConfigError
-from optim.studies import STUDIES, get_study
+from hzdwalk.biped.cli import main
+from hzdwalk.optim.exceptions import ConfigError
+from hzdwalk.optim.studies import STUDIES, get_study
 
 
 @pytest.mark.parametrize("name", [*STUDIES, "stability", "energy"])

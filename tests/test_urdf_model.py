@@ -10,7 +10,7 @@ import pinocchio as pin
 import pytest
 from numpy.testing import assert_allclose
 
-from robot import BipedParameters, bundled_urdf_path, load_biped, write_urdf
+from hzdwalk.robot import BipedParameters, bundled_urdf_path, load_biped, write_urdf
 
 
 def test_model_structure(biped):
@@ -117,14 +117,14 @@ def test_scaled_leg_parameters(tmp_path):
     "field,value", [("leg_mass", -1.0), ("trunk_inertia", float("nan")), ("leg_com", 1.0)]
 )
 def test_invalid_parameters_raise(field, value):
-    from robot import InvalidParameterError
+    from hzdwalk.robot import InvalidParameterError
 
     with pytest.raises(InvalidParameterError, match=field):
         BipedParameters(**{field: value})
 
 
 def test_example_robot_data_names_come_from_the_installed_files():
-    from robot.catalog import example_robot_data_dir, example_robot_data_robots
+    from hzdwalk.robot.catalog import example_robot_data_dir, example_robot_data_robots
 
     root = example_robot_data_dir()
     robots = example_robot_data_robots()

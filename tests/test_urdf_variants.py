@@ -10,10 +10,10 @@ from pathlib import Path
 import numpy as np
 import pytest
 
-from hzd import GaitCase, GaitEvaluator, ModelSettings
-from hzd.gait_parameters import impact_invariant
-from optim.initial_guess import initial_guess
-from robot import bundled_urdf_path, load_biped
+from hzdwalk.hzd import GaitCase, GaitEvaluator, ModelSettings
+from hzdwalk.hzd.gait_parameters import impact_invariant
+from hzdwalk.optim.initial_guess import initial_guess
+from hzdwalk.robot import bundled_urdf_path, load_biped
 
 ROOT = Path(__file__).resolve().parents[1]
 GAIT = ROOT / "results" / "table3" / "lin-ll" / "gaits" / "lin-ll_v1.00.json"

@@ -18,9 +18,9 @@ from gait_checks import assert_gaits_verified
 from hypothesis import HealthCheck, event, given, settings
 from hypothesis import strategies as st
 
-from biped.cli import main
-from hzd import GaitCase, GaitEvaluator, InvalidGaitError, ModelSettings, symmetric_gait
-from hzd.gait_parameters import impact_invariant
+from hzdwalk.biped.cli import main
+from hzdwalk.hzd import GaitCase, GaitEvaluator, InvalidGaitError, ModelSettings, symmetric_gait
+from hzdwalk.hzd.gait_parameters import impact_invariant
 
 N_THETA = 101
 

@@ -9,9 +9,9 @@ import subprocess
 import numpy as np
 import pytest
 
-from hzd import GaitCase, ModelSettings, symmetric_gait
-from viz import orbit_playback
-from viz.playback import read_meta
+from hzdwalk.hzd import GaitCase, ModelSettings, symmetric_gait
+from hzdwalk.viz import orbit_playback
+from hzdwalk.viz.playback import read_meta
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
 

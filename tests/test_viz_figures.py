@@ -9,12 +9,12 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from hzd import write_json_atomic
-from optim.gait_optimizer import OptimizerOptions
-from optim.run_settings import RunSettings
-from optim.spring_optimizer import optimize_springs
-from optim.spring_topologies import get_topology
-from viz.figures import (
+from hzdwalk.hzd import write_json_atomic
+from hzdwalk.optim.gait_optimizer import OptimizerOptions
+from hzdwalk.optim.run_settings import RunSettings
+from hzdwalk.optim.spring_optimizer import optimize_springs
+from hzdwalk.optim.spring_topologies import get_topology
+from hzdwalk.viz.figures import (
     FIGURES,
     _line_figure,
     _series,

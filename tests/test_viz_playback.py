@@ -6,9 +6,9 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from biped.cli import main
-from hzd import GaitCase, ModelSettings, symmetric_gait
-from viz import orbit_playback, read_commands, read_meta, show_html
+from hzdwalk.biped.cli import main
+from hzdwalk.hzd import GaitCase, ModelSettings, symmetric_gait
+from hzdwalk.viz import orbit_playback, read_commands, read_meta, show_html
 
 
 @pytest.fixture(scope="module")

@@ -1,8 +1,8 @@
 """Visualization layer: standalone meshcat HTML of robots and gaits. Reads results only."""
 
-from viz.gait_playback import orbit_playback, simulation_playback
-from viz.playback import read_commands, read_meta, show_html
-from viz.robot_scene import RobotScene
+from hzdwalk.viz.gait_playback import orbit_playback, simulation_playback
+from hzdwalk.viz.playback import read_commands, read_meta, show_html
+from hzdwalk.viz.robot_scene import RobotScene
 
 __all__ = [
     "RobotScene",

@@ -16,8 +16,8 @@ from typing import Any
 import numpy as np
 import pinocchio as pin
 
-from hzd import write_text_atomic
-from hzd.pendulum_impact import pendulum_impact_loss
+from hzdwalk.hzd import write_text_atomic
+from hzdwalk.hzd.pendulum_impact import pendulum_impact_loss
 
 LABELS = {"none": "w/o spring", "lin-ll": "lin. l_l spring"}
 
@@ -88,8 +88,8 @@ def _line_figure(
 
 def _case(data: dict[str, Any], gait: dict[str, Any]):
     """The gait of one speed of a springs result, with its robot and springs."""
-    from optim.inner_solve import InnerResult
-    from optim.run_settings import RunSettings
+    from hzdwalk.optim.inner_solve import InnerResult
+    from hzdwalk.optim.run_settings import RunSettings
 
     settings = RunSettings.from_dict(data.get("settings", {}).get("settings", {}))
     return InnerResult.from_dict(gait).gait_case(settings, data["topology"])

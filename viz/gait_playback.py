@@ -6,9 +6,9 @@ from pathlib import Path
 
 import numpy as np
 
-from hzd import GaitCase, GaitEvaluation, SimulationResult
-from viz.playback import animation_html
-from viz.robot_scene import RobotScene
+from hzdwalk.hzd import GaitCase, GaitEvaluation, SimulationResult
+from hzdwalk.viz.playback import animation_html
+from hzdwalk.viz.robot_scene import RobotScene
 
 
 def _full(case: GaitCase, q: np.ndarray, swapped: bool, stance_x: float) -> np.ndarray:

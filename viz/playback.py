@@ -16,8 +16,8 @@ from typing import Any
 
 import numpy as np
 
-from hzd import write_text_atomic
-from viz.robot_scene import RobotScene
+from hzdwalk.hzd import write_text_atomic
+from hzdwalk.viz.robot_scene import RobotScene
 
 META_ID = "hzdwalk-playback"
 #: Trace colours (hip, feet, ...): saturated, distinct, visible on the light ground, and
@@ -176,7 +176,7 @@ def _configuration(scene: RobotScene, q: np.ndarray) -> np.ndarray:
     Raises:
         InvalidParameterError: Wrong length or non-finite entries.
     """
-    from robot import InvalidParameterError
+    from hzdwalk.robot import InvalidParameterError
 
     q = np.asarray(q, dtype=float).reshape(-1)
     model = scene.model

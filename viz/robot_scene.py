@@ -13,9 +13,9 @@ from pathlib import Path
 import numpy as np
 import pinocchio as pin
 
-from robot.catalog import example_robot_data_dir, resolve_urdf
-from robot.exceptions import UrdfParseError
-from robot.planar_biped import read_urdf
+from hzdwalk.robot.catalog import example_robot_data_dir, resolve_urdf
+from hzdwalk.robot.exceptions import UrdfParseError
+from hzdwalk.robot.planar_biped import read_urdf
 
 
 def _meshcat():

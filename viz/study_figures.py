@@ -5,7 +5,7 @@ from __future__ import annotations
 from pathlib import Path
 from typing import Any
 
-from viz.figures import FIGURES, new_figure
+from hzdwalk.viz.figures import FIGURES, new_figure
 
 
 def study_figures(report: dict[str, Any], folder: str | Path) -> list[Path]:
