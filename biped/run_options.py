@@ -4,12 +4,11 @@ flags, and the run configuration they give (a TOML file overridden by the flags)
 from __future__ import annotations
 
 import argparse
-from dataclasses import fields
 from typing import Any
 
 from hzdwalk.hzd.gait_evaluator import MU0_BAUER2015
 from hzdwalk.hzd.gait_program import DERIVATIVES
-from hzdwalk.optim.run_config import RunConfig, config_from_mapping, load_config
+from hzdwalk.optim.run_config import CONFIG_KEYS, RunConfig, config_from_mapping, load_config
 from hzdwalk.optim.spring_optimizer import SEARCHES
 from hzdwalk.optim.spring_topologies import TRUNK_LEG_SIDES
 from hzdwalk.robot import C_STAT_BAUER2015
@@ -24,7 +23,7 @@ def args_beta(args: argparse.Namespace) -> list[str]:
 #: TOML only: ``beta`` (``--beta NAME=VALUE``), ``resume`` (a switch), ``optimizer`` (its
 #: own flags below) and ``degree``.
 CONFIG_ONLY = ("beta", "resume", "optimizer", "degree")
-FLAG_KEYS = tuple(f.name for f in fields(RunConfig) if f.name not in CONFIG_ONLY)
+FLAG_KEYS = tuple(key for key in CONFIG_KEYS if key not in CONFIG_ONLY)
 
 
 def config_from_args(args: argparse.Namespace, **fixed: Any) -> RunConfig:

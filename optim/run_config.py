@@ -28,30 +28,34 @@ from typing import Any
 
 import numpy as np
 
-from hzdwalk.hzd.gait_evaluator import MU0_BAUER2015
-from hzdwalk.hzd.limits import MAX_DEGREE, MAX_N_THETA
 from hzdwalk.optim.config_types import check_flag, check_integer, check_number, check_text
 from hzdwalk.optim.exceptions import ConfigError
 from hzdwalk.optim.gait_optimizer import OptimizerOptions
 from hzdwalk.optim.run_settings import PAPER_SPEEDS, RunSettings, validate_speeds
 from hzdwalk.optim.spring_optimizer import SEARCHES
-from hzdwalk.optim.spring_topologies import TRUNK_LEG_SIDES, get_topology
-from hzdwalk.robot import C_STAT_BAUER2015
+from hzdwalk.optim.spring_topologies import get_topology
 
 _OPTIMIZER_KEYS = {f.name for f in fields(OptimizerOptions)}
+
+
+#: Keys of the inner solves' settings (:class:`RunSettings`): flat in the TOML and on the
+#: command line, held once in :attr:`RunConfig.inner` (validated there, nowhere else).
+SETTINGS_KEYS = tuple(f.name for f in fields(RunSettings))
 
 
 @dataclass(frozen=True)
 class RunConfig:
     """A scripted optimization run (one speed, a spring topology, or Table 3).
 
+    The physics, grid and optimizer of the inner solves are one :class:`RunSettings`
+    (``inner``); its fields are read here by their own names (``config.robot``, ...) and
+    written flat in a TOML file (``robot = ...``, ``[optimizer]``).
+
     Attributes:
-        robot: Bundled robot name or URDF path.
         topology: Spring topology name (Table 3 row).
         beta: Spring parameters by name (start of the search, or fixed for ``optimize``).
         speed: Single target speed for ``optimize`` [m/s].
         speeds: Speeds of the mean c_T [m/s].
-        mu0, c_stat, damping, n_theta, degree: Physics and grid, see :class:`RunSettings`.
         tol_mesh: Pattern-search TolMesh (scaled parameters).
         mesh: Initial pattern-search mesh (scaled parameters).
         speed_continuation: Improve the gaits of the start and the best beta by
@@ -61,23 +65,15 @@ class RunConfig:
         scheduler: Dask scheduler address, or None for local.
         out: Output path (file for ``optimize``, folder otherwise).
         resume: Continue from the checkpoint in ``out``.
-        optimizer: Single-speed optimizer options.
-        trunk_leg_sides: Reading of the one-sided trunk-leg parameters, see
-            :class:`RunSettings`.
         search: Outer search over the springs, ``"global"`` or ``"pattern"``
             (:func:`optim.spring_optimizer.optimize_springs`).
+        inner: Robot, physics, grid and optimizer of the inner solves.
     """
 
-    robot: str = "bauer2015"
     topology: str = "none"
     beta: dict[str, float] = field(default_factory=dict)
     speed: float | None = None
     speeds: tuple[float, ...] = PAPER_SPEEDS
-    mu0: float = MU0_BAUER2015
-    c_stat: float = C_STAT_BAUER2015
-    damping: float = 0.0
-    n_theta: int = 401
-    degree: int = 11
     tol_mesh: float = 1e-5
     mesh: float = 0.25
     speed_continuation: bool = True
@@ -86,12 +82,11 @@ class RunConfig:
     scheduler: str | None = None
     out: str | None = None
     resume: bool = False
-    optimizer: OptimizerOptions = field(default_factory=OptimizerOptions)
-    trunk_leg_sides: str = TRUNK_LEG_SIDES[0]
     search: str = "global"
+    inner: RunSettings = field(default_factory=RunSettings)
 
     def __post_init__(self) -> None:
-        for name in ("robot", "topology", "search", "trunk_leg_sides"):
+        for name in ("topology", "search"):
             check_text(name, getattr(self, name))
         for name in ("scheduler", "out"):
             check_text(name, getattr(self, name), optional=True)
@@ -99,12 +94,8 @@ class RunConfig:
             check_flag(name, getattr(self, name))
         check_integer("max_polls", self.max_polls, 1)
         check_integer("workers", self.workers, 1, optional=True)
-        check_integer("n_theta", self.n_theta, 11, high=MAX_N_THETA)
-        check_integer("degree", self.degree, 3, high=MAX_DEGREE)
-        for name in ("mu0", "tol_mesh", "mesh"):
+        for name in ("tol_mesh", "mesh"):
             check_number(name, getattr(self, name), 0.0, strict=True)
-        for name in ("c_stat", "damping"):
-            check_number(name, getattr(self, name), 0.0)
         if self.speed is not None:
             check_number("speed", self.speed, 0.0, strict=True)
         topology = get_topology(self.topology)
@@ -133,32 +124,24 @@ class RunConfig:
         object.__setattr__(self, "speeds", validate_speeds(self.speeds))
         if self.speed is not None:
             validate_speeds([self.speed])
-        if not (
-            isinstance(self.tol_mesh, (int, float))
-            and math.isfinite(self.tol_mesh)
-            and self.tol_mesh > 0
-        ):
-            raise ConfigError("tol_mesh", self.tol_mesh, "a finite number > 0")
         if not (0 < self.mesh <= 1):
             raise ConfigError("mesh", self.mesh, "a number in (0, 1] (scaled parameters)")
-        if not isinstance(self.speed_continuation, bool):
-            raise ConfigError("speed_continuation", self.speed_continuation, "true or false")
-        if self.workers is not None and (not isinstance(self.workers, int) or self.workers < 1):
-            raise ConfigError("workers", self.workers, "an integer >= 1")
-        self.settings()  # validates the physics
+
+    # the inner settings by their flat names (read only; change them with config_from_mapping)
+    robot = property(lambda self: self.inner.robot, doc="Bundled robot name or URDF path.")
+    mu0 = property(lambda self: self.inner.mu0, doc="Coefficient of static friction [-].")
+    c_stat = property(lambda self: self.inner.c_stat, doc="Static power [W/(N m)^2].")
+    damping = property(lambda self: self.inner.damping, doc="Joint damping [N m s/rad].")
+    n_theta = property(lambda self: self.inner.n_theta, doc="Quadrature samples.")
+    degree = property(lambda self: self.inner.degree, doc="Bezier degree n_alpha.")
+    optimizer = property(lambda self: self.inner.optimizer, doc="Single-speed optimizer options.")
+    trunk_leg_sides = property(
+        lambda self: self.inner.trunk_leg_sides, doc="Reading of the one-sided t_l parameters."
+    )
 
     def settings(self) -> RunSettings:
-        """The picklable settings of the inner solves."""
-        return RunSettings(
-            self.robot,
-            self.damping,
-            self.c_stat,
-            self.mu0,
-            self.n_theta,
-            self.degree,
-            self.optimizer,
-            self.trunk_leg_sides,
-        )
+        """The picklable settings of the inner solves (:attr:`inner`)."""
+        return self.inner
 
     def beta_vector(self) -> np.ndarray:
         """Starting beta: given values, generic defaults for the rest."""
@@ -168,21 +151,27 @@ class RunConfig:
         return np.array([start[p] for p in topology.parameters])
 
 
-def _known_keys() -> set[str]:
-    return {f.name for f in fields(RunConfig)}
+#: Every key of a run configuration (TOML and ``config_from_mapping``).
+CONFIG_KEYS = tuple(f.name for f in fields(RunConfig) if f.name != "inner") + SETTINGS_KEYS
 
 
 def config_from_mapping(data: dict[str, Any], base: RunConfig | None = None) -> RunConfig:
-    """Build a config from a mapping (parsed TOML or CLI options); unknown keys are errors."""
-    known = _known_keys()
-    values: dict[str, Any] = {}
+    """Build a config from a mapping (parsed TOML or CLI options); unknown keys are errors.
+
+    Args:
+        data: Flat keys of :data:`CONFIG_KEYS`; ``optimizer`` and ``beta`` are tables.
+        base: The config the keys override (the defaults when None).
+    """
+    base = base or RunConfig()
+    known = set(CONFIG_KEYS)
+    run: dict[str, Any] = {}
+    inner: dict[str, Any] = {}
     for key, value in data.items():
         if key not in known:
             raise ConfigError(key, value, "not a configuration key", known)
-        values[key] = value
-    optimizer = base.optimizer if base else OptimizerOptions()
-    if "optimizer" in values:
-        table = values.pop("optimizer")
+        (inner if key in SETTINGS_KEYS else run)[key] = value
+    if "optimizer" in inner:
+        table = inner.pop("optimizer")
         if not isinstance(table, dict):
             raise ConfigError("optimizer", table, "a table of optimizer options")
         for key in table:
@@ -191,15 +180,15 @@ def config_from_mapping(data: dict[str, Any], base: RunConfig | None = None) -> 
                     f"optimizer.{key}", table[key], "not an optimizer option", _OPTIMIZER_KEYS
                 )
         try:
-            optimizer = replace(optimizer, **table)
+            inner["optimizer"] = replace(base.optimizer, **table)
         except TypeError as error:
             raise ConfigError("optimizer", table, str(error)) from None
-    if "beta" in values and not isinstance(values["beta"], dict):
-        raise ConfigError("beta", values["beta"], "a table of spring parameters by name")
-    if "speeds" in values:
-        values["speeds"] = validate_speeds(values["speeds"])
+    if "beta" in run and not isinstance(run["beta"], dict):
+        raise ConfigError("beta", run["beta"], "a table of spring parameters by name")
+    if "speeds" in run:
+        run["speeds"] = validate_speeds(run["speeds"])
     try:
-        return replace(base or RunConfig(), optimizer=optimizer, **values)
+        return replace(base, inner=replace(base.inner, **inner), **run)
     except TypeError as error:
         raise ConfigError("config", data, str(error)) from None
 

@@ -265,11 +265,10 @@ def tiny(base: RunConfig) -> RunConfig:
     return replace(
         base,
         speeds=(0.8, 1.2),
-        n_theta=101,
         tol_mesh=0.1,
         mesh=0.1,
-        optimizer=optimizer,
         search="pattern",
+        inner=replace(base.inner, n_theta=101, optimizer=optimizer),
     )
 
 

@@ -103,12 +103,12 @@ def test_run_flags_and_config_keys_are_one_set():
     from hzdwalk.biped.cli import build_parser
     from hzdwalk.biped.run_options import CONFIG_ONLY, FLAG_KEYS
     from hzdwalk.optim.gait_optimizer import OptimizerOptions
-    from hzdwalk.optim.run_config import RunConfig
+    from hzdwalk.optim.run_config import CONFIG_KEYS
 
     parser = build_parser()
     commands = parser._subparsers._group_actions[0].choices  # type: ignore[union-attr]
     springs = {a.dest for a in commands["springs"]._actions}
-    keys = {f.name for f in fields(RunConfig)}
+    keys = set(CONFIG_KEYS)
     assert set(FLAG_KEYS) | set(CONFIG_ONLY) == keys
     assert set(FLAG_KEYS) - {"speed"} <= springs, set(FLAG_KEYS) - springs  # speed: optimize
     optimizer = {f.name for f in fields(OptimizerOptions)}
