@@ -51,12 +51,18 @@ def test_worker_killed_mid_sweep(tmp_path):
         pids = client.run(os.getpid)
         killed: list[int] = []
 
+        done = [0]
+
         def kill_one_worker(line: str) -> None:
-            if "solve 3 done" in line and not killed:
+            if " done " not in line:
+                return
+            done[0] += 1
+            if done[0] >= 3 and not killed:  # from the third finished solve on, the first
+                # moment a solve is in flight (on a loaded machine the queue may be empty)
                 busy = [addr for addr, keys in client.processing().items() if keys]
-                assert busy, "no solve in flight to lose"
-                os.kill(pids[busy[0]], signal.SIGKILL)  # a worker in the middle of a solve
-                killed.append(pids[busy[0]])
+                if busy:
+                    os.kill(pids[busy[0]], signal.SIGKILL)  # a worker in mid-solve
+                    killed.append(pids[busy[0]])
 
         result = optimize_springs(
             topology,
