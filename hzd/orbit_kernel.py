@@ -9,6 +9,10 @@ derivative of the branch taken, i.e. the almost-everywhere derivative). With T =
 the plain evaluation. The seeds say what the derivatives are taken with respect to: the
 free gait parameters, or the spring parameters and the damping.
 
+Compiled once per machine into numba's cache beside this file; the cache is keyed by this
+file's modification time, so an upgrade that moves the module (``hzd`` became
+``hzdwalk.hzd``) must touch this file to retire entries that name the old module.
+
 The result is checked against the numpy program (and so against Pinocchio, through
 :class:`robot.planar_chain.PlanarChain`) when a :class:`hzd.gait_program.GaitProgram` is
 built, and in the tests against central differences.
