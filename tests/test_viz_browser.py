@@ -14,6 +14,10 @@ from hzdwalk.viz import orbit_playback
 from hzdwalk.viz.playback import read_meta
 
 CHROMIUM = shutil.which("chromium") or shutil.which("chromium-browser")
+NEEDS_CHROMIUM = pytest.mark.skipif(
+    CHROMIUM is None and not os.environ.get("CI"),
+    reason="chromium not installed (make test installs it)",
+)
 
 
 @pytest.mark.skipif(
@@ -55,10 +59,7 @@ def _legs(pixels: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     return np.nonzero(orange | blue_leg)
 
 
-@pytest.mark.skipif(
-    CHROMIUM is None and not os.environ.get("CI"),
-    reason="chromium not installed (make test installs it)",
-)
+@NEEDS_CHROMIUM
 def test_the_camera_frames_the_robot_at_the_first_and_the_last_frame(tmp_path, biped):
     """A side view that follows the walk: the robot's legs are a sensible part of the canvas,
     near its middle, on the first and the last frame of an eight-step walk."""
@@ -77,34 +78,12 @@ def test_the_camera_frames_the_robot_at_the_first_and_the_last_frame(tmp_path, b
         assert 0.3 < rows.mean() / height < 0.8, f"{label} frame: legs at y {rows.mean():.0f}"
 
 
+@NEEDS_CHROMIUM
 def test_screenshot_shows_the_robot(tmp_path, biped):
     assert CHROMIUM is not None, "the set-up (make test) installs Debian's chromium"
-    import matplotlib.image as image
-
     case = GaitCase("bauer2015", biped, symmetric_gait(biped, 0.2, -0.1), ModelSettings())
     html = orbit_playback(case, case.evaluate(), steps=2, html=tmp_path / "gait.html")
-    png = tmp_path / "shot.png"
-    command = [
-        CHROMIUM,
-        "--headless",
-        "--no-sandbox",
-        "--disable-gpu",
-        "--use-gl=swiftshader",
-        "--enable-unsafe-swiftshader",
-        "--disable-quic",
-        "--no-first-run",
-        "--disable-background-networking",
-        "--disable-component-update",
-        "--disable-sync",
-        f"--user-data-dir={tmp_path / 'profile'}",
-        "--window-size=900,600",
-        "--virtual-time-budget=2000",
-        f"--screenshot={png}",
-        html.as_uri(),
-    ]
-    subprocess.run(command, capture_output=True, timeout=120, check=False)
-    assert png.is_file(), "chromium wrote no screenshot"
-    pixels = image.imread(png)[..., :3]
+    pixels = _screenshot(html.as_uri(), tmp_path / "shot.png", tmp_path / "profile")
     red, green, blue = pixels[..., 0], pixels[..., 1], pixels[..., 2]
     orange = (red > 0.7) & (green > 0.3) & (green < 0.7) & (blue < 0.35)  # leg 2's material
     rows, cols = np.nonzero(orange)
