@@ -7,10 +7,8 @@ import json
 from pathlib import Path
 
 from hzdwalk.biped.run_options import add_model_options, add_run_options, config_from_args
-from hzdwalk.hzd import GaitCase
-from hzdwalk.hzd.gait_file import check_output_path, failed_result_path
-from hzdwalk.hzd.gait_verification import VERIFICATION_STEPS, checks_passed
-from hzdwalk.optim.gait_optimizer import optimize_gait
+from hzdwalk.hzd.gait_file import check_output_path
+from hzdwalk.optim.gait_run import gait_run
 from hzdwalk.optim.run_lock import run_lock
 from hzdwalk.optim.spring_run import spring_run
 from hzdwalk.optim.spring_topologies import TOPOLOGIES, get_topology
@@ -20,35 +18,15 @@ from hzdwalk.optim.table3 import reproduce_table3
 def run_optimize(args: argparse.Namespace) -> int:
     """One speed: optimize, verify, write the gait file."""
     config = config_from_args(args)
-    if config.speed is None:
-        from hzdwalk.optim.exceptions import ConfigError
-
-        raise ConfigError("speed", None, "give --speed V [m/s] (or speed = V in the config)")
-    out = check_output_path(config.out or args.out or "gait.json")
-    topology = get_topology(config.topology)
-    beta = config.beta_vector()
-    defaulted = [p for p in topology.parameters if p not in config.beta]
-    if defaulted:  # say which spring values the user did not choose
-        values = ", ".join(f"{p} = {v:g}" for p, v in zip(topology.parameters, beta, strict=True))
-        print(f"{topology.name}: {values} ({', '.join(defaulted)} by default; set with --beta)")
-    settings = config.settings()
-    couplings = topology.couplings(beta, settings.trunk_leg_sides)
-    evaluator = settings.evaluator(couplings)
-    result = optimize_gait(evaluator, config.speed, None, config.optimizer)
-    biped = evaluator.biped
-    case = GaitCase(
-        config.robot, biped, result.params, evaluator.settings, config.speed, config.n_theta
-    )
-    checks = case.verification(0 if args.no_verify else VERIFICATION_STEPS)
-    checks["optimizer"] = result.summary()
-    good = result.success and checks_passed(checks)
-    if not good:  # never replaces a result: it goes beside it
-        out = failed_result_path(out)
-    case.save(out, checks)
+    run = gait_run(config, config.out or args.out or "gait.json", args.no_verify)
+    if run.defaulted:  # say which spring values the user did not choose
+        values = ", ".join(f"{p} = {v:g}" for p, v in run.beta.items())
+        print(f"{config.topology}: {values} ({', '.join(run.defaulted)} by default; --beta)")
+    result, checks = run.result, run.checks
     verdict = "verified feasible" if result.success else "NOT feasible: " + result.message
     print(
         f"speed {config.speed:g} m/s: c_T = {result.cost_of_transport:.5f}, {verdict}; "
-        f"{result.iterations} iterations, {result.wall_time:.2f} s -> {out}"
+        f"{result.iterations} iterations, {result.wall_time:.2f} s -> {run.path}"
     )
     sim = checks["simulation"]
     if not sim.get("skipped"):
@@ -58,7 +36,7 @@ def run_optimize(args: argparse.Namespace) -> int:
             f"{sim['relative_error_step_time']:.1e}, "
             f"L1- error {sim['relative_error_L1_minus']:.1e}"
         )
-    return 0 if good else 1
+    return 0 if run.success else 1
 
 
 def run_springs(args: argparse.Namespace) -> int:

@@ -69,8 +69,13 @@ class ModelSettings:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "couplings", tuple(self.couplings))
-        if not (math.isfinite(self.mu0) and self.mu0 > 0):
-            raise InvalidGaitError("mu0", self.mu0, "a finite friction coefficient > 0")
+        for name, strict in (("damping", False), ("c_stat", False), ("mu0", True)):
+            value = getattr(self, name)
+            number = isinstance(value, (int, float)) and not isinstance(value, bool)
+            positive = value > 0 if number else False
+            if not (number and math.isfinite(value) and (positive or (not strict and value == 0))):
+                allowed = "a finite number > 0" if strict else "a finite number >= 0"
+                raise InvalidGaitError(name, repr(value), allowed)
 
 
 def _swing_leg_pendulum(biped: PlanarBiped) -> tuple[float, float, float]:

@@ -19,6 +19,7 @@ from hzdwalk.optim.exceptions import (
 )
 from hzdwalk.optim.executors import make_executor
 from hzdwalk.optim.gait_optimizer import GaitOptimizationResult, OptimizerOptions, optimize_gait
+from hzdwalk.optim.gait_run import GaitRun, gait_run
 from hzdwalk.optim.run_config import RunConfig, config_from_mapping, load_config
 from hzdwalk.optim.run_lock import run_lock
 from hzdwalk.optim.run_settings import PAPER_SPEEDS, RunSettings
@@ -36,6 +37,7 @@ __all__ = [
     "CheckpointError",
     "ConfigError",
     "GaitOptimizationResult",
+    "GaitRun",
     "OptimError",
     "OptimizerOptions",
     "RunConfig",
@@ -46,6 +48,7 @@ __all__ = [
     "Table3Result",
     "UnreachableSpeedError",
     "config_from_mapping",
+    "gait_run",
     "get_study",
     "get_topology",
     "load_config",

@@ -31,16 +31,16 @@ import numpy as np
 from hzdwalk.optim.config_types import check_flag, check_integer, check_number, check_text
 from hzdwalk.optim.exceptions import ConfigError
 from hzdwalk.optim.gait_optimizer import OptimizerOptions
-from hzdwalk.optim.run_settings import PAPER_SPEEDS, RunSettings, validate_speeds
+from hzdwalk.optim.run_settings import (
+    PAPER_SPEEDS,
+    SETTINGS_KEYS,
+    RunSettings,
+    validate_speeds,
+)
 from hzdwalk.optim.spring_optimizer import SEARCHES
 from hzdwalk.optim.spring_topologies import get_topology
 
 _OPTIMIZER_KEYS = {f.name for f in fields(OptimizerOptions)}
-
-
-#: Keys of the inner solves' settings (:class:`RunSettings`): flat in the TOML and on the
-#: command line, held once in :attr:`RunConfig.inner` (validated there, nowhere else).
-SETTINGS_KEYS = tuple(f.name for f in fields(RunSettings))
 
 
 @dataclass(frozen=True)
@@ -188,7 +188,7 @@ def config_from_mapping(data: dict[str, Any], base: RunConfig | None = None) -> 
     if "speeds" in run:
         run["speeds"] = validate_speeds(run["speeds"])
     try:
-        return replace(base, inner=replace(base.inner, **inner), **run)
+        return replace(base, inner=base.inner.with_values(**inner), **run)
     except TypeError as error:
         raise ConfigError("config", data, str(error)) from None
 

@@ -3,32 +3,37 @@
 from __future__ import annotations
 
 import math
-from dataclasses import asdict, dataclass, field
+from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
 from hzdwalk.hzd import GaitEvaluator, ModelSettings
-from hzdwalk.hzd.gait_evaluator import MU0_BAUER2015
 from hzdwalk.hzd.limits import MAX_DEGREE, MAX_N_THETA
-from hzdwalk.optim.config_types import check_integer, check_number, check_text
+from hzdwalk.optim.config_types import check_integer, check_text
 from hzdwalk.optim.exceptions import ConfigError
 from hzdwalk.optim.gait_optimizer import OptimizerOptions
 from hzdwalk.optim.spring_topologies import TRUNK_LEG_SIDES
-from hzdwalk.robot import C_STAT_BAUER2015, ElasticCoupling, load_biped
+from hzdwalk.robot import ElasticCoupling, load_biped
 
 #: Midpoints of the 10 subintervals of [0.3, 2.3] m/s (Sec. 3.2).
 PAPER_SPEEDS = tuple(round(0.4 + 0.2 * i, 10) for i in range(10))
 MAX_SPEED = 5.0
 
 
+#: The physics of a run, held by :class:`hzd.ModelSettings` (validated there): set flat.
+PHYSICS_KEYS = ("damping", "c_stat", "mu0")
+
+
 @dataclass(frozen=True)
 class RunSettings:
     """Everything an inner solve needs besides the springs and the speed.
 
+    The physics (damping, c_stat, mu0) is one :class:`hzd.ModelSettings` without springs
+    (``physics``), read here by its own names; :meth:`to_dict` and :meth:`with_values` use
+    the flat names of the TOML files, results and checkpoints.
+
     Attributes:
         robot: Bundled robot name or URDF path.
-        damping: Joint damping d_J [N m s/rad].
-        c_stat: Coefficient of static electric power [W/(N m)^2].
-        mu0: Coefficient of static friction [-].
+        physics: Damping d_J [N m s/rad], c_stat [W/(N m)^2] and mu0 [-].
         n_theta: Quadrature samples.
         degree: Bezier degree n_alpha.
         optimizer: Single-speed optimizer options.
@@ -37,9 +42,7 @@ class RunSettings:
     """
 
     robot: str = "bauer2015"
-    damping: float = 0.0
-    c_stat: float = C_STAT_BAUER2015
-    mu0: float = MU0_BAUER2015
+    physics: ModelSettings = field(default_factory=ModelSettings)
     n_theta: int = 401
     degree: int = 11
     optimizer: OptimizerOptions = field(default_factory=OptimizerOptions)
@@ -54,15 +57,23 @@ class RunSettings:
                 TRUNK_LEG_SIDES,
             )
         check_text("robot", self.robot)
-        for name in ("damping", "c_stat"):
-            check_number(name, getattr(self, name), 0.0)
-        check_number("mu0", self.mu0, 0.0, strict=True)
         check_integer("n_theta", self.n_theta, 11, high=MAX_N_THETA)
         check_integer("degree", self.degree, 3, high=MAX_DEGREE)
+        if self.physics.couplings:
+            raise ConfigError("physics", self.physics, "settings without springs")
+
+    damping = property(lambda self: self.physics.damping, doc="Joint damping [N m s/rad].")
+    c_stat = property(lambda self: self.physics.c_stat, doc="Static power [W/(N m)^2].")
+    mu0 = property(lambda self: self.physics.mu0, doc="Coefficient of static friction [-].")
+
+    def with_values(self, **values: Any) -> RunSettings:
+        """These settings with flat keys changed (``damping=8.0``, ``n_theta=101``, ...)."""
+        physics = {k: values.pop(k) for k in PHYSICS_KEYS if k in values}
+        return replace(self, physics=replace(self.physics, **physics), **values)
 
     def model_settings(self, couplings: tuple[ElasticCoupling, ...] = ()) -> ModelSettings:
         """The HZD settings with the given springs."""
-        return ModelSettings(couplings, self.damping, self.c_stat, self.mu0)
+        return replace(self.physics, couplings=tuple(couplings))
 
     def evaluator(self, couplings: tuple[ElasticCoupling, ...] = ()) -> GaitEvaluator:
         """A gait evaluator for these settings and springs (robot loaded once per process)."""
@@ -71,8 +82,15 @@ class RunSettings:
         )
 
     def to_dict(self) -> dict[str, Any]:
-        """JSON form (recorded in results and checkpoints)."""
-        return asdict(self)
+        """JSON form (recorded in results and checkpoints), with the flat names."""
+        return {
+            "robot": self.robot,
+            **{k: getattr(self.physics, k) for k in PHYSICS_KEYS},
+            "n_theta": self.n_theta,
+            "degree": self.degree,
+            "optimizer": asdict(self.optimizer),
+            "trunk_leg_sides": self.trunk_leg_sides,
+        }
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> RunSettings:
@@ -80,7 +98,11 @@ class RunSettings:
         values = dict(data)
         if isinstance(values.get("optimizer"), dict):
             values["optimizer"] = OptimizerOptions(**values["optimizer"])
-        return cls(**values)
+        return cls().with_values(**values)
+
+
+#: The flat keys of :meth:`RunSettings.to_dict` (TOML keys of the inner settings).
+SETTINGS_KEYS = tuple(RunSettings().to_dict())
 
 
 _BIPEDS: dict[str, Any] = {}

@@ -268,7 +268,7 @@ def tiny(base: RunConfig) -> RunConfig:
         tol_mesh=0.1,
         mesh=0.1,
         search="pattern",
-        inner=replace(base.inner, n_theta=101, optimizer=optimizer),
+        inner=base.inner.with_values(n_theta=101, optimizer=optimizer),
     )
 
 

@@ -197,7 +197,7 @@ CONFIG_CASES = [
     ("multistart a float", "[optimizer]\nmultistart = 1.5\n", "optimizer.multistart"),
     ("workers a boolean", "workers = true\n", "invalid workers = True: an integer"),
     ("resume a string", 'resume = "no"\n', "invalid resume = 'no': true or false"),
-    ("damping a boolean", "damping = true\n", "invalid damping = True: a finite number"),
+    ("damping a boolean", "damping = true\n", "invalid damping = True: allowed is a finite"),
     ("beta a boolean", 'topology = "lin-ll"\n[beta]\nk_ll = true\n', "beta.k_ll = True"),
     ("n_theta huge", "n_theta = 1000000000\n", "invalid n_theta = 1000000000: an integer in 11"),
     ("degree huge", "degree = 2000\n", "invalid degree = 2000: an integer in 3..30"),
