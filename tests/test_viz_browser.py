@@ -76,6 +76,10 @@ def test_the_camera_frames_the_robot_at_the_first_and_the_last_frame(tmp_path, b
         assert 0.15 < box_height < 0.7, f"{label} frame: legs {box_height:.2f} of the height"
         assert 0.3 < cols.mean() / width < 0.7, f"{label} frame: legs at x {cols.mean():.0f}"
         assert 0.3 < rows.mean() / height < 0.8, f"{label} frame: legs at y {rows.mean():.0f}"
+        # the caption: a light box at the top left with dark text in it
+        box = pixels[16:40, 16:400].mean(axis=2)
+        assert np.mean(box > 0.8) > 0.5, f"{label} frame: no caption box"
+        assert np.mean(box < 0.35) > 0.02, f"{label} frame: no caption text"
 
 
 @NEEDS_CHROMIUM
