@@ -72,8 +72,7 @@ class ModelSettings:
         for name, strict in (("damping", False), ("c_stat", False), ("mu0", True)):
             value = getattr(self, name)
             number = isinstance(value, (int, float)) and not isinstance(value, bool)
-            positive = value > 0 if number else False
-            if not (number and math.isfinite(value) and (positive or (not strict and value == 0))):
+            if not (number and math.isfinite(value)) or value < 0 or (strict and value == 0):
                 allowed = "a finite number > 0" if strict else "a finite number >= 0"
                 raise InvalidGaitError(name, repr(value), allowed)
 
