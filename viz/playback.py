@@ -242,17 +242,17 @@ def animation_html(
     clips: dict[Any, ma.AnimationClip] = {}
     # the camera follows the walk: each frame the scene is shifted to put the robot's
     # middle (x of its visual extent, half its height) at the look-at origin
-    extents = [scene.extent(q) for q in configurations]
-    height = max(float(high[1]) for _, high in extents)
-    follow = [((low[0] + high[0]) / 2, height / 2) for low, high in extents]
-    commands.append(_shift_command(world_shift(follow[0])))
+    placed = [scene.placements_and_extent(q) for q in configurations]
+    height = max(float(high[1]) for _, (_, high) in placed)
+    follow = [world_shift(((low[0] + high[0]) / 2, height / 2)) for _, (low, high) in placed]
+    commands.append(_shift_command(follow[0]))
     commands += camera_commands(max(CAMERA_DISTANCE, 1.3 * height))
     shift_clip = ma.AnimationClip(fps=fps)
-    for frame, point in enumerate(follow):
-        shift_clip.set_property(frame, "position", "vector3", [-point[0], 0.0, -point[1]])
+    for frame, shift in enumerate(follow):
+        shift_clip.set_property(frame, "position", "vector3", shift[:3, 3].tolist())
     clips[MeshcatPath(("meshcat",))] = shift_clip
-    for frame, q in enumerate(configurations):
-        for name, matrix in scene.placements(q).items():
+    for frame, (placements, _) in enumerate(placed):
+        for name, matrix in placements.items():
             key = MeshcatPath(("meshcat", "robot", name))
             clip = clips.setdefault(key, ma.AnimationClip(fps=fps))
             clip.set_property(frame, "position", "vector3", matrix[:3, 3].tolist())

@@ -107,13 +107,19 @@ class RobotScene:
 
     def extent(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(lowest, highest) (x, z) [m] over the model's frames and visual objects at q."""
+        return self.placements_and_extent(q)[1]
+
+    def placements_and_extent(
+        self, q: np.ndarray
+    ) -> tuple[dict[str, np.ndarray], tuple[np.ndarray, np.ndarray]]:
+        """:meth:`placements` and :meth:`extent` at q from one forward-kinematics pass."""
         placements = self.placements(q)  # runs the forward kinematics
         pin.updateFramePlacements(self.model, self.data)
         moving = [i for i, frame in enumerate(self.model.frames) if frame.parentJoint > 0]
         points = [self.data.oMf[i].translation for i in moving]  # not the fixed world's
         points += [matrix[:3, 3] for matrix in placements.values()]
         xz = np.array(points)[:, [0, 2]]
-        return xz.min(axis=0), xz.max(axis=0)
+        return placements, (xz.min(axis=0), xz.max(axis=0))
 
     def placements(self, q: np.ndarray) -> dict[str, np.ndarray]:
         """World transforms (4 x 4) of every object at configuration q."""
