@@ -64,8 +64,7 @@ def gait_run(config: RunConfig, out: str | Path, no_verify: bool = False) -> Gai
     checks = case.verification(0 if no_verify else VERIFICATION_STEPS)
     checks["optimizer"] = result.summary()
     defaulted = tuple(p for p in topology.parameters if p not in config.beta)
-    run = GaitRun(result, checks, path, defaulted, beta)
-    if not run.success:  # never replaces a result: it goes beside it
-        run = GaitRun(result, checks, failed_result_path(path), defaulted, beta)
+    good = result.success and checks_passed(checks)  # else it goes beside, never over
+    run = GaitRun(result, checks, path if good else failed_result_path(path), defaulted, beta)
     case.save(run.path, checks)
     return run
