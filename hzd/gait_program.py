@@ -112,7 +112,7 @@ def _kernel_constants(c: OrbitConstants) -> KernelArrays:
         c.masses,
         c.rotational_mass,
     )
-    tail = (c.B0, c.B1, c.B2, c.s, weights)
+    tail = (c.B0.T, c.B1.T, c.B2.T, c.s, weights)  # Bernstein matrices (n_alpha + 1, N)
     contiguous = tuple(np.ascontiguousarray(a) for a in arrays)
     return contiguous, tuple(np.ascontiguousarray(a) for a in tail)
 
@@ -161,7 +161,10 @@ def _kernel_orbit(
         float(c.mass),
         *tail,
     )
-    q, time, force, foot, velocity, L1_squared, gain, impulse, scalars = (a.T for a in out)
+    # the kernel's layout has the directions before the samples: (..., T, N) -> (T, N, ...)
+    q, force, foot, velocity = (a.transpose(1, 2, 0) for a in (out[0], out[2], out[3], out[4]))
+    time, L1_squared, gain = out[1], out[5], out[6]
+    impulse, scalars = out[7].T, out[8].T
     arrays = {
         "q": q,
         "time": time,
@@ -228,6 +231,7 @@ class GaitProgram:
         self.n_variables = constants.n_J * (constants.degree - 1) + 1
         self._kernel = _kernel_constants(constants)
         self._layouts: dict[bool, list[tuple[str, int]]] = {}
+        self._offsets: dict[float | None, dict[str, np.ndarray]] = {}
         if derivatives == "exact" and check_at is not None:
             self._check_kernel(np.asarray(check_at, dtype=float))
 
@@ -300,12 +304,14 @@ class GaitProgram:
         Every block but the speed is affine in the orbit arrays, so its derivative is the
         same function of the arrays' derivatives less its value at zero.
         """
-        zeros = ConstraintInputs(
-            **{f.name: np.zeros_like(getattr(tangents, f.name)[:1]) for f in fields(tangents)}
-        )
         c, physics = self.constants, self.physics
+        if target_speed not in self._offsets:  # the rows' constant part: their value at zero
+            zeros = ConstraintInputs(
+                **{f.name: np.zeros_like(getattr(tangents, f.name)[:1]) for f in fields(tangents)}
+            )
+            self._offsets[target_speed] = constraint_rows(np, c, physics, zeros, target_speed)
+        offset = self._offsets[target_speed]
         rows = constraint_rows(np, c, physics, tangents, target_speed)
-        offset = constraint_rows(np, c, physics, zeros, target_speed)
         step, step_time = values.step_length[0], values.time[0, -1]
         d_step, d_time = tangents.step_length, tangents.time[:, -1]
         d_speed = (d_step * step_time - step * d_time) / step_time**2
@@ -325,8 +331,8 @@ class GaitProgram:
         return ProgramValues(flat[:, 0], flat[:, 1], rows)
 
     # ------------------------------------------------------------- values
-    def values(self, X: np.ndarray, target_speed: float | None = None) -> ProgramValues:
-        """Values of candidate rows X (G, n_var)."""
+    def flat_values(self, X: np.ndarray, target_speed: float | None = None) -> np.ndarray:
+        """c_T, speed, then the rows of every block (:meth:`layout` order), shape (G, 2 + m)."""
         X = np.atleast_2d(np.asarray(X, dtype=float))
         with np.errstate(all="ignore"):
             if self.derivatives == "exact":
@@ -337,8 +343,31 @@ class GaitProgram:
                 arrays = parts[0] if len(parts) == 1 else _stacked(parts)
             else:
                 arrays = self._numpy_arrays(X)
-            flat = self._flat(arrays, target_speed)
-        return self._split(flat, target_speed)
+            return self._flat(arrays, target_speed)
+
+    def values(self, X: np.ndarray, target_speed: float | None = None) -> ProgramValues:
+        """Values of candidate rows X (G, n_var)."""
+        return self._split(self.flat_values(X, target_speed), target_speed)
+
+    def flat_jacobian(
+        self, x: np.ndarray, target_speed: float | None = None, wrt: str = "x"
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`flat_values` of one candidate, shape (2 + m,), and its derivatives,
+        shape (2 + m, n) (see :meth:`jacobian`)."""
+        if wrt not in ("x", "physics"):
+            raise InvalidGaitError("wrt", wrt, "'x' or 'physics'")
+        x = np.asarray(x, dtype=float)
+        with np.errstate(all="ignore"):
+            if self.derivatives == "exact":
+                values, tangents = _kernel_orbit(
+                    self.constants, self._kernel, self.physics, x, wrt
+                )
+                assert tangents is not None
+                flat = self._flat(values, target_speed)
+                jac = np.ascontiguousarray(self._flat_tangents(values, tangents, target_speed).T)
+            else:
+                flat, jac = self._finite_differences(x, target_speed, wrt)
+        return flat[0], jac
 
     def jacobian(
         self, x: np.ndarray, target_speed: float | None = None, wrt: str = "x"
@@ -354,24 +383,12 @@ class GaitProgram:
         Returns:
             ``(values, jacobian)``; jacobian shapes (n,), (n,), {name: (m, n)}.
         """
-        if wrt not in ("x", "physics"):
-            raise InvalidGaitError("wrt", wrt, "'x' or 'physics'")
-        x = np.asarray(x, dtype=float)
-        with np.errstate(all="ignore"):
-            if self.derivatives == "exact":
-                values, tangents = _kernel_orbit(
-                    self.constants, self._kernel, self.physics, x, wrt
-                )
-                assert tangents is not None
-                flat = self._flat(values, target_speed)
-                jac = self._flat_tangents(values, tangents, target_speed).T
-            else:
-                flat, jac = self._finite_differences(x, target_speed, wrt)
-        parts = self._split(jac.T, target_speed)
-        rows = {name: block.T for name, block in parts.rows.items()}
-        return self._split(flat, target_speed), ProgramJacobian(
-            parts.cost_of_transport, parts.speed, rows
-        )
+        flat, jac = self.flat_jacobian(x, target_speed, wrt)
+        rows, start = {}, 2
+        for name, count in self.layout(target_speed):
+            rows[name] = jac[start : start + count]
+            start += count
+        return self._split(flat[None], target_speed), ProgramJacobian(jac[0], jac[1], rows)
 
     def _finite_differences(
         self, x: np.ndarray, target_speed: float | None, wrt: str

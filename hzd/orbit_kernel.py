@@ -234,56 +234,94 @@ def _complete(
 
 
 # ------------------------------------------------------------- grid helpers
-# Grid duals have shape (..., N, T): a sample axis, then value and derivatives.
+# Grid duals have shape (..., T, N): the value (row 0) and the derivative directions
+# (rows 1..), each a contiguous row over the N samples, so that the loops over the samples
+# are innermost and vectorized. Helpers write the derivative rows before the value row, so
+# that ``out`` may be one of the inputs.
 @njit(cache=True, fastmath=FAST, error_model="numpy")
 def _g_mul(out, a, b, sign, accumulate):  # pragma: no cover - compiled
-    """out (+)= sign a b for grid duals a, b (N, T)."""
-    N, T = a.shape
+    """out (+)= sign a b for grid duals a, b (T, N)."""
+    T, N = a.shape
+    a0, b0 = a[0], b[0]
+    for k in range(1, T):
+        ak, bk, ok = a[k], b[k], out[k]
+        for i in range(N):
+            d = sign * (a0[i] * bk[i] + ak[i] * b0[i])
+            ok[i] = ok[i] + d if accumulate else d
+    o0 = out[0]
     for i in range(N):
-        a0, b0 = a[i, 0], b[i, 0]
-        v = sign * a0 * b0
-        out[i, 0] = out[i, 0] + v if accumulate else v
-        for k in range(1, T):
-            d = sign * (a0 * b[i, k] + a[i, k] * b0)
-            out[i, k] = out[i, k] + d if accumulate else d
+        v = sign * a0[i] * b0[i]
+        o0[i] = o0[i] + v if accumulate else v
 
 
 @njit(cache=True, fastmath=FAST, error_model="numpy")
-def _g_mul_point(out, a, b):  # pragma: no cover - compiled
-    """out = a b for a grid dual a (N, T) and a point dual b (T,)."""
-    N, T = a.shape
-    b0 = b[0]
+def _g_mul_point(out, a, b, accumulate):  # pragma: no cover - compiled
+    """out (+)= a b for a grid dual a (T, N) and a point dual b (T,)."""
+    T, N = a.shape
+    a0, b0 = a[0], b[0]
+    for k in range(1, T):
+        ak, bk, ok = a[k], b[k], out[k]
+        for i in range(N):
+            d = a0[i] * bk + ak[i] * b0
+            ok[i] = ok[i] + d if accumulate else d
+    o0 = out[0]
     for i in range(N):
-        a0 = a[i, 0]
-        out[i, 0] = a0 * b0
-        for k in range(1, T):
-            out[i, k] = a0 * b[k] + a[i, k] * b0
+        v = a0[i] * b0
+        o0[i] = o0[i] + v if accumulate else v
+
+
+@njit(cache=True, fastmath=FAST, error_model="numpy")
+def _g_inverse(out, a):  # pragma: no cover - compiled
+    """out = 1 / a for a grid dual a (T, N)."""
+    T, N = a.shape
+    inv = np.empty(N)
+    for i in range(N):
+        inv[i] = 1.0 / a[0, i]
+    for k in range(1, T):
+        ak, ok = a[k], out[k]
+        for i in range(N):
+            ok[i] = -ak[i] * inv[i] * inv[i]
+    out[0, :] = inv
+
+
+@njit(cache=True, fastmath=FAST, error_model="numpy")
+def _bezier_grid(alpha, B0, B1, B2, Y, Ys, Yss):  # pragma: no cover - compiled
+    """Y[j] += alpha[j] B for the transposed Bernstein matrices B0, B1, B2 (n_alpha + 1, N).
+
+    A seed direction of a free coefficient reaches only that coefficient: zero
+    coefficients are skipped (alpha_0, alpha_1 reach every direction, by the completion).
+    """
+    n_J, D, T = alpha.shape
+    N = B0.shape[1]
+    for j in range(n_J):
+        for m in range(D):
+            b0, b1, b2 = B0[m], B1[m], B2[m]
+            for k in range(T):
+                a = alpha[j, m, k]
+                if a != 0.0:
+                    y, ys, yss = Y[j, k], Ys[j, k], Yss[j, k]
+                    for i in range(N):
+                        y[i] += b0[i] * a
+                        ys[i] += b1[i] * a
+                        yss[i] += b2[i] * a
 
 
 @njit(cache=True, fastmath=FAST, error_model="numpy")
 def _g_matvec(out, M, x, accumulate):  # pragma: no cover - compiled
-    """out (r, N, T) (+)= M (r, n) x (n, N, T) for a constant matrix M."""
+    """out (r, T, N) (+)= M (r, n) x (n, T, N) for a constant matrix M (zeros skipped)."""
     r, n = M.shape
-    N, T = x.shape[1], x.shape[2]
+    size = x.shape[1] * x.shape[2]
+    flat_x, flat_out = x.reshape(n, size), out.reshape(r, size)
     for a in range(r):
-        for i in range(N):
-            for k in range(T):
-                acc = out[a, i, k] if accumulate else 0.0
-                for j in range(n):
-                    acc += M[a, j] * x[j, i, k]
-                out[a, i, k] = acc
-
-
-@njit(cache=True, fastmath=FAST, error_model="numpy")
-def _g_combine(out, weights, x):  # pragma: no cover - compiled
-    """out (N, T) = sum_j weights[j] x[j] for grid duals x (J, N, T)."""
-    N, T = out.shape
-    for i in range(N):
-        for k in range(T):
-            acc = 0.0
-            for j in range(x.shape[0]):
-                acc += weights[j] * x[j, i, k]
-            out[i, k] = acc
+        row = flat_out[a]
+        if not accumulate:
+            row[:] = 0.0
+        for j in range(n):
+            m = M[a, j]
+            if m != 0.0:
+                column = flat_x[j]
+                for t in range(size):
+                    row[t] += m * column[t]
 
 
 @njit(cache=True, error_model="numpy")
@@ -293,274 +331,280 @@ def _g_spring(phi, k_plus, k_minus, nu_plus, nu_minus, out):  # pragma: no cover
     ``|d|^nu`` has the derivative nu |d|^(nu - 1) and, in nu, |d|^nu log |d|; at d = 0
     both are taken as their limits for nu > 1 (0; nu = 1: the slope k).
     """
-    N, T = phi.shape
+    T, N = phi.shape
+    plus = np.empty(N, dtype=np.bool_)
+    power, slope, log_power = np.empty(N), np.empty(N), np.empty(N)
     for i in range(N):
-        d0 = phi[i, 0]
-        if d0 >= 0.0:
-            k_s, nu_s, sign, direction = k_plus, nu_plus, -1.0, 1.0
-        else:
-            k_s, nu_s, sign, direction = k_minus, nu_minus, 1.0, -1.0
+        d0 = phi[0, i]
+        plus[i] = d0 >= 0.0
+        nu0 = nu_plus[0] if plus[i] else nu_minus[0]
         magnitude = abs(d0)
-        k0, nu0 = k_s[0], nu_s[0]
         if magnitude > 0.0:
-            power = magnitude**nu0
-            slope = nu0 * power / magnitude
-            log_power = power * math.log(magnitude)
+            power[i] = magnitude if nu0 == 1.0 else magnitude**nu0
+            slope[i] = nu0 * power[i] / magnitude
+            log_power[i] = power[i] * math.log(magnitude) if T > 1 else 0.0
         else:
-            power = 0.0
-            slope = 1.0 if nu0 == 1.0 else 0.0
-            log_power = 0.0
-        out[i, 0] = sign * k0 * power
-        for k in range(1, T):
-            out[i, k] = sign * (
-                k_s[k] * power + k0 * (slope * direction * phi[i, k] + log_power * nu_s[k])
-            )
+            power[i] = 0.0
+            slope[i] = 1.0 if nu0 == 1.0 else 0.0
+            log_power[i] = 0.0
+    for k in range(1, T):
+        pk, ok = phi[k], out[k]
+        for i in range(N):
+            if plus[i]:  # sign -1, direction +1
+                ok[i] = -(
+                    k_plus[k] * power[i]
+                    + k_plus[0] * (slope[i] * pk[i] + log_power[i] * nu_plus[k])
+                )
+            else:  # sign +1, direction -1
+                ok[i] = k_minus[k] * power[i] + k_minus[0] * (
+                    -slope[i] * pk[i] + log_power[i] * nu_minus[k]
+                )
+    for i in range(N):
+        out[0, i] = -k_plus[0] * power[i] if plus[i] else k_minus[0] * power[i]
 
 
 @njit(cache=True, fastmath=FAST, error_model="numpy")
 def _g_cumulative(out, values, span, s):  # pragma: no cover - compiled
-    """Running trapezoid over theta = theta+ + s span of grid duals values (N, T)."""
-    N, T = values.shape
-    for k in range(T):
-        out[0, k] = 0.0
+    """Running trapezoid over theta = theta+ + s span of grid duals values (T, N)."""
+    T, N = values.shape
+    v0 = values[0]
+    for k in range(1, T):
+        vk, ok = values[k], out[k]
+        ok[0] = 0.0
+        for i in range(1, N):
+            ds = s[i] - s[i - 1]
+            ok[i] = ok[i - 1] + ds * (
+                0.5 * (v0[i] + v0[i - 1]) * span[k] + 0.5 * (vk[i] + vk[i - 1]) * span[0]
+            )
+    o0 = out[0]
+    o0[0] = 0.0
     for i in range(1, N):
-        ds = s[i] - s[i - 1]
-        m0 = 0.5 * (values[i, 0] + values[i - 1, 0])
-        out[i, 0] = out[i - 1, 0] + m0 * ds * span[0]
-        for k in range(1, T):
-            mk = 0.5 * (values[i, k] + values[i - 1, k])
-            out[i, k] = out[i - 1, k] + ds * (m0 * span[k] + mk * span[0])
+        o0[i] = o0[i - 1] + 0.5 * (v0[i] + v0[i - 1]) * (s[i] - s[i - 1]) * span[0]
+
+
+@njit(cache=True, error_model="numpy")
+def _link_masses(Dx, Dz, masses):  # pragma: no cover - compiled
+    """Mass-weighted products of the bodies' link vectors (constants of the robot).
+
+    With R(phi) the rotation in the x-z plane and E = R(pi/2), the mass matrix of the
+    link angles is ``M_uw = cos(phi_w - phi_u) A_uw + sin(phi_w - phi_u) G_uw`` with
+    ``A_uw = sum_b m_b D_bu . D_bw`` and ``G_uw = sum_b m_b D_bu^T E D_bw``; ``a_u, b_u``
+    are the mass-weighted x and z sums of the link vectors (``sum_b m_b R(phi_u) D_bu =
+    R(phi_u) (a_u, b_u)``).
+    """
+    P, U = Dx.shape
+    A, G = np.zeros((U, U)), np.zeros((U, U))
+    a, b = np.zeros(U), np.zeros(U)
+    for body in range(P - 1):
+        m = masses[body]
+        for u in range(U):
+            a[u] += m * Dx[body, u]
+            b[u] += m * Dz[body, u]
+            for w in range(U):
+                A[u, w] += m * (Dx[body, u] * Dx[body, w] + Dz[body, u] * Dz[body, w])
+                G[u, w] += m * (Dz[body, u] * Dx[body, w] - Dx[body, u] * Dz[body, w])
+    return A, G, a, b
 
 
 @njit(cache=True, fastmath=FAST, error_model="numpy")
 def _geometry(
     q, sig, sig2, rows, offsets, Dx, Dz, masses, rot, momentum_row, gravity, mass, out
 ):  # pragma: no cover - compiled
-    """Stance geometry and dynamics along the constraints, sample by sample.
+    """Stance geometry and dynamics along the constraints, in link angles.
 
-    Each sample is finished in small scratch arrays (link, point and angle duals) that stay
-    in the CPU's first-level cache; values (index 0) are scalar products, the derivative
-    directions (indices 1..) the product rule on them.
+    The bodies enter through the link-angle mass matrix ``M(phi)`` (:func:`_link_masses`)
+    and ``N = dM / d(phi_w - phi_u)``: with link angles ``phi = rows q + offsets`` and their
+    rates ``rho = rows sigma``, ``kappa = rows sigma'``, the momentum and curvature forces
+    are ``p_m = M rho``, ``p_k = M kappa + N rho^2`` and gravity ``p_g,u = g (R(phi_u)
+    (a_u, b_u))_x``; the generalized forces are ``rows^T p + rot (sigma, sigma')``. The
+    values are computed sample by sample, together with the local partial derivatives of
+    every output; the derivative directions are then these partials times the link-angle
+    tangents, direction by direction over all samples.
 
     Args:
-        q, sig, sig2: q, dq/dtheta, d2q/dtheta2 as grid duals (n, N, T).
-        out: (Ms, K, Gf (n, N, T); com_x, gain, com_rate_z (N, T); body_v, body_c, foot,
-            swing_rate (2, N, T)) written in place: M sigma, the curvature and gravity
+        q, sig, sig2: q, dq/dtheta, d2q/dtheta2 as grid duals (n, T, N).
+        out: (Ms, K, Gf (n, T, N); com_x, gain, com_rate_z (T, N); body_v, body_c, foot,
+            swing_rate (2, T, N)) written in place: M sigma, the curvature and gravity
             forces, the CoM x, (M sigma)_theta, d z_CoM / dtheta, the mass-weighted body
             velocities and curvatures, the swing-foot position and its rate.
     """
     Ms, K, Gf, com_x, gain, com_rate_z, body_v, body_c, foot, swing_rate = out
     U, n = rows.shape
-    P = Dx.shape[0]
-    B = P - 1
-    N, T = q.shape[1], q.shape[2]
-    phi, cos_, sin_ = np.empty((U, T)), np.empty((U, T)), np.empty((U, T))
-    rate, rate2, rate_sq = np.empty((U, T)), np.empty((U, T)), np.empty((U, T))
-    RDx, RDz = np.empty((P, U, T)), np.empty((P, U, T))
-    vx, vz, kx, kz = np.empty((P, T)), np.empty((P, T)), np.empty((P, T)), np.empty((P, T))
-    px, pz = np.empty((P, T)), np.empty((P, T))
-    pm, pk, pg = np.empty((U, T)), np.empty((U, T)), np.empty((U, T))
-    fractions = masses / mass
-    for s in range(N):
-        # link angles phi = rows q + offsets, their rates, cos and sin
+    T, N = q.shape[1], q.shape[2]
+    A, G, a, b = _link_masses(Dx, Dz, masses)
+    fx_, fz_ = Dx[Dx.shape[0] - 1], Dz[Dz.shape[0] - 1]
+    # per-sample values that the directions read: (U, N) and (U, U, N)
+    rho0, kap0 = np.empty((U, N)), np.empty((U, N))
+    ex, ez, fx, fz = np.empty((U, N)), np.empty((U, N)), np.empty((U, N)), np.empty((U, N))
+    M, Nm = np.empty((U, U, N)), np.empty((U, U, N))
+    co, si, pm, pk = np.empty(U), np.empty(U), np.empty(U), np.empty(U)
+    for i in range(N):
         for u in range(U):
-            for k in range(T):
-                a = 0.0
-                b = 0.0
-                c = 0.0
-                for i in range(n):
-                    w = rows[u, i]
-                    a += w * q[i, s, k]
-                    b += w * sig[i, s, k]
-                    c += w * sig2[i, s, k]
-                phi[u, k], rate[u, k], rate2[u, k] = a, b, c
-            p0 = phi[u, 0] + offsets[u]
-            co, si = math.cos(p0), math.sin(p0)
-            cos_[u, 0], sin_[u, 0] = co, si
-            r0 = rate[u, 0]
-            rate_sq[u, 0] = r0 * r0
-            for k in range(1, T):
-                cos_[u, k] = -si * phi[u, k]
-                sin_[u, k] = co * phi[u, k]
-                rate_sq[u, k] = 2.0 * r0 * rate[u, k]
-        # rotated point vectors R(phi_u) D[p, u]; point position, velocity and curvature
-        for p in range(P):
-            for k in range(T):
-                vx[p, k] = vz[p, k] = kx[p, k] = kz[p, k] = px[p, k] = pz[p, k] = 0.0
-            for u in range(U):
-                dx, dz = Dx[p, u], Dz[p, u]
-                for k in range(T):
-                    RDx[p, u, k] = dx * cos_[u, k] - dz * sin_[u, k]
-                    RDz[p, u, k] = dx * sin_[u, k] + dz * cos_[u, k]
-                a0, r2, rq = rate[u, 0], rate2[u, 0], rate_sq[u, 0]
-                c0, b0 = RDx[p, u, 0], RDz[p, u, 0]
-                vx[p, 0] -= a0 * b0
-                vz[p, 0] += a0 * c0
-                kx[p, 0] -= r2 * b0 + rq * c0
-                kz[p, 0] += r2 * c0 - rq * b0
-                px[p, 0] += c0
-                pz[p, 0] += b0
-                for k in range(1, T):
-                    ck, bk = RDx[p, u, k], RDz[p, u, k]
-                    ak, r2k, rqk = rate[u, k], rate2[u, k], rate_sq[u, k]
-                    vx[p, k] -= a0 * bk + ak * b0
-                    vz[p, k] += a0 * ck + ak * c0
-                    kx[p, k] -= r2 * bk + r2k * b0 + rq * ck + rqk * c0
-                    kz[p, k] += r2 * ck + r2k * c0 - rq * bk - rqk * b0
-                    px[p, k] += ck
-                    pz[p, k] += bk
-        # generalized forces sum_b J_b^T f_b through the per-angle projections
-        for u in range(U):
-            for k in range(T):
-                pm[u, k] = pk[u, k] = pg[u, k] = 0.0
-            for b in range(B):
-                m = masses[b]
-                c0, b0 = RDx[b, u, 0], RDz[b, u, 0]
-                pm[u, 0] += m * (vz[b, 0] * c0 - vx[b, 0] * b0)
-                pk[u, 0] += m * (kz[b, 0] * c0 - kx[b, 0] * b0)
-                pg[u, 0] += m * gravity * c0
-                for k in range(1, T):
-                    ck, bk = RDx[b, u, k], RDz[b, u, k]
-                    pm[u, k] += m * (vz[b, 0] * ck + vz[b, k] * c0 - vx[b, 0] * bk - vx[b, k] * b0)
-                    pk[u, k] += m * (kz[b, 0] * ck + kz[b, k] * c0 - kx[b, 0] * bk - kx[b, k] * b0)
-                    pg[u, k] += m * gravity * ck
-        for a in range(n):
-            for k in range(T):
-                ms = 0.0
-                kk = 0.0
-                gf = 0.0
-                for u in range(U):
-                    w = rows[u, a]
-                    ms += w * pm[u, k]
-                    kk += w * pk[u, k]
-                    gf += w * pg[u, k]
-                for j in range(n):
-                    ms += rot[a, j] * sig[j, s, k]
-                    kk += rot[a, j] * sig2[j, s, k]
-                Ms[a, s, k], K[a, s, k], Gf[a, s, k] = ms, kk, gf
-        for k in range(T):
-            g = 0.0
-            for a in range(n):
-                g += momentum_row[a] * Ms[a, s, k]
-            gain[s, k] = g
-            cx = cz = bvx = bvz = bcx = bcz = 0.0
-            for b in range(B):
-                f, m = fractions[b], masses[b]
-                cx += f * px[b, k]
-                cz += f * vz[b, k]
-                bvx += m * vx[b, k]
-                bvz += m * vz[b, k]
-                bcx += m * kx[b, k]
-                bcz += m * kz[b, k]
-            com_x[s, k], com_rate_z[s, k] = cx, cz
-            body_v[0, s, k], body_v[1, s, k] = bvx, bvz
-            body_c[0, s, k], body_c[1, s, k] = bcx, bcz
-            foot[0, s, k], foot[1, s, k] = px[P - 1, k], pz[P - 1, k]
-            swing_rate[0, s, k], swing_rate[1, s, k] = vx[P - 1, k], vz[P - 1, k]
-
-
-@njit(cache=True, fastmath=FAST, error_model="numpy")
-def _geometry_values(
-    q, sig, sig2, rows, offsets, Dx, Dz, masses, rot, momentum_row, gravity, mass, out
-):  # pragma: no cover - compiled
-    """:func:`_geometry` without derivative directions (the plain evaluation, T = 1).
-
-    The same arrays without their last axis: q, sig, sig2 (n, N); out (n, N), (N,),
-    (2, N). Loops over the samples, each finishing a point's or an angle's sums.
-    """
-    Ms, K, Gf, com_x, gain, com_rate_z, body_v, body_c, foot, swing_rate = out
-    U, n = rows.shape
-    P = Dx.shape[0]
-    B = P - 1
-    N = q.shape[1]
-    cos_, sin_ = np.empty((U, N)), np.empty((U, N))
-    rate, rate2 = np.empty((U, N)), np.empty((U, N))
-    for u in range(U):
-        for i in range(N):
-            ph = offsets[u]
-            r1 = 0.0
-            r2 = 0.0
+            x0 = offsets[u]
+            x1 = 0.0
+            x2 = 0.0
             for j in range(n):
                 w = rows[u, j]
-                ph += w * q[j, i]
-                r1 += w * sig[j, i]
-                r2 += w * sig2[j, i]
-            cos_[u, i] = math.cos(ph)
-            sin_[u, i] = math.sin(ph)
-            rate[u, i] = r1
-            rate2[u, i] = r2
-    V = np.empty((6, P, N))
-    RDx, RDz = np.empty((P, U, N)), np.empty((P, U, N))
-    for p in range(P):
-        for i in range(N):
-            a0 = a1 = a2 = a3 = a4 = a5 = 0.0
-            for u in range(U):
-                c, s = cos_[u, i], sin_[u, i]
-                rx = Dx[p, u] * c - Dz[p, u] * s
-                rz = Dx[p, u] * s + Dz[p, u] * c
-                RDx[p, u, i] = rx
-                RDz[p, u, i] = rz
-                r, rr, r2 = rate[u, i], rate[u, i] * rate[u, i], rate2[u, i]
-                a0 -= r * rz
-                a1 += r * rx
-                a2 -= r2 * rz + rr * rx
-                a3 += r2 * rx - rr * rz
-                a4 += rx
-                a5 += rz
-            V[0, p, i] = a0
-            V[1, p, i] = a1
-            V[2, p, i] = a2
-            V[3, p, i] = a3
-            V[4, p, i] = a4
-            V[5, p, i] = a5
-    for i in range(N):
-        for a in range(n):
-            ms = 0.0
-            kk = 0.0
-            gf = 0.0
-            for j in range(n):
-                ms += rot[a, j] * sig[j, i]
-                kk += rot[a, j] * sig2[j, i]
-            Ms[a, i] = ms
-            K[a, i] = kk
-            Gf[a, i] = gf
+                x0 += w * q[j, 0, i]
+                x1 += w * sig[j, 0, i]
+                x2 += w * sig2[j, 0, i]
+            rho0[u, i], kap0[u, i] = x1, x2
+            co[u], si[u] = math.cos(x0), math.sin(x0)
+            ex[u, i] = a[u] * co[u] - b[u] * si[u]
+            ez[u, i] = a[u] * si[u] + b[u] * co[u]
+            fx[u, i] = fx_[u] * co[u] - fz_[u] * si[u]
+            fz[u, i] = fx_[u] * si[u] + fz_[u] * co[u]
         for u in range(U):
-            pm = pk = pg = 0.0
-            for b in range(B):
-                m = masses[b]
-                cx = RDx[b, u, i]
-                cz = RDz[b, u, i]
-                pm += m * (V[1, b, i] * cx - V[0, b, i] * cz)
-                pk += m * (V[3, b, i] * cx - V[2, b, i] * cz)
-                pg += m * gravity * cx
-            for a in range(n):
-                w = rows[u, a]
-                Ms[a, i] += w * pm
-                K[a, i] += w * pk
-                Gf[a, i] += w * pg
+            for w in range(U):
+                if w == u:
+                    M[u, w, i], Nm[u, w, i] = A[u, w], 0.0
+                else:
+                    cd = co[w] * co[u] + si[w] * si[u]
+                    sd = si[w] * co[u] - co[w] * si[u]
+                    M[u, w, i] = cd * A[u, w] + sd * G[u, w]
+                    Nm[u, w, i] = cd * G[u, w] - sd * A[u, w]
+        for u in range(U):
+            x0 = 0.0
+            x1 = 0.0
+            for w in range(U):
+                r = rho0[w, i]
+                x0 += M[u, w, i] * r
+                x1 += M[u, w, i] * kap0[w, i] + Nm[u, w, i] * r * r
+            pm[u], pk[u] = x0, x1
         g = 0.0
-        for a in range(n):
-            g += momentum_row[a] * Ms[a, i]
-        gain[i] = g
-        cx = cz = bvx = bvz = bcx = bcz = 0.0
-        for b in range(B):
-            f, m = masses[b] / mass, masses[b]
-            cx += f * V[4, b, i]
-            cz += f * V[1, b, i]
-            bvx += m * V[0, b, i]
-            bvz += m * V[1, b, i]
-            bcx += m * V[2, b, i]
-            bcz += m * V[3, b, i]
-        com_x[i] = cx
-        com_rate_z[i] = cz
-        body_v[0, i] = bvx
-        body_v[1, i] = bvz
-        body_c[0, i] = bcx
-        body_c[1, i] = bcz
-        foot[0, i] = V[4, P - 1, i]
-        foot[1, i] = V[5, P - 1, i]
-        swing_rate[0, i] = V[0, P - 1, i]
-        swing_rate[1, i] = V[1, P - 1, i]
+        for j in range(n):
+            x0 = 0.0
+            x1 = 0.0
+            x2 = 0.0
+            for u in range(U):
+                w = rows[u, j]
+                x0 += w * pm[u]
+                x1 += w * pk[u]
+                x2 += w * gravity * ex[u, i]
+            for c in range(n):
+                x0 += rot[j, c] * sig[c, 0, i]
+                x1 += rot[j, c] * sig2[c, 0, i]
+            Ms[j, 0, i], K[j, 0, i], Gf[j, 0, i] = x0, x1, x2
+            g += momentum_row[j] * x0
+        gain[0, i] = g
+        cx = bvx = bvz = bcx = bcz = ftx = ftz = srx = srz = 0.0
+        for u in range(U):
+            r, kk = rho0[u, i], kap0[u, i]
+            cx += ex[u, i]
+            bvx -= r * ez[u, i]
+            bvz += r * ex[u, i]
+            bcx -= kk * ez[u, i] + r * r * ex[u, i]
+            bcz += kk * ex[u, i] - r * r * ez[u, i]
+            ftx += fx[u, i]
+            ftz += fz[u, i]
+            srx -= r * fz[u, i]
+            srz += r * fx[u, i]
+        com_x[0, i], com_rate_z[0, i] = cx / mass, bvz / mass
+        body_v[0, 0, i], body_v[1, 0, i] = bvx, bvz
+        body_c[0, 0, i], body_c[1, 0, i] = bcx, bcz
+        foot[0, 0, i], foot[1, 0, i] = ftx, ftz
+        swing_rate[0, 0, i], swing_rate[1, 0, i] = srx, srz
+    if T == 1:
+        return
+    # local partial derivatives of p_m = M rho and p_k = M kappa + N rho^2 in rho and phi
+    # (M_uw and N_uw depend on phi_w - phi_u: the diagonal takes minus the row's sum)
+    P_phi, K_rho, K_phi = np.empty((U, U, N)), np.empty((U, U, N)), np.zeros((U, U, N))
+    for u in range(U):
+        for w in range(U):
+            for i in range(N):
+                r = rho0[w, i]
+                P_phi[u, w, i] = r * Nm[u, w, i]
+                K_rho[u, w, i] = 2.0 * r * Nm[u, w, i]
+                if w != u:
+                    K_phi[u, w, i] = kap0[w, i] * Nm[u, w, i] - r * r * M[u, w, i]
+        for w in range(U):
+            if w != u:
+                for i in range(N):
+                    P_phi[u, u, i] -= P_phi[u, w, i]
+                    K_phi[u, u, i] -= K_phi[u, w, i]
+    d_phi, d_rho, d_kap = np.empty((U, N)), np.empty((U, N)), np.empty((U, N))
+    d_pm, d_pk = np.empty((U, N)), np.empty((U, N))
+    for k in range(1, T):
+        # link-angle tangents of this direction
+        for u in range(U):
+            dp, dr, dk = d_phi[u], d_rho[u], d_kap[u]
+            dp[:] = 0.0
+            dr[:] = 0.0
+            dk[:] = 0.0
+            for j in range(n):
+                w = rows[u, j]
+                if w != 0.0:
+                    qj, sj, s2j = q[j, k], sig[j, k], sig2[j, k]
+                    for i in range(N):
+                        dp[i] += w * qj[i]
+                        dr[i] += w * sj[i]
+                        dk[i] += w * s2j[i]
+        for u in range(U):
+            pm_u, pk_u = d_pm[u], d_pk[u]
+            pm_u[:] = 0.0
+            pk_u[:] = 0.0
+            for w in range(U):
+                m_uw, p_uw, kr_uw, kp_uw = M[u, w], P_phi[u, w], K_rho[u, w], K_phi[u, w]
+                dp, dr, dk = d_phi[w], d_rho[w], d_kap[w]
+                for i in range(N):
+                    pm_u[i] += m_uw[i] * dr[i] + p_uw[i] * dp[i]
+                    pk_u[i] += m_uw[i] * dk[i] + kr_uw[i] * dr[i] + kp_uw[i] * dp[i]
+        gn = gain[k]
+        gn[:] = 0.0
+        for j in range(n):
+            ms, kk, gf = Ms[j, k], K[j, k], Gf[j, k]
+            ms[:] = 0.0
+            kk[:] = 0.0
+            gf[:] = 0.0
+            for u in range(U):
+                w = rows[u, j]
+                if w != 0.0:
+                    pm_u, pk_u, ez_u, dp = d_pm[u], d_pk[u], ez[u], d_phi[u]
+                    for i in range(N):
+                        ms[i] += w * pm_u[i]
+                        kk[i] += w * pk_u[i]
+                        gf[i] -= w * gravity * ez_u[i] * dp[i]
+            for c in range(n):
+                r = rot[j, c]
+                if r != 0.0:
+                    sc, s2c = sig[c, k], sig2[c, k]
+                    for i in range(N):
+                        ms[i] += r * sc[i]
+                        kk[i] += r * s2c[i]
+            w = momentum_row[j]
+            if w != 0.0:
+                for i in range(N):
+                    gn[i] += w * ms[i]
+        cx, crz = com_x[k], com_rate_z[k]
+        bvx, bvz, bcx, bcz = body_v[0, k], body_v[1, k], body_c[0, k], body_c[1, k]
+        ftx, ftz, srx, srz = foot[0, k], foot[1, k], swing_rate[0, k], swing_rate[1, k]
+        cx[:] = 0.0
+        bvx[:] = 0.0
+        bvz[:] = 0.0
+        bcx[:] = 0.0
+        bcz[:] = 0.0
+        ftx[:] = 0.0
+        ftz[:] = 0.0
+        srx[:] = 0.0
+        srz[:] = 0.0
+        for u in range(U):
+            r_u, k_u, ex_u, ez_u, fx_u, fz_u = rho0[u], kap0[u], ex[u], ez[u], fx[u], fz[u]
+            dp_u, dr_u, dk_u = d_phi[u], d_rho[u], d_kap[u]
+            for i in range(N):
+                dp, dr, dk, r, kp = dp_u[i], dr_u[i], dk_u[i], r_u[i], k_u[i]
+                e_x, e_z, f_x, f_z = ex_u[i], ez_u[i], fx_u[i], fz_u[i]
+                cx[i] -= e_z * dp
+                bvx[i] -= e_z * dr + r * e_x * dp
+                bvz[i] += e_x * dr - r * e_z * dp
+                bcx[i] += -e_z * dk - 2.0 * r * e_x * dr + (r * r * e_z - kp * e_x) * dp
+                bcz[i] += e_x * dk - 2.0 * r * e_z * dr - (kp * e_z + r * r * e_x) * dp
+                ftx[i] -= f_z * dp
+                ftz[i] += f_x * dp
+                srx[i] -= f_z * dr + r * f_x * dp
+                srz[i] += f_x * dr - r * f_z * dp
+        for i in range(N):
+            cx[i] /= mass
+            crz[i] = bvz[i] / mass
 
 
 @njit(cache=True, fastmath=FAST, error_model="numpy")
@@ -589,19 +633,20 @@ def orbit_duals(
     s,
     spring_weights,
 ):  # pragma: no cover - compiled
-    """The orbit arrays of one gait as duals (last axis: value, then the seed directions).
+    """The orbit arrays of one gait as duals (value, then the seed directions).
 
     Args:
         free: alpha_2..alpha_n with seeds, (n_J, n_alpha - 1, T) [rad].
         theta_minus: (T,) [rad].
         springs: Per coupling (k+, k-, nu+, nu-, phi_0) with seeds, (C, 5, T).
         damping: (T,) [N m s/rad]; c_stat: static power coefficient (a constant).
+        B0, B1, B2: The Bernstein matrices transposed, (n_alpha + 1, N).
         spring_weights: (C, S, n_J): per coupling its rows w of phi = w q_J (zero-padded).
         The rest: the arrays of :class:`hzd.orbit_program.OrbitConstants`.
 
     Returns:
-        ``(q (n, N, T), time (N, T), ground_force (2, N, T), swing_foot (2, N, T),
-        swing_velocity (2, N, T), L1_squared (N, T), momentum_gain (N, T), impulse (2, T),
+        ``(q (n, T, N), time (T, N), ground_force (2, T, N), swing_foot (2, T, N),
+        swing_velocity (2, T, N), L1_squared (T, N), momentum_gain (T, N), impulse (2, T),
         scalars (6, T))`` with scalars = span, floquet, V0(theta-), delta0, consumed energy,
         step length.
     """
@@ -621,78 +666,59 @@ def orbit_duals(
     _mul(inv_span2, inv_span, inv_span)
 
     # virtual constraints: (h, theta), (h_s, 1), (h_ss, 0) on the grid, then q = H^-1 (...)
-    Y, Ys, Yss = np.zeros((n, N, T)), np.zeros((n, N, T)), np.zeros((n, N, T))
+    Y, Ys, Yss = np.zeros((n, T, N)), np.zeros((n, T, N)), np.zeros((n, T, N))
+    _bezier_grid(alpha, B0, B1, B2, Y, Ys, Yss)
     for j in range(n_J):
-        for m in range(alpha.shape[1]):
-            for i in range(N):
-                b0, b1, b2 = B0[i, m], B1[i, m], B2[i, m]
-                for k in range(T):
-                    a = alpha[j, m, k]
-                    Y[j, i, k] += b0 * a
-                    Ys[j, i, k] += b1 * a
-                    Yss[j, i, k] += b2 * a
-    scratch = np.empty((N, T))
-    for j in range(n_J):
-        scratch[:, :] = Ys[j]
-        _g_mul_point(Ys[j], scratch, inv_span)
-        scratch[:, :] = Yss[j]
-        _g_mul_point(Yss[j], scratch, inv_span2)
-    for i in range(N):
-        for k in range(T):
-            Y[n_J, i, k] = theta_plus[k] + s[i] * span[k]
-        Ys[n_J, i, 0] = 1.0
-    q, sig, sig2 = np.empty((n, N, T)), np.empty((n, N, T)), np.empty((n, N, T))
+        _g_mul_point(Ys[j], Ys[j], inv_span, False)
+        _g_mul_point(Yss[j], Yss[j], inv_span2, False)
+    for k in range(T):
+        for i in range(N):
+            Y[n_J, k, i] = theta_plus[k] + s[i] * span[k]
+    Ys[n_J, 0, :] = 1.0
+    q, sig, sig2 = np.empty((n, T, N)), np.empty((n, T, N)), np.empty((n, T, N))
     _g_matvec(q, H_inv, Y, False)
     _g_matvec(sig, H_inv, Ys, False)
     _g_matvec(sig2, H_inv, Yss, False)
 
-    # stance geometry and dynamics, sample by sample
-    Ms, K, Gf = np.empty((n, N, T)), np.empty((n, N, T)), np.empty((n, N, T))
-    com_x, gain, com_rate_z = np.empty((N, T)), np.empty((N, T)), np.empty((N, T))
-    body_v, body_c = np.empty((2, N, T)), np.empty((2, N, T))
-    foot, swing_rate = np.empty((2, N, T)), np.empty((2, N, T))
+    # stance geometry and dynamics
+    Ms, K, Gf = np.empty((n, T, N)), np.empty((n, T, N)), np.empty((n, T, N))
+    com_x, gain, com_rate_z = np.empty((T, N)), np.empty((T, N)), np.empty((T, N))
+    body_v, body_c = np.empty((2, T, N)), np.empty((2, T, N))
+    foot, swing_rate = np.empty((2, T, N)), np.empty((2, T, N))
     geometry = (Ms, K, Gf, com_x, gain, com_rate_z, body_v, body_c, foot, swing_rate)
-    if T == 1:
-        _geometry_values(
-            q.reshape(n, N), sig.reshape(n, N), sig2.reshape(n, N), rows, offsets, Dx, Dz,
-            masses, rot, momentum_row, gravity, mass,
-            (Ms.reshape(n, N), K.reshape(n, N), Gf.reshape(n, N), com_x.reshape(N),
-             gain.reshape(N), com_rate_z.reshape(N), body_v.reshape(2, N),
-             body_c.reshape(2, N), foot.reshape(2, N), swing_rate.reshape(2, N)),
-        )  # fmt: skip
-    else:
-        _geometry(
-            q, sig, sig2, rows, offsets, Dx, Dz, masses, rot, momentum_row, gravity, mass,
-            geometry,
-        )  # fmt: skip
+    _geometry(
+        q, sig, sig2, rows, offsets, Dx, Dz, masses, rot, momentum_row, gravity, mass, geometry
+    )
 
     # zero dynamics: V0, f_theta, delta0, the fixed point, L1, theta_dot, time
-    integrand = np.empty((N, T))
+    integrand = np.empty((T, N))
     _g_mul(integrand, com_x, gain, -weight, False)  # f_L1 * gain, f_L1 = -m g x_CoM
-    V0 = np.empty((N, T))
+    V0 = np.empty((T, N))
     _g_cumulative(V0, integrand, span, s)
-    f_theta = np.zeros((N, T))
+    f_theta = np.zeros((T, N))
+    for i in range(N):  # 1 / gain, guarded
+        if not abs(gain[0, i]) > TINY:
+            f_theta[0, i] = 1.0 / TINY
+    for k in range(1, T):
+        for i in range(N):
+            g0 = gain[0, i]
+            if abs(g0) > TINY:
+                f_theta[k, i] = -gain[k, i] / (g0 * g0)
     for i in range(N):
-        g0 = gain[i, 0]
+        g0 = gain[0, i]
         if abs(g0) > TINY:
-            f0 = 1.0 / g0
-            f_theta[i, 0] = f0
-            for k in range(1, T):
-                f_theta[i, k] = -gain[i, k] * f0 * f0
-        else:
-            f_theta[i, 0] = 1.0 / TINY
-    step = np.empty(T)
-    step[:] = foot[0, N - 1]
+            f_theta[0, i] = 1.0 / g0
+    step = foot[0, :, N - 1].copy()
     tmp = np.empty(T)
     delta0 = np.empty(T)
-    _mul(tmp, step, com_rate_z[N - 1])
-    _mul(delta0, tmp, f_theta[N - 1])
+    _mul(tmp, step, com_rate_z[:, N - 1].copy())
+    _mul(delta0, tmp, f_theta[:, N - 1].copy())
     for k in range(T):
         delta0[k] = -mass * delta0[k]
     delta0[0] += 1.0
     floquet = np.empty(T)
     _mul(floquet, delta0, delta0)
-    V0_minus = V0[N - 1].copy()
+    V0_minus = V0[:, N - 1].copy()
     numerator = np.zeros(T)
     denominator = np.zeros(T)
     if 2.0 * V0_minus[0] > TINY:
@@ -716,117 +742,117 @@ def orbit_duals(
     _mul(L1_plus, delta0, L1_minus)
     plus_sq = np.empty(T)
     _mul(plus_sq, L1_plus, L1_plus)
-    L1_squared = np.empty((N, T))
-    L1 = np.zeros((N, T))
+    L1_squared = np.empty((T, N))
+    for k in range(T):
+        for i in range(N):
+            L1_squared[k, i] = plus_sq[k] + 2.0 * V0[k, i]
+    L1 = np.zeros((T, N))  # -sqrt(L1^2), guarded
+    root = np.empty(N)
     for i in range(N):
-        for k in range(T):
-            L1_squared[i, k] = plus_sq[k] + 2.0 * V0[i, k]
-        if L1_squared[i, 0] > TINY:
-            root = math.sqrt(L1_squared[i, 0])
-            L1[i, 0] = -root
-            for k in range(1, T):
-                L1[i, k] = -L1_squared[i, k] / (2.0 * root)
-        else:
-            L1[i, 0] = -math.sqrt(TINY)
-    theta_dot = np.empty((N, T))
+        root[i] = math.sqrt(L1_squared[0, i]) if L1_squared[0, i] > TINY else 0.0
+    for k in range(1, T):
+        for i in range(N):
+            if root[i] > 0.0:
+                L1[k, i] = -L1_squared[k, i] / (2.0 * root[i])
+    for i in range(N):
+        L1[0, i] = -root[i] if root[i] > 0.0 else -math.sqrt(TINY)
+    theta_dot = np.empty((T, N))
     _g_mul(theta_dot, f_theta, L1, 1.0, False)
-    inv_rate = np.empty((N, T))
-    for i in range(N):
-        r0 = 1.0 / theta_dot[i, 0]
-        inv_rate[i, 0] = r0
-        for k in range(1, T):
-            inv_rate[i, k] = -theta_dot[i, k] * r0 * r0
-    time = np.empty((N, T))
+    inv_rate = np.empty((T, N))
+    _g_inverse(inv_rate, theta_dot)
+    time = np.empty((T, N))
     _g_cumulative(time, inv_rate, span, s)
 
     # accelerations, motor torques, ground force, swing-foot velocity (Eqs. 58-60, 5, 17)
-    rate_sq1 = np.empty((N, T))
+    rate_sq1 = np.empty((T, N))
     _g_mul(rate_sq1, theta_dot, theta_dot, 1.0, False)
-    numer = np.empty((N, T))
+    numer = np.empty((T, N))
     _g_mul(numer, rate_sq1, K[n_J], 1.0, False)
     numer += Gf[n_J]
-    theta_ddot = np.empty((N, T))
+    theta_ddot = np.empty((T, N))
+    m_theta = Ms[n_J]
+    for k in range(1, T):
+        for i in range(N):
+            m0 = m_theta[0, i]
+            theta_ddot[k, i] = (-numer[k, i] + numer[0, i] / m0 * m_theta[k, i]) / m0
     for i in range(N):
-        m0 = Ms[n_J, i, 0]
-        t0 = -numer[i, 0] / m0
-        theta_ddot[i, 0] = t0
-        for k in range(1, T):
-            theta_ddot[i, k] = (-numer[i, k] - t0 * Ms[n_J, i, k]) / m0
-    dq = np.empty((n, N, T))
+        theta_ddot[0, i] = -numer[0, i] / m_theta[0, i]
+    dq = np.empty((n, T, N))
     for j in range(n):
         _g_mul(dq[j], sig[j], theta_dot, 1.0, False)
-    torque = np.empty((n_J, N, T))
+    torque = np.empty((n_J, T, N))
     for j in range(n_J):
         _g_mul(torque[j], Ms[j], theta_ddot, 1.0, False)
         _g_mul(torque[j], K[j], rate_sq1, 1.0, True)
         torque[j] += Gf[j]
-        _g_mul_point(scratch, dq[j], damping)  # u = tau - passive, passive = -d dq
-        torque[j] += scratch
-    angle = np.empty((N, T))
-    law = np.empty((N, T))
+        _g_mul_point(torque[j], dq[j], damping, True)  # u = tau - passive, passive = -d dq
+    angle = np.empty((T, N))
+    law = np.empty((T, N))
     for c in range(springs.shape[0]):
         for r in range(spring_weights.shape[1]):
             w = spring_weights[c, r]
             if not np.any(w != 0.0):
                 continue
-            for i in range(N):
-                for k in range(T):
-                    acc = -springs[c, 4, k]
-                    for j in range(n_J):
-                        acc += w[j] * q[j, i, k]
-                    angle[i, k] = acc
+            for k in range(T):
+                angle[k, :] = -springs[c, 4, k]
+            for j in range(n_J):
+                if w[j] != 0.0:
+                    for k in range(T):
+                        for i in range(N):
+                            angle[k, i] += w[j] * q[j, k, i]
             _g_spring(angle, springs[c, 0], springs[c, 1], springs[c, 2], springs[c, 3], law)
             for j in range(n_J):
                 if w[j] != 0.0:
-                    torque[j] -= w[j] * law
-    ground_force = np.empty((2, N, T))
-    swing_velocity = np.empty((2, N, T))
+                    for k in range(T):
+                        for i in range(N):
+                            torque[j, k, i] -= w[j] * law[k, i]
+    ground_force = np.empty((2, T, N))
+    swing_velocity = np.empty((2, T, N))
     for r in range(2):
         _g_mul(ground_force[r], body_v[r], theta_ddot, 1.0, False)
         _g_mul(ground_force[r], body_c[r], rate_sq1, 1.0, True)
-    for i in range(N):
-        ground_force[1, i, 0] += weight
+    ground_force[1, 0, :] += weight
     _g_mul(swing_velocity[0], swing_rate[0], theta_dot, 1.0, False)
     _g_mul(swing_velocity[1], swing_rate[1], theta_dot, 1.0, False)
 
-    # consumed energy: positive part of c_stat u^2 + u dq_J over time, crossings exact
+    # consumed energy: positive part of c_stat u^2 + u dq_J over time, crossings exact.
+    # Per interval the positive part is linear in the two end powers (coefficients from
+    # the values), so the directions are one weighted sum over the intervals.
     consumed = np.zeros(T)
-    power = np.empty((N, T))
-    part = np.empty(T)
-    width = np.empty(T)
+    power = np.empty((T, N))
+    at_start, at_end, part0 = np.empty(N), np.empty(N), np.empty(N)
     for j in range(n_J):
         _g_mul(power, torque[j], dq[j], 1.0, False)
         _g_mul(power, torque[j], torque[j], c_stat, True)
+        p0 = power[0]
         for i in range(1, N):
-            a0, b0 = power[i - 1, 0], power[i, 0]
-            if a0 * b0 < 0.0:
-                hi = i - 1 if a0 > 0.0 else i
-                lo = i if a0 > 0.0 else i - 1
-                for k in range(T):
-                    width[k] = power[hi, k] - power[lo, k]
-                h0, w0 = power[hi, 0], width[0]
-                part[0] = 0.5 * h0 * h0 / w0
-                for k in range(1, T):
-                    part[k] = (h0 * power[hi, k] - part[0] * width[k]) / w0
+            a0, b0 = p0[i - 1], p0[i]
+            if a0 * b0 < 0.0:  # part = h^2 / (2 (h - l)) over the positive side h
+                h0, w0 = (a0, a0 - b0) if a0 > 0.0 else (b0, b0 - a0)
+                part = 0.5 * h0 * h0 / w0
+                c_high, c_low = (h0 - part) / w0, part / w0
+                at_start[i], at_end[i] = (c_high, c_low) if a0 > 0.0 else (c_low, c_high)
             else:
-                for k in range(T):
-                    part[k] = 0.0
-                if a0 > 0.0:
-                    for k in range(T):
-                        part[k] += 0.5 * power[i - 1, k]
-                if b0 > 0.0:
-                    for k in range(T):
-                        part[k] += 0.5 * power[i, k]
-            dt0 = time[i, 0] - time[i - 1, 0]
-            consumed[0] += part[0] * dt0
-            for k in range(1, T):
-                consumed[k] += part[0] * (time[i, k] - time[i - 1, k]) + part[k] * dt0
+                part = 0.5 * max(a0, 0.0) + 0.5 * max(b0, 0.0)
+                at_start[i] = 0.5 if a0 > 0.0 else 0.0
+                at_end[i] = 0.5 if b0 > 0.0 else 0.0
+            part0[i] = part
+            consumed[0] += part * (time[0, i] - time[0, i - 1])
+        for k in range(1, T):
+            pk, tk = power[k], time[k]
+            acc = 0.0
+            for i in range(1, N):
+                dt0 = time[0, i] - time[0, i - 1]
+                acc += part0[i] * (tk[i] - tk[i - 1]) + dt0 * (
+                    at_start[i] * pk[i - 1] + at_end[i] * pk[i]
+                )
+            consumed[k] += acc
 
     # the impulse of the impact at theta-
     q_end, dq_end = np.empty((n, T)), np.empty((n, T))
     for j in range(n):
-        q_end[j] = q[j, N - 1]
-        dq_end[j] = dq[j, N - 1]
+        q_end[j] = q[j, :, N - 1]
+        dq_end[j] = dq[j, :, N - 1]
     _, impulse = _impact(q_end, dq_end, rows, offsets, Dx, Dz, masses, rot, mass, swap)
     scalars = np.empty((6, T))
     scalars[0] = span

@@ -13,7 +13,6 @@ batched call).
 from __future__ import annotations
 
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
@@ -78,15 +77,26 @@ class GaitProblem:
         self.degree = evaluator.degree
         self.n_variables = self.n_J * (self.degree - 1) + 1
         self.program = evaluator.program(derivatives, fd_step)
+        # where each block sits in the program's flat rows (c_T, speed, then the blocks),
+        # with its scale factor and margin
         scales = evaluator.constraint_scales
-        equality: list[tuple[str, float, float, int]] = []
-        inequality: list[tuple[str, float, float, int]] = []
+        columns: dict[bool, list[np.ndarray]] = {True: [], False: []}
+        factors: dict[bool, list[np.ndarray]] = {True: [], False: []}
+        margins: list[np.ndarray] = []
+        start = 2
         for name, count in self.program.layout(self.target_speed):
             block = BLOCKS_BY_NAME[name]
-            (equality if block.equality else inequality).append(
-                (name, 1.0 / scales[block.scale], block.margin, count)
-            )
-        self._equality, self._inequality = equality, inequality
+            columns[block.equality].append(np.arange(start, start + count))
+            factors[block.equality].append(np.full(count, 1.0 / scales[block.scale]))
+            if not block.equality:
+                margins.append(np.full(count, block.margin))
+            if name == "step_length":
+                self._step_column = start
+            start += count
+        self._eq_columns, self._in_columns = (np.concatenate(columns[e]) for e in (True, False))
+        self._eq_factor = np.concatenate(factors[True])
+        self._in_factor = -np.concatenate(factors[False])  # scipy's sign: >= 0 holds
+        self._in_margin = np.concatenate(margins)
         self._values: dict[bytes, ProblemValues] = {}
         self._derivatives: dict[bytes, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
         self.evaluations = 0
@@ -114,45 +124,36 @@ class GaitProblem:
         return [(-np.pi, np.pi)] * (self.n_variables - 1) + [THETA_MINUS_BOUNDS]
 
     # ---------------------------------------------------------------- values
-    def _pack(self, rows: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
-        equality = np.concatenate([rows[n] * f for n, f, _, _ in self._equality], axis=-1)
-        inequality = np.concatenate(
-            [-rows[n] * f - margin for n, f, margin, _ in self._inequality], axis=-1
-        )
-        return equality, inequality
-
-    def _pack_derivatives(self, rows: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
-        equality = np.concatenate([rows[n] * f for n, f, _, _ in self._equality], axis=0)
-        inequality = np.concatenate([-rows[n] * f for n, f, _, _ in self._inequality], axis=0)
-        return equality, inequality
-
     def values(self, X: np.ndarray) -> ProblemValues:
         """Objective and scaled constraints of candidate rows X (one batched evaluation)."""
         X = np.atleast_2d(X)
         self.evaluations += len(X)
-        v = self.program.values(X, self.target_speed)
-        objective = self._guarded_objective(v)
-        equality, inequality = self._pack(v.rows)
+        flat = self.program.flat_values(X, self.target_speed)
+        objective = self._guarded_objective(flat[:, 0], -flat[:, self._step_column])
+        equality = flat[:, self._eq_columns] * self._eq_factor
+        inequality = flat[:, self._in_columns] * self._in_factor - self._in_margin
         return ProblemValues(
             np.where(np.isfinite(objective), objective, NONFINITE_OBJECTIVE),
             np.nan_to_num(
                 equality,
+                copy=False,
                 nan=NONFINITE_CONSTRAINT,
                 posinf=NONFINITE_CONSTRAINT,
                 neginf=-NONFINITE_CONSTRAINT,
             ),
             np.nan_to_num(
                 inequality,
+                copy=False,
                 nan=-NONFINITE_CONSTRAINT,
                 posinf=NONFINITE_CONSTRAINT,
                 neginf=-NONFINITE_CONSTRAINT,
             ),
         )
 
-    def _guarded_objective(self, v: Any) -> np.ndarray:
+    @staticmethod
+    def _guarded_objective(c_T: np.ndarray, step: np.ndarray) -> np.ndarray:
         """|consumed| / (m g max(step, floor)) from c_T = consumed / (m g step)."""
-        step = -v.rows["step_length"][:, 0]  # the row is -step
-        return np.abs(v.cost_of_transport * step) / np.maximum(step, OBJECTIVE_STEP_FLOOR)
+        return np.abs(c_T * step) / np.maximum(step, OBJECTIVE_STEP_FLOOR)
 
     def value(self, x: np.ndarray) -> ProblemValues:
         """Values of one candidate, cached by x (line searches only need these)."""
@@ -174,25 +175,23 @@ class GaitProblem:
         if key not in self._derivatives:
             x = np.asarray(x, dtype=float)
             self.evaluations += 1
-            v, jac = self.program.jacobian(x, self.target_speed)
-            c_T = float(v.cost_of_transport[0])
-            step = -float(v.rows["step_length"][0, 0])
-            d_step = -jac.rows["step_length"][0]
+            flat, jac = self.program.flat_jacobian(x, self.target_speed)
+            c_T, d_c_T = float(flat[0]), jac[0]
+            step, d_step = -float(flat[self._step_column]), -jac[self._step_column]
             if step > OBJECTIVE_STEP_FLOOR:
-                d_objective = np.sign(c_T) * jac.cost_of_transport
+                d_objective = np.sign(c_T) * d_c_T
             else:  # |consumed| / (m g floor): c_T step / floor
                 d_objective = (
-                    np.sign(c_T * step)
-                    * (jac.cost_of_transport * step + c_T * d_step)
-                    / (OBJECTIVE_STEP_FLOOR)
+                    np.sign(c_T * step) * (d_c_T * step + c_T * d_step) / OBJECTIVE_STEP_FLOOR
                 )
-            equality, inequality = self._pack_derivatives(jac.rows)
+            equality = jac[self._eq_columns] * self._eq_factor[:, None]
+            inequality = jac[self._in_columns] * self._in_factor[:, None]
             if len(self._derivatives) > 4:
                 self._derivatives.clear()
             self._derivatives[key] = (
                 np.nan_to_num(d_objective),
-                np.nan_to_num(equality),
-                np.nan_to_num(inequality),
+                np.nan_to_num(equality, copy=False),
+                np.nan_to_num(inequality, copy=False),
             )
         return self._derivatives[key]
 
