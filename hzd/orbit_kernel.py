@@ -1,13 +1,19 @@
 """Compiled orbit with forward-mode derivatives (numba), the optimizers' hot path.
 
 The same computation as :mod:`hzd.orbit_program` (completion, virtual constraints, zero
-dynamics, state and forces, energies) for one gait, written as loops over the samples.
-Every quantity is a *dual* array whose last axis holds its value (index 0) and its
-derivatives along T - 1 seed directions (indices 1..), so one call returns the values and
-the exact Jacobian (forward mode; at the kinks of the positive part and of the guards the
-derivative of the branch taken, i.e. the almost-everywhere derivative). With T = 1 it is
-the plain evaluation. The seeds say what the derivatives are taken with respect to: the
-free gait parameters, or the spring parameters and the damping.
+dynamics, state and forces, energies) for one gait, written as loops. Every quantity is a
+*dual* array holding its value (index 0) and its derivatives along T - 1 seed directions
+(indices 1..): the last axis of a point quantity (T,), the axis before the samples of a
+grid quantity (..., T, N), so that the loops over the samples are innermost. One call
+returns the values and the exact Jacobian (forward mode; at the kinks of the positive part
+and of the guards the derivative of the branch taken, i.e. the almost-everywhere
+derivative). With T = 1 it is the plain evaluation. The seeds say what the derivatives are
+taken with respect to: the free gait parameters, or the spring parameters and the damping.
+
+The stance dynamics are written in link angles (:func:`_geometry`): the bodies enter only
+through the constant products of :func:`_link_masses`, so a sample costs a few products
+per pair of links instead of a sum over the bodies, and a derivative direction costs the
+local partial derivatives (formed once per sample) times its link-angle tangents.
 
 Compiled once per machine into numba's cache beside this file; the cache is keyed by this
 file's modification time, so an upgrade that moves the module (``hzd`` became
