@@ -18,6 +18,13 @@ from hzdwalk.optim.gait_problem import GaitProblem
 from hzdwalk.optim.initial_guess import initial_guess
 
 METHODS = ("SLSQP", "trust-constr")
+#: Scaled slack above which a per-sample row is left out of a solve from a start: of the
+#: search from a warm start (from the built-in guess the search travels far and keeps
+#: every row) and of the polish (from the search's result, a short way). Every result is
+#: re-evaluated with all rows, and solved again with all rows if one left out is violated
+#: (:meth:`optim.gait_problem.GaitProblem.restricted`).
+SEARCH_SLACK = 0.3
+POLISH_SLACK = 0.1
 #: Objective scale: keeps SLSQP's first quasi-Newton step (identity Hessian) modest.
 OBJECTIVE_SCALE = 0.1
 
@@ -201,16 +208,29 @@ def optimize_gait(
     rng = np.random.default_rng(options.seed)
     iterations, best = 0, None
 
-    def attempt(params: GaitParameters) -> bool:
-        nonlocal iterations, best
-        result = _solve(search, params.free_vector(), options)
+    def solve(this: GaitProblem, x: np.ndarray, slack: float) -> tuple[Any, GaitProblem]:
+        nonlocal iterations
+        restricted = this.restricted(x, slack)
+        result = _solve(restricted, x, options)
         iterations += int(getattr(result, "nit", 0) or 0)
-        if coarse:  # polish on the full grid
-            result = _solve(problem, result.x, options)
-            iterations += int(getattr(result, "nit", 0) or 0)
+        return result, restricted
+
+    def verdict(result: Any) -> tuple[GaitParameters, GaitEvaluation, bool]:
         candidate = problem.parameters(result.x)
         evaluation = evaluator.evaluate(candidate, speed)
         feasible = evaluation.feasible and evaluation.max_violation() <= options.tol_con
+        return candidate, evaluation, feasible
+
+    def attempt(params: GaitParameters, warm: bool = True) -> bool:
+        nonlocal best
+        # a search from the built-in guess travels far: every row (SEARCH_SLACK)
+        result, last = solve(search, params.free_vector(), SEARCH_SLACK if warm else np.inf)
+        if coarse:  # polish on the full grid
+            result, last = solve(problem, result.x, POLISH_SLACK)
+        candidate, evaluation, feasible = verdict(result)
+        if not feasible and last.left_out_violated(result.x):  # again with every row
+            result, _ = solve(problem, result.x, np.inf)
+            candidate, evaluation, feasible = verdict(result)
         value = evaluation.cost_of_transport if feasible else evaluation.max_violation()
         score = (not feasible, value)
         if best is None or score < best[0]:
@@ -220,7 +240,7 @@ def optimize_gait(
 
     # the warm start first; the built-in guess only when it fails
     if initial is None or not attempt(initial):
-        attempt(initial_guess(search_evaluator, speed))
+        attempt(initial_guess(search_evaluator, speed), warm=False)
     for _ in range(options.multistart):
         assert best is not None
         noise = rng.normal(0.0, 0.03, problem.n_variables)

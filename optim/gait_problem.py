@@ -12,6 +12,7 @@ batched call).
 
 from __future__ import annotations
 
+import copy
 from dataclasses import dataclass
 
 import numpy as np
@@ -83,6 +84,7 @@ class GaitProblem:
         columns: dict[bool, list[np.ndarray]] = {True: [], False: []}
         factors: dict[bool, list[np.ndarray]] = {True: [], False: []}
         margins: list[np.ndarray] = []
+        per_sample: list[np.ndarray] = []
         start = 2
         for name, count in self.program.layout(self.target_speed):
             block = BLOCKS_BY_NAME[name]
@@ -90,6 +92,7 @@ class GaitProblem:
             factors[block.equality].append(np.full(count, 1.0 / scales[block.scale]))
             if not block.equality:
                 margins.append(np.full(count, block.margin))
+                per_sample.append(np.full(count, count > 1))
             if name == "step_length":
                 self._step_column = start
             start += count
@@ -97,9 +100,57 @@ class GaitProblem:
         self._eq_factor = np.concatenate(factors[True])
         self._in_factor = -np.concatenate(factors[False])  # scipy's sign: >= 0 holds
         self._in_margin = np.concatenate(margins)
+        self._per_sample = np.concatenate(per_sample)
+        self.rows_left_out = 0
+        self._left_out: tuple[np.ndarray, np.ndarray] = (np.zeros(0, int), np.zeros(0))
         self._values: dict[bytes, ProblemValues] = {}
         self._derivatives: dict[bytes, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
-        self.evaluations = 0
+        self._evaluations = [0]  # shared with the restricted copies
+
+    @property
+    def evaluations(self) -> int:
+        """Gait evaluations so far, by this problem and its :meth:`restricted` copies."""
+        return self._evaluations[0]
+
+    def restricted(self, x: np.ndarray, slack: float) -> GaitProblem:
+        """This problem without the per-sample inequality rows far from active at x.
+
+        A row of a per-sample block (one row per phase sample) whose scaled value at x
+        exceeds ``slack`` (it holds with that much to spare) is left out; every equality
+        and every single-row block is kept. A local solve from x does not reach the rows
+        left out, and SQP's subproblem shrinks with them (RABBIT's 4,000 rows to a few
+        hundred). The caller re-evaluates the result with every row (the verdict) and
+        solves the full problem when a row left out is violated.
+
+        Args:
+            x: Free parameters of the start.
+            slack: Scaled slack above which a per-sample row is left out [-].
+        """
+        x = np.asarray(x, dtype=float)
+        start = self.value(x)
+        keep = ~self._per_sample | (start.inequality < slack)
+        other = copy.copy(self)
+        other._in_columns, other._in_factor = self._in_columns[keep], self._in_factor[keep]
+        other._in_margin, other._per_sample = self._in_margin[keep], self._per_sample[keep]
+        other.rows_left_out = self.rows_left_out + int((~keep).sum())
+        other._left_out = (
+            np.concatenate([self._left_out[0], self._in_columns[~keep]]),
+            np.concatenate([self._left_out[1], self._in_factor[~keep]]),
+        )
+        other._derivatives = {}
+        other._values = {
+            x.tobytes(): ProblemValues(start.objective, start.equality, start.inequality[keep])
+        }
+        return other
+
+    def left_out_violated(self, x: np.ndarray) -> bool:
+        """Whether a row left out by :meth:`restricted` is violated at x (scaled, < 0)."""
+        columns, factor = self._left_out
+        if not len(columns):
+            return False
+        flat = self.program.flat_values(np.asarray(x, dtype=float), self.target_speed)[0]
+        self._evaluations[0] += 1
+        return bool(np.any(~(flat[columns] * factor >= 0.0)))
 
     # ------------------------------------------------------------- variables
     def unpack(self, X: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
@@ -127,7 +178,7 @@ class GaitProblem:
     def values(self, X: np.ndarray) -> ProblemValues:
         """Objective and scaled constraints of candidate rows X (one batched evaluation)."""
         X = np.atleast_2d(X)
-        self.evaluations += len(X)
+        self._evaluations[0] += len(X)
         flat = self.program.flat_values(X, self.target_speed)
         objective = self._guarded_objective(flat[:, 0], -flat[:, self._step_column])
         equality = flat[:, self._eq_columns] * self._eq_factor
@@ -174,7 +225,7 @@ class GaitProblem:
         key = np.asarray(x, dtype=float).tobytes()
         if key not in self._derivatives:
             x = np.asarray(x, dtype=float)
-            self.evaluations += 1
+            self._evaluations[0] += 1
             flat, jac = self.program.flat_jacobian(x, self.target_speed)
             c_T, d_c_T = float(flat[0]), jac[0]
             step, d_step = -float(flat[self._step_column]), -jac[self._step_column]

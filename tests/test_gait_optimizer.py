@@ -83,3 +83,47 @@ def test_finite_difference_gradient_matches_central_differences(evaluator):
 def test_bad_options(kwargs):
     with pytest.raises(ConfigError):
         OptimizerOptions(**kwargs)
+
+
+def test_restricted_problem_leaves_out_only_slack_per_sample_rows(evaluator):
+    problem = GaitProblem(evaluator, 1.2)
+    x = optimize_gait(evaluator, 1.2).params.free_vector()
+    full = problem.value(x).inequality
+    restricted = problem.restricted(x, 0.1)
+    kept = restricted.value(x).inequality
+    # the rows kept, in order: every single-row block, and the per-sample rows within a
+    # scaled slack of 0.1; most per-sample rows are left out
+    per_sample = problem._per_sample
+    assert_allclose(kept, full[~per_sample | (full < 0.1)], rtol=0, atol=0)
+    assert restricted.rows_left_out == len(full) - len(kept) > 0.5 * len(full)
+    assert_allclose(restricted.value(x).equality, problem.value(x).equality, rtol=0, atol=0)
+    assert not restricted.left_out_violated(x)
+    assert problem.restricted(x, np.inf).rows_left_out == 0
+    # far from x, rows left out are violated, and reported as such
+    pushed = x.copy()
+    pushed[-1] -= 0.3
+    far = problem.value(pushed).inequality
+    left_out = per_sample & ~(full < 0.1)
+    assert np.any(far[left_out] < 0), "the pushed gait violates a row left out"
+    assert restricted.left_out_violated(pushed)
+
+
+def test_row_screening_gives_the_solve_with_every_row(biped):
+    """A warm solve with the slack rows left out ends where the solve with all rows ends."""
+    from hzdwalk.optim import gait_optimizer
+
+    spring = ModelSettings(couplings=(ElasticCoupling("leg_leg", PowerLawSpring.symmetric(900)),))
+    stiff = GaitEvaluator(biped, spring)
+    previous = optimize_gait(stiff, 1.2)
+    screened = optimize_gait(stiff, 1.3, initial=previous.params)
+    slack = gait_optimizer.SEARCH_SLACK, gait_optimizer.POLISH_SLACK
+    try:
+        gait_optimizer.SEARCH_SLACK = gait_optimizer.POLISH_SLACK = np.inf
+        every_row = optimize_gait(stiff, 1.3, initial=previous.params)
+    finally:
+        gait_optimizer.SEARCH_SLACK, gait_optimizer.POLISH_SLACK = slack
+    assert screened.success and every_row.success
+    # the two SLSQP paths differ, and SLSQP stops on a small change of the objective, not
+    # at the exact optimum: the two stops differ by a few 1e-4 of c_T (as warm solves from
+    # neighbouring starts do), far less than any difference between springs in Table 3
+    assert_allclose(screened.cost_of_transport, every_row.cost_of_transport, rtol=1e-3)
