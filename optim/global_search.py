@@ -48,11 +48,14 @@ class GlobalSearchOptions:
             speeds).
         local_starts: Space-filling starts in a box around the given start (a nested
             row's optimum is usually near the larger row's, and a zero stiffness there
-            leaves its rest angle without a direction for the pattern search).
+            leaves its rest angle without a direction for the pattern search), and as
+            many in the parameters of the couplings unused at the start, the others
+            kept (:func:`unused_couplings`: the new coupling of a nested row).
         local_radius: Half width of that box in scaled parameters [0, 1].
         bound_starts: Starts screened without solving, by walking the start's gaits with
-            their springs (half around the start, half over the box); an upper bound on
-            the optimal mean c_T, since springs change no constraint.
+            their springs (around the start and over the box, and with an unused
+            coupling half of them in its parameters); an upper bound on the optimal mean
+            c_T, since springs change no constraint.
         bound_chosen: How many of the best of those are solved at every speed.
         continued: How many of the best screened points get speed continuation.
         polish: How many of the best points are then polished by L-BFGS-B (0: none; the
@@ -105,6 +108,37 @@ def space_filling_starts(topology: Topology, count: int, seed: int) -> np.ndarra
         if name.startswith("k_"):
             low = max(lower[i], 1.0)
             points[:, i] = np.clip(low * (upper[i] / low) ** unit[:, i], lower[i], upper[i])
+    return points
+
+
+def unused_couplings(topology: Topology, start: np.ndarray) -> np.ndarray:
+    """Mask of the parameters of the couplings that exert no torque at ``start``.
+
+    A coupling (its parameters share the tag after ``k_``, ``nu_`` or ``phi0_``: ``ll``,
+    ``tl``) whose stiffnesses are all zero at the start is unused there: its rest angle
+    and exponents change nothing, so a local search from the start has no direction into
+    it. A nested row starts so (the smaller row's optimum, the new coupling at zero).
+    """
+    tags = [name.split("_", 1)[1].split("_")[0] for name in topology.parameters]
+    unused = []
+    for tag in tags:
+        stiffness = [
+            float(start[i])
+            for i, name in enumerate(topology.parameters)
+            if name.startswith("k_") and tags[i] == tag
+        ]
+        unused.append(bool(stiffness) and all(k == 0.0 for k in stiffness))
+    return np.array(unused, dtype=bool)
+
+
+def subspace_starts(
+    topology: Topology, start: np.ndarray, mask: np.ndarray, count: int, seed: int
+) -> np.ndarray:
+    """``count`` space-filling starts in the parameters ``mask``, the others at ``start``."""
+    if count <= 0 or not mask.any():
+        return np.zeros((0, len(start)))
+    points = space_filling_starts(topology, count, seed)
+    points[:, ~mask] = start[~mask]
     return points
 
 
@@ -163,9 +197,14 @@ def global_search(
         centre = (start - lower) / span
         return lower + np.clip(centre + (2.0 * unit - 1.0) * options.local_radius, 0, 1) * span
 
+    unused = unused_couplings(topology, start)
     raw = space_filling_starts(topology, options.starts, options.seed)
     if options.local_starts > 0 and len(start):
         raw = np.vstack([raw, around(options.local_starts, options.seed + 1)])
+    # a coupling unused at the start: space-filling in its parameters, the rest at the start
+    raw = np.vstack(
+        [raw, subspace_starts(topology, start, unused, options.local_starts, options.seed + 4)]
+    )
     candidates = [np.round(b, 9) for b in raw]
     screening: dict[tuple[float, ...], float] = {}
     if candidates:
@@ -178,9 +217,15 @@ def global_search(
             )
     chosen = sorted(candidates, key=lambda b: screening[key(b)])[: options.continued]
     if bound is not None and options.bound_starts > 0 and len(start):
-        half = options.bound_starts // 2
-        box = space_filling_starts(topology, options.bound_starts - half, options.seed + 3)
-        pool = [np.round(b, 9) for b in np.vstack([around(half, options.seed + 2), box])]
+        # around the start and over the box; with an unused coupling, half in its
+        # parameters (powers of two keep the Sobol points balanced)
+        part = options.bound_starts // (4 if unused.any() else 2)
+        box = space_filling_starts(topology, part, options.seed + 3)
+        near = around(part, options.seed + 2)
+        sub = subspace_starts(
+            topology, start, unused, options.bound_starts - 2 * part, options.seed + 5
+        )
+        pool = [np.round(b, 9) for b in np.vstack([near, box, sub])]
         bounds = bound(pool)
         order = np.argsort(bounds)[: options.bound_chosen]
         if progress is not None:

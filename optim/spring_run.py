@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import sys
+from contextlib import nullcontext
 from pathlib import Path
 from typing import Any
 
@@ -21,12 +22,14 @@ from hzdwalk.optim.spring_topologies import get_topology
 
 
 def spring_run(
-    config: RunConfig, folder: Path, no_verify: bool = False
+    config: RunConfig, folder: Path, no_verify: bool = False, executor: Any = None
 ) -> tuple[SpringOptimizationResult, dict[str, Any]]:
     """Optimize one topology, checkpointed in ``folder``; writes its result and gait files.
 
     Every gait file is re-evaluated and, unless ``no_verify``, simulated for two steps; gaits
     failing either check are listed under ``unverified_gaits`` and reported on stderr.
+    The solves run on ``executor`` when given (shared by concurrent runs), else on one
+    made from the config's scheduler or workers for this run.
 
     Returns:
         The result and the record written to ``springs_<topology>.json``.
@@ -47,7 +50,8 @@ def spring_run(
     checkpoint: Checkpoint | None = None
     progress = ProgressReporter(f"{topology.name}: inner solves")
     try:
-        with make_executor(config.scheduler, config.workers) as executor:
+        shared = nullcontext(executor) if executor is not None else None
+        with shared or make_executor(config.scheduler, config.workers) as executor:
             # opened once the workers answer: an unreachable scheduler leaves no file behind
             checkpoint = Checkpoint(checkpoint_path, identity, config.resume, ("tol_mesh",))
             result = optimize_springs(

@@ -5,11 +5,13 @@ from __future__ import annotations
 import json
 import math
 import time
+from concurrent.futures import FIRST_COMPLETED, Future, ThreadPoolExecutor, wait
 from dataclasses import dataclass
 from pathlib import Path
 from typing import Any
 
 from hzdwalk.hzd import write_json_atomic
+from hzdwalk.optim.executors import make_executor
 from hzdwalk.optim.run_config import RunConfig, config_from_mapping
 from hzdwalk.optim.spring_run import spring_run
 from hzdwalk.optim.spring_topologies import TOPOLOGIES, embed
@@ -131,6 +133,19 @@ class Table3Result:
         return all(r.get("success") for r in self.results.values())
 
 
+def contained_rows(name: str) -> list[str]:
+    """The smaller rows (other than w/o) whose springs are a special case of ``name``'s:
+    the rows :func:`nested_start` may start it from."""
+    child = TOPOLOGIES[name]
+    return [
+        other
+        for other, t in TOPOLOGIES.items()
+        if other not in (name, "none")
+        and len(t.parameters) < len(child.parameters)
+        and embed(t, dict(zip(t.parameters, t.start().tolist(), strict=True)), child) is not None
+    ]
+
+
 def reproduce_table3(
     base: RunConfig, folder: Path, names: list[str] | None = None, no_verify: bool = False
 ) -> Table3Result:
@@ -138,8 +153,12 @@ def reproduce_table3(
 
     Each row starts from the best finished row it contains (:func:`nested_start`; rows
     finished by earlier runs in ``folder`` count), or, resuming, as its checkpoint was
-    started. ``table3.json`` is rewritten after every row, ``table3.md`` at the end. The
-    caller holds the folder's run lock (:func:`optim.run_lock.run_lock`).
+    started. The rows run concurrently on one executor: a row starts once every row it
+    contains (:func:`contained_rows`) among ``names`` has finished, so each gets the same
+    start as in a row-by-row run, and the workers stay busy while a row waits for its
+    slowest solve or continues over the speeds one by one. ``table3.json`` is rewritten
+    after every row, ``table3.md`` at the end. The caller holds the folder's run lock
+    (:func:`optim.run_lock.run_lock`).
     """
     names = list(TOPOLOGIES) if names is None else names
     started = time.perf_counter()
@@ -150,18 +169,38 @@ def reproduce_table3(
             results[name] = json.loads(earlier.read_text())
     summary_path = folder / "table3.json"
     rows: list[dict[str, Any]] = []
-    for name in names:
+
+    def run_row(name: str, executor: Any) -> dict[str, Any]:
         parent, beta0 = nested_start(name, results)
         start: dict[str, Any] = {"beta": beta0}
         recorded = checkpoint_start(folder / name / f"{name}.checkpoint.jsonl", name, base.resume)
         if recorded is not None:  # --resume continues the run as it was started
             parent, start = "checkpoint", recorded
         config = config_from_mapping({"topology": name, **start}, base)
-        result, _ = spring_run(config, folder / name, no_verify)
-        results[name] = result.to_dict()
-        results[name]["started_from"] = parent
-        rows = table3_rows({n: results[n] for n in TOPOLOGIES if n in results})
-        write_json_atomic(summary_path, {"rows": rows, "wall_time": time.perf_counter() - started})
+        result, _ = spring_run(config, folder / name, no_verify, executor)
+        return {**result.to_dict(), "started_from": parent}
+
+    waiting = {name: set(contained_rows(name)) & set(names) for name in names}
+    # the threads outlive the executor: an interrupt stops the workers first, which ends
+    # the rows' waits
+    with (
+        ThreadPoolExecutor(max_workers=max(1, len(names))) as threads,
+        make_executor(base.scheduler, base.workers) as executor,
+    ):
+        running: dict[Future[dict[str, Any]], str] = {}
+        while waiting or running:
+            for name in [n for n, before in waiting.items() if not before]:
+                del waiting[name]
+                running[threads.submit(run_row, name, executor)] = name
+            done, _ = wait(running, return_when=FIRST_COMPLETED)
+            for future in done:
+                name = running.pop(future)
+                results[name] = future.result()
+                for before in waiting.values():
+                    before.discard(name)
+                rows = table3_rows({n: results[n] for n in TOPOLOGIES if n in results})
+                elapsed = time.perf_counter() - started
+                write_json_atomic(summary_path, {"rows": rows, "wall_time": elapsed})
     table = format_table3(rows)
     (folder / "table3.md").write_text(table + "\n")
     return Table3Result(results, rows, table, time.perf_counter() - started)

@@ -296,3 +296,44 @@ def test_cli_optimize_writes_verified_gait(tmp_path, capsys):
     assert data["checks"]["simulation"]["success"] is True
     assert data["checks"]["simulation"]["relative_error_step_time"] < 1e-3
     assert abs(data["metrics"]["speed"] - 1.0) < 1e-6
+
+
+def test_table3_rows_wait_for_the_rows_they_contain():
+    from hzdwalk.optim.table3 import contained_rows
+
+    assert contained_rows("none") == contained_rows("lin-ll") == contained_rows("lin-tl") == []
+    assert contained_rows("nlin-ll") == ["lin-ll"]
+    assert set(contained_rows("lin-ll+tl")) >= {"lin-ll", "lin-tl"}
+    others = set(TOPOLOGIES) - {"none", "2nlin-ll+tl"}
+    assert set(contained_rows("2nlin-ll+tl")) == others
+    # every row nested_start could start a row from is among the rows it waits for:
+    # the smaller rows whose parameters embed (at their generic start)
+    for name in TOPOLOGIES:
+        for other in contained_rows(name):
+            assert list(TOPOLOGIES).index(other) < list(TOPOLOGIES).index(name)
+
+
+def test_concurrent_table3_rows_start_from_the_rows_they_contain(tmp_path):
+    from hzdwalk.optim.table3 import reproduce_table3
+
+    base = config_from_mapping(
+        {
+            "speeds": list(SPEEDS),
+            "n_theta": 101,
+            "tol_mesh": 0.05,
+            "mesh": 0.1,
+            "search": "pattern",
+            "speed_continuation": False,
+            "workers": 2,
+        }
+    )
+    run = reproduce_table3(base, tmp_path, ["nlin-ll", "lin-ll"], no_verify=True)
+    assert run.success, {n: r.get("message") for n, r in run.results.items()}
+    # nlin-ll waited for lin-ll and started at its optimum (nu_ll = 1)
+    assert run.results["lin-ll"]["started_from"] is None
+    assert run.results["nlin-ll"]["started_from"] == "lin-ll"
+    k_ll = run.results["lin-ll"]["beta"]["k_ll"]
+    start = json.loads((tmp_path / "nlin-ll" / "springs_nlin-ll.json").read_text())
+    assert start["settings"]["beta0"] == [k_ll, 1.0]
+    assert [r["topology"] for r in run.rows] == ["lin-ll", "nlin-ll"]
+    assert (tmp_path / "table3.md").is_file()
