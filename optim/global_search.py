@@ -25,7 +25,7 @@ solves.
 
 from __future__ import annotations
 
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from typing import Any
 
@@ -153,6 +153,7 @@ def global_search(
     options: GlobalSearchOptions | None = None,
     progress: Callable[[str], None] | None = None,
     bound: Callable[[list[np.ndarray]], list[float]] | None = None,
+    extra_starts: Sequence[np.ndarray] = (),
 ) -> tuple[GlobalSearchResult, dict[tuple[float, ...], Any]]:
     """Minimize the mean c_T over beta from several starts.
 
@@ -167,6 +168,8 @@ def global_search(
         options: Numbers of starts and polishes, evaluation limit, seed.
         progress: Status callback.
         bound: ``betas -> mean c_T of the start's gaits walked with them`` (no solve).
+        extra_starts: Further informed starts (e.g. a combination of two smaller rows'
+            optima), solved at every speed and continued like the best screened points.
 
     Returns:
         The result and the gaits of every evaluated beta (by rounded key).
@@ -234,6 +237,7 @@ def global_search(
                 f"best {bounds[order[0]]:.5f}"
             )
         chosen += [pool[i] for i in order if bounds[i] < start_value]
+    chosen += [np.round(np.clip(np.asarray(b, float), lower, upper), 9) for b in extra_starts]
     if chosen:
         for beta, gaits in zip(chosen, evaluate(chosen, start_gaits), strict=True):
             record(beta, gaits, "full")

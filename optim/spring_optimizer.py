@@ -272,6 +272,7 @@ def optimize_springs(
     speed_continuation: bool = True,
     search: str = "global",
     global_options: GlobalSearchOptions | None = None,
+    extra_starts: Sequence[np.ndarray] = (),
 ) -> SpringOptimizationResult:
     """Optimize the spring parameters of a topology for the mean c_T over speeds.
 
@@ -292,6 +293,8 @@ def optimize_springs(
             search from its best point) or ``"pattern"`` (the paper's pattern search from
             beta0 only).
         global_options: Starts, polishes and evaluation limit of the global search.
+        extra_starts: Further starts the global search solves at every speed (Table 3:
+            combinations of smaller rows' optima, :func:`optim.table3.combined_starts`).
 
     Returns:
         The best beta, its gaits and mean c_T; ``success`` only when every speed's gait
@@ -345,6 +348,7 @@ def optimize_springs(
             topology, grid.solve, screen_grid.solve, mean_cost_and_gradient,
             grid.continue_over_speeds, beta, current["gaits"], global_options, progress,
             walked_with(topology, settings, current["gaits"]),
+            [topology.validate(np.asarray(b, float)) for b in extra_starts],
         )  # fmt: skip
         grid.solved += screen_grid.solved
         grid.resumed += screen_grid.resumed

@@ -7,6 +7,8 @@ from contextlib import nullcontext
 from pathlib import Path
 from typing import Any
 
+import numpy as np
+
 from hzdwalk.hzd import write_json_atomic
 from hzdwalk.hzd.gait_verification import VERIFICATION_STEPS, checks_passed
 from hzdwalk.optim.checkpoint import Checkpoint
@@ -22,14 +24,19 @@ from hzdwalk.optim.spring_topologies import get_topology
 
 
 def spring_run(
-    config: RunConfig, folder: Path, no_verify: bool = False, executor: Any = None
+    config: RunConfig,
+    folder: Path,
+    no_verify: bool = False,
+    executor: Any = None,
+    extra_starts: list[list[float]] | None = None,
 ) -> tuple[SpringOptimizationResult, dict[str, Any]]:
     """Optimize one topology, checkpointed in ``folder``; writes its result and gait files.
 
     Every gait file is re-evaluated and, unless ``no_verify``, simulated for two steps; gaits
     failing either check are listed under ``unverified_gaits`` and reported on stderr.
     The solves run on ``executor`` when given (shared by concurrent runs), else on one
-    made from the config's scheduler or workers for this run.
+    made from the config's scheduler or workers for this run. ``extra_starts`` are
+    further starts of the global search (part of the checkpoint's identity).
 
     Returns:
         The result and the record written to ``springs_<topology>.json``.
@@ -45,6 +52,7 @@ def spring_run(
         "mesh": config.mesh,
         **({"speed_continuation": True} if config.speed_continuation else {}),
         **({"search": config.search} if config.search != "pattern" else {}),
+        **({"extra_starts": extra_starts} if extra_starts else {}),
     }
     checkpoint_path = folder / f"{topology.name}.checkpoint.jsonl"
     checkpoint: Checkpoint | None = None
@@ -67,6 +75,7 @@ def spring_run(
                 progress,
                 config.speed_continuation,
                 config.search,
+                extra_starts=[np.array(b) for b in extra_starts or []],
             )
             steps = 0 if no_verify else VERIFICATION_STEPS  # where the solves ran
             solved = {v: g for v, g in sorted(result.gaits.items()) if g.success}

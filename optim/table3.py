@@ -111,6 +111,40 @@ def nested_start(
     return best[1], best[2]
 
 
+def _tags(topology_name: str) -> list[str]:
+    """The coupling of each parameter (``ll``, ``tl``)."""
+    return [p.split("_", 1)[1].split("_")[0] for p in TOPOLOGIES[topology_name].parameters]
+
+
+def combined_starts(name: str, finished: dict[str, dict[str, Any]]) -> list[list[float]]:
+    """Starts of row ``name`` that combine two finished rows' optima, one per coupling.
+
+    A row with a leg-leg and a trunk-leg coupling contains the rows with only one of
+    them; its optimum often combines their optima (the couplings act on different
+    joints). For each pair of verified rows that embed (:func:`optim.spring_topologies.
+    embed`) with disjoint couplings covering the row's, the start takes each coupling's
+    parameters from the row that has it.
+    """
+    child, tags = TOPOLOGIES[name], _tags(name)
+    embedded: dict[str, tuple[set[str], Any]] = {}
+    for other, data in finished.items():
+        if other in (name, "none") or not data.get("success"):
+            continue
+        beta = embed(TOPOLOGIES[other], data["beta"], child)
+        if beta is not None:
+            embedded[other] = (set(_tags(other)), beta)
+    starts: list[list[float]] = []
+    for a, (tags_a, beta_a) in embedded.items():
+        for b, (tags_b, beta_b) in embedded.items():
+            if a < b and not tags_a & tags_b and tags_a | tags_b == set(tags):
+                merged = [
+                    float(beta_a[i] if tag in tags_a else beta_b[i]) for i, tag in enumerate(tags)
+                ]
+                if merged not in starts:
+                    starts.append(merged)
+    return starts
+
+
 @dataclass(frozen=True)
 class Table3Result:
     """The rows of Table 3 run, with the comparison to the paper.
@@ -177,7 +211,8 @@ def reproduce_table3(
         if recorded is not None:  # --resume continues the run as it was started
             parent, start = "checkpoint", recorded
         config = config_from_mapping({"topology": name, **start}, base)
-        result, _ = spring_run(config, folder / name, no_verify, executor)
+        extra = combined_starts(name, results) if config.search == "global" else []
+        result, _ = spring_run(config, folder / name, no_verify, executor, extra)
         return {**result.to_dict(), "started_from": parent}
 
     waiting = {name: set(contained_rows(name)) & set(names) for name in names}

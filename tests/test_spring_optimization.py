@@ -337,3 +337,25 @@ def test_concurrent_table3_rows_start_from_the_rows_they_contain(tmp_path):
     assert start["settings"]["beta0"] == [k_ll, 1.0]
     assert [r["topology"] for r in run.rows] == ["lin-ll", "nlin-ll"]
     assert (tmp_path / "table3.md").is_file()
+
+
+def test_combined_starts_take_each_coupling_from_the_row_that_has_it():
+    from hzdwalk.optim.table3 import combined_starts
+
+    finished = {
+        "lin-ll": {"success": True, "mean_cost_of_transport": 0.051, "beta": {"k_ll": 900.0}},
+        "2lin-tl": {
+            "success": True,
+            "mean_cost_of_transport": 0.074,
+            "beta": {"phi0_tl": 0.8, "k_tl_plus": 5.0, "k_tl_minus": 1900.0},
+        },
+        "lin-tl": {
+            "success": False,  # not verified: not combined
+            "mean_cost_of_transport": 0.1,
+            "beta": {"phi0_tl": 0.2, "k_tl": 150.0},
+        },
+    }
+    assert combined_starts("2lin-ll+tl", finished) == [[900.0, 0.8, 5.0, 1900.0]]
+    # a row with one coupling has nothing to combine; lin-ll+tl cannot hold 2lin-tl's stop
+    assert combined_starts("nlin-ll", finished) == []
+    assert combined_starts("lin-ll+tl", finished) == []
