@@ -7,7 +7,8 @@
   at 0.8 m/s from the built-in guess and warm from the 0.75 m/s optimum;
 * the median over the ten speeds 0.4 ... 2.2 m/s from the built-in guess;
 * the speed-up of 20 inner solves on a local Dask cluster with 2 workers over 1 worker;
-* with ``--pattern-search``: the wall time of the lin. l_l pattern search on 2 workers.
+* with ``--pattern-search``: the wall time of the lin. l_l pattern search on 2 workers;
+* with ``--dask-row``: the lin. l_l row on a local Dask cluster of 1 and of 2 workers.
 
 Run: ``.venv/bin/python benchmarks/bench_optimization.py [--pattern-search]``. The Table 3
 wall time is printed by ``biped table3`` itself.
@@ -101,6 +102,31 @@ def dask_speedup() -> None:
     )
 
 
+def dask_row() -> None:
+    """The lin. l_l row (global search, speed continuation) on 1 and on 2 Dask workers."""
+    from distributed import LocalCluster
+
+    def run(workers: int) -> tuple[float, float]:
+        with (
+            LocalCluster(
+                n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
+            ) as cluster,
+            make_executor(scheduler=cluster.scheduler_address) as client,
+        ):
+            client.run(single_thread)
+            client.submit(single_thread).result()  # workers up, kernel cache loaded
+            start = time.perf_counter()
+            result = optimize_springs(get_topology("lin-ll"), RunSettings(), executor=client)
+            return time.perf_counter() - start, result.mean_cost_of_transport
+
+    (one, c_one), (two, c_two) = run(1), run(2)
+    print(
+        f"Dask local cluster, lin. l_l row: 1 worker {one:.0f} s, 2 workers {two:.0f} s, "
+        f"speed-up {one / two:.2f}x (efficiency {one / two / 2:.0%}); mean c_T "
+        f"{c_one:.5f} / {c_two:.5f}"
+    )
+
+
 def pattern_search_time() -> None:
     start = time.perf_counter()
     with make_executor(workers=2) as executor:
@@ -115,6 +141,9 @@ def pattern_search_time() -> None:
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--pattern-search", action="store_true", help="also time lin. l_l")
+    parser.add_argument(
+        "--dask-row", action="store_true", help="time the lin. l_l row on 1 and 2 Dask workers"
+    )
     args = parser.parse_args()
     single_thread()
     print("single-speed optimization (median of 5 runs; exact: 101-sample search + polish)")
@@ -124,6 +153,8 @@ def main() -> None:
     dask_speedup()
     if args.pattern_search:
         pattern_search_time()
+    if args.dask_row:
+        dask_row()
 
 
 if __name__ == "__main__":
