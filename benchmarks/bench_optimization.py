@@ -19,6 +19,9 @@ from __future__ import annotations
 import argparse
 import statistics
 import time
+from collections.abc import Iterator
+from contextlib import contextmanager
+from typing import Any
 
 import numpy as np
 
@@ -77,17 +80,24 @@ def ten_speeds() -> None:
         )
 
 
-def dask_speedup() -> None:
+@contextmanager
+def local_dask(workers: int) -> Iterator[Any]:
+    """A client of a local Dask cluster of single-threaded worker processes."""
     from distributed import LocalCluster
 
+    with (
+        LocalCluster(
+            n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
+        ) as cluster,
+        make_executor(scheduler=cluster.scheduler_address) as client,
+    ):
+        client.run(single_thread)  # on every worker, once it is up
+        yield client
+
+
+def dask_speedup() -> None:
     def run(workers: int) -> float:
-        with (
-            LocalCluster(
-                n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
-            ) as cluster,
-            make_executor(scheduler=cluster.scheduler_address) as client,
-        ):
-            client.run(single_thread)
+        with local_dask(workers) as client:
             start = time.perf_counter()
             for name, beta in (("none", []), ("lin-ll", [928.0])):
                 grid = SpeedGrid(get_topology(name), RunSettings(), PAPER_SPEEDS, client)
@@ -104,17 +114,9 @@ def dask_speedup() -> None:
 
 def dask_row() -> None:
     """The lin. l_l row (global search, speed continuation) on 1 and on 2 Dask workers."""
-    from distributed import LocalCluster
 
     def run(workers: int) -> tuple[float, float]:
-        with (
-            LocalCluster(
-                n_workers=workers, threads_per_worker=1, processes=True, dashboard_address=None
-            ) as cluster,
-            make_executor(scheduler=cluster.scheduler_address) as client,
-        ):
-            client.run(single_thread)
-            client.submit(single_thread).result()  # workers up, kernel cache loaded
+        with local_dask(workers) as client:
             start = time.perf_counter()
             result = optimize_springs(get_topology("lin-ll"), RunSettings(), executor=client)
             return time.perf_counter() - start, result.mean_cost_of_transport
