@@ -322,12 +322,17 @@ class GaitProgram:
         d_c_T = (tangents.consumed * step - consumed * d_step) / (c.weight * step**2)
         return np.concatenate([d_c_T[:, None], d_speed[:, None], *columns.values()], axis=1)
 
+    def _blocks(self, target_speed: float | None) -> list[tuple[str, slice]]:
+        """Each block's rows in the flat order (after c_T and speed)."""
+        blocks, start = [], 2
+        for name, count in self.layout(target_speed):
+            blocks.append((name, slice(start, start + count)))
+            start += count
+        return blocks
+
     def _split(self, flat: np.ndarray, target_speed: float | None) -> ProgramValues:
         """Split (G, 2 + rows) into named parts."""
-        rows, start = {}, 2
-        for name, count in self.layout(target_speed):
-            rows[name] = flat[:, start : start + count]
-            start += count
+        rows = {name: flat[:, part] for name, part in self._blocks(target_speed)}
         return ProgramValues(flat[:, 0], flat[:, 1], rows)
 
     # ------------------------------------------------------------- values
@@ -384,10 +389,7 @@ class GaitProgram:
             ``(values, jacobian)``; jacobian shapes (n,), (n,), {name: (m, n)}.
         """
         flat, jac = self.flat_jacobian(x, target_speed, wrt)
-        rows, start = {}, 2
-        for name, count in self.layout(target_speed):
-            rows[name] = jac[start : start + count]
-            start += count
+        rows = {name: jac[part] for name, part in self._blocks(target_speed)}
         return self._split(flat[None], target_speed), ProgramJacobian(jac[0], jac[1], rows)
 
     def _finite_differences(

@@ -701,19 +701,15 @@ def orbit_duals(
     _g_mul(integrand, com_x, gain, -weight, False)  # f_L1 * gain, f_L1 = -m g x_CoM
     V0 = np.empty((T, N))
     _g_cumulative(V0, integrand, span, s)
-    f_theta = np.zeros((T, N))
-    for i in range(N):  # 1 / gain, guarded
-        if not abs(gain[0, i]) > TINY:
-            f_theta[0, i] = 1.0 / TINY
+    f_theta = np.zeros((T, N))  # 1 / gain, guarded (no derivative where guarded)
+    for i in range(N):
+        g0 = gain[0, i]
+        f_theta[0, i] = 1.0 / g0 if abs(g0) > TINY else 1.0 / TINY
     for k in range(1, T):
         for i in range(N):
             g0 = gain[0, i]
             if abs(g0) > TINY:
                 f_theta[k, i] = -gain[k, i] / (g0 * g0)
-    for i in range(N):
-        g0 = gain[0, i]
-        if abs(g0) > TINY:
-            f_theta[0, i] = 1.0 / g0
     step = foot[0, :, N - 1].copy()
     tmp = np.empty(T)
     delta0 = np.empty(T)

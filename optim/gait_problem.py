@@ -101,7 +101,6 @@ class GaitProblem:
         self._in_factor = -np.concatenate(factors[False])  # scipy's sign: >= 0 holds
         self._in_margin = np.concatenate(margins)
         self._per_sample = np.concatenate(per_sample)
-        self.rows_left_out = 0
         self._left_out: tuple[np.ndarray, np.ndarray] = (np.zeros(0, int), np.zeros(0))
         self._values: dict[bytes, ProblemValues] = {}
         self._derivatives: dict[bytes, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
@@ -132,7 +131,6 @@ class GaitProblem:
         other = copy.copy(self)
         other._in_columns, other._in_factor = self._in_columns[keep], self._in_factor[keep]
         other._in_margin, other._per_sample = self._in_margin[keep], self._per_sample[keep]
-        other.rows_left_out = self.rows_left_out + int((~keep).sum())
         other._left_out = (
             np.concatenate([self._left_out[0], self._in_columns[~keep]]),
             np.concatenate([self._left_out[1], self._in_factor[~keep]]),
@@ -142,6 +140,11 @@ class GaitProblem:
             x.tobytes(): ProblemValues(start.objective, start.equality, start.inequality[keep])
         }
         return other
+
+    @property
+    def rows_left_out(self) -> int:
+        """Inequality rows :meth:`restricted` left out of this problem."""
+        return len(self._left_out[0])
 
     def left_out_violated(self, x: np.ndarray) -> bool:
         """Whether a row left out by :meth:`restricted` is violated at x (scaled, < 0)."""

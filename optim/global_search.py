@@ -114,12 +114,12 @@ def space_filling_starts(topology: Topology, count: int, seed: int) -> np.ndarra
 def unused_couplings(topology: Topology, start: np.ndarray) -> np.ndarray:
     """Mask of the parameters of the couplings that exert no torque at ``start``.
 
-    A coupling (its parameters share the tag after ``k_``, ``nu_`` or ``phi0_``: ``ll``,
-    ``tl``) whose stiffnesses are all zero at the start is unused there: its rest angle
+    A coupling (its parameters share a :attr:`Topology.coupling_tags` entry) whose
+    stiffnesses are all zero at the start is unused there: its rest angle
     and exponents change nothing, so a local search from the start has no direction into
     it. A nested row starts so (the smaller row's optimum, the new coupling at zero).
     """
-    tags = [name.split("_", 1)[1].split("_")[0] for name in topology.parameters]
+    tags = topology.coupling_tags
     unused = []
     for tag in tags:
         stiffness = [

@@ -72,6 +72,11 @@ class Topology:
         """Upper bounds of beta."""
         return np.array([PARAMETER_BOUNDS[p][1] for p in self.parameters])
 
+    @property
+    def coupling_tags(self) -> list[str]:
+        """The coupling each parameter belongs to: ``ll`` (leg-leg) or ``tl`` (trunk-leg)."""
+        return [name.split("_", 1)[1].split("_")[0] for name in self.parameters]
+
     def start(self) -> np.ndarray:
         """Generic starting beta."""
         return np.array([PARAMETER_START[p] for p in self.parameters])

@@ -111,11 +111,6 @@ def nested_start(
     return best[1], best[2]
 
 
-def _tags(topology_name: str) -> list[str]:
-    """The coupling of each parameter (``ll``, ``tl``)."""
-    return [p.split("_", 1)[1].split("_")[0] for p in TOPOLOGIES[topology_name].parameters]
-
-
 def combined_starts(name: str, finished: dict[str, dict[str, Any]]) -> list[list[float]]:
     """Starts of row ``name`` that combine two finished rows' optima, one per coupling.
 
@@ -125,14 +120,15 @@ def combined_starts(name: str, finished: dict[str, dict[str, Any]]) -> list[list
     embed`) with disjoint couplings covering the row's, the start takes each coupling's
     parameters from the row that has it.
     """
-    child, tags = TOPOLOGIES[name], _tags(name)
+    child = TOPOLOGIES[name]
+    tags = child.coupling_tags
     embedded: dict[str, tuple[set[str], Any]] = {}
     for other, data in finished.items():
         if other in (name, "none") or not data.get("success"):
             continue
         beta = embed(TOPOLOGIES[other], data["beta"], child)
         if beta is not None:
-            embedded[other] = (set(_tags(other)), beta)
+            embedded[other] = (set(TOPOLOGIES[other].coupling_tags), beta)
     starts: list[list[float]] = []
     for a, (tags_a, beta_a) in embedded.items():
         for b, (tags_b, beta_b) in embedded.items():
