@@ -22,6 +22,7 @@ from typing import Any
 
 import numpy as np
 
+from hzdwalk.hzd.affine_rows import AffineRows, derive_affine_rows
 from hzdwalk.hzd.constraint_set import (
     BLOCKS_BY_NAME,
     block_values,
@@ -117,19 +118,15 @@ def _kernel_constants(c: OrbitConstants) -> KernelArrays:
     return contiguous, tuple(np.ascontiguousarray(a) for a in tail)
 
 
-def _kernel_orbit(
+def _kernel_arguments(
     c: OrbitConstants,
     constants: KernelArrays,
     physics: PhysicsParameters,
     x: np.ndarray,
     wrt: str | None,
-) -> tuple[ConstraintInputs, ConstraintInputs | None]:
-    """Orbit arrays of one gait from the compiled kernel: values (leading axis 1) and,
-    with ``wrt``, their derivatives (leading axis: the seed directions)."""
-    from hzdwalk.hzd.orbit_kernel import orbit_duals
-
-    kernel: Any = orbit_duals  # a numba dispatcher
-
+) -> tuple[Any, ...]:
+    """The arguments of :func:`hzd.orbit_kernel.orbit_duals` for one gait: its duals
+    seeded along ``wrt`` (None: values only; ``"x"``; ``"physics"``), then the constants."""
     n_var = len(x)
     springs = np.asarray(physics.springs, dtype=float).reshape(-1, 5)
     C = springs.shape[0]
@@ -150,39 +147,58 @@ def _kernel_orbit(
         spring_duals[..., 1 : 5 * C + 1] = np.eye(5 * C).reshape(C, 5, 5 * C)
         damping[5 * C + 1] = 1.0
     head, tail = constants
-    out = kernel(
+    scalars = (float(c.gravity), float(c.mass))
+    return (
         free,
         theta_minus,
         spring_duals,
         damping,
         float(physics.c_stat),
         *head,
-        float(c.gravity),
-        float(c.mass),
+        *scalars,
         *tail,
     )
-    # the kernel's layout has the directions before the samples: (..., T, N) -> (T, N, ...)
+
+
+def kernel_inputs(out: tuple[np.ndarray, ...]) -> ConstraintInputs:
+    """The kernel's orbit arrays as :class:`ConstraintInputs` of its T duals (value, then
+    the directions): its layout (..., T, N) becomes (T, N, ...)."""
     q, force, foot, velocity = (a.transpose(1, 2, 0) for a in (out[0], out[2], out[3], out[4]))
-    time, L1_squared, gain = out[1], out[5], out[6]
-    impulse, scalars = out[7].T, out[8].T
-    arrays = {
-        "q": q,
-        "time": time,
-        "ground_force": force,
-        "swing_foot": foot,
-        "swing_velocity": velocity,
-        "L1_squared": L1_squared,
-        "momentum_gain": gain,
-        "impulse": impulse,
-        "span": scalars[:, 0],
-        "floquet": scalars[:, 1],
-        "V0_minus": scalars[:, 2],
-        "delta0": scalars[:, 3],
-        "consumed": scalars[:, 4],
-        "step_length": scalars[:, 5],
-    }
-    values = ConstraintInputs(**{k: v[:1] for k, v in arrays.items()})
-    tangents = ConstraintInputs(**{k: v[1:] for k, v in arrays.items()}) if wrt else None
+    scalars = out[8].T
+    return ConstraintInputs(
+        q=q,
+        time=out[1],
+        ground_force=force,
+        swing_foot=foot,
+        swing_velocity=velocity,
+        L1_squared=out[5],
+        momentum_gain=out[6],
+        impulse=out[7].T,
+        span=scalars[:, 0],
+        floquet=scalars[:, 1],
+        V0_minus=scalars[:, 2],
+        delta0=scalars[:, 3],
+        consumed=scalars[:, 4],
+        step_length=scalars[:, 5],
+    )
+
+
+def _kernel_orbit(
+    c: OrbitConstants,
+    constants: KernelArrays,
+    physics: PhysicsParameters,
+    x: np.ndarray,
+    wrt: str | None,
+) -> tuple[ConstraintInputs, ConstraintInputs | None]:
+    """Orbit arrays of one gait from the compiled kernel: values (leading axis 1) and,
+    with ``wrt``, their derivatives (leading axis: the seed directions)."""
+    from hzdwalk.hzd.orbit_kernel import orbit_duals
+
+    kernel: Any = orbit_duals  # a numba dispatcher
+    duals = kernel_inputs(kernel(*_kernel_arguments(c, constants, physics, x, wrt)))
+    parts = {f.name: getattr(duals, f.name) for f in fields(duals)}
+    values = ConstraintInputs(**{k: v[:1] for k, v in parts.items()})
+    tangents = ConstraintInputs(**{k: v[1:] for k, v in parts.items()}) if wrt else None
     return values, tangents
 
 
@@ -232,6 +248,7 @@ class GaitProgram:
         self._kernel = _kernel_constants(constants)
         self._layouts: dict[bool, list[tuple[str, int]]] = {}
         self._offsets: dict[float | None, dict[str, np.ndarray]] = {}
+        self._affine: dict[str, AffineRows | None] = {}
         if derivatives == "exact" and check_at is not None:
             self._check_kernel(np.asarray(check_at, dtype=float))
 
@@ -267,6 +284,50 @@ class GaitProgram:
         """The same program with other spring parameters (same coupling layout)."""
         springs = np.asarray(springs, dtype=float).reshape(-1)
         return self.with_physics(np.append(springs, self.physics.damping))
+
+    # ------------------------------------------------------------- fused rows
+    def affine_rows(self) -> AffineRows | None:
+        """The rows of every block but the speed as an affine map of the kernel's arrays
+        (:mod:`hzd.affine_rows`, cached); None for ``"fd"`` or a row the map cannot hold."""
+        if "rows" not in self._affine:
+            c = self.constants
+            self._affine["rows"] = (
+                derive_affine_rows(c, self.physics, c.n_J + 1, len(c.s))
+                if self.derivatives == "exact"
+                else None
+            )
+        return self._affine["rows"]
+
+    def mapped_rows(
+        self,
+        x: np.ndarray,
+        rows: AffineRows,
+        n_guarded: int,
+        nan_value: np.ndarray,
+        bound: float,
+        wrt: str | None = None,
+    ) -> np.ndarray:
+        """``rows`` of one candidate from one compiled call, shape (m, 1 + directions):
+        the values, then the derivatives along ``wrt`` (:func:`hzd.row_kernel.orbit_rows`;
+        the first ``n_guarded`` rows get its guards against non-finite values)."""
+        from hzdwalk.hzd.row_kernel import orbit_rows
+
+        kernel: Any = orbit_rows  # a numba dispatcher
+        arguments = _kernel_arguments(
+            self.constants, self._kernel, self.physics, np.asarray(x, dtype=float), wrt
+        )
+        return kernel(
+            arguments,
+            rows.pointer,
+            rows.source,
+            rows.component,
+            rows.sample,
+            rows.coefficient,
+            rows.offset,
+            n_guarded,
+            nan_value,
+            float(bound),
+        )
 
     # ------------------------------------------------------------- layout
     def layout(self, target_speed: float | None) -> list[tuple[str, int]]:

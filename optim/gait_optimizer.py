@@ -40,7 +40,7 @@ class OptimizerOptions:
             1e-2 is MATLAB's first-order optimality measure, not this quantity.)
         tol_con: Constraint tolerance on scaled constraints (Table 2: TolCon = 1e-5).
         fd_step: Forward-difference step on the parameters [rad] (``derivatives="fd"``).
-        derivatives: ``"exact"`` (the compiled JAX program's forward-mode derivatives) or
+        derivatives: ``"exact"`` (the compiled kernel's forward-mode derivatives) or
             ``"fd"`` (numpy forward differences, for comparison).
         search_n_theta: Phase samples of the search grid: a start is optimized on this
             coarser grid, then polished and verified on the evaluator's grid (0: search on

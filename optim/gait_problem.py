@@ -18,8 +18,10 @@ from dataclasses import dataclass
 import numpy as np
 
 from hzdwalk.hzd import GaitEvaluator, GaitParameters
+from hzdwalk.hzd.affine_rows import AffineRows
 from hzdwalk.hzd.constraint_set import BLOCKS_BY_NAME
 from hzdwalk.hzd.gait_parameters import complete_batch
+from hzdwalk.hzd.orbit_program import TINY
 
 #: Floor of the step length in the objective's denominator, where no orbit exists [m].
 OBJECTIVE_STEP_FLOOR = 0.01
@@ -28,17 +30,22 @@ NONFINITE_OBJECTIVE = 1e3
 NONFINITE_CONSTRAINT = 1e3
 
 
+def _finite(values: np.ndarray) -> np.ndarray:
+    """``numpy.nan_to_num`` of derivatives, at the cost of one check when all are finite."""
+    return values if np.isfinite(values).all() else np.nan_to_num(values)
+
+
 @dataclass(frozen=True)
 class ProblemValues:
     """Scaled objective and constraints of G candidates.
 
     Attributes:
-        objective: c_T, shape (G,).
+        objective: c_T, shape (G,) (a float for one candidate, :meth:`GaitProblem.value`).
         equality: Shape (G, m_eq); zero when satisfied.
         inequality: Shape (G, m_in); >= 0 when satisfied.
     """
 
-    objective: np.ndarray
+    objective: np.ndarray | float
     equality: np.ndarray
     inequality: np.ndarray
 
@@ -60,7 +67,10 @@ class GaitProblem:
         evaluator: The gait evaluator (robot, settings, grid, Bezier degree).
         target_speed: Desired average speed v (Eq. 76) [m/s].
         fd_step: Finite-difference step on the variables [rad] (``derivatives="fd"``).
-        derivatives: ``"exact"`` (compiled JAX program) or ``"fd"`` (numpy differences).
+        derivatives: ``"exact"`` (compiled kernel) or ``"fd"`` (numpy differences).
+        fused_rows: With ``"exact"``, one candidate's rows come from the kernel's own call
+            (:meth:`hzd.GaitProgram.mapped_rows`); False assembles them in numpy (the
+            reference the tests compare with).
     """
 
     def __init__(
@@ -69,8 +79,10 @@ class GaitProblem:
         target_speed: float,
         fd_step: float = 1e-7,
         derivatives: str = "exact",
+        fused_rows: bool = True,
     ) -> None:
         self.evaluator = evaluator
+        self.fused_rows = fused_rows
         self.biped = evaluator.biped
         self.target_speed = float(target_speed)
         self.fd_step = fd_step
@@ -101,6 +113,7 @@ class GaitProblem:
         self._in_factor = -np.concatenate(factors[False])  # scipy's sign: >= 0 holds
         self._in_margin = np.concatenate(margins)
         self._per_sample = np.concatenate(per_sample)
+        self._fused = self._fused_rows()
         self._left_out: tuple[np.ndarray, np.ndarray] = (np.zeros(0, int), np.zeros(0))
         self._values: dict[bytes, ProblemValues] = {}
         self._derivatives: dict[bytes, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
@@ -131,6 +144,7 @@ class GaitProblem:
         other = copy.copy(self)
         other._in_columns, other._in_factor = self._in_columns[keep], self._in_factor[keep]
         other._in_margin, other._per_sample = self._in_margin[keep], self._per_sample[keep]
+        other._fused = other._fused_rows()
         other._left_out = (
             np.concatenate([self._left_out[0], self._in_columns[~keep]]),
             np.concatenate([self._left_out[1], self._in_factor[~keep]]),
@@ -140,6 +154,87 @@ class GaitProblem:
             x.tobytes(): ProblemValues(start.objective, start.equality, start.inequality[keep])
         }
         return other
+
+    def _fused_rows(self) -> tuple[AffineRows, np.ndarray, int] | None:
+        """The rows of :meth:`value` as one map of the compiled kernel's arrays.
+
+        Returns:
+            ``(map, NaN stand-ins, speed row)``: the map's rows are the equality rows, the
+            inequality rows (scaled, margins subtracted), then the consumed energy, the step
+            length and the step time (for c_T and the speed row, which are not affine: the
+            speed row is a placeholder in the map); None where the program has no map
+            (finite differences).
+        """
+        base = self.program.affine_rows() if self.fused_rows else None
+        if base is None:
+            return None
+        # the program's flat columns: c_T, speed, the speed block, then the map's rows
+        speed_column = 2
+        assert self.program.layout(self.target_speed)[0] == ("speed", 1)
+        eq_rows = np.where(self._eq_columns == speed_column, -1, self._eq_columns - 3)
+        n_samples = len(self.program.constants.s)
+        parts = [
+            base.select(eq_rows, self._eq_factor, np.zeros(len(eq_rows))),
+            base.select(self._in_columns - 3, self._in_factor, -self._in_margin),
+            AffineRows.picks([(8, 4, 0), (8, 5, 0), (1, 0, n_samples - 1)]),
+        ]
+        stand_in = np.concatenate(
+            [
+                np.full(len(eq_rows), NONFINITE_CONSTRAINT),
+                np.full(len(self._in_columns), -NONFINITE_CONSTRAINT),
+            ]
+        )
+        speed_row = int(np.flatnonzero(self._eq_columns == speed_column)[0])
+        return AffineRows.stacked(parts), stand_in, speed_row
+
+    def _fused_call(self, x: np.ndarray, wrt: str | None) -> tuple[ProblemValues, np.ndarray]:
+        """:meth:`value` of one candidate from one compiled call and, with ``wrt="x"``,
+        the derivatives of [objective, equality rows, inequality rows], (1 + m, n)."""
+        assert self._fused is not None
+        rows, stand_in, speed_row = self._fused
+        m_eq, m_in = len(self._eq_columns), len(self._in_columns)
+        self._evaluations[0] += 1
+        with np.errstate(all="ignore"):
+            out = self.program.mapped_rows(
+                x, rows, m_eq + m_in, stand_in, NONFINITE_CONSTRAINT, wrt
+            )
+            consumed, step, step_time = out[m_eq + m_in :]
+            # the speed row: (target - step / time) / scale
+            factor = self._eq_factor[speed_row]
+            safe_time = step_time[0] if abs(step_time[0]) > 1e-9 else 1e-9
+            speed = factor * (self.target_speed - step[0] / safe_time)
+            out[speed_row, 0] = (
+                speed if np.isfinite(speed) else np.copysign(NONFINITE_CONSTRAINT, speed)
+            )
+            # c_T = consumed / (m g step), the objective |consumed| / (m g max(step, floor))
+            weight = self.program.constants.weight
+            c_T = consumed[0] / (weight * (step[0] if abs(step[0]) > TINY else TINY))
+            objective = abs(c_T * step[0]) / max(step[0], OBJECTIVE_STEP_FLOOR)
+            values = ProblemValues(
+                objective if np.isfinite(objective) else NONFINITE_OBJECTIVE,
+                out[:m_eq, 0].copy(),
+                out[m_eq : m_eq + m_in, 0].copy(),
+            )
+            if wrt is None:
+                return values, np.zeros((0, 0))
+            d_step, d_time, d_consumed = step[1:], step_time[1:], consumed[1:]
+            d_speed = (d_step * step_time[0] - step[0] * d_time) / step_time[0] ** 2
+            out[speed_row, 1:] = _finite(-d_speed * factor)
+            d_c_T = (d_consumed * step[0] - consumed[0] * d_step) / (weight * step[0] ** 2)
+            derivatives = np.empty((1 + m_eq + m_in, out.shape[1] - 1))
+            derivatives[0] = _finite(self._objective_derivative(c_T, step[0], d_c_T, d_step))
+            derivatives[1:] = out[: m_eq + m_in, 1:]
+        return values, derivatives
+
+    @staticmethod
+    def _objective_derivative(
+        c_T: float, step: float, d_c_T: np.ndarray, d_step: np.ndarray
+    ) -> np.ndarray:
+        """Derivative of the guarded objective |c_T step| / max(step, floor)."""
+        if step > OBJECTIVE_STEP_FLOOR:
+            return np.sign(c_T) * d_c_T
+        # |consumed| / (m g floor): c_T step / floor
+        return np.sign(c_T * step) * (d_c_T * step + c_T * d_step) / OBJECTIVE_STEP_FLOOR
 
     @property
     def rows_left_out(self) -> int:
@@ -215,8 +310,12 @@ class GaitProblem:
         if key not in self._values:
             if len(self._values) > 16:
                 self._values.clear()
-            v = self.values(np.asarray(x, dtype=float))
-            self._values[key] = ProblemValues(v.objective[0], v.equality[0], v.inequality[0])
+            if self._fused is not None:
+                self._values[key] = self._fused_call(np.asarray(x, dtype=float), None)[0]
+            else:
+                v = self.values(np.asarray(x, dtype=float))
+                objective = float(np.asarray(v.objective)[0])
+                self._values[key] = ProblemValues(objective, v.equality[0], v.inequality[0])
         return self._values[key]
 
     def derivatives(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -226,18 +325,20 @@ class GaitProblem:
             ``(d objective, d equality, d inequality)``, shapes (n,), (m_eq, n), (m_in, n).
         """
         key = np.asarray(x, dtype=float).tobytes()
+        if key not in self._derivatives and self._fused is not None:
+            values, rows = self._fused_call(np.asarray(x, dtype=float), "x")
+            if len(self._derivatives) > 4:
+                self._derivatives.clear()
+            m_eq = len(self._eq_columns)
+            self._derivatives[key] = (rows[0], rows[1 : 1 + m_eq], rows[1 + m_eq :])
+            self._values.setdefault(key, values)
         if key not in self._derivatives:
             x = np.asarray(x, dtype=float)
             self._evaluations[0] += 1
             flat, jac = self.program.flat_jacobian(x, self.target_speed)
             c_T, d_c_T = float(flat[0]), jac[0]
             step, d_step = -float(flat[self._step_column]), -jac[self._step_column]
-            if step > OBJECTIVE_STEP_FLOOR:
-                d_objective = np.sign(c_T) * d_c_T
-            else:  # |consumed| / (m g floor): c_T step / floor
-                d_objective = (
-                    np.sign(c_T * step) * (d_c_T * step + c_T * d_step) / OBJECTIVE_STEP_FLOOR
-                )
+            d_objective = self._objective_derivative(c_T, step, d_c_T, d_step)
             equality = jac[self._eq_columns] * self._eq_factor[:, None]
             inequality = jac[self._in_columns] * self._in_factor[:, None]
             if len(self._derivatives) > 4:

@@ -144,3 +144,79 @@ def test_program_verdict_equals_the_evaluation_verdict(feasible):
         )
         assert exists[0] == evaluation.orbit_exists
         assert feasible_[0] == evaluation.feasible
+
+
+def test_fused_rows_equal_the_numpy_assembly(feasible):
+    """The optimizer's rows from the kernel's own call (the derived affine map) against
+    the numpy assembly of the same rows: values and Jacobian, full and screened problems,
+    at feasible gaits and at a far one (the guards against non-finite values)."""
+    from hzdwalk.optim.gait_problem import GaitProblem
+
+    evaluator, speed, gaits = feasible
+    rng = np.random.default_rng(5)
+    far = gaits[0] + rng.normal(0.0, 1.0, gaits[0].shape)
+    for n_theta in (101, evaluator.n_theta):
+        grid = evaluator.on_grid(n_theta)
+        fused, reference = GaitProblem(grid, speed), GaitProblem(grid, speed, fused_rows=False)
+        assert fused._fused is not None and reference._fused is None
+        for k, x in enumerate([*gaits, far]):
+            pair = (
+                (fused, reference)
+                if k
+                else (fused.restricted(x, 0.3), reference.restricted(x, 0.3))
+            )
+            (a, b), (da, db) = (p.value(x) for p in pair), (p.derivatives(x) for p in pair)
+            step = f"n_theta {n_theta}, gait {k}"
+            assert_allclose(a.objective, b.objective, rtol=1e-12, err_msg=step)
+            assert_allclose(a.equality, b.equality, rtol=1e-12, atol=1e-12, err_msg=step)
+            assert_allclose(a.inequality, b.inequality, rtol=1e-12, atol=1e-12, err_msg=step)
+            for part, (left, right) in zip(
+                ("objective", "eq", "in"), zip(da, db, strict=True), strict=True
+            ):
+                scale = 1.0 + np.abs(right).max()
+                assert_allclose(
+                    left, right, rtol=0, atol=1e-12 * scale, err_msg=f"{step}: d {part}"
+                )
+
+
+def test_affine_map_refuses_a_row_it_cannot_hold(monkeypatch):
+    """A row reading two samples of one array component is not of the map's form: the
+    derivation says so (None) instead of returning a wrong map."""
+    import hzdwalk.hzd.affine_rows as affine_rows
+
+    evaluator = GaitEvaluator(load_biped("bauer2015"), ModelSettings(), n_theta=41)
+    c, physics = evaluator.constants(), evaluator.program("exact").physics
+    assert affine_rows.derive_affine_rows(c, physics, c.n_J + 1, 41) is not None
+    original = affine_rows.constraint_rows
+
+    def with_a_difference(xp, c, physics, a, target_speed=None):
+        rows = original(xp, c, physics, a, target_speed)
+        rows["force_change"] = a.ground_force[:, 1:, 1] - a.ground_force[:, :-1, 1]
+        return rows
+
+    monkeypatch.setattr(affine_rows, "constraint_rows", with_a_difference)
+    assert affine_rows.derive_affine_rows(c, physics, c.n_J + 1, 41) is None
+
+
+def test_fused_guards_replace_non_finite_rows():
+    """The compiled call's guards: a NaN value becomes the row's stand-in, an infinite one
+    +-bound, as numpy.nan_to_num does for the numpy assembly; unguarded rows stay as they
+    are."""
+    from hzdwalk.hzd import symmetric_gait
+    from hzdwalk.hzd.affine_rows import AffineRows
+
+    evaluator = GaitEvaluator(load_biped("bauer2015"), ModelSettings(), n_theta=41)
+    program = evaluator.program("exact")
+    x = symmetric_gait(evaluator.biped, 0.2, -0.1).free_vector()
+    step = AffineRows.picks([(8, 5, 0)])  # the step length
+    rows = AffineRows.stacked([step] * 5)
+    rows = AffineRows(
+        *(getattr(rows, f) for f in ("pointer", "source", "component", "sample", "coefficient")),
+        offset=np.array([np.nan, np.inf, -np.inf, 0.0, np.nan]),
+    )
+    out = program.mapped_rows(x, rows, 4, np.array([7.0, 7.0, 7.0, 7.0]), 1e3, "x")
+    length = program.mapped_rows(x, step, 0, np.zeros(0), 1e3, "x")[0]
+    assert_allclose(out[:3, 0], [7.0, 1e3, -1e3])
+    assert_allclose(out[3], length, rtol=1e-15)
+    assert np.isnan(out[4, 0])
+    assert_allclose(out[:3, 1:], np.broadcast_to(length[1:], (3, len(length) - 1)), rtol=1e-15)

@@ -25,7 +25,7 @@ CONFIG = """
 topology = "lin-ll"
 speeds = [0.8, 1.2]
 n_theta = 101
-tol_mesh = 0.03
+tol_mesh = 0.01
 mesh = 0.1
 search = "pattern"
 workers = {workers}
@@ -99,7 +99,7 @@ def test_sigkill_at_random_moments_then_resume(tmp_path, reference):
         while len(_finished_solves(out)) <= before and process.poll() is None:
             assert time.monotonic() < deadline, "no progress"
             time.sleep(0.02)
-        time.sleep(rng.uniform(0.0, 0.4))  # somewhere within the next solves
+        time.sleep(rng.uniform(0.0, 0.1))  # somewhere within the next solves
         if process.poll() is not None:
             break  # finished before this kill
         os.killpg(process.pid, signal.SIGKILL)
