@@ -17,6 +17,7 @@ Both assemble the rows with the same :func:`hzd.constraint_set.constraint_rows`.
 from __future__ import annotations
 
 import copy
+import functools
 from dataclasses import dataclass, fields
 from typing import Any
 
@@ -127,25 +128,14 @@ def _kernel_arguments(
 ) -> tuple[Any, ...]:
     """The arguments of :func:`hzd.orbit_kernel.orbit_duals` for one gait: its duals
     seeded along ``wrt`` (None: values only; ``"x"``; ``"physics"``), then the constants."""
-    n_var = len(x)
     springs = np.asarray(physics.springs, dtype=float).reshape(-1, 5)
-    C = springs.shape[0]
-    n_dir = {None: 0, "x": n_var, "physics": 5 * C + 1}[wrt]
-    T = 1 + n_dir
-    free = np.zeros((c.n_J, c.degree - 1, T))
+    free, theta_minus, spring_duals, damping = (
+        a.copy() for a in _seeds(c.n_J, c.degree - 1, springs.shape[0], wrt)
+    )
     free[..., 0] = x[:-1].reshape(c.n_J, c.degree - 1)
-    theta_minus = np.zeros(T)
     theta_minus[0] = x[-1]
-    spring_duals = np.zeros((C, 5, T))
     spring_duals[..., 0] = springs
-    damping = np.zeros(T)
     damping[0] = physics.damping
-    if wrt == "x":
-        free[..., 1:n_var] = np.eye(n_var - 1).reshape(c.n_J, c.degree - 1, n_var - 1)
-        theta_minus[n_var] = 1.0
-    elif wrt == "physics":
-        spring_duals[..., 1 : 5 * C + 1] = np.eye(5 * C).reshape(C, 5, 5 * C)
-        damping[5 * C + 1] = 1.0
     head, tail = constants
     scalars = (float(c.gravity), float(c.mass))
     return (
@@ -158,6 +148,24 @@ def _kernel_arguments(
         *scalars,
         *tail,
     )
+
+
+@functools.lru_cache(maxsize=64)
+def _seeds(
+    n_J: int, n_free: int, C: int, wrt: str | None
+) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+    """The seed directions of the duals (free, theta-, springs, damping), values zero."""
+    n_var = n_J * n_free + 1
+    T = 1 + {None: 0, "x": n_var, "physics": 5 * C + 1}[wrt]
+    free, theta_minus = np.zeros((n_J, n_free, T)), np.zeros(T)
+    spring_duals, damping = np.zeros((C, 5, T)), np.zeros(T)
+    if wrt == "x":
+        free[..., 1:n_var] = np.eye(n_var - 1).reshape(n_J, n_free, n_var - 1)
+        theta_minus[n_var] = 1.0
+    elif wrt == "physics":
+        spring_duals[..., 1 : 5 * C + 1] = np.eye(5 * C).reshape(C, 5, 5 * C)
+        damping[5 * C + 1] = 1.0
+    return free, theta_minus, spring_duals, damping
 
 
 def kernel_inputs(out: tuple[np.ndarray, ...]) -> ConstraintInputs:

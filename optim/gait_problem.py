@@ -13,6 +13,7 @@ batched call).
 from __future__ import annotations
 
 import copy
+import math
 from dataclasses import dataclass
 
 import numpy as np
@@ -192,38 +193,38 @@ class GaitProblem:
         the derivatives of [objective, equality rows, inequality rows], (1 + m, n)."""
         assert self._fused is not None
         rows, stand_in, speed_row = self._fused
-        m_eq, m_in = len(self._eq_columns), len(self._in_columns)
+        m = len(stand_in)
         self._evaluations[0] += 1
+        out = self.program.mapped_rows(x, rows, m, stand_in, NONFINITE_CONSTRAINT, wrt)
+        consumed, step, step_time = out[m:, 0].tolist()  # Python floats: no warnings
+        # the speed row (target - step / time) / scale, guarded as numpy.nan_to_num would
+        factor = float(self._eq_factor[speed_row])
+        speed = factor * (
+            self.target_speed - step / (step_time if abs(step_time) > 1e-9 else 1e-9)
+        )
+        if not math.isfinite(speed):
+            speed = NONFINITE_CONSTRAINT if speed != speed or speed > 0 else -NONFINITE_CONSTRAINT
+        out[speed_row, 0] = speed
+        # c_T = consumed / (m g step), the objective |consumed| / (m g max(step, floor))
+        weight = self.program.constants.weight
+        c_T = consumed / (weight * (step if abs(step) > TINY else TINY))
+        objective = abs(c_T * step) / max(step, OBJECTIVE_STEP_FLOOR)
+        m_eq = len(self._eq_columns)
+        values = ProblemValues(
+            objective if math.isfinite(objective) else NONFINITE_OBJECTIVE,
+            out[:m_eq, 0].copy(),
+            out[m_eq:m, 0].copy(),
+        )
+        if wrt is None:
+            return values, np.zeros((0, 0))
         with np.errstate(all="ignore"):
-            out = self.program.mapped_rows(
-                x, rows, m_eq + m_in, stand_in, NONFINITE_CONSTRAINT, wrt
-            )
-            consumed, step, step_time = out[m_eq + m_in :]
-            # the speed row: (target - step / time) / scale
-            factor = self._eq_factor[speed_row]
-            safe_time = step_time[0] if abs(step_time[0]) > 1e-9 else 1e-9
-            speed = factor * (self.target_speed - step[0] / safe_time)
-            out[speed_row, 0] = (
-                speed if np.isfinite(speed) else np.copysign(NONFINITE_CONSTRAINT, speed)
-            )
-            # c_T = consumed / (m g step), the objective |consumed| / (m g max(step, floor))
-            weight = self.program.constants.weight
-            c_T = consumed[0] / (weight * (step[0] if abs(step[0]) > TINY else TINY))
-            objective = abs(c_T * step[0]) / max(step[0], OBJECTIVE_STEP_FLOOR)
-            values = ProblemValues(
-                objective if np.isfinite(objective) else NONFINITE_OBJECTIVE,
-                out[:m_eq, 0].copy(),
-                out[m_eq : m_eq + m_in, 0].copy(),
-            )
-            if wrt is None:
-                return values, np.zeros((0, 0))
-            d_step, d_time, d_consumed = step[1:], step_time[1:], consumed[1:]
-            d_speed = (d_step * step_time[0] - step[0] * d_time) / step_time[0] ** 2
+            d_consumed, d_step, d_time = out[m:, 1:]
+            d_speed = (d_step * step_time - step * d_time) / step_time**2
             out[speed_row, 1:] = _finite(-d_speed * factor)
-            d_c_T = (d_consumed * step[0] - consumed[0] * d_step) / (weight * step[0] ** 2)
-            derivatives = np.empty((1 + m_eq + m_in, out.shape[1] - 1))
-            derivatives[0] = _finite(self._objective_derivative(c_T, step[0], d_c_T, d_step))
-            derivatives[1:] = out[: m_eq + m_in, 1:]
+            d_c_T = (d_consumed * step - consumed * d_step) / (weight * step**2)
+            derivatives = np.empty((1 + m, out.shape[1] - 1))
+            derivatives[0] = _finite(self._objective_derivative(c_T, step, d_c_T, d_step))
+            derivatives[1:] = out[:m, 1:]
         return values, derivatives
 
     @staticmethod
