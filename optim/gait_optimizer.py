@@ -215,6 +215,15 @@ def optimize_gait(
         iterations += int(getattr(result, "nit", 0) or 0)
         return result, restricted
 
+    def corrected(x: np.ndarray) -> GaitProblem:
+        """The search problem aiming at the speed whose coarse-grid value is the target's
+        on the full grid (their quadrature difference at x), so that the polish starts
+        on the speed constraint instead of 1e-5 off it."""
+        if not coarse:
+            return search
+        offset = search.speed(x) - problem.speed(x)
+        return search.with_target_speed(speed + offset) if np.isfinite(offset) else search
+
     def verdict(result: Any) -> tuple[GaitParameters, GaitEvaluation, bool]:
         candidate = problem.parameters(result.x)
         evaluation = evaluator.evaluate(candidate, speed)
@@ -223,8 +232,9 @@ def optimize_gait(
 
     def attempt(params: GaitParameters, warm: bool = True) -> bool:
         nonlocal best
+        x = params.free_vector()
         # a search from the built-in guess travels far: every row (SEARCH_SLACK)
-        result, last = solve(search, params.free_vector(), SEARCH_SLACK if warm else np.inf)
+        result, last = solve(corrected(x), x, SEARCH_SLACK if warm else np.inf)
         if coarse:  # polish on the full grid
             result, last = solve(problem, result.x, POLISH_SLACK)
         candidate, evaluation, feasible = verdict(result)

@@ -237,6 +237,18 @@ class GaitProblem:
         # |consumed| / (m g floor): c_T step / floor
         return np.sign(c_T * step) * (d_c_T * step + c_T * d_step) / OBJECTIVE_STEP_FLOOR
 
+    def with_target_speed(self, target_speed: float) -> GaitProblem:
+        """The same problem aiming at another speed [m/s] (same rows; caches not shared)."""
+        other = copy.copy(self)
+        other.target_speed = float(target_speed)
+        other._values, other._derivatives = {}, {}
+        return other
+
+    def speed(self, x: np.ndarray) -> float:
+        """Average speed step length / step time of one candidate on this grid [m/s]."""
+        self._evaluations[0] += 1
+        return float(self.program.flat_values(np.asarray(x, dtype=float))[0, 1])
+
     @property
     def rows_left_out(self) -> int:
         """Inequality rows :meth:`restricted` left out of this problem."""

@@ -131,6 +131,54 @@ def unused_couplings(topology: Topology, start: np.ndarray) -> np.ndarray:
     return np.array(unused, dtype=bool)
 
 
+#: Fractions of its bound at which :func:`unused_coupling_probes` switches a stiffness on.
+PROBE_STIFFNESS = (3e-3,)
+#: Rest angles of an unused coupling probed, evenly over its bounds (the middle included).
+PROBE_ANGLES = 9
+
+
+def unused_coupling_probes(topology: Topology, beta: np.ndarray) -> np.ndarray:
+    """Points that switch on, weakly, each coupling unused at ``beta``.
+
+    Such a coupling's rest angle gives a local search no direction while its stiffness is
+    zero (and a small stiffness at the wrong angle only costs), so a search can end beside
+    a better point: a weak spring at the right rest angle. The probes set the rest angle
+    over :data:`PROBE_ANGLES` values and the stiffnesses (all of them, and each alone, for
+    one-sided stops) to :data:`PROBE_STIFFNESS` of their bounds, the rest at ``beta``. The
+    caller solves them: the walked-gaits bound cannot rank them, since a weak spring pays
+    off through another motion (at the optimum of lin. l_l + t_l every probe raises the
+    bound, while k_tl = 15 N m/rad at the middle rest angle lowers the solved mean c_T by
+    0.3 %).
+
+    Returns:
+        Shape (probes, parameters); no rows when every coupling is used.
+    """
+    beta = np.asarray(beta, dtype=float)
+    unused, tags, names = (
+        unused_couplings(topology, beta),
+        topology.coupling_tags,
+        topology.parameters,
+    )
+    lower, upper = topology.lower, topology.upper
+    probes = []
+    for tag in dict.fromkeys(t for t, off in zip(tags, unused, strict=True) if off):
+        mine = [i for i, t in enumerate(tags) if t == tag]
+        angles = [i for i in mine if names[i].startswith("phi0")]
+        stiff = [i for i in mine if names[i].startswith("k_")]
+        subsets = [stiff] + ([[i] for i in stiff] if len(stiff) > 1 else [])
+        # a coupling without a rest angle: its stiffnesses only
+        rest = np.linspace(lower[angles[0]], upper[angles[0]], PROBE_ANGLES) if angles else [0.0]
+        for angle in rest:
+            for fraction in PROBE_STIFFNESS:
+                for subset in subsets:
+                    point = beta.copy()
+                    if angles:
+                        point[angles[0]] = angle
+                    point[subset] = lower[subset] + fraction * (upper[subset] - lower[subset])
+                    probes.append(point)
+    return np.array(probes, dtype=float).reshape(-1, len(beta))
+
+
 def subspace_starts(
     topology: Topology, start: np.ndarray, mask: np.ndarray, count: int, seed: int
 ) -> np.ndarray:

@@ -20,7 +20,11 @@ import numpy as np
 from hzdwalk.optim.checkpoint import Checkpoint
 from hzdwalk.optim.exceptions import ConfigError, UnreachableSpeedError
 from hzdwalk.optim.executors import InlineExecutor, as_completed
-from hzdwalk.optim.global_search import GlobalSearchOptions, global_search
+from hzdwalk.optim.global_search import (
+    GlobalSearchOptions,
+    global_search,
+    unused_coupling_probes,
+)
 from hzdwalk.optim.inner_solve import InnerResult, InnerTask, solve_inner
 from hzdwalk.optim.pattern_search import pattern_search
 from hzdwalk.optim.run_settings import PAPER_SPEEDS, RunSettings
@@ -182,6 +186,45 @@ class SpeedGrid:
             if not improved:
                 break
         return gaits
+
+    def restart_from_pool(
+        self, beta: np.ndarray, gaits: SpeedResults, pool: Sequence[SpeedResults], count: int = 3
+    ) -> tuple[SpeedResults, bool]:
+        """Re-solve each speed from the best motions other betas found there; keep what is
+        better (by more than 0.1 %, as :meth:`continue_over_speeds`).
+
+        The motion optimization has several local minima per speed; a search visits many
+        betas, and a motion found at one is a start at another. Per speed the ``count``
+        lowest-c_T gaits of ``pool`` (other than the current one) are the starts.
+
+        Returns:
+            The gaits and whether any speed improved.
+        """
+        gaits = dict(gaits)
+        b = tuple(float(x) for x in beta)
+        tasks = []
+        for v, current in gaits.items():
+            seen = {current.alpha}
+            candidates = sorted(
+                (g[v] for g in pool if v in g and g[v].success), key=lambda r: r.cost_of_transport
+            )
+            for candidate in candidates:
+                if len(seen) > count:
+                    break
+                if candidate.alpha not in seen:
+                    seen.add(candidate.alpha)
+                    origin = f"pool{len(seen) - 1}"
+                    start = candidate.warm_start()
+                    tasks.append(InnerTask(self.settings, self.topology.name, b, v, start, origin))
+        results = self.run(tasks)
+        improved = False
+        for task in tasks:
+            candidate, current = results[task.key], gaits[task.speed]
+            better = candidate.cost_of_transport < current.cost_of_transport * (1 - 1e-3)
+            if candidate.success and (better or not current.success):
+                gaits[task.speed] = candidate
+                improved = True
+        return gaits, improved
 
     def first_gaits(self, beta: np.ndarray) -> SpeedResults:
         """Gaits at the starting beta: built-in guesses, then neighbours for failed speeds."""
@@ -356,6 +399,15 @@ def optimize_springs(
         beta = found.beta
         current["gaits"] = centers[key(beta)]
         prefix = found.message + "; then "
+        # a coupling unused at the start of the local search gives it no direction
+        weak = _second_look(topology, beta, current["gaits"], objective)
+        if weak is not None:
+            prefix += (
+                f"a weak unused coupling ({mean_cost(current['gaits']):.5f} -> "
+                f"{mean_cost(centers[key(weak)]):.5f}); then "
+            )
+            beta = weak
+            current["gaits"] = centers[key(beta)]
     if len(beta):
         pattern = pattern_search(
             objective, beta, topology.lower, topology.upper, mesh, tol_mesh, max_polls, accept
@@ -372,10 +424,12 @@ def optimize_springs(
     gaits = centers[key(best)]
     if speed_continuation:
         searched = mean_cost(gaits)
+        if len(beta):  # the motions other betas found, then continuation over the speeds
+            gaits, _ = grid.restart_from_pool(best, gaits, list(centers.values()))
         gaits = grid.continue_over_speeds(best, gaits)
         if mean_cost(gaits) < searched:
-            message += f"; speed continuation at the best beta: {searched:.5f} -> "
-            message += f"{mean_cost(gaits):.5f}"
+            message += f"; motion pool and speed continuation at the best beta: {searched:.5f}"
+            message += f" -> {mean_cost(gaits):.5f}"
     value = mean_cost(gaits)
     all_ok = all(r.success for r in gaits.values())
     if not all_ok:
@@ -393,6 +447,23 @@ def optimize_springs(
         resumed_solves=grid.resumed,
         wall_time=time.perf_counter() - start,
     )
+
+
+def _second_look(
+    topology: Topology,
+    best: np.ndarray,
+    gaits: SpeedResults,
+    objective: Callable[[Sequence[np.ndarray]], list[float]],
+) -> np.ndarray | None:
+    """A start beside the optimum with a coupling it leaves unused switched on weakly
+    (:func:`optim.global_search.unused_coupling_probes`, each solved at every speed warm
+    from the optimum's gaits), if one is better; else None."""
+    probes = list(unused_coupling_probes(topology, best))
+    if not probes:
+        return None
+    values = objective(probes)
+    i = int(np.argmin(values))
+    return probes[i] if values[i] < mean_cost(gaits) else None
 
 
 class ProgressReporter:

@@ -58,6 +58,16 @@ class Study:
 
 
 C_STAT = C_STAT_BAUER2015
+
+
+def _gyration_keeping_hip_inertia(com_factor: float) -> float:
+    """The factor on i_l that keeps the leg's inertia about the hip, m_l (i_l^2 + r_l^2),
+    when r_l is scaled by ``com_factor`` (possible only while it stays positive)."""
+    leg = BipedParameters()
+    i_l, r_l = leg.leg_gyration_radius, leg.leg_com
+    return math.sqrt(i_l**2 + r_l**2 - (com_factor * r_l) ** 2) / i_l
+
+
 STUDIES: dict[str, Study] = {
     s.name: s
     for s in (
@@ -118,6 +128,26 @@ STUDIES: dict[str, Study] = {
                 ),
             ),
             "Figs. 24, 25",
+        ),
+        # other readings of App. A.2's r_l variation than "inertia" (J_l about the CoM kept):
+        # which of them gives the paper's almost neutral change (+0.8 % / +1.2 %)?
+        Study(
+            "inertia-readings",
+            "leg scaling [-]",
+            (
+                Variant("nominal", 1.0, paper={"change": 0.0}),
+                Variant(
+                    "r_l x 2/3, J about the hip kept",
+                    2 / 3,
+                    leg_scaling=(2 / 3, _gyration_keeping_hip_inertia(2 / 3)),
+                    paper={"change": 0.008},
+                ),
+                Variant(
+                    "r_l and i_l x 2/3", 2 / 3, leg_scaling=(2 / 3, 2 / 3), paper={"change": 0.008}
+                ),
+                Variant("r_l and i_l x 3/2", 1.5, leg_scaling=(1.5, 1.5), paper={"change": 0.012}),
+            ),
+            "App. A.2",
         ),
     )
 }

@@ -92,3 +92,22 @@ def test_trunk_leg_sides_reading():
     assert swapped.spring.k_minus == printed.spring.k_plus == 61.8
     with pytest.raises(Exception, match="trunk_leg_sides"):
         topology.couplings(beta, "sideways")
+
+
+def test_unused_coupling_probes_switch_on_a_weak_spring():
+    """An unused coupling is probed over its rest angle (the middle included) with weak
+    stiffnesses, all of them and each alone; a used one is not; the rest stays."""
+    from hzdwalk.optim.global_search import PROBE_ANGLES, unused_coupling_probes
+
+    row = get_topology("lin-ll+tl")  # k_ll, phi0_tl, k_tl
+    probes = unused_coupling_probes(row, np.array([900.0, 0.5, 0.0]))
+    assert probes.shape == (PROBE_ANGLES, 3)
+    assert np.all(probes[:, 0] == 900.0)
+    assert np.allclose(probes[:, 1], np.linspace(-1.0, 1.0, PROBE_ANGLES))
+    assert 0.0 in probes[:, 1]
+    assert np.allclose(probes[:, 2], 3e-3 * 5000.0)
+    assert unused_coupling_probes(row, np.array([900.0, 0.5, 20.0])).shape == (0, 3)
+    two_sided = get_topology("2lin-tl")  # phi0_tl, k_tl_plus, k_tl_minus
+    probes = unused_coupling_probes(two_sided, np.array([0.5, 0.0, 0.0]))
+    assert probes.shape == (3 * PROBE_ANGLES, 3)  # both stiffnesses, then each alone
+    assert {tuple(p[1:] > 0) for p in probes} == {(True, True), (True, False), (False, True)}
