@@ -4,6 +4,8 @@ Prints, measured in this one run on bauer2015 with a leg-leg spring at a symmetr
 
 * the compiled kernel (``hzd.orbit_kernel``, the optimizer's default): values, and values
   plus the full Jacobian with respect to the 21 free gait parameters (forward mode);
+* the optimizer's scaled rows from the kernel's own call (``GaitProblem.value`` and
+  ``derivatives``, the fused affine map of ``hzd.affine_rows``);
 * the numpy program (``hzd.orbit_program``): values, and values plus the forward-difference
   Jacobian from one batched call of 22 gaits (``--derivatives fd``);
 * ``hzd.GaitEvaluator.evaluate`` (the verdict: the whole orbit, energies, basin);
@@ -26,6 +28,7 @@ from closed_form_3link import ThreeLink
 from closed_form_hzd import ClosedFormGait
 
 from hzdwalk.hzd import GaitEvaluator, ModelSettings, symmetric_gait
+from hzdwalk.optim.gait_problem import GaitProblem
 from hzdwalk.robot import ElasticCoupling, PowerLawSpring, load_biped
 
 
@@ -50,6 +53,11 @@ def main() -> None:
     exact.jacobian(x, 1.0)  # compile (or load the cache) outside the timing
     kernel = per_call(lambda: exact.values(x, 1.0))
     kernel_jacobian = per_call(lambda: exact.jacobian(x, 1.0))
+    problem = GaitProblem(evaluator, 1.0)
+    points = [x + 1e-12 * k for k in range(1000)]  # distinct points: no cached value
+    counter = iter(range(10**9))
+    fused = per_call(lambda: problem.value(points[next(counter) % 1000]))
+    fused_jacobian = per_call(lambda: problem.derivatives(points[next(counter) % 1000]))
     program = per_call(lambda: numpy_program.values(x, 1.0))
     fd_jacobian = per_call(lambda: numpy_program.jacobian(x, 1.0), number=20)
     full = per_call(lambda: evaluator.evaluate(params, 1.0))
@@ -69,6 +77,11 @@ def main() -> None:
     print(
         f"  compiled kernel, values + Jacobian    {kernel_jacobian * ms:8.3f} ms"
         f"  ({kernel_jacobian / kernel:.1f} x values)"
+    )
+    print(f"  optimizer rows (fused), values        {fused * ms:8.3f} ms")
+    print(
+        f"  optimizer rows (fused), + Jacobian    {fused_jacobian * ms:8.3f} ms"
+        f"  ({fused_jacobian / fused:.1f} x values)"
     )
     print(f"  numpy program, values                 {program * ms:8.3f} ms")
     print(

@@ -34,6 +34,29 @@ def kernel_shapes(n: int, N: int) -> tuple[tuple[int, int], ...]:
     return ((n, N), (1, N), (2, N), (2, N), (2, N), (1, N), (1, N), (2, 1), (6, 1))
 
 
+def kernel_inputs(out: tuple[np.ndarray, ...]) -> ConstraintInputs:
+    """The kernel's orbit arrays as :class:`ConstraintInputs` of its T duals (value, then
+    the directions): its layout (..., T, N) becomes (T, N, ...)."""
+    q, force, foot, velocity = (a.transpose(1, 2, 0) for a in (out[0], out[2], out[3], out[4]))
+    scalars = out[8].T
+    return ConstraintInputs(
+        q=q,
+        time=out[1],
+        ground_force=force,
+        swing_foot=foot,
+        swing_velocity=velocity,
+        L1_squared=out[5],
+        momentum_gain=out[6],
+        impulse=out[7].T,
+        span=scalars[:, 0],
+        floquet=scalars[:, 1],
+        V0_minus=scalars[:, 2],
+        delta0=scalars[:, 3],
+        consumed=scalars[:, 4],
+        step_length=scalars[:, 5],
+    )
+
+
 def _kernel_layout(arrays: list[np.ndarray]) -> tuple[np.ndarray, ...]:
     """(A, T, B) arrays in the kernel's own return shapes (see :func:`orbit_duals`)."""
     q, time, force, foot, velocity, l1, gain, impulse, scalars = arrays
@@ -122,8 +145,6 @@ class AffineRows:
 
 def _rows(c: OrbitConstants, physics: PhysicsParameters, arrays: list[np.ndarray]) -> np.ndarray:
     """``constraint_rows`` (no speed block) of (A, T, B) arrays, shape (T, m)."""
-    from hzdwalk.hzd.gait_program import kernel_inputs
-
     inputs: ConstraintInputs = kernel_inputs(_kernel_layout(arrays))
     rows = constraint_rows(np, c, physics, inputs, None)
     return np.concatenate(list(rows.values()), axis=1)

@@ -23,7 +23,7 @@ from typing import Any
 
 import numpy as np
 
-from hzdwalk.hzd.affine_rows import AffineRows, derive_affine_rows
+from hzdwalk.hzd.affine_rows import AffineRows, derive_affine_rows, kernel_inputs
 from hzdwalk.hzd.constraint_set import (
     BLOCKS_BY_NAME,
     block_values,
@@ -166,29 +166,6 @@ def _seeds(
         spring_duals[..., 1 : 5 * C + 1] = np.eye(5 * C).reshape(C, 5, 5 * C)
         damping[5 * C + 1] = 1.0
     return free, theta_minus, spring_duals, damping
-
-
-def kernel_inputs(out: tuple[np.ndarray, ...]) -> ConstraintInputs:
-    """The kernel's orbit arrays as :class:`ConstraintInputs` of its T duals (value, then
-    the directions): its layout (..., T, N) becomes (T, N, ...)."""
-    q, force, foot, velocity = (a.transpose(1, 2, 0) for a in (out[0], out[2], out[3], out[4]))
-    scalars = out[8].T
-    return ConstraintInputs(
-        q=q,
-        time=out[1],
-        ground_force=force,
-        swing_foot=foot,
-        swing_velocity=velocity,
-        L1_squared=out[5],
-        momentum_gain=out[6],
-        impulse=out[7].T,
-        span=scalars[:, 0],
-        floquet=scalars[:, 1],
-        V0_minus=scalars[:, 2],
-        delta0=scalars[:, 3],
-        consumed=scalars[:, 4],
-        step_length=scalars[:, 5],
-    )
 
 
 def _kernel_orbit(

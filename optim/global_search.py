@@ -62,6 +62,12 @@ class GlobalSearchOptions:
             pattern search that follows does the local work, README: Results).
         evaluations: Limit on mean-c_T evaluations of each polish.
         seed: Seed of the Sobol scrambling.
+        weak_probes: Before the pattern search, switch a coupling unused at the best
+            point on weakly (:func:`unused_coupling_probes`) and start from the best probe
+            if it is better. Off by default: in Table 3 it takes lin. l_l + t_l from
+            +1.1 % to +0.5 % of the paper's, but that optimum, as the nested start of
+            2lin. and 2nlin. l_l + t_l, then holds their searches at +2.1 % and +3.7 %
+            (docs/results.md).
     """
 
     starts: int = 64
@@ -73,6 +79,7 @@ class GlobalSearchOptions:
     polish: int = 0
     evaluations: int = 30
     seed: int = 0
+    weak_probes: bool = False
 
 
 @dataclass

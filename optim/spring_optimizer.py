@@ -400,7 +400,12 @@ def optimize_springs(
         current["gaits"] = centers[key(beta)]
         prefix = found.message + "; then "
         # a coupling unused at the start of the local search gives it no direction
-        weak = _second_look(topology, beta, current["gaits"], objective)
+        options = global_options or GlobalSearchOptions()
+        weak = (
+            _second_look(topology, beta, current["gaits"], objective)
+            if options.weak_probes
+            else None
+        )
         if weak is not None:
             prefix += (
                 f"a weak unused coupling ({mean_cost(current['gaits']):.5f} -> "

@@ -12,7 +12,13 @@ sys.path.insert(0, str(Path(__file__).parent))
 
 from closed_form_3link import ThreeLink
 
+from hzdwalk.optim.executors import single_thread
 from hzdwalk.robot import PlanarBiped, load_biped
+
+# Every inner solve of the toolkit runs with one BLAS thread (optim.executors.single_thread);
+# the tests do too from the start, so that no result depends on which test ran first
+# (threaded BLAS rounds differently, and an SLSQP path can follow the rounding).
+single_thread()
 
 
 @pytest.fixture(scope="session")

@@ -43,7 +43,9 @@ def test_results_table3_is_the_committed_run():
         assert f"| {row['mean_cost_of_transport']:.4f} |" in text, row["label"]
 
 
-@pytest.mark.parametrize("name", ["damping", "friction", "static-power", "inertia"])
+@pytest.mark.parametrize(
+    "name", ["damping", "friction", "static-power", "inertia", "inertia-readings"]
+)
 def test_results_study_tables_are_recomputed_from_the_committed_reports(name):
     """Each study table in docs/results.md, regenerated from its committed report."""
     import json
@@ -67,3 +69,33 @@ def test_results_study_tables_are_recomputed_from_the_committed_reports(name):
 
 def test_readme_links_the_results():
     assert "docs/results.md" in README.read_text()
+
+
+def test_readme_study_findings_are_the_committed_reports():
+    """The inertia and friction numbers the README quotes, recomputed from the reports."""
+    import json
+
+    def rows(name):
+        path = README.parent / "results" / "studies" / name / f"{name}.json"
+        return {r["variant"]: r for r in json.loads(path.read_text())["rows"]}
+
+    def pct(x):
+        return f"{100 * x:+.1f} %".replace("-", "−")
+
+    inertia, readings, friction = rows("inertia"), rows("inertia-readings"), rows("friction")
+    nominal = inertia["nominal"]["with"]
+    quoted = [
+        f"{pct(inertia['r_l x 2/3']['change'])} / {pct(inertia['r_l x 3/2']['change'])}",
+        f"r_l × 2/3 gives {pct(readings['r_l x 2/3, J about the hip kept']['change'])}",
+        f"{pct(readings['r_l and i_l x 2/3']['change'])} / "
+        f"{pct(readings['r_l and i_l x 3/2']['change'])}",
+        f"{pct(inertia['i_l x 2/3']['change'])} / {pct(inertia['i_l x 3/2']['change'])}",
+        f"{pct(inertia['i_l x 2/3']['with'] / nominal - 1)} / "
+        f"{pct(inertia['i_l x 3/2']['with'] / nominal - 1)}",
+        f"({100 * inertia['i_l x 3/2']['saving']:.1f} % against 62.9 %)",
+        f"{friction['mu0 = 1']['with']:.5f}",
+        f"{pct(friction['mu0 = 1']['with'] / 0.0407 - 1)}, k_ll {friction['mu0 = 1']['k_ll']:.0f}",
+    ]
+    text = " ".join(README.read_text().split())  # line breaks as spaces
+    for number in quoted:
+        assert number in text, f"README lacks the committed value {number}"
