@@ -175,30 +175,33 @@ class SpeedGrid:
                         tasks.append(
                             InnerTask(self.settings, self.topology.name, b, v, start, origin)
                         )
-            results = self.run(tasks)
-            improved = False
-            for task in tasks:
-                candidate, current = results[task.key], gaits[task.speed]
-                better = candidate.cost_of_transport < current.cost_of_transport * (1 - 1e-3)
-                if candidate.success and (better or not current.success):
-                    gaits[task.speed] = candidate
-                    improved = True
-            if not improved:
+            if not self._keep_better(gaits, tasks):
                 break
         return gaits
 
+    def _keep_better(self, gaits: SpeedResults, tasks: Sequence[InnerTask]) -> bool:
+        """Solve ``tasks`` and put each result into ``gaits`` where it is better than the
+        gait there by more than 0.1 % (the spread of repeated solves), or where that gait
+        failed; whether any speed changed."""
+        results = self.run(tasks)
+        improved = False
+        for task in tasks:
+            candidate, current = results[task.key], gaits[task.speed]
+            better = candidate.cost_of_transport < current.cost_of_transport * (1 - 1e-3)
+            if candidate.success and (better or not current.success):
+                gaits[task.speed] = candidate
+                improved = True
+        return improved
+
     def restart_from_pool(
         self, beta: np.ndarray, gaits: SpeedResults, pool: Sequence[SpeedResults], count: int = 3
-    ) -> tuple[SpeedResults, bool]:
+    ) -> SpeedResults:
         """Re-solve each speed from the best motions other betas found there; keep what is
         better (by more than 0.1 %, as :meth:`continue_over_speeds`).
 
         The motion optimization has several local minima per speed; a search visits many
         betas, and a motion found at one is a start at another. Per speed the ``count``
         lowest-c_T gaits of ``pool`` (other than the current one) are the starts.
-
-        Returns:
-            The gaits and whether any speed improved.
         """
         gaits = dict(gaits)
         b = tuple(float(x) for x in beta)
@@ -216,15 +219,8 @@ class SpeedGrid:
                     origin = f"pool{len(seen) - 1}"
                     start = candidate.warm_start()
                     tasks.append(InnerTask(self.settings, self.topology.name, b, v, start, origin))
-        results = self.run(tasks)
-        improved = False
-        for task in tasks:
-            candidate, current = results[task.key], gaits[task.speed]
-            better = candidate.cost_of_transport < current.cost_of_transport * (1 - 1e-3)
-            if candidate.success and (better or not current.success):
-                gaits[task.speed] = candidate
-                improved = True
-        return gaits, improved
+        self._keep_better(gaits, tasks)
+        return gaits
 
     def first_gaits(self, beta: np.ndarray) -> SpeedResults:
         """Gaits at the starting beta: built-in guesses, then neighbours for failed speeds."""
@@ -430,7 +426,7 @@ def optimize_springs(
     if speed_continuation:
         searched = mean_cost(gaits)
         if len(beta):  # the motions other betas found, then continuation over the speeds
-            gaits, _ = grid.restart_from_pool(best, gaits, list(centers.values()))
+            gaits = grid.restart_from_pool(best, gaits, list(centers.values()))
         gaits = grid.continue_over_speeds(best, gaits)
         if mean_cost(gaits) < searched:
             message += f"; motion pool and speed continuation at the best beta: {searched:.5f}"
@@ -460,9 +456,9 @@ def _second_look(
     gaits: SpeedResults,
     objective: Callable[[Sequence[np.ndarray]], list[float]],
 ) -> np.ndarray | None:
-    """A start beside the optimum with a coupling it leaves unused switched on weakly
-    (:func:`optim.global_search.unused_coupling_probes`, each solved at every speed warm
-    from the optimum's gaits), if one is better; else None."""
+    """A start beside ``best`` (the global search's) with a coupling unused there switched
+    on weakly (:func:`optim.global_search.unused_coupling_probes`, each solved at every
+    speed warm from ``gaits``, best's), if one is better; else None."""
     probes = list(unused_coupling_probes(topology, best))
     if not probes:
         return None
