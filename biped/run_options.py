@@ -96,6 +96,13 @@ def add_run_options(parser: argparse.ArgumentParser) -> None:
         "continuation, then pattern search; default) or pattern (the paper's, from the start)",
     )
     parser.add_argument("--tol-mesh", dest="tol_mesh", type=float, help="TolMesh (1e-5)")
+    parser.add_argument(
+        "--min-decrease",
+        dest="min_decrease",
+        type=float,
+        help="the pattern search moves only for a mean c_T lower by more than this "
+        "(default 0: any decrease, the paper's rule)",
+    )
     parser.add_argument("--mesh", type=float, help="initial mesh, scaled parameters (0.25)")
     parser.add_argument(
         "--no-speed-continuation",

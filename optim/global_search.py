@@ -64,10 +64,9 @@ class GlobalSearchOptions:
         seed: Seed of the Sobol scrambling.
         weak_probes: Before the pattern search, switch a coupling unused at the best
             point on weakly (:func:`unused_coupling_probes`) and start from the best probe
-            if it is better. Off by default: in Table 3 it takes lin. l_l + t_l from
-            +1.1 % to +0.5 % of the paper's, but that optimum, as the nested start of
-            2lin. and 2nlin. l_l + t_l, then holds their searches at +2.1 % and +3.7 %
-            (docs/results.md).
+            if it is better (Table 3, lin. l_l + t_l: +1.1 % -> +0.5 % of the paper's).
+            A larger row nested from such an optimum explores its weak coupling as an
+            unused one (:data:`WEAK_COUPLING`).
     """
 
     starts: int = 64
@@ -79,7 +78,7 @@ class GlobalSearchOptions:
     polish: int = 0
     evaluations: int = 30
     seed: int = 0
-    weak_probes: bool = False
+    weak_probes: bool = True
 
 
 @dataclass
@@ -118,26 +117,38 @@ def space_filling_starts(topology: Topology, count: int, seed: int) -> np.ndarra
     return points
 
 
-def unused_couplings(topology: Topology, start: np.ndarray) -> np.ndarray:
+def unused_couplings(topology: Topology, start: np.ndarray, weak: float = 0.0) -> np.ndarray:
     """Mask of the parameters of the couplings that exert no torque at ``start``.
 
     A coupling (its parameters share a :attr:`Topology.coupling_tags` entry) whose
     stiffnesses are all zero at the start is unused there: its rest angle
     and exponents change nothing, so a local search from the start has no direction into
     it. A nested row starts so (the smaller row's optimum, the new coupling at zero).
+
+    Args:
+        topology: The spring topology.
+        start: Its parameters.
+        weak: Stiffnesses at most this fraction of their upper bounds count as zero.
     """
     tags = topology.coupling_tags
     unused = []
     for tag in tags:
-        stiffness = [
-            float(start[i])
+        mine = [
+            i
             for i, name in enumerate(topology.parameters)
             if name.startswith("k_") and tags[i] == tag
         ]
-        unused.append(bool(stiffness) and all(k == 0.0 for k in stiffness))
+        unused.append(
+            bool(mine) and all(float(start[i]) <= weak * float(topology.upper[i]) for i in mine)
+        )
     return np.array(unused, dtype=bool)
 
 
+#: A coupling whose stiffnesses are at most this fraction of their bounds at the start
+#: counts as unused there for the starts in its parameters (a nested row's parent optimum
+#: with a weak trunk-leg spring, lin. l_l + t_l, leaves the one-sided and power-law trunk-leg
+#: springs of the larger rows as unexplored as a zero one does).
+WEAK_COUPLING = 0.01
 #: Fractions of its bound at which :func:`unused_coupling_probes` switches a stiffness on.
 PROBE_STIFFNESS = (3e-3,)
 #: Rest angles of an unused coupling probed, evenly over its bounds (the middle included).
@@ -255,7 +266,7 @@ def global_search(
         centre = (start - lower) / span
         return lower + np.clip(centre + (2.0 * unit - 1.0) * options.local_radius, 0, 1) * span
 
-    unused = unused_couplings(topology, start)
+    unused = unused_couplings(topology, start, WEAK_COUPLING)
     raw = space_filling_starts(topology, options.starts, options.seed)
     if options.local_starts > 0 and len(start):
         raw = np.vstack([raw, around(options.local_starts, options.seed + 1)])

@@ -1,7 +1,15 @@
 """Pattern search (Sec. 3.2): poll +-mesh along each coordinate, move to the best point,
-halve the mesh when no poll point improves, stop at TolMesh. Gradient free, for the noisy
-mean cost of transport; all poll points of an iteration are evaluated as one batch so the
-caller can run them in parallel."""
+halve the mesh when no poll point improves (by more than ``min_decrease``: the noisy mean
+c_T otherwise takes many polls of gains below 1e-6), stop at TolMesh. Gradient free, for
+the noisy mean cost of transport; all poll points of an iteration are evaluated as one batch so the
+caller can run them in parallel.
+
+Given a slope at the center (``slope``; the spring search has the exact derivative of the
+mean c_T by the envelope theorem), the poll is ordered instead: the poll points are
+evaluated in batches of ``batch``, steepest predicted descent first, and the search moves
+to the best point of the first batch that improves. A poll that fails evaluates every
+point as the complete poll does, so the mesh halves under the same condition; a poll that
+succeeds usually costs one batch instead of ``2 d`` points."""
 
 from __future__ import annotations
 
@@ -47,6 +55,9 @@ def pattern_search(
     tol_mesh: float = 1e-5,
     max_iterations: int = 1000,
     callback: Callable[[np.ndarray, float, float], None] | None = None,
+    slope: Callable[[np.ndarray], np.ndarray | None] | None = None,
+    batch: int = 2,
+    min_decrease: float = 0.0,
 ) -> PatternSearchResult:
     """Minimize a function over a box by coordinate pattern search.
 
@@ -61,12 +72,21 @@ def pattern_search(
         tol_mesh: Stop when the mesh falls below this (Table 2: TolMesh = 1e-5).
         max_iterations: Limit on polls.
         callback: Called with ``(x, value, mesh)`` after each poll.
+        slope: ``x -> d objective / d x`` at an evaluated point (original units; None:
+            unknown there). Given, the poll is ordered by it (module docstring).
+        batch: Poll points per batch of an ordered poll.
+        min_decrease: A poll point improves only if it is lower than the center by more
+            than this (objective units; 0: any decrease, the paper's rule).
     """
     lower, upper = np.asarray(lower, float), np.asarray(upper, float)
     if tol_mesh <= 0 or not np.isfinite(tol_mesh):
         raise ConfigError("tol_mesh", tol_mesh, "a finite number > 0")
     if mesh <= 0:
         raise ConfigError("mesh", mesh, "a number > 0")
+    if not (np.isfinite(min_decrease) and min_decrease >= 0):
+        raise ConfigError("min_decrease", min_decrease, "a finite number >= 0")
+    if batch < 1:
+        raise ConfigError("batch", batch, "an integer >= 1")
     if np.any(upper <= lower):
         raise ConfigError("bounds", [lower.tolist(), upper.tolist()], "upper > lower")
     span = upper - lower
@@ -97,12 +117,16 @@ def pattern_search(
                 p[i] += sign * mesh
                 if 0.0 <= p[i] <= 1.0:
                     polls.append(np.round(p, 12))
-        values = evaluate(polls)
-        best = int(np.argmin(values)) if polls else -1
-        if polls and values[best] < value:
-            u, value = polls[best], values[best]
-            history.append((to_x(u).tolist(), value, mesh))
-        else:
+        moved = False
+        gradient = None if slope is None else slope(to_x(u))
+        for group in _batches(polls, u, span, gradient, batch):
+            values = evaluate(group)
+            best = int(np.argmin(values))
+            if values[best] < value - min_decrease:
+                u, value, moved = group[best], values[best], True
+                history.append((to_x(u).tolist(), value, mesh))
+                break
+        if not moved:
             mesh *= 0.5
         if callback is not None:
             callback(to_x(u), value, mesh)
@@ -117,3 +141,22 @@ def pattern_search(
         success=converged and np.isfinite(value),
         message="mesh below TolMesh" if converged else f"stopped after {iterations} polls",
     )
+
+
+def _batches(
+    polls: list[np.ndarray],
+    center: np.ndarray,
+    span: np.ndarray,
+    gradient: np.ndarray | None,
+    batch: int,
+) -> list[list[np.ndarray]]:
+    """The poll points in the batches they are evaluated in: all at once without a
+    gradient (the complete poll), else by predicted change ``gradient . (p - x)``, the
+    steepest descent first, ``batch`` at a time."""
+    if not polls:
+        return []
+    if gradient is None or not np.all(np.isfinite(gradient)):
+        return [polls]
+    change = [float(np.dot(gradient * span, p - center)) for p in polls]
+    ordered = [polls[i] for i in np.argsort(change, kind="stable")]
+    return [ordered[i : i + batch] for i in range(0, len(ordered), batch)]

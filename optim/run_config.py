@@ -37,7 +37,7 @@ from hzdwalk.optim.run_settings import (
     RunSettings,
     validate_speeds,
 )
-from hzdwalk.optim.spring_optimizer import SEARCHES
+from hzdwalk.optim.spring_optimizer import MIN_DECREASE, SEARCHES
 from hzdwalk.optim.spring_topologies import get_topology
 
 _OPTIMIZER_KEYS = {f.name for f in fields(OptimizerOptions)}
@@ -57,6 +57,8 @@ class RunConfig:
         speed: Single target speed for ``optimize`` [m/s].
         speeds: Speeds of the mean c_T [m/s].
         tol_mesh: Pattern-search TolMesh (scaled parameters).
+        min_decrease: The pattern search moves only for a mean c_T lower by more than
+            this [-] (0: the paper's rule, any decrease).
         mesh: Initial pattern-search mesh (scaled parameters).
         speed_continuation: Improve the gaits of the start and the best beta by
             continuation over neighbouring speeds.
@@ -75,6 +77,7 @@ class RunConfig:
     speed: float | None = None
     speeds: tuple[float, ...] = PAPER_SPEEDS
     tol_mesh: float = 1e-5
+    min_decrease: float = MIN_DECREASE
     mesh: float = 0.25
     speed_continuation: bool = True
     max_polls: int = 500
@@ -96,6 +99,7 @@ class RunConfig:
         check_integer("workers", self.workers, 1, optional=True)
         for name in ("tol_mesh", "mesh"):
             check_number(name, getattr(self, name), 0.0, strict=True)
+        check_number("min_decrease", self.min_decrease, 0.0)
         if self.speed is not None:
             check_number("speed", self.speed, 0.0, strict=True)
         topology = get_topology(self.topology)

@@ -293,6 +293,10 @@ def walked_with(
 #: Outer searches: global (space-filling starts + gradient polish, default) or the paper's
 #: pattern search.
 SEARCHES = ("global", "pattern")
+#: The pattern search's sufficient decrease of the mean c_T (0: the paper's rule, any
+#: decrease). In Table 3 most accepted polls gain less than 1e-6 (the noise of the inner
+#: solves), together about 1e-5 per row.
+MIN_DECREASE = 0.0
 #: The global search screens its starts on every third speed of the grid.
 SCREEN_EVERY = 3
 
@@ -312,6 +316,7 @@ def optimize_springs(
     search: str = "global",
     global_options: GlobalSearchOptions | None = None,
     extra_starts: Sequence[np.ndarray] = (),
+    min_decrease: float = MIN_DECREASE,
 ) -> SpringOptimizationResult:
     """Optimize the spring parameters of a topology for the mean c_T over speeds.
 
@@ -334,6 +339,8 @@ def optimize_springs(
         global_options: Starts, polishes and evaluation limit of the global search.
         extra_starts: Further starts the global search solves at every speed (Table 3:
             combinations of smaller rows' optima, :func:`optim.table3.combined_starts`).
+        min_decrease: The pattern search moves only for a mean c_T lower by more than
+            this (0: any decrease, the paper's rule).
 
     Returns:
         The best beta, its gaits and mean c_T; ``success`` only when every speed's gait
@@ -410,9 +417,19 @@ def optimize_springs(
             beta = weak
             current["gaits"] = centers[key(beta)]
     if len(beta):
+        # the global search's local stage polls in the order of the exact slope of the
+        # mean c_T at the center; the paper's search polls completely
+        slope = None
+        if search == "global":
+
+            def slope(x: np.ndarray) -> np.ndarray | None:
+                gaits = centers.get(key(x))
+                return None if gaits is None else mean_cost_and_gradient(gaits)[1]
+
         pattern = pattern_search(
-            objective, beta, topology.lower, topology.upper, mesh, tol_mesh, max_polls, accept
-        )
+            objective, beta, topology.lower, topology.upper, mesh, tol_mesh, max_polls, accept,
+            slope, min_decrease=min_decrease,
+        )  # fmt: skip
         best, history, converged, message = (
             pattern.x,
             pattern.history,

@@ -22,6 +22,9 @@ from hzdwalk.optim.spring_optimizer import (
 )
 from hzdwalk.optim.spring_topologies import get_topology
 
+#: Checkpoint settings a resumed run may change: they steer the outer search, no solve.
+OUTER_SETTINGS = ("tol_mesh", "min_decrease")
+
 
 def spring_run(
     config: RunConfig,
@@ -49,6 +52,7 @@ def spring_run(
         "speeds": list(config.speeds),
         "beta0": config.beta_vector().tolist(),
         "tol_mesh": config.tol_mesh,
+        **({"min_decrease": config.min_decrease} if config.min_decrease else {}),
         "mesh": config.mesh,
         **({"speed_continuation": True} if config.speed_continuation else {}),
         **({"search": config.search} if config.search != "pattern" else {}),
@@ -61,7 +65,7 @@ def spring_run(
         shared = nullcontext(executor) if executor is not None else None
         with shared or make_executor(config.scheduler, config.workers) as executor:
             # opened once the workers answer: an unreachable scheduler leaves no file behind
-            checkpoint = Checkpoint(checkpoint_path, identity, config.resume, ("tol_mesh",))
+            checkpoint = Checkpoint(checkpoint_path, identity, config.resume, OUTER_SETTINGS)
             result = optimize_springs(
                 topology,
                 config.settings(),
@@ -76,6 +80,7 @@ def spring_run(
                 config.speed_continuation,
                 config.search,
                 extra_starts=[np.array(b) for b in extra_starts or []],
+                min_decrease=config.min_decrease,
             )
             steps = 0 if no_verify else VERIFICATION_STEPS  # where the solves ran
             solved = {v: g for v, g in sorted(result.gaits.items()) if g.success}

@@ -111,3 +111,16 @@ def test_unused_coupling_probes_switch_on_a_weak_spring():
     probes = unused_coupling_probes(two_sided, np.array([0.5, 0.0, 0.0]))
     assert probes.shape == (3 * PROBE_ANGLES, 3)  # both stiffnesses, then each alone
     assert {tuple(p[1:] > 0) for p in probes} == {(True, True), (True, False), (False, True)}
+
+
+def test_a_weak_coupling_counts_as_unused_for_the_starts_in_it():
+    """A nested row's start with a weak trunk-leg spring (lin. l_l + t_l's optimum) gets
+    the starts in that coupling's parameters as a zero spring does; a used one does not."""
+    from hzdwalk.optim.global_search import WEAK_COUPLING, unused_couplings
+
+    row = get_topology("2lin-ll+tl")  # k_ll, phi0_tl, k_tl_plus, k_tl_minus
+    weak = np.array([867.0, -0.12, 15.4, 15.4])  # 15.4 = 0.3 % of k_tl_plus's bound
+    assert unused_couplings(row, weak).tolist() == [False] * 4
+    assert unused_couplings(row, weak, WEAK_COUPLING).tolist() == [False, True, True, True]
+    used = np.array([887.0, 0.82, 0.5, 6470.0])  # one side weak, the other not
+    assert unused_couplings(row, used, WEAK_COUPLING).tolist() == [False] * 4

@@ -276,6 +276,7 @@ def test_config_validation(tmp_path):
         (["optimize", "--speed", "-1"], "speed"),
         (["springs", "--topology", "lin-ll", "--beta", "k_ll=-3"], "k_ll"),
         (["springs", "--tol-mesh", "-1"], "tol_mesh"),
+        (["springs", "--min-decrease", "nan"], "min_decrease"),
     ],
 )
 def test_cli_bad_configs_exit_2(argv, message, capsys, tmp_path):
@@ -359,3 +360,57 @@ def test_combined_starts_take_each_coupling_from_the_row_that_has_it():
     # a row with one coupling has nothing to combine; lin-ll+tl cannot hold 2lin-tl's stop
     assert combined_starts("nlin-ll", finished) == []
     assert combined_starts("lin-ll+tl", finished) == []
+
+
+def test_ordered_poll_moves_like_the_complete_poll_for_fewer_points():
+    """With the exact slope the poll is evaluated steepest-first in batches: on a convex
+    quadratic it reaches the same minimum as the complete poll with fewer evaluations,
+    and a wrong slope only reorders the poll (the minimum is still found)."""
+    weights = np.array([1.0, 3.0, 0.5, 2.0])
+    target = np.array([0.3, -1.4, 2.0, 0.7])
+
+    def f(points):
+        return [float(np.sum((p - target) ** 2 * weights)) for p in points]
+
+    def slope(x):
+        return 2.0 * weights * (x - target)
+
+    box = ([-2.0] * 4, [3.0] * 4)
+    complete = pattern_search(f, np.zeros(4), *box, mesh=0.25, tol_mesh=1e-6)
+    ordered = pattern_search(f, np.zeros(4), *box, mesh=0.25, tol_mesh=1e-6, slope=slope)
+    wrong = pattern_search(f, np.zeros(4), *box, tol_mesh=1e-6, slope=lambda x: -slope(x))
+    for result in (complete, ordered, wrong):
+        assert result.success
+        assert_allclose(result.x, target, atol=2e-5)
+    assert ordered.evaluations < 0.6 * complete.evaluations, (
+        ordered.evaluations,
+        complete.evaluations,
+    )
+    with pytest.raises(ConfigError, match="batch"):
+        pattern_search(f, np.zeros(4), *box, slope=slope, batch=0)
+
+
+def test_sufficient_decrease_ends_the_noise_chase():
+    """On a bowl with a drift like the warm-started inner solves' (each new point 1e-7
+    lower than the one before), the paper's rule keeps moving at a small mesh until the
+    poll limit; a sufficient decrease above the drift halves the mesh and converges."""
+    count = [0]
+
+    def f(points):
+        out = []
+        for p in points:
+            count[0] += 1
+            out.append(float(np.sum((p - 0.3) ** 2)) - 1e-7 * count[0])
+        return out
+
+    box = ([0.0, 0.0], [1.0, 1.0])
+    chase = pattern_search(f, np.array([0.8, 0.1]), *box, tol_mesh=1e-6, max_iterations=300)
+    count[0] = 0
+    kept = pattern_search(
+        f, np.array([0.8, 0.1]), *box, tol_mesh=1e-6, max_iterations=300, min_decrease=1e-6
+    )
+    assert not chase.success and chase.iterations == 300
+    assert kept.success and kept.iterations < 100, kept.iterations
+    assert_allclose(kept.x, [0.3, 0.3], atol=2e-3)
+    with pytest.raises(ConfigError, match="min_decrease"):
+        pattern_search(f, np.array([0.5, 0.5]), *box, min_decrease=-1.0)
