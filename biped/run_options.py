@@ -101,7 +101,7 @@ def add_run_options(parser: argparse.ArgumentParser) -> None:
         dest="min_decrease",
         type=float,
         help="the pattern search moves only for a mean c_T lower by more than this "
-        "(default 0: any decrease, the paper's rule)",
+        "(1e-6; 0: any decrease, the paper's rule)",
     )
     parser.add_argument("--mesh", type=float, help="initial mesh, scaled parameters (0.25)")
     parser.add_argument(

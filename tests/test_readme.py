@@ -24,15 +24,19 @@ def test_readme_python_block_runs(index, tmp_path, monkeypatch, capsys):
 
 
 def test_results_table3_is_the_committed_run():
-    """Every row of the committed ``results/table3/table3.md`` stands in docs/results.md as
-    is, and that table is the committed summary's (mean c_T of each row recomputed)."""
+    """Every row of the committed ``results/table3/table3.md`` stands in docs/results.md and
+    the README as is, with its wall time, and that table is the committed summary's (mean
+    c_T of each row recomputed)."""
     import json
 
     folder = README.parent / "results" / "table3"
     table = (folder / "table3.md").read_text().strip().splitlines()
-    text = RESULTS_DOC.read_text()
-    for line in table:
-        assert line in text, f"docs/results.md lacks the committed Table 3 line: {line}"
+    for doc in (RESULTS_DOC, README):
+        text = doc.read_text()
+        for line in table:
+            assert line in text, f"{doc.name} lacks the committed Table 3 line: {line}"
+    wall = json.loads((folder / "table3.json").read_text())["wall_time"]
+    assert f"{wall:.0f} s ({wall / 60:.1f} min)" in README.read_text()
     summary = json.loads((folder / "table3.json").read_text())
     for row in summary["rows"]:
         data = json.loads(
