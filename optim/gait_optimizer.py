@@ -25,8 +25,19 @@ METHODS = ("SLSQP", "trust-constr")
 #: (:meth:`optim.gait_problem.GaitProblem.restricted`).
 SEARCH_SLACK = 0.3
 POLISH_SLACK = 0.1
-#: Objective scale: keeps SLSQP's first quasi-Newton step (identity Hessian) modest.
-OBJECTIVE_SCALE = 0.1
+#: Objective scales: SLSQP minimizes this times c_T. Its first quasi-Newton steps (identity
+#: Hessian) follow the scaled gradient, so the scale sets how far they reach: far in the
+#: search (over 20 speeds of each robot, from the built-in guess and warm, a scale of 3
+#: against 0.1 lowers the summed optimal c_T by 0.2 % on bauer2015 and 6 % on rabbit5, in
+#: fewer iterations), short in the polish from the search's result (a scale of 3 there
+#: loses feasible gaits; README, performance). The finite-difference path keeps the
+#: polish's scale throughout, the earlier method (with its gradients a search scale of 3
+#: made bauer2015's warm start 1.4 s to c_T 0.1086 instead of 0.1031).
+SEARCH_OBJECTIVE_SCALE = 3.0
+POLISH_OBJECTIVE_SCALE = 0.1
+#: A solve whose result is verified stops with its constraints within this fraction of
+#: TolCon (:func:`_solve`).
+FINAL_ACCURACY = 0.1
 
 
 @dataclass(frozen=True)
@@ -36,8 +47,9 @@ class OptimizerOptions:
     Attributes:
         method: scipy method, ``SLSQP`` (SQP, default) or ``trust-constr``.
         max_iterations: Iteration limit.
-        ftol: SLSQP's stopping tolerance on the scaled objective 0.1 c_T [-]. (Table 2's TolFun =
-            1e-2 is MATLAB's first-order optimality measure, not this quantity.)
+        ftol: SLSQP's stopping tolerance on c_T [-] (it stops when an iteration changes
+            c_T by less). (Table 2's TolFun = 1e-2 is MATLAB's first-order optimality
+            measure, not this quantity.)
         tol_con: Constraint tolerance on scaled constraints (Table 2: TolCon = 1e-5).
         fd_step: Forward-difference step on the parameters [rad] (``derivatives="fd"``).
         derivatives: ``"exact"`` (the compiled kernel's forward-mode derivatives) or
@@ -52,7 +64,7 @@ class OptimizerOptions:
 
     method: str = "SLSQP"
     max_iterations: int = 300
-    ftol: float = 1e-6
+    ftol: float = 1e-5
     tol_con: float = 1e-5
     fd_step: float = 1e-7
     derivatives: str = "exact"
@@ -142,8 +154,18 @@ class GaitOptimizationResult:
         }
 
 
-def _solve(problem: GaitProblem, x0: np.ndarray, options: OptimizerOptions):
-    scale = OBJECTIVE_SCALE
+def _solve(
+    problem: GaitProblem, x0: np.ndarray, options: OptimizerOptions, scale: float, final: bool
+):
+    """SLSQP (or trust-constr) on ``scale`` c_T from x0, stopping at ``options.ftol`` in c_T.
+
+    SLSQP's one accuracy bounds both the objective change and the constraint violation at
+    its stop, so a ``final`` solve (its result is the verdict's) also stops only within
+    :data:`FINAL_ACCURACY` of TolCon.
+    """
+    accuracy = scale * options.ftol
+    if final:
+        accuracy = min(accuracy, FINAL_ACCURACY * options.tol_con)
     constraints = [
         {
             "type": "eq",
@@ -157,9 +179,9 @@ def _solve(problem: GaitProblem, x0: np.ndarray, options: OptimizerOptions):
         },
     ]
     if options.method == "SLSQP":
-        solver_options = {"maxiter": options.max_iterations, "ftol": options.ftol}
+        solver_options = {"maxiter": options.max_iterations, "ftol": accuracy}
     else:
-        solver_options = {"maxiter": options.max_iterations, "gtol": options.ftol}
+        solver_options = {"maxiter": options.max_iterations, "gtol": accuracy}
     return minimize(
         lambda x: scale * problem.value(x).objective,
         x0,
@@ -197,21 +219,27 @@ def optimize_gait(
         raise UnreachableSpeedError(speed, evaluator.walking_speed_limit, evaluator.leg_length)
     options = options or OptimizerOptions()
     start_time = time.perf_counter()
-    problem = GaitProblem(evaluator, speed, options.fd_step, options.derivatives)
+    problem = GaitProblem.at_speed(evaluator, speed, options.fd_step, options.derivatives)
     coarse = 0 < options.search_n_theta < evaluator.n_theta
     search_evaluator = evaluator.on_grid(options.search_n_theta) if coarse else evaluator
     search = (
-        GaitProblem(search_evaluator, speed, options.fd_step, options.derivatives)
+        GaitProblem.at_speed(search_evaluator, speed, options.fd_step, options.derivatives)
         if coarse
         else problem
     )
     rng = np.random.default_rng(options.seed)
     iterations, best = 0, None
+    exact = options.derivatives == "exact"
+    search_scale = SEARCH_OBJECTIVE_SCALE if exact else POLISH_OBJECTIVE_SCALE
 
-    def solve(this: GaitProblem, x: np.ndarray, slack: float) -> tuple[Any, GaitProblem]:
+    def solve(
+        this: GaitProblem, x: np.ndarray, slack: float, scale: float = POLISH_OBJECTIVE_SCALE
+    ) -> tuple[Any, GaitProblem]:
         nonlocal iterations
         restricted = this.restricted(x, slack)
-        result = _solve(restricted, x, options)
+        # the search on the coarse grid is polished after; every other solve is final
+        final = this.evaluator.n_theta == evaluator.n_theta
+        result = _solve(restricted, x, options, scale, final)
         iterations += int(getattr(result, "nit", 0) or 0)
         return result, restricted
 
@@ -234,7 +262,7 @@ def optimize_gait(
         nonlocal best
         x = params.free_vector()
         # a search from the built-in guess travels far: every row (SEARCH_SLACK)
-        result, last = solve(corrected(x), x, SEARCH_SLACK if warm else np.inf)
+        result, last = solve(corrected(x), x, SEARCH_SLACK if warm else np.inf, search_scale)
         if coarse:  # polish on the full grid
             result, last = solve(problem, result.x, POLISH_SLACK)
         candidate, evaluation, feasible = verdict(result)

@@ -14,6 +14,7 @@ from __future__ import annotations
 
 import copy
 import math
+import weakref
 from dataclasses import dataclass
 
 import numpy as np
@@ -50,6 +51,11 @@ class ProblemValues:
     equality: np.ndarray
     inequality: np.ndarray
 
+
+#: The problems :meth:`GaitProblem.at_speed` copies, by evaluator (dropped with it).
+_BUILT: weakref.WeakKeyDictionary[GaitEvaluator, dict[tuple[float, str], GaitProblem]] = (
+    weakref.WeakKeyDictionary()
+)
 
 #: Range of theta- [rad]: behind the hip (< 0) by at least 1 mrad, and above -1.3 rad
 #: (the stance leg 75 degrees from the vertical, far beyond any walking step).
@@ -120,6 +126,25 @@ class GaitProblem:
         self._derivatives: dict[bytes, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
         self._evaluations = [0]  # shared with the restricted copies
 
+    @classmethod
+    def at_speed(
+        cls,
+        evaluator: GaitEvaluator,
+        target_speed: float,
+        fd_step: float = 1e-7,
+        derivatives: str = "exact",
+    ) -> GaitProblem:
+        """The problem at ``target_speed`` [m/s], copied from one built per evaluator and
+        derivative setting (its rows, scales and kernel map do not depend on the speed),
+        with its own caches and evaluation count."""
+        built = _BUILT.setdefault(evaluator, {})
+        key = (float(fd_step), derivatives)
+        if key not in built:
+            built[key] = cls(evaluator, target_speed, fd_step, derivatives)
+        problem = built[key].with_target_speed(target_speed)
+        problem._evaluations = [0]
+        return problem
+
     @property
     def evaluations(self) -> int:
         """Gait evaluations so far, by this problem and its :meth:`restricted` copies."""
@@ -145,7 +170,7 @@ class GaitProblem:
         other = copy.copy(self)
         other._in_columns, other._in_factor = self._in_columns[keep], self._in_factor[keep]
         other._in_margin, other._per_sample = self._in_margin[keep], self._per_sample[keep]
-        other._fused = other._fused_rows()
+        other._fused = self._kept_rows(keep)
         other._left_out = (
             np.concatenate([self._left_out[0], self._in_columns[~keep]]),
             np.concatenate([self._left_out[1], self._in_factor[~keep]]),
@@ -188,9 +213,29 @@ class GaitProblem:
         speed_row = int(np.flatnonzero(self._eq_columns == speed_column)[0])
         return AffineRows.stacked(parts), stand_in, speed_row
 
-    def _fused_call(self, x: np.ndarray, wrt: str | None) -> tuple[ProblemValues, np.ndarray]:
+    def _kept_rows(self, keep: np.ndarray) -> tuple[AffineRows, np.ndarray, int] | None:
+        """:meth:`_fused_rows` of this problem with only the inequality rows ``keep``
+        (the same rows as building it for the restricted problem, one selection)."""
+        if self._fused is None:
+            return None
+        rows, stand_in, speed_row = self._fused
+        m_eq, m = len(self._eq_columns), len(stand_in)
+        index = np.concatenate(
+            [np.arange(m_eq), m_eq + np.flatnonzero(keep), np.arange(m, rows.n_rows)]
+        )
+        ones, zeros = np.ones(len(index)), np.zeros(len(index))
+        return (
+            rows.select(index, ones, zeros),
+            stand_in[index[: len(index) - (rows.n_rows - m)]],
+            speed_row,
+        )
+
+    def _fused_call(
+        self, x: np.ndarray, wrt: str | None
+    ) -> tuple[ProblemValues, tuple[np.ndarray, np.ndarray, np.ndarray] | None]:
         """:meth:`value` of one candidate from one compiled call and, with ``wrt="x"``,
-        the derivatives of [objective, equality rows, inequality rows], (1 + m, n)."""
+        the derivatives of the objective, the equality rows and the inequality rows (views
+        into the kernel's output: no copy)."""
         assert self._fused is not None
         rows, stand_in, speed_row = self._fused
         m = len(stand_in)
@@ -216,16 +261,14 @@ class GaitProblem:
             out[m_eq:m, 0].copy(),
         )
         if wrt is None:
-            return values, np.zeros((0, 0))
+            return values, None
         with np.errstate(all="ignore"):
             d_consumed, d_step, d_time = out[m:, 1:]
             d_speed = (d_step * step_time - step * d_time) / step_time**2
             out[speed_row, 1:] = _finite(-d_speed * factor)
             d_c_T = (d_consumed * step - consumed * d_step) / (weight * step**2)
-            derivatives = np.empty((1 + m, out.shape[1] - 1))
-            derivatives[0] = _finite(self._objective_derivative(c_T, step, d_c_T, d_step))
-            derivatives[1:] = out[:m, 1:]
-        return values, derivatives
+            d_objective = _finite(self._objective_derivative(c_T, step, d_c_T, d_step))
+        return values, (d_objective, out[:m_eq, 1:], out[m_eq:m, 1:])
 
     @staticmethod
     def _objective_derivative(
@@ -247,7 +290,14 @@ class GaitProblem:
     def speed(self, x: np.ndarray) -> float:
         """Average speed step length / step time of one candidate on this grid [m/s]."""
         self._evaluations[0] += 1
-        return float(self.program.flat_values(np.asarray(x, dtype=float))[0, 1])
+        x = np.asarray(x, dtype=float)
+        if self._fused is None:
+            return float(self.program.flat_values(x)[0, 1])
+        rows, stand_in, _ = self._fused
+        m = len(stand_in)
+        out = self.program.mapped_rows(x, rows, m, stand_in, NONFINITE_CONSTRAINT)
+        step, step_time = out[m + 1 :, 0].tolist()
+        return step / step_time if step_time != 0.0 else math.nan
 
     @property
     def rows_left_out(self) -> int:
@@ -339,11 +389,11 @@ class GaitProblem:
         """
         key = np.asarray(x, dtype=float).tobytes()
         if key not in self._derivatives and self._fused is not None:
-            values, rows = self._fused_call(np.asarray(x, dtype=float), "x")
+            values, derivatives = self._fused_call(np.asarray(x, dtype=float), "x")
+            assert derivatives is not None
             if len(self._derivatives) > 4:
                 self._derivatives.clear()
-            m_eq = len(self._eq_columns)
-            self._derivatives[key] = (rows[0], rows[1 : 1 + m_eq], rows[1 + m_eq :])
+            self._derivatives[key] = derivatives
             self._values.setdefault(key, values)
         if key not in self._derivatives:
             x = np.asarray(x, dtype=float)
