@@ -62,8 +62,8 @@ class GlobalSearchOptions:
             pattern search that follows does the local work, README: Results).
         evaluations: Limit on mean-c_T evaluations of each polish.
         seed: Seed of the Sobol scrambling.
-        weak_probes: Before the pattern search, switch a coupling unused at the best
-            point on weakly (:func:`unused_coupling_probes`) and start from the best probe
+        weak_probes: Before the pattern search, switch a coupling unused (or weak) at
+            the best point on weakly (:func:`unused_coupling_probes`) and start from the best probe
             if it is better (Table 3, lin. l_l + t_l: +1.1 % -> +0.5 % of the paper's).
             A larger row nested from such an optimum explores its weak coupling as an
             unused one (:data:`WEAK_COUPLING`).
@@ -156,13 +156,15 @@ PROBE_ANGLES = 9
 
 
 def unused_coupling_probes(topology: Topology, beta: np.ndarray) -> np.ndarray:
-    """Points that switch on, weakly, each coupling unused at ``beta``.
+    """Points that switch on, weakly, each coupling unused (or weak) at ``beta``.
 
     Such a coupling's rest angle gives a local search no direction while its stiffness is
-    zero (and a small stiffness at the wrong angle only costs), so a search can end beside
-    a better point: a weak spring at the right rest angle. The probes set the rest angle
-    over :data:`PROBE_ANGLES` values and the stiffnesses (all of them, and each alone, for
-    one-sided stops) to :data:`PROBE_STIFFNESS` of their bounds, the rest at ``beta``. The
+    zero, and hardly any while it is weak (:data:`WEAK_COUPLING`; a small stiffness at the
+    wrong angle only costs), so a search can end beside a better point: a weak spring at
+    the right rest angle (lin. l_l + t_l: k_tl 2.4 at 2.17 rad against 22 at 3.09 rad).
+    The probes set the rest angle over :data:`PROBE_ANGLES` values and the stiffnesses (all
+    of them, and each alone, for one-sided stops) to :data:`PROBE_STIFFNESS` of their
+    bounds, the rest at ``beta``. The
     caller solves them: the walked-gaits bound cannot rank them, since a weak spring pays
     off through another motion (at the optimum of lin. l_l + t_l every probe raises the
     bound, while k_tl = 15 N m/rad at the middle rest angle lowers the solved mean c_T by
@@ -173,7 +175,7 @@ def unused_coupling_probes(topology: Topology, beta: np.ndarray) -> np.ndarray:
     """
     beta = np.asarray(beta, dtype=float)
     unused, tags, names = (
-        unused_couplings(topology, beta),
+        unused_couplings(topology, beta, WEAK_COUPLING),
         topology.coupling_tags,
         topology.parameters,
     )

@@ -95,8 +95,8 @@ def test_trunk_leg_sides_reading():
 
 
 def test_unused_coupling_probes_switch_on_a_weak_spring():
-    """An unused coupling is probed over its rest angle (the middle included) with weak
-    stiffnesses, all of them and each alone; a used one is not; the rest stays."""
+    """An unused or weak coupling is probed over its rest angle (the middle included) with
+    weak stiffnesses, all of them and each alone; a used one is not; the rest stays."""
     from hzdwalk.optim.global_search import PROBE_ANGLES, unused_coupling_probes
 
     row = get_topology("lin-ll+tl")  # k_ll, phi0_tl, k_tl
@@ -106,7 +106,9 @@ def test_unused_coupling_probes_switch_on_a_weak_spring():
     assert np.allclose(probes[:, 1], np.linspace(-1.0, 1.0, PROBE_ANGLES))
     assert 0.0 in probes[:, 1]
     assert np.allclose(probes[:, 2], 3e-3 * 5000.0)
-    assert unused_coupling_probes(row, np.array([900.0, 0.5, 20.0])).shape == (0, 3)
+    assert unused_coupling_probes(row, np.array([900.0, 0.5, 200.0])).shape == (0, 3)
+    weak = unused_coupling_probes(row, np.array([900.0, -0.97, 2.4]))  # 0.05 % of its bound
+    assert weak.shape == (PROBE_ANGLES, 3) and np.allclose(weak[:, 2], 3e-3 * 5000.0)
     two_sided = get_topology("2lin-tl")  # phi0_tl, k_tl_plus, k_tl_minus
     probes = unused_coupling_probes(two_sided, np.array([0.5, 0.0, 0.0]))
     assert probes.shape == (3 * PROBE_ANGLES, 3)  # both stiffnesses, then each alone
