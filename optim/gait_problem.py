@@ -220,15 +220,19 @@ class GaitProblem:
             return None
         rows, stand_in, speed_row = self._fused
         m_eq, m = len(self._eq_columns), len(stand_in)
-        index = np.concatenate(
-            [np.arange(m_eq), m_eq + np.flatnonzero(keep), np.arange(m, rows.n_rows)]
-        )
+        guarded = np.concatenate([np.arange(m_eq), m_eq + np.flatnonzero(keep)])
+        index = np.concatenate([guarded, np.arange(m, rows.n_rows)])  # then the picks
         ones, zeros = np.ones(len(index)), np.zeros(len(index))
-        return (
-            rows.select(index, ones, zeros),
-            stand_in[index[: len(index) - (rows.n_rows - m)]],
-            speed_row,
-        )
+        return rows.select(index, ones, zeros), stand_in[guarded], speed_row
+
+    def _fused_out(self, x: np.ndarray, wrt: str | None) -> tuple[np.ndarray, int]:
+        """The compiled call's rows of one candidate (:meth:`_fused_rows`; the speed row a
+        placeholder) and the number of guarded rows before the picks."""
+        assert self._fused is not None
+        rows, stand_in, _ = self._fused
+        m = len(stand_in)
+        self._evaluations[0] += 1
+        return self.program.mapped_rows(x, rows, m, stand_in, NONFINITE_CONSTRAINT, wrt), m
 
     def _fused_call(
         self, x: np.ndarray, wrt: str | None
@@ -237,10 +241,8 @@ class GaitProblem:
         the derivatives of the objective, the equality rows and the inequality rows (views
         into the kernel's output: no copy)."""
         assert self._fused is not None
-        rows, stand_in, speed_row = self._fused
-        m = len(stand_in)
-        self._evaluations[0] += 1
-        out = self.program.mapped_rows(x, rows, m, stand_in, NONFINITE_CONSTRAINT, wrt)
+        speed_row = self._fused[2]
+        out, m = self._fused_out(x, wrt)
         consumed, step, step_time = out[m:, 0].tolist()  # Python floats: no warnings
         # the speed row (target - step / time) / scale, guarded as numpy.nan_to_num would
         factor = float(self._eq_factor[speed_row])
@@ -289,13 +291,11 @@ class GaitProblem:
 
     def speed(self, x: np.ndarray) -> float:
         """Average speed step length / step time of one candidate on this grid [m/s]."""
-        self._evaluations[0] += 1
         x = np.asarray(x, dtype=float)
         if self._fused is None:
+            self._evaluations[0] += 1
             return float(self.program.flat_values(x)[0, 1])
-        rows, stand_in, _ = self._fused
-        m = len(stand_in)
-        out = self.program.mapped_rows(x, rows, m, stand_in, NONFINITE_CONSTRAINT)
+        out, m = self._fused_out(x, None)
         step, step_time = out[m + 1 :, 0].tolist()
         return step / step_time if step_time != 0.0 else math.nan
 

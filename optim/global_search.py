@@ -63,8 +63,9 @@ class GlobalSearchOptions:
         evaluations: Limit on mean-c_T evaluations of each polish.
         seed: Seed of the Sobol scrambling.
         weak_probes: Before the pattern search, switch a coupling unused (or weak) at
-            the best point on weakly (:func:`unused_coupling_probes`) and start from the best probe
-            if it is better (Table 3, lin. l_l + t_l: +1.1 % -> +0.5 % of the paper's).
+            the best point on weakly (:func:`unused_coupling_probes`) and start from the
+            best probe if it is better (Table 3, lin. l_l + t_l: +1.1 % -> +0.5 % of the
+            paper's).
             A larger row nested from such an optimum explores its weak coupling as an
             unused one (:data:`WEAK_COUPLING`).
     """

@@ -1,8 +1,8 @@
 """Pattern search (Sec. 3.2): poll +-mesh along each coordinate, move to the best point,
 halve the mesh when no poll point improves (by more than ``min_decrease``: the noisy mean
 c_T otherwise takes many polls of gains below 1e-6), stop at TolMesh. Gradient free, for
-the noisy mean cost of transport; all poll points of an iteration are evaluated as one batch so the
-caller can run them in parallel.
+the noisy mean cost of transport; all poll points of an iteration are evaluated as one
+batch so the caller can run them in parallel.
 
 Given a slope at the center (``slope``; the spring search has the exact derivative of the
 mean c_T by the envelope theorem), the poll is ordered instead: the poll points are

@@ -296,7 +296,7 @@ SEARCHES = ("global", "pattern")
 #: The pattern search's sufficient decrease of the mean c_T (0: the paper's rule, any
 #: decrease). In Table 3 most accepted polls gained less than 1e-6 (the noise of the inner
 #: solves), together about 1e-5 per row; with it the table takes 20,000 solves, not 37,000,
-#: every row within 0.1 % of the run without (docs/results.md).
+#: every row within 0.25 % of the run without (docs/results.md).
 MIN_DECREASE = 1e-6
 #: The global search screens its starts on every third speed of the grid.
 SCREEN_EVERY = 3
