@@ -15,7 +15,6 @@ from dataclasses import dataclass, field
 import numpy as np
 from scipy.integrate import solve_ivp
 
-from hzdwalk.hzd.bezier import bernstein
 from hzdwalk.hzd.gait_evaluator import ModelSettings
 from hzdwalk.hzd.gait_parameters import GaitParameters
 from hzdwalk.hzd.quadrature import cumulative_trapezoid, positive_part_integral
@@ -116,43 +115,86 @@ class ClosedLoopBiped:
         d = biped.description
         self.c_theta = np.asarray(d.theta)
         self.n_J = d.n_actuated
+        self._select_J = np.eye(self.n_J, len(self.c_theta))  # q_J = select_J @ q
         n = params.degree
-        self._D1 = n * (np.eye(n, n + 1, 1) - np.eye(n, n + 1))
-        self._D2 = (n - 1) * (np.eye(n - 1, n, 1) - np.eye(n - 1, n)) @ self._D1
         self.span = params.theta_minus - params.theta_plus
+        D1 = n * (np.eye(n, n + 1, 1) - np.eye(n, n + 1))
+        D2 = (n - 1) * (np.eye(n - 1, n, 1) - np.eye(n - 1, n)) @ D1
+        self._powers = np.arange(n + 1.0)
+        # h^(i)(theta) = sum_j A_i[:, j] s^j (1 - s)^(d_i - j) with the binomials folded in
+        alpha = params.alpha
+        self._bezier = [
+            (alpha * _binomials(n), n),
+            ((alpha @ D1.T) * _binomials(n - 1) / self.span, n - 1),
+            ((alpha @ D2.T) * _binomials(n - 2) / self.span**2, n - 2),
+        ]
 
-    def reference(self, theta: float) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """h, dh/dtheta, d2h/dtheta2 at a phase (Bezier extrapolated outside the step)."""
-        s = np.array([(theta - self.params.theta_plus) / self.span])
-        alpha = self.params.alpha
-        n = self.params.degree
-        h = (bernstein(n, s) @ alpha.T)[0]
-        h1 = (bernstein(n - 1, s) @ (self._D1 @ alpha.T))[0] / self.span
-        h2 = (bernstein(n - 2, s) @ (self._D2 @ alpha.T))[0] / self.span**2
+    def reference(self, theta: float | np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """h, dh/dtheta, d2h/dtheta2 at phases (Bezier extrapolated outside the step).
+
+        Args:
+            theta: A phase or an array of phases, shape (...) [rad].
+
+        Returns:
+            Each of shape (..., n_actuated).
+        """
+        s = np.asarray((theta - self.params.theta_plus) / self.span)[..., None]
+        h, h1, h2 = (
+            (s ** self._powers[: d + 1] * (1.0 - s) ** self._powers[d::-1]) @ coefficients.T
+            for coefficients, d in self._bezier
+        )
         return h, h1, h2
 
     def control(self, q: np.ndarray, dq: np.ndarray) -> tuple[np.ndarray, np.ndarray, object]:
         """Motor torque u, the resulting accelerations, and the stance terms used."""
         terms = self.biped.stance_terms(q, dq)
-        theta, theta_dot = self.c_theta @ q, self.c_theta @ dq
-        h, h1, h2 = self.reference(theta)
-        y = h - q[: self.n_J]
-        y_dot = h1 * theta_dot - dq[: self.n_J]
-        Phi = np.outer(h1, self.c_theta)
-        Phi[:, : self.n_J] -= np.eye(self.n_J)
-        tau_p = self.passive.torque(q[: self.n_J], dq[: self.n_J])
-        B = self.biped.B
-        M_inv_B = np.linalg.solve(terms.M, B)
-        drift = np.linalg.solve(terms.M, B @ tau_p - terms.h)
-        target = -self.kd * y_dot - self.kp * y - h2 * theta_dot**2 - Phi @ drift
-        u = np.linalg.solve(Phi @ M_inv_B, target)
-        ddq = M_inv_B @ u + drift
+        u, ddq = self.accelerations(q, dq, terms.M, terms.h)
         return u, ddq, terms
 
-    def output_error(self, q: np.ndarray) -> float:
-        """max |y| at a configuration [rad]."""
-        h, _, _ = self.reference(float(self.c_theta @ q))
-        return float(np.max(np.abs(h - q[: self.n_J])))
+    def accelerations(
+        self, q: np.ndarray, dq: np.ndarray, M: np.ndarray, h: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Motor torque u and accelerations ddq from the mass matrix M and the forces h.
+
+        Args:
+            q: Stance coordinates, shape (..., n) [rad].
+            dq: Stance velocities, shape (..., n) [rad/s].
+            M: Mass matrices at q, shape (..., n, n) [kg m^2].
+            h: Bias forces at (q, dq), shape (..., n).
+
+        Returns:
+            ``(u, ddq)`` of shapes (..., n_actuated) [N m] and (..., n) [rad/s^2].
+        """
+        n_J = self.n_J
+        theta, theta_dot = q @ self.c_theta, dq @ self.c_theta
+        h_ref, h1, h2 = self.reference(theta)
+        y = h_ref - q[..., :n_J]
+        y_dot = h1 * theta_dot[..., None] - dq[..., :n_J]
+        Phi = h1[..., :, None] * self.c_theta - self._select_J  # d y / d q
+        tau_p = self.passive.torque(q[..., :n_J], dq[..., :n_J])
+        B = self.biped.B
+        # one factorization of M for M^-1 B and the drift M^-1 (B tau_p - h)
+        stacked = [np.broadcast_to(B, (*M.shape[:-1], n_J)), (tau_p @ B.T - h)[..., None]]
+        solved = np.linalg.solve(M, np.concatenate(stacked, -1))
+        M_inv_B, drift = solved[..., :n_J], solved[..., n_J]
+        target = (
+            -self.kd * y_dot
+            - self.kp * y
+            - h2 * theta_dot[..., None] ** 2
+            - (Phi @ drift[..., None])[..., 0]
+        )
+        u = np.linalg.solve(Phi @ M_inv_B, target[..., None])[..., 0]
+        return u, (M_inv_B @ u[..., None])[..., 0] + drift
+
+    def output_error(self, q: np.ndarray) -> np.ndarray:
+        """max |y| at configurations q of shape (..., n) [rad], shape (...)."""
+        h, _, _ = self.reference(q @ self.c_theta)
+        return np.max(np.abs(h - q[..., : self.n_J]), axis=-1)
+
+
+def _binomials(degree: int) -> np.ndarray:
+    """C(degree, j) for j = 0 .. degree."""
+    return np.array([math.comb(degree, j) for j in range(degree + 1)], dtype=float)
 
 
 def orbit_start(
@@ -215,8 +257,9 @@ def simulate(
     impulse_tolerance = contact_tolerance * biped.total_mass * 1.0  # [N s]
 
     def rhs(_t: float, x: np.ndarray) -> np.ndarray:
-        _, ddq, _ = loop.control(x[:n], x[n:])
-        return np.concatenate([x[n:], ddq])
+        q, dq = x[:n], x[n:]
+        _, ddq = loop.accelerations(q, dq, *biped.stance_dynamics(q, dq))
+        return np.concatenate([dq, ddq])
 
     def impact_event(_t: float, x: np.ndarray) -> float:
         return float(c_theta @ x[:n] - params.theta_minus)
@@ -249,14 +292,15 @@ def simulate(
         t = np.linspace(0.0, t_end, samples_per_step)
         X = sol.sol(t).T
         X[-1] = sol.y[:, -1]
-        u = np.empty((len(t), loop.n_J))
-        force = np.empty((len(t), 2))
-        errors = np.empty(len(t))
-        for k, xk in enumerate(X):
-            uk, ddq, terms = loop.control(xk[:n], xk[n:])
-            u[k] = uk
-            force[k] = terms.force_matrix @ ddq + terms.force_bias  # type: ignore[attr-defined]
-            errors[k] = loop.output_error(xk[:n])
+        # Pinocchio per sample, the controller for all samples at once
+        terms = [biped.stance_terms(xk[:n], xk[n:]) for xk in X]
+        Q, dQ = X[:, :n], X[:, n:]
+        u, ddq = loop.accelerations(
+            Q, dQ, np.array([tk.M for tk in terms]), np.array([tk.h for tk in terms])
+        )
+        force = np.einsum("kij,kj->ki", np.array([tk.force_matrix for tk in terms]), ddq)
+        force += np.array([tk.force_bias for tk in terms])
+        errors = loop.output_error(Q)
         dq_J = X[:, n : n + loop.n_J]
         electric = loop.actuator.electric_power(u, dq_J)
         mechanical = u * dq_J

@@ -46,7 +46,7 @@ from hzdwalk.robot.exceptions import (
 )
 from hzdwalk.robot.urdf_normalization import NormalizedUrdf, normalize_urdf
 
-_XZ = (0, 2)  # world x and z rows of a 3D vector
+_XZ = slice(0, 3, 2)  # world x and z rows of a 3D vector (a view, no index list)
 _LWA = pin.ReferenceFrame.LOCAL_WORLD_ALIGNED
 
 
@@ -254,6 +254,10 @@ class PlanarBiped:
         self.total_mass = float(sum(inertia.mass for inertia in model.inertias))
         self.B = np.vstack([np.eye(d.n_actuated), np.zeros((1, d.n_actuated))])
         self._lower = np.tril_indices(model.nv, -1)
+        self._base_rows = np.array([self.base_x_index, self.base_z_index])
+        #: T of :meth:`stance_embedding` without its base rows (which depend on q).
+        self._embedding = np.zeros((model.nv, self.n))
+        self._embedding[self.stance_index, np.arange(self.n)] = 1.0
         self._check_mass_matrix()
         self._validate_geometry()
 
@@ -463,9 +467,8 @@ class PlanarBiped:
     def stance_embedding(self, q_full: np.ndarray) -> np.ndarray:
         """T = d q_full / d q with foot 1 pinned, shape (nv, n); ``v_full = T @ dq``."""
         J1 = self.frame_jacobian(q_full, self.foot_frame_ids[0])
-        T = np.zeros((self.model.nv, self.n))
-        T[self.stance_index, np.arange(self.n)] = 1.0
-        T[[self.base_x_index, self.base_z_index]] = -J1[:, self.stance_index]
+        T = self._embedding.copy()
+        T[self._base_rows] = -J1[:, self.stance_index]
         return T
 
     def full_velocity(self, q: np.ndarray, dq: np.ndarray) -> np.ndarray:
@@ -475,16 +478,16 @@ class PlanarBiped:
     def frame_position(self, q_full: np.ndarray, frame_id: int) -> np.ndarray:
         """World (x, z) of a frame [m]."""
         pin.framesForwardKinematics(self.model, self.data, q_full)
-        return self.data.oMf[frame_id].translation[list(_XZ)].copy()
+        return self.data.oMf[frame_id].translation[_XZ].copy()
 
     def frame_jacobian(self, q_full: np.ndarray, frame_id: int) -> np.ndarray:
         """Translational Jacobian (world x, z rows) of a frame origin, shape (2, nv)."""
         J = pin.computeFrameJacobian(self.model, self.data, q_full, frame_id, _LWA)
-        return J[list(_XZ)].copy()
+        return J[_XZ].copy()
 
     def center_of_mass(self, q_full: np.ndarray) -> np.ndarray:
         """World (x, z) of the CoM [m]."""
-        return pin.centerOfMass(self.model, self.data, q_full)[list(_XZ)].copy()
+        return pin.centerOfMass(self.model, self.data, q_full)[_XZ].copy()
 
     def angular_momentum(
         self, q_full: np.ndarray, v_full: np.ndarray, point: Sequence[float] | np.ndarray
@@ -512,6 +515,33 @@ class PlanarBiped:
         return pin.rnea(self.model, self.data, q_full, v_full, np.zeros(self.model.nv)).copy()
 
     # -------------------------------------------------------------- stance phase
+    def _stance_core(
+        self, q: np.ndarray, dq: np.ndarray
+    ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
+        """q_full, the embedding T, the full mass matrix and the full drift forces."""
+        model, data = self.model, self.data
+        q_full = self.full_configuration(q)
+        T = self.stance_embedding(q_full)
+        v_full = T @ dq
+        zero = np.zeros(model.nv)
+        pin.forwardKinematics(model, data, q_full, v_full, zero)
+        foot_drift = pin.getFrameClassicalAcceleration(
+            model, data, self.foot_frame_ids[0], _LWA
+        ).linear[_XZ]
+        a_drift = zero.copy()
+        a_drift[self._base_rows] = -foot_drift
+        tau_drift = pin.rnea(model, data, q_full, v_full, a_drift)
+        return q_full, T, self.mass_matrix_full(q_full), tau_drift
+
+    def stance_dynamics(self, q: np.ndarray, dq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        """M and Q of Eq. 1 only: the part of :meth:`stance_terms` an integrator needs.
+
+        Returns:
+            ``(M, h)`` as in :class:`StanceTerms`.
+        """
+        _, T, M_full, tau_drift = self._stance_core(q, dq)
+        return T.T @ M_full @ T, T.T @ tau_drift
+
     def stance_terms(self, q: np.ndarray, dq: np.ndarray) -> StanceTerms:
         """All stance-phase quantities at (q, dq) with foot 1 pinned at the origin.
 
@@ -523,23 +553,12 @@ class PlanarBiped:
             The quantities of :class:`StanceTerms`.
         """
         model, data = self.model, self.data
-        q_full = self.full_configuration(q)
-        T = self.stance_embedding(q_full)
-        v_full = T @ dq
-        zero = np.zeros(model.nv)
-        pin.forwardKinematics(model, data, q_full, v_full, zero)
-        foot_drift = pin.getFrameClassicalAcceleration(
-            model, data, self.foot_frame_ids[0], _LWA
-        ).linear[list(_XZ)]
-        a_drift = zero.copy()
-        a_drift[[self.base_x_index, self.base_z_index]] = -foot_drift
-        tau_drift = pin.rnea(model, data, q_full, v_full, a_drift)
-        M_full = self.mass_matrix_full(q_full)
-        base_rows = [self.base_x_index, self.base_z_index]
-        com = pin.centerOfMass(model, data, q_full)[list(_XZ)].copy()
-        Jc = pin.jacobianCenterOfMass(model, data, q_full)[list(_XZ)] @ T
+        q_full, T, M_full, tau_drift = self._stance_core(q, dq)
+        base_rows = self._base_rows
+        com = pin.centerOfMass(model, data, q_full)[_XZ].copy()
+        Jc = pin.jacobianCenterOfMass(model, data, q_full)[_XZ] @ T
         J2 = self.frame_jacobian(q_full, self.foot_frame_ids[1]) @ T
-        foot_2 = data.oMf[self.foot_frame_ids[1]].translation[list(_XZ)].copy()
+        foot_2 = data.oMf[self.foot_frame_ids[1]].translation[_XZ].copy()
         return StanceTerms(
             M=T.T @ M_full @ T,
             h=T.T @ tau_drift,
@@ -615,13 +634,11 @@ class PlanarBiped:
         q_full[self.stance_index] = q
         pin.computeJointJacobians(model, data, q_full)
         J1, J2 = (
-            pin.getFrameJacobian(model, data, frame, _LWA)[list(_XZ)]
-            for frame in self.foot_frame_ids
+            pin.getFrameJacobian(model, data, frame, _LWA)[_XZ] for frame in self.foot_frame_ids
         )
         M = self.mass_matrix_full(q_full)
-        T = np.zeros((model.nv, self.n))
-        T[self.stance_index, np.arange(self.n)] = 1.0
-        T[[self.base_x_index, self.base_z_index]] = -J1[:, self.stance_index]
+        T = self._embedding.copy()
+        T[self._base_rows] = -J1[:, self.stance_index]
         nv = self.model.nv
         K = np.zeros((nv + 2, nv + 2))
         K[:nv, :nv] = M

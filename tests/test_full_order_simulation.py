@@ -6,7 +6,8 @@ import numpy as np
 import pytest
 from numpy.testing import assert_allclose
 
-from hzdwalk.hzd import GaitCase, ModelSettings, symmetric_gait
+from hzdwalk.hzd import BezierBasis, GaitCase, ModelSettings, symmetric_gait
+from hzdwalk.hzd.full_order_simulation import KD, KP, ClosedLoopBiped
 from hzdwalk.robot import ElasticCoupling, PowerLawSpring
 
 LEG_SPRING = (ElasticCoupling("leg_leg", PowerLawSpring.symmetric(600.0)),)
@@ -91,3 +92,45 @@ def test_too_slow_start_stops(biped):
     case = GaitCase("bauer2015", biped, symmetric_gait(biped, 0.2, -0.1), ModelSettings())
     run = case.simulate(steps=2, perturbation=-0.8)
     assert not run.success and "dtheta/dt reached 0" in run.reason
+
+
+@pytest.mark.parametrize("name", list(CASES))
+def test_controller_obeys_the_output_dynamics_and_the_equations_of_motion(name, biped):
+    """At random states (seeded): y'' = -K_D y' - K_P y (Eq. 55) and M ddq + Q = B (u + tau_p)
+    (Eq. 1 from Pinocchio's stance terms), and the batch of all states equals one at a time."""
+    half, lean, settings = CASES[name]
+    params = symmetric_gait(biped, half, lean)
+    loop = ClosedLoopBiped(biped, params, settings)
+    rng = np.random.default_rng(7)
+    Q = rng.uniform(-0.4, 0.4, (6, biped.n))
+    dQ = rng.uniform(-2.0, 2.0, (6, biped.n))
+    terms = [biped.stance_terms(q, dq) for q, dq in zip(Q, dQ, strict=True)]
+    M, h = np.array([t.M for t in terms]), np.array([t.h for t in terms])
+    u, ddq = loop.accelerations(Q, dQ, M, h)
+    n_J = loop.n_J
+    # the controller's Bezier reference is the evaluation's basis (Eqs. 45-47) in theta
+    span = params.theta_minus - params.theta_plus
+    s = (Q @ loop.c_theta - params.theta_plus) / span
+    for mine, basis, power in zip(
+        loop.reference(Q @ loop.c_theta),
+        BezierBasis(params.degree, s).evaluate(params.alpha),
+        (0, 1, 2),
+        strict=True,
+    ):
+        assert_allclose(mine, basis / span**power, rtol=1e-12, atol=1e-12, err_msg=f"{name}: h")
+    for k, (q, dq) in enumerate(zip(Q, dQ, strict=True)):
+        M_k, h_k = biped.stance_dynamics(q, dq)
+        assert_allclose(M_k, M[k], rtol=1e-14, atol=1e-12, err_msg=f"{name}: M at state {k}")
+        assert_allclose(h_k, h[k], rtol=1e-14, atol=1e-12, err_msg=f"{name}: Q at state {k}")
+        u_k, ddq_k, _ = loop.control(q, dq)
+        assert_allclose(u_k, u[k], rtol=1e-12, atol=1e-9, err_msg=f"{name}: batch u, {k}")
+        assert_allclose(ddq_k, ddq[k], rtol=1e-12, atol=1e-9, err_msg=f"{name}: batch ddq, {k}")
+        tau_p = loop.passive.torque(q[:n_J], dq[:n_J])
+        assert_allclose(
+            M[k] @ ddq[k] + h[k], biped.B @ (u[k] + tau_p), atol=1e-8, err_msg=f"{name}: Eq. 1"
+        )
+        theta, theta_dot = loop.c_theta @ q, loop.c_theta @ dq
+        h0, h1, h2 = loop.reference(theta)
+        y, y_dot = h0 - q[:n_J], h1 * theta_dot - dq[:n_J]
+        y_ddot = h2 * theta_dot**2 + h1 * (loop.c_theta @ ddq[k]) - ddq[k][:n_J]
+        assert_allclose(y_ddot, -KD * y_dot - KP * y, atol=1e-8, err_msg=f"{name}: Eq. 55, {k}")
