@@ -17,7 +17,9 @@ local partial derivatives (formed once per sample) times its link-angle tangents
 
 Compiled once per machine into numba's cache beside this file; the cache is keyed by this
 file's modification time, so an upgrade that moves the module (``hzd`` became
-``hzdwalk.hzd``) must touch this file to retire entries that name the old module.
+``hzdwalk.hzd``) must touch this file to retire entries that name the old module. The
+cache of :func:`hzd.row_kernel.orbit_rows` contains this kernel: ``row_kernel.py`` names
+this file's digest, so that a change here retires that entry too.
 
 The result is checked against the numpy program (and so against Pinocchio, through
 :class:`robot.planar_chain.PlanarChain`) when a :class:`hzd.gait_program.GaitProgram` is
@@ -95,6 +97,55 @@ def _rotated(cos_, sin_, Dx, Dz, RDx, RDz):  # pragma: no cover - compiled
 
 
 @njit(cache=True, error_model="numpy")
+def _lu_factor(A, pivots):  # pragma: no cover - compiled
+    """A (m, m) overwritten by its LU factors with partial pivoting (row swaps in pivots).
+
+    Written out instead of ``np.linalg.solve``: numba's LAPACK binding took about 15 s of
+    the kernel's first compilation, for systems of a few unknowns. A zero pivot (a
+    singular impact system) gives inf or NaN, never an exception.
+    """
+    m = A.shape[0]
+    for c in range(m):
+        p = c
+        for i in range(c + 1, m):
+            if abs(A[i, c]) > abs(A[p, c]):
+                p = i
+        pivots[c] = p
+        if p != c:
+            for j in range(m):
+                A[c, j], A[p, j] = A[p, j], A[c, j]
+        for i in range(c + 1, m):
+            A[i, c] /= A[c, c]
+            f = A[i, c]
+            if f != 0.0:
+                for j in range(c + 1, m):
+                    A[i, j] -= f * A[c, j]
+
+
+@njit(cache=True, error_model="numpy")
+def _lu_solve(LU, pivots, X):  # pragma: no cover - compiled
+    """X (m, r) overwritten by the solution of A X = X, A factored by :func:`_lu_factor`."""
+    m, r = X.shape
+    for c in range(m):  # the row swaps first: L's rows are in their final order
+        p = pivots[c]
+        if p != c:
+            for j in range(r):
+                X[c, j], X[p, j] = X[p, j], X[c, j]
+    for c in range(m):
+        for i in range(c + 1, m):
+            f = LU[i, c]
+            if f != 0.0:
+                for j in range(r):
+                    X[i, j] -= f * X[c, j]
+    for c in range(m - 1, -1, -1):
+        for j in range(r):
+            acc = X[c, j]
+            for k in range(c + 1, m):
+                acc -= LU[c, k] * X[k, j]
+            X[c, j] = acc / LU[c, c]
+
+
+@njit(cache=True, error_model="numpy")
 def _impact(q, dq, rows, offsets, Dx, Dz, masses, rot, mass, swap):  # pragma: no cover
     """Plastic impact of foot 2 then relabeling (Eqs. 19-29), duals q, dq of shape (n, T).
 
@@ -155,11 +206,14 @@ def _impact(q, dq, rows, offsets, Dx, Dz, masses, rot, mass, swap):  # pragma: n
             _mul(tmp, K[r, 2 + j], dq[j])
             for k in range(T):
                 rhs[r, k] += tmp[k]
-    K0 = np.ascontiguousarray(K[:, :, 0])
+    LU = np.ascontiguousarray(K[:, :, 0])
+    pivots = np.empty(m_all, np.int64)
     solution = np.empty((m_all, T))
     finite = np.all(np.isfinite(K)) and np.all(np.isfinite(rhs))
     if finite:
-        solution[:, 0] = np.linalg.solve(K0, np.ascontiguousarray(rhs[:, 0]))
+        _lu_factor(LU, pivots)
+        solution[:, :1] = rhs[:, :1]
+        _lu_solve(LU, pivots, solution[:, :1])
     else:
         solution[:, :] = np.nan  # no orbit: the rows that read the impact become NaN
     sol0 = solution[:, 0].copy()
@@ -171,7 +225,8 @@ def _impact(q, dq, rows, offsets, Dx, Dz, masses, rot, mass, swap):  # pragma: n
                 for c in range(m_all):
                     acc -= K[r, c, k] * sol0[c]
                 R[r, k - 1] = acc
-        solution[:, 1:] = np.linalg.solve(K0, R)
+        _lu_solve(LU, pivots, R)
+        solution[:, 1:] = R
     dq_plus = np.empty((n, T))
     for i in range(n):
         dq_plus[i] = solution[2 + swap[i]]

@@ -4,6 +4,11 @@
 :class:`hzd.affine_rows.AffineRows` map to its arrays, for the value and every derivative
 direction at once, with the optimizer's guards against non-finite values. A module of its
 own, so that numba's cache of the orbit kernel (keyed by that file) outlives changes here.
+
+The reverse does not hold by itself: this module's cached machine code contains the orbit
+kernel it was compiled with, and numba keys the cache by this file alone. So this file
+names the digest of ``orbit_kernel.py`` (:data:`ORBIT_KERNEL_DIGEST`, checked by the
+tests): a change of the kernel changes this file too, which retires the stale entry.
 """
 
 from __future__ import annotations
@@ -14,6 +19,9 @@ import numpy as np
 from numba import njit
 
 from hzdwalk.hzd.orbit_kernel import orbit_duals
+
+#: First 16 hex digits of the SHA-256 of ``orbit_kernel.py`` compiled into this module.
+ORBIT_KERNEL_DIGEST = "c77b5a3e48978833"
 
 #: The largest float: what ``numpy.nan_to_num`` puts for an infinite derivative.
 LARGEST = 1.7976931348623157e308

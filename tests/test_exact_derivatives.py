@@ -167,9 +167,10 @@ def test_fused_rows_equal_the_numpy_assembly(feasible):
             )
             (a, b), (da, db) = (p.value(x) for p in pair), (p.derivatives(x) for p in pair)
             step = f"n_theta {n_theta}, gait {k}"
-            assert_allclose(a.objective, b.objective, rtol=1e-12, err_msg=step)
-            assert_allclose(a.equality, b.equality, rtol=1e-12, atol=1e-12, err_msg=step)
-            assert_allclose(a.inequality, b.inequality, rtol=1e-12, atol=1e-12, err_msg=step)
+            # the two calls are compiled apart and may reassociate sums differently
+            assert_allclose(a.objective, b.objective, rtol=1e-11, err_msg=step)
+            assert_allclose(a.equality, b.equality, rtol=1e-11, atol=1e-12, err_msg=step)
+            assert_allclose(a.inequality, b.inequality, rtol=1e-11, atol=1e-12, err_msg=step)
             for part, (left, right) in zip(
                 ("objective", "eq", "in"), zip(da, db, strict=True), strict=True
             ):
@@ -220,3 +221,17 @@ def test_fused_guards_replace_non_finite_rows():
     assert_allclose(out[3], length, rtol=1e-15)
     assert np.isnan(out[4, 0])
     assert_allclose(out[:3, 1:], np.broadcast_to(length[1:], (3, len(length) - 1)), rtol=1e-15)
+
+
+def test_row_kernel_names_the_orbit_kernel_it_embeds():
+    """numba caches orbit_rows with the orbit kernel compiled into it, keyed by row_kernel.py
+    alone: the digest there must follow every change of orbit_kernel.py."""
+    import hashlib
+    from pathlib import Path
+
+    from hzdwalk.hzd import orbit_kernel, row_kernel
+
+    digest = hashlib.sha256(Path(orbit_kernel.__file__).read_bytes()).hexdigest()[:16]
+    assert row_kernel.ORBIT_KERNEL_DIGEST == digest, (
+        f"orbit_kernel.py changed: set ORBIT_KERNEL_DIGEST = {digest!r} in row_kernel.py"
+    )
