@@ -232,6 +232,6 @@ def test_row_kernel_names_the_orbit_kernel_it_embeds():
     from hzdwalk.hzd import orbit_kernel, row_kernel
 
     digest = hashlib.sha256(Path(orbit_kernel.__file__).read_bytes()).hexdigest()[:16]
-    assert row_kernel.ORBIT_KERNEL_DIGEST == digest, (
+    assert digest == row_kernel.ORBIT_KERNEL_DIGEST, (
         f"orbit_kernel.py changed: set ORBIT_KERNEL_DIGEST = {digest!r} in row_kernel.py"
     )
