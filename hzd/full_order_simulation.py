@@ -13,7 +13,6 @@ import math
 from dataclasses import dataclass, field
 
 import numpy as np
-from scipy.integrate import solve_ivp
 
 from hzdwalk.hzd.gait_evaluator import ModelSettings
 from hzdwalk.hzd.gait_parameters import GaitParameters
@@ -249,6 +248,8 @@ def simulate(
     Returns:
         Per-step records and dense trajectories.
     """
+    from scipy.integrate import solve_ivp  # about 0.3 s: only when a simulation runs
+
     loop = ClosedLoopBiped(biped, params, settings, kp, kd)
     n = biped.n
     c_theta = loop.c_theta

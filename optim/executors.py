@@ -91,16 +91,21 @@ def _connect(client_class: Any, scheduler: str, timeout: float) -> Any:
     )
 
 
+#: Seconds to wait for a Dask scheduler to answer before a run fails with a clear error.
+CONNECT_TIMEOUT = 10.0
+
+
 @contextmanager
 def make_executor(
-    scheduler: str | None = None, workers: int | None = None, timeout: float = 10.0
+    scheduler: str | None = None, workers: int | None = None, timeout: float | None = None
 ) -> Iterator[Any]:
     """An executor for inner solves.
 
     Args:
         scheduler: Address of a Dask scheduler (``tcp://HOST:PORT``); None for local.
         workers: Local worker processes (default: the machine's cores; 1 runs inline).
-        timeout: Seconds to wait for the Dask scheduler before failing.
+        timeout: Seconds [s] to wait for the Dask scheduler before failing; None reads
+            :data:`CONNECT_TIMEOUT` at call time.
 
     Yields:
         A ``concurrent.futures``-like executor (``distributed.Client`` for Dask).
@@ -112,7 +117,7 @@ def make_executor(
             raise ConfigError(
                 "scheduler", scheduler, "needs Dask: pip install 'hzdwalk[dist]'"
             ) from None
-        client = _connect(Client, scheduler, timeout)
+        client = _connect(Client, scheduler, CONNECT_TIMEOUT if timeout is None else timeout)
         try:
             yield client
         finally:

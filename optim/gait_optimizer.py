@@ -7,7 +7,6 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from scipy.optimize import minimize
 
 from hzdwalk.hzd import GaitEvaluation, GaitEvaluator, GaitParameters
 from hzdwalk.hzd.gait_program import DERIVATIVES
@@ -182,6 +181,8 @@ def _solve(
         solver_options = {"maxiter": options.max_iterations, "ftol": accuracy}
     else:
         solver_options = {"maxiter": options.max_iterations, "gtol": accuracy}
+    from scipy.optimize import minimize  # imported on use: 0.4 s
+
     return minimize(
         lambda x: scale * problem.value(x).objective,
         x0,

@@ -30,8 +30,6 @@ from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
-from scipy.optimize import minimize
-from scipy.stats import qmc
 
 from hzdwalk.optim.spring_topologies import Topology
 
@@ -99,6 +97,16 @@ class GlobalSearchResult:
     message: str = ""
 
 
+def _sobol(dimension: int, seed: int, count: int) -> np.ndarray:
+    """Scrambled Sobol points in the unit cube, shape (count, dimension).
+
+    scipy.stats is imported here: it takes about 0.4 s, which every command would pay.
+    """
+    from scipy.stats import qmc
+
+    return qmc.Sobol(dimension, scramble=True, seed=seed).random(count)
+
+
 def space_filling_starts(topology: Topology, count: int, seed: int) -> np.ndarray:
     """``count`` starts in the parameter box, shape (count, d).
 
@@ -108,7 +116,7 @@ def space_filling_starts(topology: Topology, count: int, seed: int) -> np.ndarra
     d = len(topology.parameters)
     if count <= 0 or d == 0:
         return np.zeros((0, d))
-    unit = qmc.Sobol(d, scramble=True, seed=seed).random(count)
+    unit = _sobol(d, seed, count)
     lower, upper = topology.lower, topology.upper
     points = lower + unit * (upper - lower)
     for i, name in enumerate(topology.parameters):
@@ -265,7 +273,7 @@ def global_search(
 
     def around(count: int, seed: int) -> np.ndarray:
         """``count`` Sobol points in the box of half width local_radius about the start."""
-        unit = qmc.Sobol(len(start), scramble=True, seed=seed).random(count)
+        unit = _sobol(len(start), seed, count)
         centre = (start - lower) / span
         return lower + np.clip(centre + (2.0 * unit - 1.0) * options.local_radius, 0, 1) * span
 
@@ -333,6 +341,8 @@ def global_search(
                 return FAILED_VALUE, np.zeros_like(u)
             path["gaits"] = gaits
             return value, gradient * span
+
+        from scipy.optimize import minimize  # imported on use: 0.4 s
 
         minimize(
             fun,

@@ -12,6 +12,7 @@ import pytest
 
 from hzdwalk.biped.cli import main
 from hzdwalk.hzd import GaitCase, ModelSettings, symmetric_gait, write_json_atomic
+from hzdwalk.optim import executors
 from hzdwalk.robot import bundled_urdf_path
 
 BAUER = bundled_urdf_path("bauer2015").read_text()
@@ -227,7 +228,8 @@ def test_optimize_unreachable_speed_writes_nothing(tmp_path, capsys):
     assert not out.exists()
 
 
-def test_unreachable_scheduler(tmp_path, capsys):
+def test_unreachable_scheduler(tmp_path, capsys, monkeypatch):
+    monkeypatch.setattr(executors, "CONNECT_TIMEOUT", 2.0)
     argv = [
         "springs",
         "--topology",
@@ -353,7 +355,7 @@ def test_lock_of_a_killed_run_does_not_block(tmp_path):
         holder.kill()
 
 
-def test_silent_scheduler_fails_instead_of_hanging(tmp_path, capsys):
+def test_silent_scheduler_fails_instead_of_hanging(tmp_path, capsys, monkeypatch):
     import socket
     import threading
     import time
@@ -367,9 +369,10 @@ def test_silent_scheduler_fails_instead_of_hanging(tmp_path, capsys):
     ).start()
     address = f"tcp://127.0.0.1:{server.getsockname()[1]}"
     argv = ["springs", "--topology", "none", "--speeds", "1.0", "--scheduler", address]
+    monkeypatch.setattr(executors, "CONNECT_TIMEOUT", 2.0)
     start = time.perf_counter()
     _expect_error([*argv, "--out", str(tmp_path / "o")], capsys, "did not answer", address)
-    assert time.perf_counter() - start < 15.0
+    assert time.perf_counter() - start < 2.0 + 5.0  # the timeout, the helper's 2 s, a margin
     server.close()
 
 
