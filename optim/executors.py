@@ -40,8 +40,12 @@ def single_thread() -> None:
     global _LIMITED_IN
     if os.getpid() == _LIMITED_IN:
         return
+    import scipy.linalg  # noqa: F401 - loads scipy's own OpenBLAS (SLSQP's) to limit it too
     from threadpoolctl import threadpool_limits
 
+    # Only libraries loaded by now are limited: a BLAS left threaded splits long dot
+    # products differently, and a solve's last digits (and so a search's path) would
+    # differ from a Dask worker's, whose nanny starts it with OPENBLAS_NUM_THREADS=1.
     threadpool_limits(1)
     _LIMITED_IN = os.getpid()
 
