@@ -7,6 +7,7 @@ import time
 from pathlib import Path
 from typing import Any
 
+from hzdwalk.optim.executors import make_executor
 from hzdwalk.optim.inner_solve import InnerResult
 from hzdwalk.optim.run_config import RunConfig, config_from_mapping
 from hzdwalk.optim.spring_run import spring_run
@@ -19,9 +20,11 @@ def _slug(label: str) -> str:
 
 def _nominal(base: RunConfig, folder: Path, no_verify: bool) -> dict[str, dict[str, Any]]:
     out = {}
-    for topology in ("none", "lin-ll"):
-        config = config_from_mapping({"topology": topology, "beta": {}}, base)
-        out[topology] = spring_run(config, folder / "nominal" / topology, no_verify)[0].to_dict()
+    with make_executor(base.scheduler, base.workers) as executor:
+        for topology in ("none", "lin-ll"):
+            config = config_from_mapping({"topology": topology, "beta": {}}, base)
+            run = spring_run(config, folder / "nominal" / topology, no_verify, executor)
+            out[topology] = run[0].to_dict()
     return out
 
 
@@ -29,12 +32,13 @@ def run_sweep(study: Study, base: RunConfig, folder: Path, no_verify: bool) -> d
     """Both topologies for every variant; table beside the paper's values."""
     results: dict[str, dict[str, Any]] = {}
     started = time.perf_counter()
-    for variant in study.variants:
-        for topology in ("none", "lin-ll"):
-            where = folder / _slug(variant.label)
-            config = variant_config(base, variant, where, topology)
-            result, _ = spring_run(config, where / topology, no_verify)
-            results[f"{variant.label}/{topology}"] = result.to_dict()
+    with make_executor(base.scheduler, base.workers) as executor:  # one pool for all runs
+        for variant in study.variants:
+            for topology in ("none", "lin-ll"):
+                where = folder / _slug(variant.label)
+                config = variant_config(base, variant, where, topology)
+                result, _ = spring_run(config, where / topology, no_verify, executor)
+                results[f"{variant.label}/{topology}"] = result.to_dict()
     rows = study_rows(study, results, base.speeds)
     return {
         "study": study.name,
