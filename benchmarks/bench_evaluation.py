@@ -10,7 +10,8 @@ Prints, measured in this one run on bauer2015 with a leg-leg spring at a symmetr
   Jacobian from one batched call of 22 gaits (``--derivatives fd``);
 * ``hzd.GaitEvaluator.evaluate`` (the verdict: the whole orbit, energies, basin);
 * the tests' independent closed-form numpy evaluation of the same gait (the reference);
-* for comparison, one Pinocchio ``stance_terms`` call per sample.
+* for comparison, one Pinocchio ``stance_terms`` call per sample;
+* the full-order closed-loop simulation of two steps (what verifies every written gait).
 
 Run: ``make bench`` or ``.venv/bin/python benchmarks/bench_evaluation.py``.
 """
@@ -27,7 +28,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 from closed_form_3link import ThreeLink
 from closed_form_hzd import ClosedFormGait
 
-from hzdwalk.hzd import GaitEvaluator, ModelSettings, symmetric_gait
+from hzdwalk.hzd import GaitCase, GaitEvaluator, ModelSettings, symmetric_gait
 from hzdwalk.optim.gait_problem import GaitProblem
 from hzdwalk.robot import ElasticCoupling, PowerLawSpring, load_biped
 
@@ -71,6 +72,8 @@ def main() -> None:
         repeats=3,
         number=5,
     )
+    case = GaitCase("bauer2015", biped, params, ModelSettings((spring,)))
+    simulation = per_call(lambda: case.simulate(steps=2, evaluation=e), repeats=3, number=1)
     ms = 1e3
     print("gait evaluation, bauer2015, n_theta = 401, 21 free parameters (medians, this run)")
     print(f"  compiled kernel, values               {kernel * ms:8.3f} ms")
@@ -94,6 +97,7 @@ def main() -> None:
         f"  (kernel values {kernel / closed:.2f} x)"
     )
     print(f"  Pinocchio stance_terms x 401          {pinocchio_loop * ms:8.3f} ms")
+    print(f"full-order simulation, two steps (Pinocchio, DOP853)  {simulation:.3f} s")
 
 
 if __name__ == "__main__":
