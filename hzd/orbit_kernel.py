@@ -212,8 +212,10 @@ def _impact(q, dq, rows, offsets, Dx, Dz, masses, rot, mass, swap):  # pragma: n
     finite = np.all(np.isfinite(K)) and np.all(np.isfinite(rhs))
     if finite:
         _lu_factor(LU, pivots)
-        solution[:, :1] = rhs[:, :1]
-        _lu_solve(LU, pivots, solution[:, :1])
+        first = np.empty((m_all, 1))  # contiguous like R below: one compiled _lu_solve
+        first[:, 0] = rhs[:, 0]
+        _lu_solve(LU, pivots, first)
+        solution[:, 0] = first[:, 0]
     else:
         solution[:, :] = np.nan  # no orbit: the rows that read the impact become NaN
     sol0 = solution[:, 0].copy()

@@ -466,7 +466,10 @@ class PlanarBiped:
 
     def stance_embedding(self, q_full: np.ndarray) -> np.ndarray:
         """T = d q_full / d q with foot 1 pinned, shape (nv, n); ``v_full = T @ dq``."""
-        J1 = self.frame_jacobian(q_full, self.foot_frame_ids[0])
+        return self._embedding_with(self.frame_jacobian(q_full, self.foot_frame_ids[0]))
+
+    def _embedding_with(self, J1: np.ndarray) -> np.ndarray:
+        """T of :meth:`stance_embedding` from foot 1's Jacobian J1 (2, nv)."""
         T = self._embedding.copy()
         T[self._base_rows] = -J1[:, self.stance_index]
         return T
@@ -637,8 +640,7 @@ class PlanarBiped:
             pin.getFrameJacobian(model, data, frame, _LWA)[_XZ] for frame in self.foot_frame_ids
         )
         M = self.mass_matrix_full(q_full)
-        T = self._embedding.copy()
-        T[self._base_rows] = -J1[:, self.stance_index]
+        T = self._embedding_with(J1)
         nv = self.model.nv
         K = np.zeros((nv + 2, nv + 2))
         K[:nv, :nv] = M
