@@ -33,6 +33,7 @@ from hzdwalk.hzd.constraint_set import (
 )
 from hzdwalk.hzd.exceptions import InvalidGaitError
 from hzdwalk.hzd.orbit_program import (
+    TINY,
     ConstraintInputs,
     OrbitConstants,
     PhysicsParameters,
@@ -42,6 +43,8 @@ from hzdwalk.hzd.orbit_program import (
 )
 
 DERIVATIVES = ("exact", "fd")
+#: :meth:`GaitProgram.mapped_rows` without guarded rows (the values keep NaN and inf).
+_NO_GUARDS = np.zeros(0)
 
 
 @dataclass(frozen=True)
@@ -271,6 +274,16 @@ class GaitProgram:
         return self.with_physics(np.append(springs, self.physics.damping))
 
     # ------------------------------------------------------------- fused rows
+    def value_rows(self) -> AffineRows | None:
+        """:meth:`affine_rows`, then the consumed energy, the step length and the step
+        time (c_T and the speed are not affine): what :meth:`flat_values` reads from one
+        compiled call (cached); None where :meth:`affine_rows` is None."""
+        if "values" not in self._affine:
+            rows = self.affine_rows()
+            picks = AffineRows.picks([(8, 4, 0), (8, 5, 0), (1, 0, len(self.constants.s) - 1)])
+            self._affine["values"] = None if rows is None else AffineRows.stacked([rows, picks])
+        return self._affine["values"]
+
     def affine_rows(self) -> AffineRows | None:
         """The rows of every block but the speed as an affine map of the kernel's arrays
         (:mod:`hzd.affine_rows`, cached); None for ``"fd"`` or a row the map cannot hold."""
@@ -334,6 +347,18 @@ class GaitProgram:
         alpha, theta_plus = complete(np, c, free, X[:, -1])
         return constraint_inputs(orbit(np, c, self.physics, alpha, X[:, -1], theta_plus))
 
+    def _fused_flat(
+        self, x: np.ndarray, rows: AffineRows, target_speed: float | None
+    ) -> np.ndarray:
+        """:meth:`_flat` of one candidate from one compiled call of :meth:`value_rows`,
+        shape (2 + m,); c_T and the speed (with its row) from the three picks."""
+        out = self.mapped_rows(x, rows, 0, _NO_GUARDS, 0.0)[:, 0]
+        consumed, step, step_time = out[-3:]
+        c_T = consumed / (self.constants.weight * (step if abs(step) > TINY else TINY))
+        speed = step / (step_time if abs(step_time) > 1e-9 else 1e-9)
+        head = [c_T, speed] if target_speed is None else [c_T, speed, target_speed - speed]
+        return np.concatenate([head, out[:-3]])
+
     def _flat(self, arrays: ConstraintInputs, target_speed: float | None) -> np.ndarray:
         """(G, 2 + rows): c_T, speed, then the rows of every block."""
         rows = constraint_rows(np, self.constants, self.physics, arrays, target_speed)
@@ -382,10 +407,20 @@ class GaitProgram:
         return ProgramValues(flat[:, 0], flat[:, 1], rows)
 
     # ------------------------------------------------------------- values
-    def flat_values(self, X: np.ndarray, target_speed: float | None = None) -> np.ndarray:
-        """c_T, speed, then the rows of every block (:meth:`layout` order), shape (G, 2 + m)."""
+    def flat_values(
+        self, X: np.ndarray, target_speed: float | None = None, assembled: bool = False
+    ) -> np.ndarray:
+        """c_T, speed, then the rows of every block (:meth:`layout` order), shape (G, 2 + m).
+
+        With ``"exact"`` the rows come from the kernel's own call (:meth:`value_rows`);
+        ``assembled`` builds them in numpy from its arrays instead (the tests' reference).
+        """
         X = np.atleast_2d(np.asarray(X, dtype=float))
         with np.errstate(all="ignore"):
+            fused = self.derivatives == "exact" and not assembled
+            rows = self.value_rows() if fused else None
+            if rows is not None:  # one compiled call per candidate, no numpy assembly
+                return np.stack([self._fused_flat(x, rows, target_speed) for x in X])
             if self.derivatives == "exact":
                 parts = [
                     _kernel_orbit(self.constants, self._kernel, self.physics, x, None)[0]

@@ -496,77 +496,103 @@ def _geometry(
     T, N = q.shape[1], q.shape[2]
     A, G, a, b = _link_masses(Dx, Dz, masses)
     fx_, fz_ = Dx[Dx.shape[0] - 1], Dz[Dz.shape[0] - 1]
-    # per-sample values that the directions read: (U, N) and (U, U, N)
+    # the values, each step over all samples (innermost, vectorized); what the
+    # directions read: (U, N) and (U, U, N)
     rho0, kap0 = np.empty((U, N)), np.empty((U, N))
     ex, ez, fx, fz = np.empty((U, N)), np.empty((U, N)), np.empty((U, N)), np.empty((U, N))
     M, Nm = np.empty((U, U, N)), np.empty((U, U, N))
-    co, si, pm, pk = np.empty(U), np.empty(U), np.empty(U), np.empty(U)
-    for i in range(N):
-        for u in range(U):
-            x0 = offsets[u]
-            x1 = 0.0
-            x2 = 0.0
-            for j in range(n):
-                w = rows[u, j]
-                x0 += w * q[j, 0, i]
-                x1 += w * sig[j, 0, i]
-                x2 += w * sig2[j, 0, i]
-            rho0[u, i], kap0[u, i] = x1, x2
-            co[u], si[u] = math.cos(x0), math.sin(x0)
-            ex[u, i] = a[u] * co[u] - b[u] * si[u]
-            ez[u, i] = a[u] * si[u] + b[u] * co[u]
-            fx[u, i] = fx_[u] * co[u] - fz_[u] * si[u]
-            fz[u, i] = fx_[u] * si[u] + fz_[u] * co[u]
-        for u in range(U):
-            for w in range(U):
-                if w == u:
-                    M[u, w, i], Nm[u, w, i] = A[u, w], 0.0
-                else:
-                    cd = co[w] * co[u] + si[w] * si[u]
-                    sd = si[w] * co[u] - co[w] * si[u]
-                    M[u, w, i] = cd * A[u, w] + sd * G[u, w]
-                    Nm[u, w, i] = cd * G[u, w] - sd * A[u, w]
-        for u in range(U):
-            x0 = 0.0
-            x1 = 0.0
-            for w in range(U):
-                r = rho0[w, i]
-                x0 += M[u, w, i] * r
-                x1 += M[u, w, i] * kap0[w, i] + Nm[u, w, i] * r * r
-            pm[u], pk[u] = x0, x1
-        g = 0.0
+    phi, co, si = np.empty((U, N)), np.empty((U, N)), np.empty((U, N))
+    pm, pk = np.empty((U, N)), np.empty((U, N))
+    for u in range(U):
+        p0, r0, k0 = phi[u], rho0[u], kap0[u]
+        p0[:] = offsets[u]
+        r0[:] = 0.0
+        k0[:] = 0.0
         for j in range(n):
-            x0 = 0.0
-            x1 = 0.0
-            x2 = 0.0
-            for u in range(U):
-                w = rows[u, j]
-                x0 += w * pm[u]
-                x1 += w * pk[u]
-                x2 += w * gravity * ex[u, i]
-            for c in range(n):
-                x0 += rot[j, c] * sig[c, 0, i]
-                x1 += rot[j, c] * sig2[c, 0, i]
-            Ms[j, 0, i], K[j, 0, i], Gf[j, 0, i] = x0, x1, x2
-            g += momentum_row[j] * x0
-        gain[0, i] = g
-        cx = bvx = bvz = bcx = bcz = ftx = ftz = srx = srz = 0.0
+            w = rows[u, j]
+            qj, sj, s2j = q[j, 0], sig[j, 0], sig2[j, 0]
+            for i in range(N):
+                p0[i] += w * qj[i]
+                r0[i] += w * sj[i]
+                k0[i] += w * s2j[i]
+    for u in range(U):  # the only calls per sample: cos and sin of the link angles
+        for i in range(N):
+            co[u, i], si[u, i] = math.cos(phi[u, i]), math.sin(phi[u, i])
+    for u in range(U):
+        c_u, s_u = co[u], si[u]
+        for i in range(N):
+            ex[u, i] = a[u] * c_u[i] - b[u] * s_u[i]
+            ez[u, i] = a[u] * s_u[i] + b[u] * c_u[i]
+            fx[u, i] = fx_[u] * c_u[i] - fz_[u] * s_u[i]
+            fz[u, i] = fx_[u] * s_u[i] + fz_[u] * c_u[i]
+    for u in range(U):
+        for w in range(U):
+            m_uw, n_uw = M[u, w], Nm[u, w]
+            if w == u:
+                m_uw[:] = A[u, w]
+                n_uw[:] = 0.0
+                continue
+            a_uw, g_uw = A[u, w], G[u, w]
+            c_u, s_u, c_w, s_w = co[u], si[u], co[w], si[w]
+            for i in range(N):
+                cd = c_w[i] * c_u[i] + s_w[i] * s_u[i]
+                sd = s_w[i] * c_u[i] - c_w[i] * s_u[i]
+                m_uw[i] = cd * a_uw + sd * g_uw
+                n_uw[i] = cd * g_uw - sd * a_uw
+    for u in range(U):
+        pm_u, pk_u = pm[u], pk[u]
+        pm_u[:] = 0.0
+        pk_u[:] = 0.0
+        for w in range(U):
+            m_uw, n_uw, r_w, k_w = M[u, w], Nm[u, w], rho0[w], kap0[w]
+            for i in range(N):
+                r = r_w[i]
+                pm_u[i] += m_uw[i] * r
+                pk_u[i] += m_uw[i] * k_w[i] + n_uw[i] * r * r
+    g0 = gain[0]
+    g0[:] = 0.0
+    for j in range(n):
+        ms, kk, gf = Ms[j, 0], K[j, 0], Gf[j, 0]
+        ms[:] = 0.0
+        kk[:] = 0.0
+        gf[:] = 0.0
         for u in range(U):
-            r, kk = rho0[u, i], kap0[u, i]
-            cx += ex[u, i]
-            bvx -= r * ez[u, i]
-            bvz += r * ex[u, i]
-            bcx -= kk * ez[u, i] + r * r * ex[u, i]
-            bcz += kk * ex[u, i] - r * r * ez[u, i]
-            ftx += fx[u, i]
-            ftz += fz[u, i]
-            srx -= r * fz[u, i]
-            srz += r * fx[u, i]
-        com_x[0, i], com_rate_z[0, i] = cx / mass, bvz / mass
-        body_v[0, 0, i], body_v[1, 0, i] = bvx, bvz
-        body_c[0, 0, i], body_c[1, 0, i] = bcx, bcz
-        foot[0, 0, i], foot[1, 0, i] = ftx, ftz
-        swing_rate[0, 0, i], swing_rate[1, 0, i] = srx, srz
+            w = rows[u, j]
+            pm_u, pk_u, ex_u = pm[u], pk[u], ex[u]
+            for i in range(N):
+                ms[i] += w * pm_u[i]
+                kk[i] += w * pk_u[i]
+                gf[i] += w * gravity * ex_u[i]
+        for c in range(n):
+            r = rot[j, c]
+            sc, s2c = sig[c, 0], sig2[c, 0]
+            for i in range(N):
+                ms[i] += r * sc[i]
+                kk[i] += r * s2c[i]
+        w = momentum_row[j]
+        for i in range(N):
+            g0[i] += w * ms[i]
+    cx, crz = com_x[0], com_rate_z[0]
+    bvx, bvz, bcx, bcz = body_v[0, 0], body_v[1, 0], body_c[0, 0], body_c[1, 0]
+    ftx, ftz, srx, srz = foot[0, 0], foot[1, 0], swing_rate[0, 0], swing_rate[1, 0]
+    for arr in (cx, bvx, bvz, bcx, bcz, ftx, ftz, srx, srz):
+        arr[:] = 0.0
+    for u in range(U):
+        r_u, k_u, ex_u, ez_u, fx_u, fz_u = rho0[u], kap0[u], ex[u], ez[u], fx[u], fz[u]
+        for i in range(N):
+            r, kp, e_x, e_z = r_u[i], k_u[i], ex_u[i], ez_u[i]
+            cx[i] += e_x
+            bvx[i] -= r * e_z
+            bvz[i] += r * e_x
+            bcx[i] -= kp * e_z + r * r * e_x
+            bcz[i] += kp * e_x - r * r * e_z
+            ftx[i] += fx_u[i]
+            ftz[i] += fz_u[i]
+            srx[i] -= r * fz_u[i]
+            srz[i] += r * fx_u[i]
+    for i in range(N):
+        crz[i] = bvz[i] / mass
+        cx[i] /= mass
     if T == 1:
         return
     # local partial derivatives of p_m = M rho and p_k = M kappa + N rho^2 in rho and phi

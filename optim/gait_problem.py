@@ -294,7 +294,7 @@ class GaitProblem:
         x = np.asarray(x, dtype=float)
         if self._fused is None:
             self._evaluations[0] += 1
-            return float(self.program.flat_values(x)[0, 1])
+            return float(self.program.flat_values(x, assembled=not self.fused_rows)[0, 1])
         out, m = self._fused_out(x, None)
         step, step_time = out[m + 1 :, 0].tolist()
         return step / step_time if step_time != 0.0 else math.nan
@@ -309,7 +309,8 @@ class GaitProblem:
         columns, factor = self._left_out
         if not len(columns):
             return False
-        flat = self.program.flat_values(np.asarray(x, dtype=float), self.target_speed)[0]
+        x = np.asarray(x, dtype=float)
+        flat = self.program.flat_values(x, self.target_speed, not self.fused_rows)[0]
         self._evaluations[0] += 1
         return bool(np.any(~(flat[columns] * factor >= 0.0)))
 
@@ -340,7 +341,7 @@ class GaitProblem:
         """Objective and scaled constraints of candidate rows X (one batched evaluation)."""
         X = np.atleast_2d(X)
         self._evaluations[0] += len(X)
-        flat = self.program.flat_values(X, self.target_speed)
+        flat = self.program.flat_values(X, self.target_speed, not self.fused_rows)
         objective = self._guarded_objective(flat[:, 0], -flat[:, self._step_column])
         equality = flat[:, self._eq_columns] * self._eq_factor
         inequality = flat[:, self._in_columns] * self._in_factor - self._in_margin

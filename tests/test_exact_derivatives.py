@@ -99,6 +99,29 @@ def test_kernel_values_equal_numpy_program(feasible):
             assert_allclose(a.rows[name], rows, atol=1e-10 * scale, err_msg=name)
 
 
+def test_program_values_from_the_fused_map_equal_the_assembly(feasible):
+    """GaitProgram.values reads the rows off the kernel's own call (the affine map plus
+    c_T and speed from three picks); the numpy assembly of the same arrays agrees, also
+    where no orbit exists (the same NaN and inf, no guards)."""
+    evaluator, speed, gaits = feasible
+    program = evaluator.program("exact")
+    rng = np.random.default_rng(8)
+    far = [gaits[0] + rng.normal(0.0, 1.0, gaits[0].shape) for _ in range(3)]
+    X = np.vstack([*gaits, *far])
+    for target in (None, speed):
+        fused = program.flat_values(X, target)
+        assembled = program.flat_values(X, target, assembled=True)
+        assert fused.shape == assembled.shape
+        assert np.array_equal(np.isnan(fused), np.isnan(assembled)), f"target {target}"
+        finite = np.isfinite(assembled)
+        assert np.array_equal(finite, np.isfinite(fused)), f"target {target}"
+        scale = 1.0 + np.abs(assembled[finite]).max()
+        assert_allclose(fused[finite], assembled[finite], rtol=1e-12, atol=1e-12 * scale)
+        assert np.array_equal(
+            fused[~finite & ~np.isnan(fused)], assembled[~finite & ~np.isnan(assembled)]
+        )
+
+
 def test_exact_jacobian_matches_central_differences(feasible):
     evaluator, speed, gaits = feasible
     program = evaluator.program("exact")
