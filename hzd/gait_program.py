@@ -359,6 +359,22 @@ class GaitProgram:
         head = [c_T, speed] if target_speed is None else [c_T, speed, target_speed - speed]
         return np.concatenate([head, out[:-3]])
 
+    def _fused_jacobian(
+        self, x: np.ndarray, rows: AffineRows, target_speed: float | None, wrt: str
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """:meth:`_fused_flat` and its derivatives (2 + m, n) from one compiled call."""
+        out = self.mapped_rows(x, rows, 0, _NO_GUARDS, 0.0, wrt)
+        consumed, step, step_time = out[-3:, 0]
+        d_consumed, d_step, d_time = out[-3:, 1:]
+        d_speed = (d_step * step_time - step * d_time) / step_time**2
+        d_c_T = (d_consumed * step - consumed * d_step) / (self.constants.weight * step**2)
+        head = [d_c_T, d_speed] if target_speed is None else [d_c_T, d_speed, -d_speed]
+        jac = np.concatenate([np.stack(head), out[:-3, 1:]])
+        c_T = consumed / (self.constants.weight * (step if abs(step) > TINY else TINY))
+        speed = step / (step_time if abs(step_time) > 1e-9 else 1e-9)
+        values = [c_T, speed] if target_speed is None else [c_T, speed, target_speed - speed]
+        return np.concatenate([values, out[:-3, 0]]), jac
+
     def _flat(self, arrays: ConstraintInputs, target_speed: float | None) -> np.ndarray:
         """(G, 2 + rows): c_T, speed, then the rows of every block."""
         rows = constraint_rows(np, self.constants, self.physics, arrays, target_speed)
@@ -436,14 +452,21 @@ class GaitProgram:
         return self._split(self.flat_values(X, target_speed), target_speed)
 
     def flat_jacobian(
-        self, x: np.ndarray, target_speed: float | None = None, wrt: str = "x"
+        self,
+        x: np.ndarray,
+        target_speed: float | None = None,
+        wrt: str = "x",
+        assembled: bool = False,
     ) -> tuple[np.ndarray, np.ndarray]:
         """:meth:`flat_values` of one candidate, shape (2 + m,), and its derivatives,
-        shape (2 + m, n) (see :meth:`jacobian`)."""
+        shape (2 + m, n) (see :meth:`jacobian`; ``assembled`` as in :meth:`flat_values`)."""
         if wrt not in ("x", "physics"):
             raise InvalidGaitError("wrt", wrt, "'x' or 'physics'")
         x = np.asarray(x, dtype=float)
         with np.errstate(all="ignore"):
+            rows = self.value_rows() if self.derivatives == "exact" and not assembled else None
+            if rows is not None:
+                return self._fused_jacobian(x, rows, target_speed, wrt)
             if self.derivatives == "exact":
                 values, tangents = _kernel_orbit(
                     self.constants, self._kernel, self.physics, x, wrt

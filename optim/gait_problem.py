@@ -399,7 +399,9 @@ class GaitProblem:
         if key not in self._derivatives:
             x = np.asarray(x, dtype=float)
             self._evaluations[0] += 1
-            flat, jac = self.program.flat_jacobian(x, self.target_speed)
+            flat, jac = self.program.flat_jacobian(
+                x, self.target_speed, assembled=not self.fused_rows
+            )
             c_T, d_c_T = float(flat[0]), jac[0]
             step, d_step = -float(flat[self._step_column]), -jac[self._step_column]
             d_objective = self._objective_derivative(c_T, step, d_c_T, d_step)

@@ -120,6 +120,14 @@ def test_program_values_from_the_fused_map_equal_the_assembly(feasible):
         assert np.array_equal(
             fused[~finite & ~np.isnan(fused)], assembled[~finite & ~np.isnan(assembled)]
         )
+    for x in gaits:  # and the derivatives, in the gait parameters and in the physics
+        for wrt in ("x", "physics"):
+            (v, jac), (v_ref, jac_ref) = (
+                program.flat_jacobian(x, speed, wrt, assembled=a) for a in (False, True)
+            )
+            assert_allclose(v, v_ref, rtol=1e-12, atol=1e-12 * (1.0 + np.abs(v_ref).max()))
+            scale = 1.0 + np.abs(jac_ref).max()
+            assert_allclose(jac, jac_ref, rtol=0, atol=1e-12 * scale, err_msg=f"d/d {wrt}")
 
 
 def test_exact_jacobian_matches_central_differences(feasible):
