@@ -377,14 +377,20 @@ def _g_matvec(out, M, x, accumulate):  # pragma: no cover - compiled
     flat_x, flat_out = x.reshape(n, size), out.reshape(r, size)
     for a in range(r):
         row = flat_out[a]
-        if not accumulate:
-            row[:] = 0.0
+        assign = not accumulate  # the first term is written, not added to zeros
         for j in range(n):
             m = M[a, j]
             if m != 0.0:
                 column = flat_x[j]
-                for t in range(size):
-                    row[t] += m * column[t]
+                if assign:
+                    for t in range(size):
+                        row[t] = m * column[t]
+                    assign = False
+                else:
+                    for t in range(size):
+                        row[t] += m * column[t]
+        if assign:
+            row[:] = 0.0
 
 
 @njit(cache=True, error_model="numpy")
@@ -615,44 +621,66 @@ def _geometry(
     d_pm, d_pk = np.empty((U, N)), np.empty((U, N))
     for k in range(1, T):
         # link-angle tangents of this direction
+        # (each sum's first term is written, not added to zeros: no fills per direction)
         for u in range(U):
             dp, dr, dk = d_phi[u], d_rho[u], d_kap[u]
-            dp[:] = 0.0
-            dr[:] = 0.0
-            dk[:] = 0.0
+            assign = True
             for j in range(n):
                 w = rows[u, j]
                 if w != 0.0:
                     qj, sj, s2j = q[j, k], sig[j, k], sig2[j, k]
-                    for i in range(N):
-                        dp[i] += w * qj[i]
-                        dr[i] += w * sj[i]
-                        dk[i] += w * s2j[i]
+                    if assign:
+                        for i in range(N):
+                            dp[i] = w * qj[i]
+                            dr[i] = w * sj[i]
+                            dk[i] = w * s2j[i]
+                        assign = False
+                    else:
+                        for i in range(N):
+                            dp[i] += w * qj[i]
+                            dr[i] += w * sj[i]
+                            dk[i] += w * s2j[i]
+            if assign:
+                dp[:] = 0.0
+                dr[:] = 0.0
+                dk[:] = 0.0
         for u in range(U):
             pm_u, pk_u = d_pm[u], d_pk[u]
-            pm_u[:] = 0.0
-            pk_u[:] = 0.0
             for w in range(U):
                 m_uw, p_uw, kr_uw, kp_uw = M[u, w], P_phi[u, w], K_rho[u, w], K_phi[u, w]
                 dp, dr, dk = d_phi[w], d_rho[w], d_kap[w]
-                for i in range(N):
-                    pm_u[i] += m_uw[i] * dr[i] + p_uw[i] * dp[i]
-                    pk_u[i] += m_uw[i] * dk[i] + kr_uw[i] * dr[i] + kp_uw[i] * dp[i]
+                if w == 0:
+                    for i in range(N):
+                        pm_u[i] = m_uw[i] * dr[i] + p_uw[i] * dp[i]
+                        pk_u[i] = m_uw[i] * dk[i] + kr_uw[i] * dr[i] + kp_uw[i] * dp[i]
+                else:
+                    for i in range(N):
+                        pm_u[i] += m_uw[i] * dr[i] + p_uw[i] * dp[i]
+                        pk_u[i] += m_uw[i] * dk[i] + kr_uw[i] * dr[i] + kp_uw[i] * dp[i]
         gn = gain[k]
-        gn[:] = 0.0
+        gain_assign = True
         for j in range(n):
             ms, kk, gf = Ms[j, k], K[j, k], Gf[j, k]
-            ms[:] = 0.0
-            kk[:] = 0.0
-            gf[:] = 0.0
+            assign = True
             for u in range(U):
                 w = rows[u, j]
                 if w != 0.0:
                     pm_u, pk_u, ez_u, dp = d_pm[u], d_pk[u], ez[u], d_phi[u]
-                    for i in range(N):
-                        ms[i] += w * pm_u[i]
-                        kk[i] += w * pk_u[i]
-                        gf[i] -= w * gravity * ez_u[i] * dp[i]
+                    if assign:
+                        for i in range(N):
+                            ms[i] = w * pm_u[i]
+                            kk[i] = w * pk_u[i]
+                            gf[i] = -(w * gravity * ez_u[i] * dp[i])
+                        assign = False
+                    else:
+                        for i in range(N):
+                            ms[i] += w * pm_u[i]
+                            kk[i] += w * pk_u[i]
+                            gf[i] -= w * gravity * ez_u[i] * dp[i]
+            if assign:
+                ms[:] = 0.0
+                kk[:] = 0.0
+                gf[:] = 0.0
             for c in range(n):
                 r = rot[j, c]
                 if r != 0.0:
@@ -662,23 +690,35 @@ def _geometry(
                         kk[i] += r * s2c[i]
             w = momentum_row[j]
             if w != 0.0:
-                for i in range(N):
-                    gn[i] += w * ms[i]
+                if gain_assign:
+                    for i in range(N):
+                        gn[i] = w * ms[i]
+                    gain_assign = False
+                else:
+                    for i in range(N):
+                        gn[i] += w * ms[i]
+        if gain_assign:
+            gn[:] = 0.0
         cx, crz = com_x[k], com_rate_z[k]
         bvx, bvz, bcx, bcz = body_v[0, k], body_v[1, k], body_c[0, k], body_c[1, k]
         ftx, ftz, srx, srz = foot[0, k], foot[1, k], swing_rate[0, k], swing_rate[1, k]
-        cx[:] = 0.0
-        bvx[:] = 0.0
-        bvz[:] = 0.0
-        bcx[:] = 0.0
-        bcz[:] = 0.0
-        ftx[:] = 0.0
-        ftz[:] = 0.0
-        srx[:] = 0.0
-        srz[:] = 0.0
-        for u in range(U):
+        for u in range(U):  # u = 0 writes the sums, the other links add to them
             r_u, k_u, ex_u, ez_u, fx_u, fz_u = rho0[u], kap0[u], ex[u], ez[u], fx[u], fz[u]
             dp_u, dr_u, dk_u = d_phi[u], d_rho[u], d_kap[u]
+            if u == 0:
+                for i in range(N):
+                    dp, dr, dk, r, kp = dp_u[i], dr_u[i], dk_u[i], r_u[i], k_u[i]
+                    e_x, e_z, f_x, f_z = ex_u[i], ez_u[i], fx_u[i], fz_u[i]
+                    cx[i] = -(e_z * dp)
+                    bvx[i] = -(e_z * dr + r * e_x * dp)
+                    bvz[i] = e_x * dr - r * e_z * dp
+                    bcx[i] = -e_z * dk - 2.0 * r * e_x * dr + (r * r * e_z - kp * e_x) * dp
+                    bcz[i] = e_x * dk - 2.0 * r * e_z * dr - (kp * e_z + r * r * e_x) * dp
+                    ftx[i] = -(f_z * dp)
+                    ftz[i] = f_x * dp
+                    srx[i] = -(f_z * dr + r * f_x * dp)
+                    srz[i] = f_x * dr - r * f_z * dp
+                continue
             for i in range(N):
                 dp, dr, dk, r, kp = dp_u[i], dr_u[i], dk_u[i], r_u[i], k_u[i]
                 e_x, e_z, f_x, f_z = ex_u[i], ez_u[i], fx_u[i], fz_u[i]
