@@ -305,32 +305,28 @@ def _complete(
 def _g_mul(out, a, b, sign, accumulate):  # pragma: no cover - compiled
     """out (+)= sign a b for grid duals a, b (T, N)."""
     T, N = a.shape
-    a0, b0 = a[0], b[0]
     for k in range(1, T):
-        ak, bk, ok = a[k], b[k], out[k]
         for i in range(N):
-            d = sign * (a0[i] * bk[i] + ak[i] * b0[i])
-            ok[i] = ok[i] + d if accumulate else d
-    o0 = out[0]
+            d = sign * (a[0, i] * b[k, i] + a[k, i] * b[0, i])
+            out[k, i] = out[k, i] + d if accumulate else d
     for i in range(N):
-        v = sign * a0[i] * b0[i]
-        o0[i] = o0[i] + v if accumulate else v
+        v = sign * a[0, i] * b[0, i]
+        out[0, i] = out[0, i] + v if accumulate else v
 
 
 @njit(cache=True, fastmath=FAST, error_model="numpy")
 def _g_mul_point(out, a, b, accumulate):  # pragma: no cover - compiled
     """out (+)= a b for a grid dual a (T, N) and a point dual b (T,)."""
     T, N = a.shape
-    a0, b0 = a[0], b[0]
+    b0 = b[0]
     for k in range(1, T):
-        ak, bk, ok = a[k], b[k], out[k]
+        bk = b[k]
         for i in range(N):
-            d = a0[i] * bk + ak[i] * b0
-            ok[i] = ok[i] + d if accumulate else d
-    o0 = out[0]
+            d = a[0, i] * bk + a[k, i] * b0
+            out[k, i] = out[k, i] + d if accumulate else d
     for i in range(N):
-        v = a0[i] * b0
-        o0[i] = o0[i] + v if accumulate else v
+        v = a[0, i] * b0
+        out[0, i] = out[0, i] + v if accumulate else v
 
 
 @njit(cache=True, fastmath=FAST, error_model="numpy")
@@ -341,9 +337,8 @@ def _g_inverse(out, a):  # pragma: no cover - compiled
     for i in range(N):
         inv[i] = 1.0 / a[0, i]
     for k in range(1, T):
-        ak, ok = a[k], out[k]
         for i in range(N):
-            ok[i] = -ak[i] * inv[i] * inv[i]
+            out[k, i] = -a[k, i] * inv[i] * inv[i]
     out[0, :] = inv
 
 
@@ -617,123 +612,120 @@ def _geometry(
                 for i in range(N):
                     P_phi[u, u, i] -= P_phi[u, w, i]
                     K_phi[u, u, i] -= K_phi[u, w, i]
+    # Per direction: arrays are indexed in place, no views (a view per row and direction
+    # costs a reference count each); each sum's first term is written, not added to zeros.
     d_phi, d_rho, d_kap = np.empty((U, N)), np.empty((U, N)), np.empty((U, N))
     d_pm, d_pk = np.empty((U, N)), np.empty((U, N))
     for k in range(1, T):
         # link-angle tangents of this direction
-        # (each sum's first term is written, not added to zeros: no fills per direction)
         for u in range(U):
-            dp, dr, dk = d_phi[u], d_rho[u], d_kap[u]
             assign = True
             for j in range(n):
                 w = rows[u, j]
-                if w != 0.0:
-                    qj, sj, s2j = q[j, k], sig[j, k], sig2[j, k]
-                    if assign:
-                        for i in range(N):
-                            dp[i] = w * qj[i]
-                            dr[i] = w * sj[i]
-                            dk[i] = w * s2j[i]
-                        assign = False
-                    else:
-                        for i in range(N):
-                            dp[i] += w * qj[i]
-                            dr[i] += w * sj[i]
-                            dk[i] += w * s2j[i]
-            if assign:
-                dp[:] = 0.0
-                dr[:] = 0.0
-                dk[:] = 0.0
-        for u in range(U):
-            pm_u, pk_u = d_pm[u], d_pk[u]
-            for w in range(U):
-                m_uw, p_uw, kr_uw, kp_uw = M[u, w], P_phi[u, w], K_rho[u, w], K_phi[u, w]
-                dp, dr, dk = d_phi[w], d_rho[w], d_kap[w]
-                if w == 0:
+                if w == 0.0:
+                    continue
+                if assign:
                     for i in range(N):
-                        pm_u[i] = m_uw[i] * dr[i] + p_uw[i] * dp[i]
-                        pk_u[i] = m_uw[i] * dk[i] + kr_uw[i] * dr[i] + kp_uw[i] * dp[i]
+                        d_phi[u, i] = w * q[j, k, i]
+                        d_rho[u, i] = w * sig[j, k, i]
+                        d_kap[u, i] = w * sig2[j, k, i]
+                    assign = False
                 else:
                     for i in range(N):
-                        pm_u[i] += m_uw[i] * dr[i] + p_uw[i] * dp[i]
-                        pk_u[i] += m_uw[i] * dk[i] + kr_uw[i] * dr[i] + kp_uw[i] * dp[i]
-        gn = gain[k]
+                        d_phi[u, i] += w * q[j, k, i]
+                        d_rho[u, i] += w * sig[j, k, i]
+                        d_kap[u, i] += w * sig2[j, k, i]
+            if assign:
+                for i in range(N):
+                    d_phi[u, i] = d_rho[u, i] = d_kap[u, i] = 0.0
+        for u in range(U):
+            for i in range(N):
+                d_pm[u, i] = M[u, 0, i] * d_rho[0, i] + P_phi[u, 0, i] * d_phi[0, i]
+                d_pk[u, i] = (
+                    M[u, 0, i] * d_kap[0, i]
+                    + K_rho[u, 0, i] * d_rho[0, i]
+                    + K_phi[u, 0, i] * d_phi[0, i]
+                )
+            for w in range(1, U):
+                for i in range(N):
+                    d_pm[u, i] += M[u, w, i] * d_rho[w, i] + P_phi[u, w, i] * d_phi[w, i]
+                    d_pk[u, i] += (
+                        M[u, w, i] * d_kap[w, i]
+                        + K_rho[u, w, i] * d_rho[w, i]
+                        + K_phi[u, w, i] * d_phi[w, i]
+                    )
         gain_assign = True
         for j in range(n):
-            ms, kk, gf = Ms[j, k], K[j, k], Gf[j, k]
             assign = True
             for u in range(U):
                 w = rows[u, j]
-                if w != 0.0:
-                    pm_u, pk_u, ez_u, dp = d_pm[u], d_pk[u], ez[u], d_phi[u]
-                    if assign:
-                        for i in range(N):
-                            ms[i] = w * pm_u[i]
-                            kk[i] = w * pk_u[i]
-                            gf[i] = -(w * gravity * ez_u[i] * dp[i])
-                        assign = False
-                    else:
-                        for i in range(N):
-                            ms[i] += w * pm_u[i]
-                            kk[i] += w * pk_u[i]
-                            gf[i] -= w * gravity * ez_u[i] * dp[i]
+                if w == 0.0:
+                    continue
+                if assign:
+                    for i in range(N):
+                        Ms[j, k, i] = w * d_pm[u, i]
+                        K[j, k, i] = w * d_pk[u, i]
+                        Gf[j, k, i] = -(w * gravity * ez[u, i] * d_phi[u, i])
+                    assign = False
+                else:
+                    for i in range(N):
+                        Ms[j, k, i] += w * d_pm[u, i]
+                        K[j, k, i] += w * d_pk[u, i]
+                        Gf[j, k, i] -= w * gravity * ez[u, i] * d_phi[u, i]
             if assign:
-                ms[:] = 0.0
-                kk[:] = 0.0
-                gf[:] = 0.0
+                for i in range(N):
+                    Ms[j, k, i] = K[j, k, i] = Gf[j, k, i] = 0.0
             for c in range(n):
                 r = rot[j, c]
                 if r != 0.0:
-                    sc, s2c = sig[c, k], sig2[c, k]
                     for i in range(N):
-                        ms[i] += r * sc[i]
-                        kk[i] += r * s2c[i]
+                        Ms[j, k, i] += r * sig[c, k, i]
+                        K[j, k, i] += r * sig2[c, k, i]
             w = momentum_row[j]
-            if w != 0.0:
-                if gain_assign:
-                    for i in range(N):
-                        gn[i] = w * ms[i]
-                    gain_assign = False
-                else:
-                    for i in range(N):
-                        gn[i] += w * ms[i]
-        if gain_assign:
-            gn[:] = 0.0
-        cx, crz = com_x[k], com_rate_z[k]
-        bvx, bvz, bcx, bcz = body_v[0, k], body_v[1, k], body_c[0, k], body_c[1, k]
-        ftx, ftz, srx, srz = foot[0, k], foot[1, k], swing_rate[0, k], swing_rate[1, k]
-        for u in range(U):  # u = 0 writes the sums, the other links add to them
-            r_u, k_u, ex_u, ez_u, fx_u, fz_u = rho0[u], kap0[u], ex[u], ez[u], fx[u], fz[u]
-            dp_u, dr_u, dk_u = d_phi[u], d_rho[u], d_kap[u]
-            if u == 0:
-                for i in range(N):
-                    dp, dr, dk, r, kp = dp_u[i], dr_u[i], dk_u[i], r_u[i], k_u[i]
-                    e_x, e_z, f_x, f_z = ex_u[i], ez_u[i], fx_u[i], fz_u[i]
-                    cx[i] = -(e_z * dp)
-                    bvx[i] = -(e_z * dr + r * e_x * dp)
-                    bvz[i] = e_x * dr - r * e_z * dp
-                    bcx[i] = -e_z * dk - 2.0 * r * e_x * dr + (r * r * e_z - kp * e_x) * dp
-                    bcz[i] = e_x * dk - 2.0 * r * e_z * dr - (kp * e_z + r * r * e_x) * dp
-                    ftx[i] = -(f_z * dp)
-                    ftz[i] = f_x * dp
-                    srx[i] = -(f_z * dr + r * f_x * dp)
-                    srz[i] = f_x * dr - r * f_z * dp
+            if w == 0.0:
                 continue
+            if gain_assign:
+                for i in range(N):
+                    gain[k, i] = w * Ms[j, k, i]
+                gain_assign = False
+            else:
+                for i in range(N):
+                    gain[k, i] += w * Ms[j, k, i]
+        if gain_assign:
             for i in range(N):
-                dp, dr, dk, r, kp = dp_u[i], dr_u[i], dk_u[i], r_u[i], k_u[i]
-                e_x, e_z, f_x, f_z = ex_u[i], ez_u[i], fx_u[i], fz_u[i]
-                cx[i] -= e_z * dp
-                bvx[i] -= e_z * dr + r * e_x * dp
-                bvz[i] += e_x * dr - r * e_z * dp
-                bcx[i] += -e_z * dk - 2.0 * r * e_x * dr + (r * r * e_z - kp * e_x) * dp
-                bcz[i] += e_x * dk - 2.0 * r * e_z * dr - (kp * e_z + r * r * e_x) * dp
-                ftx[i] -= f_z * dp
-                ftz[i] += f_x * dp
-                srx[i] -= f_z * dr + r * f_x * dp
-                srz[i] += f_x * dr - r * f_z * dp
+                gain[k, i] = 0.0
+        for u in range(U):  # u = 0 writes the sums, the other links add to them
+            for i in range(N):
+                dp, dr, dk, r, kp = d_phi[u, i], d_rho[u, i], d_kap[u, i], rho0[u, i], kap0[u, i]
+                e_x, e_z, f_x, f_z = ex[u, i], ez[u, i], fx[u, i], fz[u, i]
+                cx = -(e_z * dp)
+                bvx = -(e_z * dr + r * e_x * dp)
+                bvz = e_x * dr - r * e_z * dp
+                bcx = -e_z * dk - 2.0 * r * e_x * dr + (r * r * e_z - kp * e_x) * dp
+                bcz = e_x * dk - 2.0 * r * e_z * dr - (kp * e_z + r * r * e_x) * dp
+                ftx = -(f_z * dp)
+                ftz = f_x * dp
+                srx = -(f_z * dr + r * f_x * dp)
+                srz = f_x * dr - r * f_z * dp
+                if u == 0:
+                    com_x[k, i] = cx
+                    body_v[0, k, i], body_v[1, k, i] = bvx, bvz
+                    body_c[0, k, i], body_c[1, k, i] = bcx, bcz
+                    foot[0, k, i], foot[1, k, i] = ftx, ftz
+                    swing_rate[0, k, i], swing_rate[1, k, i] = srx, srz
+                else:
+                    com_x[k, i] += cx
+                    body_v[0, k, i] += bvx
+                    body_v[1, k, i] += bvz
+                    body_c[0, k, i] += bcx
+                    body_c[1, k, i] += bcz
+                    foot[0, k, i] += ftx
+                    foot[1, k, i] += ftz
+                    swing_rate[0, k, i] += srx
+                    swing_rate[1, k, i] += srz
         for i in range(N):
-            cx[i] /= mass
-            crz[i] = bvz[i] / mass
+            com_x[k, i] /= mass
+            com_rate_z[k, i] = body_v[1, k, i] / mass
 
 
 @njit(cache=True, fastmath=FAST, error_model="numpy")
