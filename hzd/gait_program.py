@@ -275,13 +275,14 @@ class GaitProgram:
 
     # ------------------------------------------------------------- fused rows
     def value_rows(self) -> AffineRows | None:
-        """:meth:`affine_rows`, then the consumed energy, the step length and the step
-        time (c_T and the speed are not affine): what :meth:`flat_values` reads from one
-        compiled call (cached); None where :meth:`affine_rows` is None."""
+        """The consumed energy, the step length and the step time (c_T and the speed are
+        not affine; :meth:`_fused` puts them in these rows' place), then
+        :meth:`affine_rows`: what :meth:`flat_values` reads from one compiled call
+        (cached); None where :meth:`affine_rows` is None."""
         if "values" not in self._affine:
             rows = self.affine_rows()
             picks = AffineRows.picks([(8, 4, 0), (8, 5, 0), (1, 0, len(self.constants.s) - 1)])
-            self._affine["values"] = None if rows is None else AffineRows.stacked([rows, picks])
+            self._affine["values"] = None if rows is None else AffineRows.stacked([picks, rows])
         return self._affine["values"]
 
     def affine_rows(self) -> AffineRows | None:
@@ -347,33 +348,29 @@ class GaitProgram:
         alpha, theta_plus = complete(np, c, free, X[:, -1])
         return constraint_inputs(orbit(np, c, self.physics, alpha, X[:, -1], theta_plus))
 
-    def _fused_flat(
-        self, x: np.ndarray, rows: AffineRows, target_speed: float | None
+    def _fused(
+        self, x: np.ndarray, rows: AffineRows, target_speed: float | None, wrt: str | None
     ) -> np.ndarray:
-        """:meth:`_flat` of one candidate from one compiled call of :meth:`value_rows`,
-        shape (2 + m,); c_T and the speed (with its row) from the three picks."""
-        out = self.mapped_rows(x, rows, 0, _NO_GUARDS, 0.0)[:, 0]
-        consumed, step, step_time = out[-3:]
-        c_T = consumed / (self.constants.weight * (step if abs(step) > TINY else TINY))
-        speed = step / (step_time if abs(step_time) > 1e-9 else 1e-9)
-        head = [c_T, speed] if target_speed is None else [c_T, speed, target_speed - speed]
-        return np.concatenate([head, out[:-3]])
-
-    def _fused_jacobian(
-        self, x: np.ndarray, rows: AffineRows, target_speed: float | None, wrt: str
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """:meth:`_fused_flat` and its derivatives (2 + m, n) from one compiled call."""
+        """:meth:`_flat` of one candidate and, with ``wrt``, its derivatives from one
+        compiled call of :meth:`value_rows`: shape (2 + m, 1 + directions), the values in
+        column 0. The three picks become c_T, the speed and the speed row in place (with
+        no target speed the rows start one later)."""
         out = self.mapped_rows(x, rows, 0, _NO_GUARDS, 0.0, wrt)
-        consumed, step, step_time = out[-3:, 0]
-        d_consumed, d_step, d_time = out[-3:, 1:]
-        d_speed = (d_step * step_time - step * d_time) / step_time**2
-        d_c_T = (d_consumed * step - consumed * d_step) / (self.constants.weight * step**2)
-        head = [d_c_T, d_speed] if target_speed is None else [d_c_T, d_speed, -d_speed]
-        jac = np.concatenate([np.stack(head), out[:-3, 1:]])
-        c_T = consumed / (self.constants.weight * (step if abs(step) > TINY else TINY))
-        speed = step / (step_time if abs(step_time) > 1e-9 else 1e-9)
-        values = [c_T, speed] if target_speed is None else [c_T, speed, target_speed - speed]
-        return np.concatenate([values, out[:-3, 0]]), jac
+        consumed, step, step_time = out[:3, 0].tolist()
+        weight = self.constants.weight
+        if wrt is not None:
+            d_consumed, d_step, d_time = out[:3, 1:]
+            d_speed = (d_step * step_time - step * d_time) / step_time**2
+            out[0, 1:] = (d_consumed * step - consumed * d_step) / (weight * step**2)
+            out[1, 1:] = d_speed
+            out[2, 1:] = -d_speed
+        out[0, 0] = consumed / (weight * (step if abs(step) > TINY else TINY))
+        out[1, 0] = step / (step_time if abs(step_time) > 1e-9 else 1e-9)
+        if target_speed is None:  # c_T and speed move one row down, over the speed row
+            out[1:3] = out[0:2].copy()
+            return out[1:]
+        out[2, 0] = target_speed - out[1, 0]
+        return out
 
     def _flat(self, arrays: ConstraintInputs, target_speed: float | None) -> np.ndarray:
         """(G, 2 + rows): c_T, speed, then the rows of every block."""
@@ -436,7 +433,9 @@ class GaitProgram:
             fused = self.derivatives == "exact" and not assembled
             rows = self.value_rows() if fused else None
             if rows is not None:  # one compiled call per candidate, no numpy assembly
-                return np.stack([self._fused_flat(x, rows, target_speed) for x in X])
+                if len(X) == 1:
+                    return self._fused(X[0], rows, target_speed, None).T
+                return np.stack([self._fused(x, rows, target_speed, None)[:, 0] for x in X])
             if self.derivatives == "exact":
                 parts = [
                     _kernel_orbit(self.constants, self._kernel, self.physics, x, None)[0]
@@ -466,7 +465,8 @@ class GaitProgram:
         with np.errstate(all="ignore"):
             rows = self.value_rows() if self.derivatives == "exact" and not assembled else None
             if rows is not None:
-                return self._fused_jacobian(x, rows, target_speed, wrt)
+                out = self._fused(x, rows, target_speed, wrt)
+                return out[:, 0], out[:, 1:]
             if self.derivatives == "exact":
                 values, tangents = _kernel_orbit(
                     self.constants, self._kernel, self.physics, x, wrt
