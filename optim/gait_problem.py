@@ -16,6 +16,7 @@ import copy
 import math
 import weakref
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -30,11 +31,8 @@ OBJECTIVE_STEP_FLOOR = 0.01
 #: Values standing in for non-finite ones (the search is steered back by the constraints).
 NONFINITE_OBJECTIVE = 1e3
 NONFINITE_CONSTRAINT = 1e3
-
-
-def _finite(values: np.ndarray) -> np.ndarray:
-    """``numpy.nan_to_num`` of derivatives, at the cost of one check when all are finite."""
-    return values if np.isfinite(values).all() else np.nan_to_num(values)
+#: The stand-ins of :func:`optim.objective_rows.finish_rows`: (constraint, objective).
+_STAND_INS = np.array([NONFINITE_CONSTRAINT, NONFINITE_OBJECTIVE])
 
 
 @dataclass(frozen=True)
@@ -240,36 +238,28 @@ class GaitProblem:
         """:meth:`value` of one candidate from one compiled call and, with ``wrt="x"``,
         the derivatives of the objective, the equality rows and the inequality rows (views
         into the kernel's output: no copy)."""
+        from hzdwalk.optim.objective_rows import finish_rows
+
         assert self._fused is not None
-        speed_row = self._fused[2]
         out, m = self._fused_out(x, wrt)
-        consumed, step, step_time = out[m:, 0].tolist()  # Python floats: no warnings
-        # the speed row (target - step / time) / scale, guarded as numpy.nan_to_num would
-        factor = float(self._eq_factor[speed_row])
-        speed = factor * (
-            self.target_speed - step / (step_time if abs(step_time) > 1e-9 else 1e-9)
+        d_objective = np.empty(out.shape[1] - 1)
+        kernel: Any = finish_rows  # a numba dispatcher: the speed row in place, c_T
+        objective = kernel(
+            out,
+            m,
+            self._fused[2],
+            float(self._eq_factor[self._fused[2]]),
+            float(self.target_speed),
+            self.program.constants.weight,
+            TINY,
+            OBJECTIVE_STEP_FLOOR,
+            _STAND_INS,
+            d_objective,
         )
-        if not math.isfinite(speed):
-            speed = NONFINITE_CONSTRAINT if speed != speed or speed > 0 else -NONFINITE_CONSTRAINT
-        out[speed_row, 0] = speed
-        # c_T = consumed / (m g step), the objective |consumed| / (m g max(step, floor))
-        weight = self.program.constants.weight
-        c_T = consumed / (weight * (step if abs(step) > TINY else TINY))
-        objective = abs(c_T * step) / max(step, OBJECTIVE_STEP_FLOOR)
         m_eq = len(self._eq_columns)
-        values = ProblemValues(
-            objective if math.isfinite(objective) else NONFINITE_OBJECTIVE,
-            out[:m_eq, 0].copy(),
-            out[m_eq:m, 0].copy(),
-        )
+        values = ProblemValues(objective, out[:m_eq, 0].copy(), out[m_eq:m, 0].copy())
         if wrt is None:
             return values, None
-        with np.errstate(all="ignore"):
-            d_consumed, d_step, d_time = out[m:, 1:]
-            d_speed = (d_step * step_time - step * d_time) / step_time**2
-            out[speed_row, 1:] = _finite(-d_speed * factor)
-            d_c_T = (d_consumed * step - consumed * d_step) / (weight * step**2)
-            d_objective = _finite(self._objective_derivative(c_T, step, d_c_T, d_step))
         return values, (d_objective, out[:m_eq, 1:], out[m_eq:m, 1:])
 
     @staticmethod
