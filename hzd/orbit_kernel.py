@@ -35,13 +35,16 @@ from numba import njit
 
 TINY = 1e-12
 MIN_SPAN = 1e-9
-#: LLVM may reassociate and contract (fused multiply-add) sums of products; no other
-#: fast-math assumption (NaN and inf stay IEEE). Division follows numpy (inf or NaN where
-#: no orbit exists, never an exception): ``error_model="numpy"``.
-FAST = {"reassoc", "contract"}
+# Strict IEEE arithmetic (no fast-math flags): with reassociation or contraction (fused
+# multiply-add) LLVM's choices depend on how a function was inlined and linked, and numba
+# compiles in-process or loads from its cache depending on which process got there first;
+# processes then disagreed in the last bits (measured: a fresh clone's test run, Dask
+# workers against the process pool), so a search's path depended on where a solve ran.
+# Division follows numpy (inf or NaN where no orbit exists, never an exception):
+# ``error_model="numpy"``.
 
 
-@njit(cache=True, fastmath=FAST, error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def _mul(out, a, b):  # pragma: no cover - compiled
     """out = a b for duals (out may not alias a or b)."""
     a0, b0 = a[0], b[0]
@@ -50,7 +53,7 @@ def _mul(out, a, b):  # pragma: no cover - compiled
         out[k] = a0 * b[k] + a[k] * b0
 
 
-@njit(cache=True, fastmath=FAST, error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def _matvec(out, M, x, accumulate):  # pragma: no cover - compiled
     """out (+)= M x for a constant matrix M (r, n) and duals x (n, T)."""
     r, n = M.shape
@@ -84,7 +87,7 @@ def _links(q, rows, offsets, cos_, sin_):  # pragma: no cover - compiled
             sin_[u, k] = c * d
 
 
-@njit(cache=True, fastmath=FAST, error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def _rotated(cos_, sin_, Dx, Dz, RDx, RDz):  # pragma: no cover - compiled
     """R(phi_u) D[p, u] as duals: RDx, RDz of shape (P, U, T)."""
     P, U = Dx.shape
@@ -301,7 +304,7 @@ def _complete(
 # (rows 1..), each a contiguous row over the N samples, so that the loops over the samples
 # are innermost and vectorized. Helpers write the derivative rows before the value row, so
 # that ``out`` may be one of the inputs.
-@njit(cache=True, fastmath=FAST, error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def _g_mul(out, a, b, sign, accumulate):  # pragma: no cover - compiled
     """out (+)= sign a b for grid duals a, b (T, N)."""
     T, N = a.shape
@@ -314,7 +317,7 @@ def _g_mul(out, a, b, sign, accumulate):  # pragma: no cover - compiled
         out[0, i] = out[0, i] + v if accumulate else v
 
 
-@njit(cache=True, fastmath=FAST, error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def _g_mul_point(out, a, b, accumulate):  # pragma: no cover - compiled
     """out (+)= a b for a grid dual a (T, N) and a point dual b (T,)."""
     T, N = a.shape
@@ -329,7 +332,7 @@ def _g_mul_point(out, a, b, accumulate):  # pragma: no cover - compiled
         out[0, i] = out[0, i] + v if accumulate else v
 
 
-@njit(cache=True, fastmath=FAST, error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def _g_inverse(out, a):  # pragma: no cover - compiled
     """out = 1 / a for a grid dual a (T, N)."""
     T, N = a.shape
@@ -342,7 +345,7 @@ def _g_inverse(out, a):  # pragma: no cover - compiled
     out[0, :] = inv
 
 
-@njit(cache=True, fastmath=FAST, error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def _bezier_grid(alpha, B0, B1, B2, Y, Ys, Yss):  # pragma: no cover - compiled
     """Y[j] += alpha[j] B for the transposed Bernstein matrices B0, B1, B2 (n_alpha + 1, N).
 
@@ -364,7 +367,7 @@ def _bezier_grid(alpha, B0, B1, B2, Y, Ys, Yss):  # pragma: no cover - compiled
                         yss[i] += b2[i] * a
 
 
-@njit(cache=True, fastmath=FAST, error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def _g_matvec(out, M, x, accumulate):  # pragma: no cover - compiled
     """out (r, T, N) (+)= M (r, n) x (n, T, N) for a constant matrix M (zeros skipped)."""
     r, n = M.shape
@@ -427,7 +430,7 @@ def _g_spring(phi, k_plus, k_minus, nu_plus, nu_minus, out):  # pragma: no cover
         out[0, i] = -k_plus[0] * power[i] if plus[i] else k_minus[0] * power[i]
 
 
-@njit(cache=True, fastmath=FAST, error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def _g_cumulative(out, values, span, s):  # pragma: no cover - compiled
     """Running trapezoid over theta = theta+ + s span of grid duals values (T, N)."""
     T, N = values.shape
@@ -470,7 +473,7 @@ def _link_masses(Dx, Dz, masses):  # pragma: no cover - compiled
     return A, G, a, b
 
 
-@njit(cache=True, fastmath=FAST, error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def _geometry(
     q, sig, sig2, rows, offsets, Dx, Dz, masses, rot, momentum_row, gravity, mass, out
 ):  # pragma: no cover - compiled
@@ -728,7 +731,7 @@ def _geometry(
             com_rate_z[k, i] = body_v[1, k, i] / mass
 
 
-@njit(cache=True, fastmath=FAST, error_model="numpy")
+@njit(cache=True, error_model="numpy")
 def orbit_duals(
     free,
     theta_minus,
