@@ -266,3 +266,31 @@ def test_row_kernel_names_the_orbit_kernel_it_embeds():
     assert digest == row_kernel.ORBIT_KERNEL_DIGEST, (
         f"orbit_kernel.py changed: set ORBIT_KERNEL_DIGEST = {digest!r} in row_kernel.py"
     )
+
+
+def test_compiled_functions_use_strict_ieee_arithmetic():
+    """With fast-math flags (reassociation, contraction) LLVM's results depend on how numba
+    compiled a function (in-process, or loaded from a cache written by racing processes),
+    and solves then differed between processes in the last bits (docs/results.md,
+    Performance): every compiled function of the package is strict IEEE."""
+    import importlib
+    from pathlib import Path
+
+    from numba.core.registry import CPUDispatcher
+
+    names = []
+    for package in ("biped", "robot", "hzd", "optim", "viz"):
+        folder = Path(importlib.import_module(f"hzdwalk.{package}").__file__).parent
+        for path in sorted(folder.rglob("*.py")):
+            if "numba" in path.read_text():
+                parts = path.relative_to(folder).with_suffix("").parts
+                names.append(".".join(("hzdwalk", package, *parts)))
+    assert "hzdwalk.hzd.orbit_kernel" in names, names
+    compiled = 0
+    for name in names:
+        for attribute, value in vars(importlib.import_module(name)).items():
+            if isinstance(value, CPUDispatcher):
+                compiled += 1
+                fastmath = value.targetoptions.get("fastmath")
+                assert not fastmath, f"{name}.{attribute} compiles with fastmath={fastmath}"
+    assert compiled >= 20, f"only {compiled} compiled functions found"
