@@ -13,8 +13,7 @@ import math
 
 from numba import njit
 
-#: What ``numpy.nan_to_num`` puts for an infinite derivative.
-LARGEST = 1.7976931348623157e308
+from hzdwalk.hzd.row_kernel import LARGEST  # what numpy.nan_to_num puts for an infinity
 
 
 @njit(cache=True, error_model="numpy")
