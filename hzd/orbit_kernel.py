@@ -368,27 +368,31 @@ def _bezier_grid(alpha, B0, B1, B2, Y, Ys, Yss):  # pragma: no cover - compiled
 
 
 @njit(cache=True, error_model="numpy")
-def _g_matvec(out, M, x, accumulate):  # pragma: no cover - compiled
-    """out (r, T, N) (+)= M (r, n) x (n, T, N) for a constant matrix M (zeros skipped)."""
+def _g_matvec(out, M, x, moves):  # pragma: no cover - compiled
+    """out (r, T, N) = M (r, n) x (n, T, N) for a constant matrix M (zeros skipped).
+
+    Along direction k >= 1 the rows j of x with ``moves[j, k]`` False are zero and
+    skipped; an ``out`` of one row (T = 1) gets the values only.
+    """
     r, n = M.shape
-    size = x.shape[1] * x.shape[2]
-    flat_x, flat_out = x.reshape(n, size), out.reshape(r, size)
+    T, N = out.shape[1], out.shape[2]
     for a in range(r):
-        row = flat_out[a]
-        assign = not accumulate  # the first term is written, not added to zeros
-        for j in range(n):
-            m = M[a, j]
-            if m != 0.0:
-                column = flat_x[j]
+        for k in range(T):
+            assign = True  # the first term is written, not added to zeros
+            for j in range(n):
+                m = M[a, j]
+                if m == 0.0 or (k > 0 and not moves[j, k]):
+                    continue
                 if assign:
-                    for t in range(size):
-                        row[t] = m * column[t]
+                    for i in range(N):
+                        out[a, k, i] = m * x[j, k, i]
                     assign = False
                 else:
-                    for t in range(size):
-                        row[t] += m * column[t]
-        if assign:
-            row[:] = 0.0
+                    for i in range(N):
+                        out[a, k, i] += m * x[j, k, i]
+            if assign:
+                for i in range(N):
+                    out[a, k, i] = 0.0
 
 
 @njit(cache=True, error_model="numpy")
@@ -697,38 +701,189 @@ def _geometry(
         if gain_assign:
             for i in range(N):
                 gain[k, i] = 0.0
-        for u in range(U):  # u = 0 writes the sums, the other links add to them
+        # the bodies' sums, one output per loop (a loop writing several arrays is not
+        # vectorized); the first link writes, the others add
+        for u in range(U):
+            add = u > 0
             for i in range(N):
-                dp, dr, dk, r, kp = d_phi[u, i], d_rho[u, i], d_kap[u, i], rho0[u, i], kap0[u, i]
-                e_x, e_z, f_x, f_z = ex[u, i], ez[u, i], fx[u, i], fz[u, i]
-                cx = -(e_z * dp)
-                bvx = -(e_z * dr + r * e_x * dp)
-                bvz = e_x * dr - r * e_z * dp
-                bcx = -e_z * dk - 2.0 * r * e_x * dr + (r * r * e_z - kp * e_x) * dp
-                bcz = e_x * dk - 2.0 * r * e_z * dr - (kp * e_z + r * r * e_x) * dp
-                ftx = -(f_z * dp)
-                ftz = f_x * dp
-                srx = -(f_z * dr + r * f_x * dp)
-                srz = f_x * dr - r * f_z * dp
-                if u == 0:
-                    com_x[k, i] = cx
-                    body_v[0, k, i], body_v[1, k, i] = bvx, bvz
-                    body_c[0, k, i], body_c[1, k, i] = bcx, bcz
-                    foot[0, k, i], foot[1, k, i] = ftx, ftz
-                    swing_rate[0, k, i], swing_rate[1, k, i] = srx, srz
-                else:
-                    com_x[k, i] += cx
-                    body_v[0, k, i] += bvx
-                    body_v[1, k, i] += bvz
-                    body_c[0, k, i] += bcx
-                    body_c[1, k, i] += bcz
-                    foot[0, k, i] += ftx
-                    foot[1, k, i] += ftz
-                    swing_rate[0, k, i] += srx
-                    swing_rate[1, k, i] += srz
+                d = -(ez[u, i] * d_phi[u, i])
+                com_x[k, i] = com_x[k, i] + d if add else d
+            for i in range(N):
+                d = -(ez[u, i] * d_rho[u, i] + rho0[u, i] * ex[u, i] * d_phi[u, i])
+                body_v[0, k, i] = body_v[0, k, i] + d if add else d
+            for i in range(N):
+                d = ex[u, i] * d_rho[u, i] - rho0[u, i] * ez[u, i] * d_phi[u, i]
+                body_v[1, k, i] = body_v[1, k, i] + d if add else d
+            for i in range(N):
+                r, kp, e_x, e_z = rho0[u, i], kap0[u, i], ex[u, i], ez[u, i]
+                d = -e_z * d_kap[u, i] - 2.0 * r * e_x * d_rho[u, i]
+                d += (r * r * e_z - kp * e_x) * d_phi[u, i]
+                body_c[0, k, i] = body_c[0, k, i] + d if add else d
+            for i in range(N):
+                r, kp, e_x, e_z = rho0[u, i], kap0[u, i], ex[u, i], ez[u, i]
+                d = e_x * d_kap[u, i] - 2.0 * r * e_z * d_rho[u, i]
+                d -= (kp * e_z + r * r * e_x) * d_phi[u, i]
+                body_c[1, k, i] = body_c[1, k, i] + d if add else d
+            for i in range(N):
+                d = -(fz[u, i] * d_phi[u, i])
+                foot[0, k, i] = foot[0, k, i] + d if add else d
+            for i in range(N):
+                d = fx[u, i] * d_phi[u, i]
+                foot[1, k, i] = foot[1, k, i] + d if add else d
+            for i in range(N):
+                d = -(fz[u, i] * d_rho[u, i] + rho0[u, i] * fx[u, i] * d_phi[u, i])
+                swing_rate[0, k, i] = swing_rate[0, k, i] + d if add else d
+            for i in range(N):
+                d = fx[u, i] * d_rho[u, i] - rho0[u, i] * fz[u, i] * d_phi[u, i]
+                swing_rate[1, k, i] = swing_rate[1, k, i] + d if add else d
         for i in range(N):
             com_x[k, i] /= mass
             com_rate_z[k, i] = body_v[1, k, i] / mass
+
+
+@njit(cache=True, error_model="numpy")
+def _combine(out, local, Y, Ys, Yss, moves):  # pragma: no cover - compiled
+    """Directions of a sample-local output from its local partial derivatives.
+
+    Args:
+        out: The output (r, T, N): its value row is copied, its directions written.
+        local: The same output along the local seeds (r, 1 + 3 n_J + 1, N): per joint
+            row j of the virtual constraints its value, first and second derivative in s,
+            then theta (:func:`_stance_geometry`).
+        Y, Ys, Yss: The virtual constraints' directions (n, T, N).
+        moves: (n, T): whether row j of the virtual constraints moves along direction k.
+    """
+    r, T, N = out.shape
+    n = Y.shape[0]
+    C = local.shape[1]
+    # which local partials are not zero (most outputs do not read y' or y'')
+    used = np.zeros((r, C), dtype=np.bool_)
+    for a in range(r):
+        for c in range(1, C):
+            for i in range(N):
+                if local[a, c, i] != 0.0:
+                    used[a, c] = True
+                    break
+    for a in range(r):
+        for i in range(N):
+            out[a, 0, i] = local[a, 0, i]
+        for k in range(1, T):
+            assign = True
+            for j in range(n):
+                if not moves[j, k]:
+                    continue
+                for v in range(3 if j < n - 1 else 1):
+                    c = 1 + 3 * j + v
+                    if not used[a, c]:
+                        continue
+                    source = Y if v == 0 else (Ys if v == 1 else Yss)
+                    if assign:
+                        for i in range(N):
+                            out[a, k, i] = local[a, c, i] * source[j, k, i]
+                        assign = False
+                    else:
+                        for i in range(N):
+                            out[a, k, i] += local[a, c, i] * source[j, k, i]
+            if assign:
+                for i in range(N):
+                    out[a, k, i] = 0.0
+
+
+@njit(cache=True, error_model="numpy")
+def _stance_geometry(
+    Y,
+    Ys,
+    Yss,
+    q,
+    sig,
+    sig2,
+    H_inv,
+    moves,
+    rows,
+    offsets,
+    Dx,
+    Dz,
+    masses,
+    rot,
+    momentum_row,
+    gravity,
+    mass,
+    out,
+):  # pragma: no cover - compiled
+    """:func:`_geometry` along every direction, through its local partial derivatives.
+
+    Every output of the geometry at a sample depends on that sample's virtual constraints
+    only: (y_j, y_j', y_j'') per joint and theta. So the geometry runs once along these
+    3 n_J + 1 local seeds (constant over the samples), and a direction's tangents are
+    the partials times the direction's tangents of the virtual constraints: by the chain
+    rule the same derivative, for 3 n_J + 1 geometry directions instead of T - 1, and a
+    direction that moves one joint's coefficients only (most of the free parameters)
+    costs the terms of that joint.
+
+    Args:
+        Y, Ys, Yss: The virtual constraints (h, theta), (h_s, 1), (h_ss, 0), (n, T, N).
+        q, sig, sig2: H^-1 of them; sig2 its values only (n, 1, N) when T > 1.
+        moves: (n, T): whether row j of Y, Ys, Yss moves along direction k.
+        out: As :func:`_geometry`'s (T directions).
+    """
+    n, T, N = q.shape
+    n_J = n - 1
+    if T == 1:
+        _geometry(
+            q, sig, sig2, rows, offsets, Dx, Dz, masses, rot, momentum_row, gravity, mass, out
+        )
+        return
+    C = 1 + 3 * n_J + 1 if np.any(moves) else 1  # no seed moves the constraints: values
+    local_q, local_s, local_s2 = np.zeros((n, C, N)), np.zeros((n, C, N)), np.zeros((n, C, N))
+    for i in range(n):
+        local_q[i, 0] = q[i, 0]
+        local_s[i, 0] = sig[i, 0]
+        local_s2[i, 0] = sig2[i, 0]
+        if C == 1:
+            continue
+        for j in range(n_J):
+            local_q[i, 1 + 3 * j] = H_inv[i, j]
+            local_s[i, 2 + 3 * j] = H_inv[i, j]
+            local_s2[i, 3 + 3 * j] = H_inv[i, j]
+        local_q[i, C - 1] = H_inv[i, n_J]
+    Ms, K, Gf, com_x, gain, com_rate_z, body_v, body_c, foot, swing_rate = out
+    local = (
+        np.empty((n, C, N)),
+        np.empty((n, C, N)),
+        np.empty((n, C, N)),
+        np.empty((C, N)),
+        np.empty((C, N)),
+        np.empty((C, N)),
+        np.empty((2, C, N)),
+        np.empty((2, C, N)),
+        np.empty((2, C, N)),
+        np.empty((2, C, N)),
+    )
+    _geometry(
+        local_q,
+        local_s,
+        local_s2,
+        rows,
+        offsets,
+        Dx,
+        Dz,
+        masses,
+        rot,
+        momentum_row,
+        gravity,
+        mass,
+        local,
+    )
+    _combine(Ms, local[0], Y, Ys, Yss, moves)
+    _combine(K, local[1], Y, Ys, Yss, moves)
+    _combine(Gf, local[2], Y, Ys, Yss, moves)
+    _combine(com_x.reshape((1, T, N)), local[3].reshape((1, C, N)), Y, Ys, Yss, moves)
+    _combine(gain.reshape((1, T, N)), local[4].reshape((1, C, N)), Y, Ys, Yss, moves)
+    _combine(com_rate_z.reshape((1, T, N)), local[5].reshape((1, C, N)), Y, Ys, Yss, moves)
+    _combine(body_v, local[6], Y, Ys, Yss, moves)
+    _combine(body_c, local[7], Y, Ys, Yss, moves)
+    _combine(foot, local[8], Y, Ys, Yss, moves)
+    _combine(swing_rate, local[9], Y, Ys, Yss, moves)
 
 
 @njit(cache=True, error_model="numpy")
@@ -790,6 +945,13 @@ def orbit_duals(
     _mul(inv_span2, inv_span, inv_span)
 
     # virtual constraints: (h, theta), (h_s, 1), (h_ss, 0) on the grid, then q = H^-1 (...)
+    moves = np.zeros((n, T), dtype=np.bool_)  # row j of the constraints along direction k
+    for k in range(1, T):
+        moves[n_J, k] = theta_plus[k] != 0.0 or span[k] != 0.0
+        for j in range(n_J):
+            moves[j, k] = span[k] != 0.0  # y' and y'' scale with 1 / span
+            for m in range(alpha.shape[1]):
+                moves[j, k] = moves[j, k] or alpha[j, m, k] != 0.0
     Y, Ys, Yss = np.zeros((n, T, N)), np.zeros((n, T, N)), np.zeros((n, T, N))
     _bezier_grid(alpha, B0, B1, B2, Y, Ys, Yss)
     for j in range(n_J):
@@ -799,10 +961,11 @@ def orbit_duals(
         for i in range(N):
             Y[n_J, k, i] = theta_plus[k] + s[i] * span[k]
     Ys[n_J, 0, :] = 1.0
-    q, sig, sig2 = np.empty((n, T, N)), np.empty((n, T, N)), np.empty((n, T, N))
-    _g_matvec(q, H_inv, Y, False)
-    _g_matvec(sig, H_inv, Ys, False)
-    _g_matvec(sig2, H_inv, Yss, False)
+    # d2q/dtheta2 as values only: the geometry's directions come from its local seeds
+    q, sig, sig2 = np.empty((n, T, N)), np.empty((n, T, N)), np.empty((n, 1, N))
+    _g_matvec(q, H_inv, Y, moves)
+    _g_matvec(sig, H_inv, Ys, moves)
+    _g_matvec(sig2, H_inv, Yss, moves)
 
     # stance geometry and dynamics
     Ms, K, Gf = np.empty((n, T, N)), np.empty((n, T, N)), np.empty((n, T, N))
@@ -810,8 +973,25 @@ def orbit_duals(
     body_v, body_c = np.empty((2, T, N)), np.empty((2, T, N))
     foot, swing_rate = np.empty((2, T, N)), np.empty((2, T, N))
     geometry = (Ms, K, Gf, com_x, gain, com_rate_z, body_v, body_c, foot, swing_rate)
-    _geometry(
-        q, sig, sig2, rows, offsets, Dx, Dz, masses, rot, momentum_row, gravity, mass, geometry
+    _stance_geometry(
+        Y,
+        Ys,
+        Yss,
+        q,
+        sig,
+        sig2,
+        H_inv,
+        moves,
+        rows,
+        offsets,
+        Dx,
+        Dz,
+        masses,
+        rot,
+        momentum_row,
+        gravity,
+        mass,
+        geometry,
     )
 
     # zero dynamics: V0, f_theta, delta0, the fixed point, L1, theta_dot, time
