@@ -742,21 +742,21 @@ def _geometry(
 
 
 @njit(cache=True, error_model="numpy")
-def _combine(out, local, Y, Ys, Yss, moves):  # pragma: no cover - compiled
+def _combine(out, local, Y, Ys, Yss, moves, rate):  # pragma: no cover - compiled
     """Directions of a sample-local output from its local partial derivatives.
 
     Args:
         out: The output (r, T, N): its value row is copied, its directions written.
-        local: The same output along the local seeds (r, 1 + 3 n_J + 1, N): per joint
-            row j of the virtual constraints its value, first and second derivative in s,
-            then theta (:func:`_stance_geometry`).
+        local: The same output along the local seeds (r, 3 n, N) of :func:`_local_geometry`
+            (or (r, 1, N): values only, no direction moves the virtual constraints).
         Y, Ys, Yss: The virtual constraints' directions (n, T, N).
         moves: (n, T): whether row j of the virtual constraints moves along direction k.
+        rate: The directions of theta_dot (T, N), the last local seed.
     """
     r, T, N = out.shape
     n = Y.shape[0]
     C = local.shape[1]
-    # which local partials are not zero (most outputs do not read y' or y'')
+    # which local partials are not zero (most outputs do not read y', y'' or theta_dot)
     used = np.zeros((r, C), dtype=np.bool_)
     for a in range(r):
         for c in range(1, C):
@@ -769,31 +769,28 @@ def _combine(out, local, Y, Ys, Yss, moves):  # pragma: no cover - compiled
             out[a, 0, i] = local[a, 0, i]
         for k in range(1, T):
             assign = True
-            for j in range(n):
-                if not moves[j, k]:
+            for j in range(n + 1 if C > 1 else 0):
+                if j < n and not moves[j, k]:
                     continue
                 for v in range(3 if j < n - 1 else 1):
-                    c = 1 + 3 * j + v
+                    c = 1 + 3 * j + v if j < n else C - 1
                     if not used[a, c]:
                         continue
-                    source = Y if v == 0 else (Ys if v == 1 else Yss)
+                    source = rate if j == n else (Y if v == 0 else (Ys if v == 1 else Yss))[j]
                     if assign:
                         for i in range(N):
-                            out[a, k, i] = local[a, c, i] * source[j, k, i]
+                            out[a, k, i] = local[a, c, i] * source[k, i]
                         assign = False
                     else:
                         for i in range(N):
-                            out[a, k, i] += local[a, c, i] * source[j, k, i]
+                            out[a, k, i] += local[a, c, i] * source[k, i]
             if assign:
                 for i in range(N):
                     out[a, k, i] = 0.0
 
 
 @njit(cache=True, error_model="numpy")
-def _stance_geometry(
-    Y,
-    Ys,
-    Yss,
+def _local_geometry(
     q,
     sig,
     sig2,
@@ -808,32 +805,29 @@ def _stance_geometry(
     momentum_row,
     gravity,
     mass,
-    out,
 ):  # pragma: no cover - compiled
-    """:func:`_geometry` along every direction, through its local partial derivatives.
+    """:func:`_geometry` along the local seeds, from which every direction follows.
 
     Every output of the geometry at a sample depends on that sample's virtual constraints
-    only: (y_j, y_j', y_j'') per joint and theta. So the geometry runs once along these
-    3 n_J + 1 local seeds (constant over the samples), and a direction's tangents are
-    the partials times the direction's tangents of the virtual constraints: by the chain
-    rule the same derivative, for 3 n_J + 1 geometry directions instead of T - 1, and a
-    direction that moves one joint's coefficients only (most of the free parameters)
-    costs the terms of that joint.
+    only: (y_j, y_j', y_j'') per joint and theta; the dynamics downstream add theta_dot.
+    So they run once along these 3 n local seeds (constant over the samples; the last,
+    theta_dot, is zero here), and a direction's tangents are the partials times the
+    direction's tangents of the seeds (:func:`_combine`): by the chain rule the same
+    derivative, for 3 n - 1 directions of the geometry instead of T - 1, and a direction
+    that moves one joint's coefficients only (most free parameters) costs that joint's
+    terms. With no direction moving the constraints, the values only (one seed row).
 
     Args:
-        Y, Ys, Yss: The virtual constraints (h, theta), (h_s, 1), (h_ss, 0), (n, T, N).
-        q, sig, sig2: H^-1 of them; sig2 its values only (n, 1, N) when T > 1.
-        moves: (n, T): whether row j of Y, Ys, Yss moves along direction k.
-        out: As :func:`_geometry`'s (T directions).
+        q, sig, sig2: q and its first two derivatives in theta, values in row 0.
+        moves: (n, T): whether row j of the virtual constraints moves along direction k.
+        The rest: as :func:`_geometry`.
+
+    Returns:
+        ``(q, sig)`` along the local seeds (n, C, N) and :func:`_geometry`'s outputs.
     """
-    n, T, N = q.shape
+    n, N = q.shape[0], q.shape[2]
     n_J = n - 1
-    if T == 1:
-        _geometry(
-            q, sig, sig2, rows, offsets, Dx, Dz, masses, rot, momentum_row, gravity, mass, out
-        )
-        return
-    C = 1 + 3 * n_J + 1 if np.any(moves) else 1  # no seed moves the constraints: values
+    C = 3 * n if np.any(moves) else 1
     local_q, local_s, local_s2 = np.zeros((n, C, N)), np.zeros((n, C, N)), np.zeros((n, C, N))
     for i in range(n):
         local_q[i, 0] = q[i, 0]
@@ -845,8 +839,7 @@ def _stance_geometry(
             local_q[i, 1 + 3 * j] = H_inv[i, j]
             local_s[i, 2 + 3 * j] = H_inv[i, j]
             local_s2[i, 3 + 3 * j] = H_inv[i, j]
-        local_q[i, C - 1] = H_inv[i, n_J]
-    Ms, K, Gf, com_x, gain, com_rate_z, body_v, body_c, foot, swing_rate = out
+        local_q[i, 1 + 3 * n_J] = H_inv[i, n_J]
     local = (
         np.empty((n, C, N)),
         np.empty((n, C, N)),
@@ -874,16 +867,82 @@ def _stance_geometry(
         mass,
         local,
     )
-    _combine(Ms, local[0], Y, Ys, Yss, moves)
-    _combine(K, local[1], Y, Ys, Yss, moves)
-    _combine(Gf, local[2], Y, Ys, Yss, moves)
-    _combine(com_x.reshape((1, T, N)), local[3].reshape((1, C, N)), Y, Ys, Yss, moves)
-    _combine(gain.reshape((1, T, N)), local[4].reshape((1, C, N)), Y, Ys, Yss, moves)
-    _combine(com_rate_z.reshape((1, T, N)), local[5].reshape((1, C, N)), Y, Ys, Yss, moves)
-    _combine(body_v, local[6], Y, Ys, Yss, moves)
-    _combine(body_c, local[7], Y, Ys, Yss, moves)
-    _combine(foot, local[8], Y, Ys, Yss, moves)
-    _combine(swing_rate, local[9], Y, Ys, Yss, moves)
+    return local_q, local_s, local
+
+
+@njit(cache=True, error_model="numpy")
+def _dynamics(
+    theta_dot, geometry, q, sig, springs, damping, spring_weights, c_stat, weight
+):  # pragma: no cover - compiled
+    """Accelerations, motor torques, ground force, swing-foot velocity and motor power
+    (Eqs. 58-60, 5, 17) as grid duals; every output is local in the samples.
+
+    Args:
+        theta_dot: (T, N); geometry: :func:`_geometry`'s outputs; q, sig: (n, T, N).
+        springs, damping: As :func:`orbit_duals`'s, with T directions.
+
+    Returns:
+        ``(ground_force (2, T, N), swing_velocity (2, T, N), power (n_J, T, N))``, the
+        power ``c_stat u^2 + u dq_J`` of each motor.
+    """
+    Ms, K, Gf, _, _, _, body_v, body_c, _, swing_rate = geometry
+    n, T, N = Ms.shape
+    n_J = n - 1
+    rate_sq1 = np.empty((T, N))
+    _g_mul(rate_sq1, theta_dot, theta_dot, 1.0, False)
+    numer = np.empty((T, N))
+    _g_mul(numer, rate_sq1, K[n_J], 1.0, False)
+    numer += Gf[n_J]
+    theta_ddot = np.empty((T, N))
+    m_theta = Ms[n_J]
+    for k in range(1, T):
+        for i in range(N):
+            m0 = m_theta[0, i]
+            theta_ddot[k, i] = (-numer[k, i] + numer[0, i] / m0 * m_theta[k, i]) / m0
+    for i in range(N):
+        theta_ddot[0, i] = -numer[0, i] / m_theta[0, i]
+    dq = np.empty((n_J, T, N))
+    for j in range(n_J):
+        _g_mul(dq[j], sig[j], theta_dot, 1.0, False)
+    torque = np.empty((n_J, T, N))
+    for j in range(n_J):
+        _g_mul(torque[j], Ms[j], theta_ddot, 1.0, False)
+        _g_mul(torque[j], K[j], rate_sq1, 1.0, True)
+        torque[j] += Gf[j]
+        _g_mul_point(torque[j], dq[j], damping, True)  # u = tau - passive, passive = -d dq
+    angle = np.empty((T, N))
+    law = np.empty((T, N))
+    for c in range(springs.shape[0]):
+        for r in range(spring_weights.shape[1]):
+            w = spring_weights[c, r]
+            if not np.any(w != 0.0):
+                continue
+            for k in range(T):
+                angle[k, :] = -springs[c, 4, k]
+            for j in range(n_J):
+                if w[j] != 0.0:
+                    for k in range(T):
+                        for i in range(N):
+                            angle[k, i] += w[j] * q[j, k, i]
+            _g_spring(angle, springs[c, 0], springs[c, 1], springs[c, 2], springs[c, 3], law)
+            for j in range(n_J):
+                if w[j] != 0.0:
+                    for k in range(T):
+                        for i in range(N):
+                            torque[j, k, i] -= w[j] * law[k, i]
+    ground_force = np.empty((2, T, N))
+    swing_velocity = np.empty((2, T, N))
+    for r in range(2):
+        _g_mul(ground_force[r], body_v[r], theta_ddot, 1.0, False)
+        _g_mul(ground_force[r], body_c[r], rate_sq1, 1.0, True)
+    ground_force[1, 0, :] += weight
+    _g_mul(swing_velocity[0], swing_rate[0], theta_dot, 1.0, False)
+    _g_mul(swing_velocity[1], swing_rate[1], theta_dot, 1.0, False)
+    power = np.empty((n_J, T, N))
+    for j in range(n_J):
+        _g_mul(power[j], torque[j], dq[j], 1.0, False)
+        _g_mul(power[j], torque[j], torque[j], c_stat, True)
+    return ground_force, swing_velocity, power
 
 
 @njit(cache=True, error_model="numpy")
@@ -967,32 +1026,63 @@ def orbit_duals(
     _g_matvec(sig, H_inv, Ys, moves)
     _g_matvec(sig2, H_inv, Yss, moves)
 
-    # stance geometry and dynamics
+    # stance geometry and dynamics: along the local seeds, then combined per direction.
+    # With no seed on the springs and the damping, the dynamics downstream of theta_dot
+    # are combined too (theta_dot their last local seed); else they run along every
+    # direction.
     Ms, K, Gf = np.empty((n, T, N)), np.empty((n, T, N)), np.empty((n, T, N))
     com_x, gain, com_rate_z = np.empty((T, N)), np.empty((T, N)), np.empty((T, N))
     body_v, body_c = np.empty((2, T, N)), np.empty((2, T, N))
     foot, swing_rate = np.empty((2, T, N)), np.empty((2, T, N))
     geometry = (Ms, K, Gf, com_x, gain, com_rate_z, body_v, body_c, foot, swing_rate)
-    _stance_geometry(
-        Y,
-        Ys,
-        Yss,
-        q,
-        sig,
-        sig2,
-        H_inv,
-        moves,
-        rows,
-        offsets,
-        Dx,
-        Dz,
-        masses,
-        rot,
-        momentum_row,
-        gravity,
-        mass,
-        geometry,
-    )
+    fixed_physics = not (np.any(springs[:, :, 1:] != 0.0) or np.any(damping[1:] != 0.0))
+    local_dynamics = T > 1 and fixed_physics and np.any(moves)
+    if T == 1:
+        _geometry(
+            q, sig, sig2, rows, offsets, Dx, Dz, masses, rot, momentum_row, gravity, mass, geometry
+        )
+        local_q, local_s, local = q, sig, geometry
+    else:
+        local_q, local_s, local = _local_geometry(
+            q,
+            sig,
+            sig2,
+            H_inv,
+            moves,
+            rows,
+            offsets,
+            Dx,
+            Dz,
+            masses,
+            rot,
+            momentum_row,
+            gravity,
+            mass,
+        )
+        zero_rate = np.zeros((T, N))  # theta_dot does not reach the geometry
+        _combine(
+            com_x.reshape((1, T, N)), local[3].reshape((1, -1, N)), Y, Ys, Yss, moves, zero_rate
+        )
+        _combine(
+            gain.reshape((1, T, N)), local[4].reshape((1, -1, N)), Y, Ys, Yss, moves, zero_rate
+        )
+        _combine(
+            com_rate_z.reshape((1, T, N)),
+            local[5].reshape((1, -1, N)),
+            Y,
+            Ys,
+            Yss,
+            moves,
+            zero_rate,
+        )
+        _combine(foot, local[8], Y, Ys, Yss, moves, zero_rate)
+        if not local_dynamics:
+            _combine(Ms, local[0], Y, Ys, Yss, moves, zero_rate)
+            _combine(K, local[1], Y, Ys, Yss, moves, zero_rate)
+            _combine(Gf, local[2], Y, Ys, Yss, moves, zero_rate)
+            _combine(body_v, local[6], Y, Ys, Yss, moves, zero_rate)
+            _combine(body_c, local[7], Y, Ys, Yss, moves, zero_rate)
+            _combine(swing_rate, local[9], Y, Ys, Yss, moves, zero_rate)
 
     # zero dynamics: V0, f_theta, delta0, the fixed point, L1, theta_dot, time
     integrand = np.empty((T, N))
@@ -1063,68 +1153,45 @@ def orbit_duals(
     time = np.empty((T, N))
     _g_cumulative(time, inv_rate, span, s)
 
-    # accelerations, motor torques, ground force, swing-foot velocity (Eqs. 58-60, 5, 17)
-    rate_sq1 = np.empty((T, N))
-    _g_mul(rate_sq1, theta_dot, theta_dot, 1.0, False)
-    numer = np.empty((T, N))
-    _g_mul(numer, rate_sq1, K[n_J], 1.0, False)
-    numer += Gf[n_J]
-    theta_ddot = np.empty((T, N))
-    m_theta = Ms[n_J]
-    for k in range(1, T):
-        for i in range(N):
-            m0 = m_theta[0, i]
-            theta_ddot[k, i] = (-numer[k, i] + numer[0, i] / m0 * m_theta[k, i]) / m0
-    for i in range(N):
-        theta_ddot[0, i] = -numer[0, i] / m_theta[0, i]
-    dq = np.empty((n, T, N))
-    for j in range(n):
-        _g_mul(dq[j], sig[j], theta_dot, 1.0, False)
-    torque = np.empty((n_J, T, N))
-    for j in range(n_J):
-        _g_mul(torque[j], Ms[j], theta_ddot, 1.0, False)
-        _g_mul(torque[j], K[j], rate_sq1, 1.0, True)
-        torque[j] += Gf[j]
-        _g_mul_point(torque[j], dq[j], damping, True)  # u = tau - passive, passive = -d dq
-    angle = np.empty((T, N))
-    law = np.empty((T, N))
-    for c in range(springs.shape[0]):
-        for r in range(spring_weights.shape[1]):
-            w = spring_weights[c, r]
-            if not np.any(w != 0.0):
-                continue
-            for k in range(T):
-                angle[k, :] = -springs[c, 4, k]
-            for j in range(n_J):
-                if w[j] != 0.0:
-                    for k in range(T):
-                        for i in range(N):
-                            angle[k, i] += w[j] * q[j, k, i]
-            _g_spring(angle, springs[c, 0], springs[c, 1], springs[c, 2], springs[c, 3], law)
-            for j in range(n_J):
-                if w[j] != 0.0:
-                    for k in range(T):
-                        for i in range(N):
-                            torque[j, k, i] -= w[j] * law[k, i]
-    ground_force = np.empty((2, T, N))
-    swing_velocity = np.empty((2, T, N))
-    for r in range(2):
-        _g_mul(ground_force[r], body_v[r], theta_ddot, 1.0, False)
-        _g_mul(ground_force[r], body_c[r], rate_sq1, 1.0, True)
-    ground_force[1, 0, :] += weight
-    _g_mul(swing_velocity[0], swing_rate[0], theta_dot, 1.0, False)
-    _g_mul(swing_velocity[1], swing_rate[1], theta_dot, 1.0, False)
+    # accelerations, motor torques, ground force, swing-foot velocity, motor power
+    if local_dynamics:
+        C = local[0].shape[1]
+        rate = np.zeros((C, N))  # theta_dot along the local seeds: its own is the last
+        rate[0] = theta_dot[0]
+        rate[C - 1] = 1.0
+        fixed_springs = np.zeros((springs.shape[0], 5, C))
+        fixed_springs[:, :, 0] = springs[:, :, 0]
+        fixed_damping = np.zeros(C)
+        fixed_damping[0] = damping[0]
+        force_l, velocity_l, power_l = _dynamics(
+            rate,
+            local,
+            local_q,
+            local_s,
+            fixed_springs,
+            fixed_damping,
+            spring_weights,
+            c_stat,
+            weight,
+        )
+        ground_force = np.empty((2, T, N))
+        swing_velocity = np.empty((2, T, N))
+        power = np.empty((n_J, T, N))
+        _combine(ground_force, force_l, Y, Ys, Yss, moves, theta_dot)
+        _combine(swing_velocity, velocity_l, Y, Ys, Yss, moves, theta_dot)
+        _combine(power, power_l, Y, Ys, Yss, moves, theta_dot)
+    else:
+        ground_force, swing_velocity, power = _dynamics(
+            theta_dot, geometry, q, sig, springs, damping, spring_weights, c_stat, weight
+        )
 
     # consumed energy: positive part of c_stat u^2 + u dq_J over time, crossings exact.
     # Per interval the positive part is linear in the two end powers (coefficients from
     # the values), so the directions are one weighted sum over the intervals.
     consumed = np.zeros(T)
-    power = np.empty((T, N))
     at_start, at_end, part0 = np.empty(N), np.empty(N), np.empty(N)
     for j in range(n_J):
-        _g_mul(power, torque[j], dq[j], 1.0, False)
-        _g_mul(power, torque[j], torque[j], c_stat, True)
-        p0 = power[0]
+        p0 = power[j, 0]
         for i in range(1, N):
             a0, b0 = p0[i - 1], p0[i]
             if a0 * b0 < 0.0:  # part = h^2 / (2 (h - l)) over the positive side h
@@ -1139,7 +1206,7 @@ def orbit_duals(
             part0[i] = part
             consumed[0] += part * (time[0, i] - time[0, i - 1])
         for k in range(1, T):
-            pk, tk = power[k], time[k]
+            pk, tk = power[j, k], time[k]
             acc = 0.0
             for i in range(1, N):
                 dt0 = time[0, i] - time[0, i - 1]
@@ -1150,9 +1217,10 @@ def orbit_duals(
 
     # the impulse of the impact at theta-
     q_end, dq_end = np.empty((n, T)), np.empty((n, T))
+    rate_end = theta_dot[:, N - 1].copy()
     for j in range(n):
         q_end[j] = q[j, :, N - 1]
-        dq_end[j] = dq[j, :, N - 1]
+        _mul(dq_end[j], sig[j, :, N - 1].copy(), rate_end)
     _, impulse = _impact(q_end, dq_end, rows, offsets, Dx, Dz, masses, rot, mass, swap)
     scalars = np.empty((6, T))
     scalars[0] = span
