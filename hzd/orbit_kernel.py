@@ -478,6 +478,40 @@ def _link_masses(Dx, Dz, masses):  # pragma: no cover - compiled
 
 
 @njit(cache=True, error_model="numpy")
+def _moving(x, k):  # pragma: no cover - compiled
+    """Whether the grid dual x (n, T, N) has a nonzero tangent along direction k."""
+    for j in range(x.shape[0]):
+        for i in range(x.shape[2]):
+            if x[j, k, i] != 0.0:
+                return True
+    return False
+
+
+@njit(cache=True, error_model="numpy")
+def _link_tangents(out, rows, x, k, moving):  # pragma: no cover - compiled
+    """out (U, N) = rows x[:, k] (zeros where x does not move along direction k)."""
+    U, n = rows.shape
+    N = out.shape[1]
+    for u in range(U):
+        assign = True
+        if moving:
+            for j in range(n):
+                w = rows[u, j]
+                if w == 0.0:
+                    continue
+                if assign:
+                    for i in range(N):
+                        out[u, i] = w * x[j, k, i]
+                    assign = False
+                else:
+                    for i in range(N):
+                        out[u, i] += w * x[j, k, i]
+        if assign:
+            for i in range(N):
+                out[u, i] = 0.0
+
+
+@njit(cache=True, error_model="numpy")
 def _geometry(
     q, sig, sig2, rows, offsets, Dx, Dz, masses, rot, momentum_row, gravity, mass, out
 ):  # pragma: no cover - compiled
@@ -621,46 +655,50 @@ def _geometry(
                     K_phi[u, u, i] -= K_phi[u, w, i]
     # Per direction: arrays are indexed in place, no views (a view per row and direction
     # costs a reference count each); each sum's first term is written, not added to zeros.
+    # A tangent that is zero along a direction (q, q' or q'': the local seeds move one
+    # each) is skipped with every term it enters.
     d_phi, d_rho, d_kap = np.empty((U, N)), np.empty((U, N)), np.empty((U, N))
     d_pm, d_pk = np.empty((U, N)), np.empty((U, N))
     for k in range(1, T):
+        phi_moves, rho_moves, kap_moves = _moving(q, k), _moving(sig, k), _moving(sig2, k)
+        if not (phi_moves or rho_moves or kap_moves):
+            for output in (com_x, gain, com_rate_z):
+                output[k, :] = 0.0
+            for output in (Ms, K, Gf, body_v, body_c, foot, swing_rate):
+                output[:, k, :] = 0.0
+            continue
         # link-angle tangents of this direction
+        _link_tangents(d_phi, rows, q, k, phi_moves)
+        _link_tangents(d_rho, rows, sig, k, rho_moves)
+        _link_tangents(d_kap, rows, sig2, k, kap_moves)
         for u in range(U):
-            assign = True
-            for j in range(n):
-                w = rows[u, j]
-                if w == 0.0:
-                    continue
-                if assign:
+            pm_first, pk_first = True, True
+            for w in range(U):
+                if rho_moves:
                     for i in range(N):
-                        d_phi[u, i] = w * q[j, k, i]
-                        d_rho[u, i] = w * sig[j, k, i]
-                        d_kap[u, i] = w * sig2[j, k, i]
-                    assign = False
-                else:
+                        d = M[u, w, i] * d_rho[w, i]
+                        d_pm[u, i] = d if pm_first else d_pm[u, i] + d
                     for i in range(N):
-                        d_phi[u, i] += w * q[j, k, i]
-                        d_rho[u, i] += w * sig[j, k, i]
-                        d_kap[u, i] += w * sig2[j, k, i]
-            if assign:
-                for i in range(N):
-                    d_phi[u, i] = d_rho[u, i] = d_kap[u, i] = 0.0
-        for u in range(U):
-            for i in range(N):
-                d_pm[u, i] = M[u, 0, i] * d_rho[0, i] + P_phi[u, 0, i] * d_phi[0, i]
-                d_pk[u, i] = (
-                    M[u, 0, i] * d_kap[0, i]
-                    + K_rho[u, 0, i] * d_rho[0, i]
-                    + K_phi[u, 0, i] * d_phi[0, i]
-                )
-            for w in range(1, U):
-                for i in range(N):
-                    d_pm[u, i] += M[u, w, i] * d_rho[w, i] + P_phi[u, w, i] * d_phi[w, i]
-                    d_pk[u, i] += (
-                        M[u, w, i] * d_kap[w, i]
-                        + K_rho[u, w, i] * d_rho[w, i]
-                        + K_phi[u, w, i] * d_phi[w, i]
-                    )
+                        d = K_rho[u, w, i] * d_rho[w, i]
+                        d_pk[u, i] = d if pk_first else d_pk[u, i] + d
+                    pm_first = pk_first = False
+                if phi_moves:
+                    for i in range(N):
+                        d = P_phi[u, w, i] * d_phi[w, i]
+                        d_pm[u, i] = d if pm_first else d_pm[u, i] + d
+                    for i in range(N):
+                        d = K_phi[u, w, i] * d_phi[w, i]
+                        d_pk[u, i] = d if pk_first else d_pk[u, i] + d
+                    pm_first = pk_first = False
+                if kap_moves:
+                    for i in range(N):
+                        d = M[u, w, i] * d_kap[w, i]
+                        d_pk[u, i] = d if pk_first else d_pk[u, i] + d
+                    pk_first = False
+            if pm_first:
+                d_pm[u, :] = 0.0
+            if pk_first:
+                d_pk[u, :] = 0.0
         gain_assign = True
         for j in range(n):
             assign = True
@@ -684,9 +722,11 @@ def _geometry(
                     Ms[j, k, i] = K[j, k, i] = Gf[j, k, i] = 0.0
             for c in range(n):
                 r = rot[j, c]
-                if r != 0.0:
+                if r != 0.0 and rho_moves:
                     for i in range(N):
                         Ms[j, k, i] += r * sig[c, k, i]
+                if r != 0.0 and kap_moves:
+                    for i in range(N):
                         K[j, k, i] += r * sig2[c, k, i]
             w = momentum_row[j]
             if w == 0.0:
@@ -702,18 +742,34 @@ def _geometry(
             for i in range(N):
                 gain[k, i] = 0.0
         # the bodies' sums, one output per loop (a loop writing several arrays is not
-        # vectorized); the first link writes, the others add
+        # vectorized); the first link writes, the others add; an output whose tangents
+        # do not move is zero
+        first_order = phi_moves or rho_moves
         for u in range(U):
             add = u > 0
-            for i in range(N):
-                d = -(ez[u, i] * d_phi[u, i])
-                com_x[k, i] = com_x[k, i] + d if add else d
-            for i in range(N):
-                d = -(ez[u, i] * d_rho[u, i] + rho0[u, i] * ex[u, i] * d_phi[u, i])
-                body_v[0, k, i] = body_v[0, k, i] + d if add else d
-            for i in range(N):
-                d = ex[u, i] * d_rho[u, i] - rho0[u, i] * ez[u, i] * d_phi[u, i]
-                body_v[1, k, i] = body_v[1, k, i] + d if add else d
+            if phi_moves or not add:
+                for i in range(N):
+                    d = -(ez[u, i] * d_phi[u, i]) if phi_moves else 0.0
+                    com_x[k, i] = com_x[k, i] + d if add else d
+                for i in range(N):
+                    d = -(fz[u, i] * d_phi[u, i]) if phi_moves else 0.0
+                    foot[0, k, i] = foot[0, k, i] + d if add else d
+                for i in range(N):
+                    d = fx[u, i] * d_phi[u, i] if phi_moves else 0.0
+                    foot[1, k, i] = foot[1, k, i] + d if add else d
+            if first_order or not add:
+                for i in range(N):
+                    d = -(ez[u, i] * d_rho[u, i] + rho0[u, i] * ex[u, i] * d_phi[u, i])
+                    body_v[0, k, i] = body_v[0, k, i] + d if add else d
+                for i in range(N):
+                    d = ex[u, i] * d_rho[u, i] - rho0[u, i] * ez[u, i] * d_phi[u, i]
+                    body_v[1, k, i] = body_v[1, k, i] + d if add else d
+                for i in range(N):
+                    d = -(fz[u, i] * d_rho[u, i] + rho0[u, i] * fx[u, i] * d_phi[u, i])
+                    swing_rate[0, k, i] = swing_rate[0, k, i] + d if add else d
+                for i in range(N):
+                    d = fx[u, i] * d_rho[u, i] - rho0[u, i] * fz[u, i] * d_phi[u, i]
+                    swing_rate[1, k, i] = swing_rate[1, k, i] + d if add else d
             for i in range(N):
                 r, kp, e_x, e_z = rho0[u, i], kap0[u, i], ex[u, i], ez[u, i]
                 d = -e_z * d_kap[u, i] - 2.0 * r * e_x * d_rho[u, i]
@@ -724,18 +780,6 @@ def _geometry(
                 d = e_x * d_kap[u, i] - 2.0 * r * e_z * d_rho[u, i]
                 d -= (kp * e_z + r * r * e_x) * d_phi[u, i]
                 body_c[1, k, i] = body_c[1, k, i] + d if add else d
-            for i in range(N):
-                d = -(fz[u, i] * d_phi[u, i])
-                foot[0, k, i] = foot[0, k, i] + d if add else d
-            for i in range(N):
-                d = fx[u, i] * d_phi[u, i]
-                foot[1, k, i] = foot[1, k, i] + d if add else d
-            for i in range(N):
-                d = -(fz[u, i] * d_rho[u, i] + rho0[u, i] * fx[u, i] * d_phi[u, i])
-                swing_rate[0, k, i] = swing_rate[0, k, i] + d if add else d
-            for i in range(N):
-                d = fx[u, i] * d_rho[u, i] - rho0[u, i] * fz[u, i] * d_phi[u, i]
-                swing_rate[1, k, i] = swing_rate[1, k, i] + d if add else d
         for i in range(N):
             com_x[k, i] /= mass
             com_rate_z[k, i] = body_v[1, k, i] / mass
