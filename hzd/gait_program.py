@@ -235,6 +235,7 @@ class GaitProgram:
         self.n_variables = constants.n_J * (constants.degree - 1) + 1
         self._kernel = _kernel_constants(constants)
         self._layouts: dict[bool, list[tuple[str, int]]] = {}
+        self._block_slices: dict[bool, list[tuple[str, slice]]] = {}
         self._offsets: dict[float | None, dict[str, np.ndarray]] = {}
         self._affine: dict[str, AffineRows | None] = {}
         if derivatives == "exact" and check_at is not None:
@@ -407,12 +408,16 @@ class GaitProgram:
         return np.concatenate([d_c_T[:, None], d_speed[:, None], *columns.values()], axis=1)
 
     def _blocks(self, target_speed: float | None) -> list[tuple[str, slice]]:
-        """Each block's rows in the flat order (after c_T and speed)."""
-        blocks, start = [], 2
-        for name, count in self.layout(target_speed):
-            blocks.append((name, slice(start, start + count)))
-            start += count
-        return blocks
+        """Each block's rows in the flat order (after c_T and speed; cached, as the
+        layout)."""
+        key = target_speed is not None
+        if key not in self._block_slices:
+            blocks, start = [], 2
+            for name, count in self.layout(target_speed):
+                blocks.append((name, slice(start, start + count)))
+                start += count
+            self._block_slices[key] = blocks
+        return self._block_slices[key]
 
     def _split(self, flat: np.ndarray, target_speed: float | None) -> ProgramValues:
         """Split (G, 2 + rows) into named parts."""

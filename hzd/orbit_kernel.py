@@ -346,25 +346,40 @@ def _g_inverse(out, a):  # pragma: no cover - compiled
 
 
 @njit(cache=True, error_model="numpy")
-def _bezier_grid(alpha, B0, B1, B2, Y, Ys, Yss):  # pragma: no cover - compiled
-    """Y[j] += alpha[j] B for the transposed Bernstein matrices B0, B1, B2 (n_alpha + 1, N).
+def _bezier_grid(alpha, B0, B1, B2, Y, Ys, Yss, moves):  # pragma: no cover - compiled
+    """Y[j] = alpha[j] B for the transposed Bernstein matrices B0, B1, B2 (n_alpha + 1, N).
 
     A seed direction of a free coefficient reaches only that coefficient: zero
-    coefficients are skipped (alpha_0, alpha_1 reach every direction, by the completion).
+    coefficients are skipped (alpha_0, alpha_1 reach every direction, by the completion),
+    and a joint's rows along a direction that does not move them (``moves[j, k]``
+    False) are left unwritten.
     """
     n_J, D, T = alpha.shape
     N = B0.shape[1]
     for j in range(n_J):
-        for m in range(D):
-            b0, b1, b2 = B0[m], B1[m], B2[m]
-            for k in range(T):
+        for k in range(T):
+            if k > 0 and not moves[j, k]:
+                continue
+            assign = True  # the first term is written, not added to zeros
+            for m in range(D):
                 a = alpha[j, m, k]
-                if a != 0.0:
-                    y, ys, yss = Y[j, k], Ys[j, k], Yss[j, k]
+                if a == 0.0:
+                    continue
+                b0, b1, b2 = B0[m], B1[m], B2[m]
+                if assign:
                     for i in range(N):
-                        y[i] += b0[i] * a
-                        ys[i] += b1[i] * a
-                        yss[i] += b2[i] * a
+                        Y[j, k, i] = b0[i] * a
+                        Ys[j, k, i] = b1[i] * a
+                        Yss[j, k, i] = b2[i] * a
+                    assign = False
+                else:
+                    for i in range(N):
+                        Y[j, k, i] += b0[i] * a
+                        Ys[j, k, i] += b1[i] * a
+                        Yss[j, k, i] += b2[i] * a
+            if assign:
+                for i in range(N):
+                    Y[j, k, i] = Ys[j, k, i] = Yss[j, k, i] = 0.0
 
 
 @njit(cache=True, error_model="numpy")
@@ -786,7 +801,7 @@ def _geometry(
 
 
 @njit(cache=True, error_model="numpy")
-def _combine(out, local, Y, Ys, Yss, moves, rate):  # pragma: no cover - compiled
+def _combine(out, local, Y, Ys, Yss, moves, rate, start):  # pragma: no cover - compiled
     """Directions of a sample-local output from its local partial derivatives.
 
     Args:
@@ -796,6 +811,7 @@ def _combine(out, local, Y, Ys, Yss, moves, rate):  # pragma: no cover - compile
         Y, Ys, Yss: The virtual constraints' directions (n, T, N).
         moves: (n, T): whether row j of the virtual constraints moves along direction k.
         rate: The directions of theta_dot (T, N), the last local seed.
+        start: The first sample written (the samples before it are left unwritten).
     """
     r, T, N = out.shape
     n = Y.shape[0]
@@ -804,12 +820,12 @@ def _combine(out, local, Y, Ys, Yss, moves, rate):  # pragma: no cover - compile
     used = np.zeros((r, C), dtype=np.bool_)
     for a in range(r):
         for c in range(1, C):
-            for i in range(N):
+            for i in range(start, N):
                 if local[a, c, i] != 0.0:
                     used[a, c] = True
                     break
     for a in range(r):
-        for i in range(N):
+        for i in range(start, N):
             out[a, 0, i] = local[a, 0, i]
         for k in range(1, T):
             assign = True
@@ -822,14 +838,14 @@ def _combine(out, local, Y, Ys, Yss, moves, rate):  # pragma: no cover - compile
                         continue
                     source = rate if j == n else (Y if v == 0 else (Ys if v == 1 else Yss))[j]
                     if assign:
-                        for i in range(N):
+                        for i in range(start, N):
                             out[a, k, i] = local[a, c, i] * source[k, i]
                         assign = False
                     else:
-                        for i in range(N):
+                        for i in range(start, N):
                             out[a, k, i] += local[a, c, i] * source[k, i]
             if assign:
-                for i in range(N):
+                for i in range(start, N):
                     out[a, k, i] = 0.0
 
 
@@ -1055,14 +1071,26 @@ def orbit_duals(
             moves[j, k] = span[k] != 0.0  # y' and y'' scale with 1 / span
             for m in range(alpha.shape[1]):
                 moves[j, k] = moves[j, k] or alpha[j, m, k] != 0.0
-    Y, Ys, Yss = np.zeros((n, T, N)), np.zeros((n, T, N)), np.zeros((n, T, N))
-    _bezier_grid(alpha, B0, B1, B2, Y, Ys, Yss)
-    for j in range(n_J):
-        _g_mul_point(Ys[j], Ys[j], inv_span, False)
-        _g_mul_point(Yss[j], Yss[j], inv_span2, False)
+    # (rows that do not move along a direction are not written, and not read)
+    Y, Ys, Yss = np.empty((n, T, N)), np.empty((n, T, N)), np.empty((n, T, N))
+    _bezier_grid(alpha, B0, B1, B2, Y, Ys, Yss, moves)
+    inv_span0, inv_span20 = inv_span[0], inv_span2[0]
+    for j in range(n_J):  # y' and y'' in theta: times 1 / span and 1 / span^2
+        for k in range(1, T):
+            if not moves[j, k]:
+                continue
+            d1, d2 = inv_span[k], inv_span2[k]
+            for i in range(N):
+                Ys[j, k, i] = Ys[j, 0, i] * d1 + Ys[j, k, i] * inv_span0
+                Yss[j, k, i] = Yss[j, 0, i] * d2 + Yss[j, k, i] * inv_span20
+        for i in range(N):
+            Ys[j, 0, i] *= inv_span0
+            Yss[j, 0, i] *= inv_span20
     for k in range(T):
         for i in range(N):
             Y[n_J, k, i] = theta_plus[k] + s[i] * span[k]
+    Ys[n_J] = 0.0
+    Yss[n_J] = 0.0
     Ys[n_J, 0, :] = 1.0
     # d2q/dtheta2 as values only: the geometry's directions come from its local seeds
     q, sig, sig2 = np.empty((n, T, N)), np.empty((n, T, N)), np.empty((n, 1, N))
@@ -1104,29 +1132,23 @@ def orbit_duals(
             mass,
         )
         zero_rate = np.zeros((T, N))  # theta_dot does not reach the geometry
+        flat = (1, T, N)
         _combine(
-            com_x.reshape((1, T, N)), local[3].reshape((1, -1, N)), Y, Ys, Yss, moves, zero_rate
+            com_x.reshape(flat), local[3].reshape((1, -1, N)), Y, Ys, Yss, moves, zero_rate, 0
         )
-        _combine(
-            gain.reshape((1, T, N)), local[4].reshape((1, -1, N)), Y, Ys, Yss, moves, zero_rate
-        )
-        _combine(
-            com_rate_z.reshape((1, T, N)),
-            local[5].reshape((1, -1, N)),
-            Y,
-            Ys,
-            Yss,
-            moves,
-            zero_rate,
-        )
-        _combine(foot, local[8], Y, Ys, Yss, moves, zero_rate)
+        _combine(gain.reshape(flat), local[4].reshape((1, -1, N)), Y, Ys, Yss, moves, zero_rate, 0)
+        # the CoM's vertical rate is read at theta- only (delta0)
+        last = N - 1
+        rate_z = com_rate_z.reshape(flat)
+        _combine(rate_z, local[5].reshape((1, -1, N)), Y, Ys, Yss, moves, zero_rate, last)
+        _combine(foot, local[8], Y, Ys, Yss, moves, zero_rate, 0)
         if not local_dynamics:
-            _combine(Ms, local[0], Y, Ys, Yss, moves, zero_rate)
-            _combine(K, local[1], Y, Ys, Yss, moves, zero_rate)
-            _combine(Gf, local[2], Y, Ys, Yss, moves, zero_rate)
-            _combine(body_v, local[6], Y, Ys, Yss, moves, zero_rate)
-            _combine(body_c, local[7], Y, Ys, Yss, moves, zero_rate)
-            _combine(swing_rate, local[9], Y, Ys, Yss, moves, zero_rate)
+            _combine(Ms, local[0], Y, Ys, Yss, moves, zero_rate, 0)
+            _combine(K, local[1], Y, Ys, Yss, moves, zero_rate, 0)
+            _combine(Gf, local[2], Y, Ys, Yss, moves, zero_rate, 0)
+            _combine(body_v, local[6], Y, Ys, Yss, moves, zero_rate, 0)
+            _combine(body_c, local[7], Y, Ys, Yss, moves, zero_rate, 0)
+            _combine(swing_rate, local[9], Y, Ys, Yss, moves, zero_rate, 0)
 
     # zero dynamics: V0, f_theta, delta0, the fixed point, L1, theta_dot, time
     integrand = np.empty((T, N))
@@ -1221,9 +1243,9 @@ def orbit_duals(
         ground_force = np.empty((2, T, N))
         swing_velocity = np.empty((2, T, N))
         power = np.empty((n_J, T, N))
-        _combine(ground_force, force_l, Y, Ys, Yss, moves, theta_dot)
-        _combine(swing_velocity, velocity_l, Y, Ys, Yss, moves, theta_dot)
-        _combine(power, power_l, Y, Ys, Yss, moves, theta_dot)
+        _combine(ground_force, force_l, Y, Ys, Yss, moves, theta_dot, 0)
+        _combine(swing_velocity, velocity_l, Y, Ys, Yss, moves, theta_dot, 0)
+        _combine(power, power_l, Y, Ys, Yss, moves, theta_dot, 0)
     else:
         ground_force, swing_velocity, power = _dynamics(
             theta_dot, geometry, q, sig, springs, damping, spring_weights, c_stat, weight
