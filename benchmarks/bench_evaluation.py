@@ -3,7 +3,9 @@
 Prints, measured in this one run on bauer2015 with a leg-leg spring at a symmetric gait:
 
 * the compiled kernel (``hzd.orbit_kernel``, the optimizer's default): values, and values
-  plus the full Jacobian with respect to the 21 free gait parameters (forward mode);
+  plus the full Jacobian with respect to the 21 free gait parameters (forward mode), the
+  two timed in turn (this machine's speed drifts: a ratio of two separate timings
+  compared different moments);
 * the optimizer's scaled rows from the kernel's own call (``GaitProblem.value`` and
   ``derivatives``, the fused affine map of ``hzd.affine_rows``);
 * the numpy program (``hzd.orbit_program``): values, and values plus the forward-difference
@@ -44,6 +46,19 @@ def per_call(function, repeats: int = 7, number: int = 100) -> float:
     return statistics.median(times)
 
 
+def alternating(first, second, repeats: int = 15, number: int = 100) -> tuple[float, float]:
+    """Medians over ``repeats`` of the mean time of ``number`` calls of each [s], the two
+    timed in turn: a ratio of the two then compares the same moments of the machine."""
+    times: tuple[list[float], list[float]] = ([], [])
+    for _ in range(repeats):
+        for function, kept in ((first, times[0]), (second, times[1])):
+            start = time.perf_counter()
+            for _ in range(number):
+                function()
+            kept.append((time.perf_counter() - start) / number)
+    return statistics.median(times[0]), statistics.median(times[1])
+
+
 def main() -> None:
     biped = load_biped("bauer2015")
     spring = ElasticCoupling("leg_leg", PowerLawSpring.symmetric(500.0))
@@ -52,13 +67,16 @@ def main() -> None:
     x = params.free_vector()
     exact, numpy_program = evaluator.program("exact"), evaluator.program("fd")
     exact.jacobian(x, 1.0)  # compile (or load the cache) outside the timing
-    kernel = per_call(lambda: exact.values(x, 1.0))
-    kernel_jacobian = per_call(lambda: exact.jacobian(x, 1.0))
+    kernel, kernel_jacobian = alternating(
+        lambda: exact.values(x, 1.0), lambda: exact.jacobian(x, 1.0)
+    )
     problem = GaitProblem(evaluator, 1.0)
     points = [x + 1e-12 * k for k in range(1000)]  # distinct points: no cached value
     counter = iter(range(10**9))
-    fused = per_call(lambda: problem.value(points[next(counter) % 1000]))
-    fused_jacobian = per_call(lambda: problem.derivatives(points[next(counter) % 1000]))
+    fused, fused_jacobian = alternating(
+        lambda: problem.value(points[next(counter) % 1000]),
+        lambda: problem.derivatives(points[next(counter) % 1000]),
+    )
     program = per_call(lambda: numpy_program.values(x, 1.0))
     fd_jacobian = per_call(lambda: numpy_program.jacobian(x, 1.0), number=20)
     full = per_call(lambda: evaluator.evaluate(params, 1.0))
@@ -75,7 +93,8 @@ def main() -> None:
     case = GaitCase("bauer2015", biped, params, ModelSettings((spring,)))
     simulation = per_call(lambda: case.simulate(steps=2, evaluation=e), repeats=3, number=1)
     ms = 1e3
-    print("gait evaluation, bauer2015, n_theta = 401, 21 free parameters (medians, this run)")
+    print("gait evaluation, bauer2015, n_theta = 401, 21 free parameters (medians, this run;")
+    print("  values and + Jacobian timed in turn)")
     print(f"  compiled kernel, values               {kernel * ms:8.3f} ms")
     print(
         f"  compiled kernel, values + Jacobian    {kernel_jacobian * ms:8.3f} ms"
