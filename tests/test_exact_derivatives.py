@@ -294,3 +294,30 @@ def test_compiled_functions_use_strict_ieee_arithmetic():
                 fastmath = value.targetoptions.get("fastmath")
                 assert not fastmath, f"{name}.{attribute} compiles with fastmath={fastmath}"
     assert compiled >= 20, f"only {compiled} compiled functions found"
+
+
+def test_mixed_seeds_give_the_derivatives_of_separate_seeds(feasible):
+    """Seeds on the gait and on the physics in one call take the kernel's direct route
+    through the dynamics (the local route needs fixed springs and damping); its tangents
+    equal those of the two separate calls, each of which takes the local route or none."""
+    from hzdwalk.hzd.gait_program import _kernel_arguments
+    from hzdwalk.hzd.orbit_kernel import orbit_duals
+
+    evaluator, _, gaits = feasible
+    program = evaluator.program("exact")
+    constants, arrays = program.constants, program._kernel
+    along_x = _kernel_arguments(constants, arrays, program.physics, gaits[1], "x")
+    along_physics = _kernel_arguments(constants, arrays, program.physics, gaits[1], "physics")
+    mixed = list(along_x)
+    for a in range(4):  # free, theta-, springs, damping: the x seeds, then the physics seeds
+        mixed[a] = np.concatenate([along_x[a], along_physics[a][..., 1:]], axis=-1)
+    separate_x, separate_physics = orbit_duals(*along_x), orbit_duals(*along_physics)
+    names = ("q", "time", "force", "foot", "velocity", "L1^2", "gain", "impulse", "scalars")
+    for name, both, x_only, physics_only in zip(
+        names, orbit_duals(*mixed), separate_x, separate_physics, strict=True
+    ):
+        axis = -1 if name in ("impulse", "scalars") else -2  # the directions' axis
+        seeds = np.arange(1, physics_only.shape[axis])
+        expected = np.concatenate([x_only, np.take(physics_only, seeds, axis=axis)], axis=axis)
+        atol = 1e-10 * (1.0 + np.abs(expected).max())
+        assert_allclose(both, expected, rtol=0, atol=atol, err_msg=f"{name}: mixed seeds")
