@@ -35,28 +35,24 @@ from hzdwalk.optim.gait_problem import GaitProblem
 from hzdwalk.robot import ElasticCoupling, PowerLawSpring, load_biped
 
 
+def mean_time(function, number: int) -> float:
+    """Mean time of ``number`` calls [s]."""
+    start = time.perf_counter()
+    for _ in range(number):
+        function()
+    return (time.perf_counter() - start) / number
+
+
 def per_call(function, repeats: int = 7, number: int = 100) -> float:
     """Median over ``repeats`` of the mean time of ``number`` calls [s]."""
-    times = []
-    for _ in range(repeats):
-        start = time.perf_counter()
-        for _ in range(number):
-            function()
-        times.append((time.perf_counter() - start) / number)
-    return statistics.median(times)
+    return statistics.median(mean_time(function, number) for _ in range(repeats))
 
 
 def alternating(first, second, repeats: int = 15, number: int = 100) -> tuple[float, float]:
     """Medians over ``repeats`` of the mean time of ``number`` calls of each [s], the two
     timed in turn: a ratio of the two then compares the same moments of the machine."""
-    times: tuple[list[float], list[float]] = ([], [])
-    for _ in range(repeats):
-        for function, kept in ((first, times[0]), (second, times[1])):
-            start = time.perf_counter()
-            for _ in range(number):
-                function()
-            kept.append((time.perf_counter() - start) / number)
-    return statistics.median(times[0]), statistics.median(times[1])
+    pairs = [(mean_time(first, number), mean_time(second, number)) for _ in range(repeats)]
+    return statistics.median(p[0] for p in pairs), statistics.median(p[1] for p in pairs)
 
 
 def main() -> None:
