@@ -1242,10 +1242,9 @@ def orbit_duals(
         )
         ground_force = np.empty((2, T, N))
         swing_velocity = np.empty((2, T, N))
-        power = np.empty((n_J, T, N))
         _combine(ground_force, force_l, Y, Ys, Yss, moves, theta_dot, 0)
         _combine(swing_velocity, velocity_l, Y, Ys, Yss, moves, theta_dot, 0)
-        _combine(power, power_l, Y, Ys, Yss, moves, theta_dot, 0)
+        power = power_l  # its local partials: the consumed energy combines their sum below
     else:
         ground_force, swing_velocity, power = _dynamics(
             theta_dot, geometry, q, sig, springs, damping, spring_weights, c_stat, weight
@@ -1253,9 +1252,13 @@ def orbit_duals(
 
     # consumed energy: positive part of c_stat u^2 + u dq_J over time, crossings exact.
     # Per interval the positive part is linear in the two end powers (coefficients from
-    # the values), so the directions are one weighted sum over the intervals.
+    # the values), so a direction is one weighted sum: of the times' directions (weights
+    # the intervals' parts) and of the powers' (weights from the coefficients). On the
+    # local route the powers' weighted sum is local too: it is combined once, not each
+    # motor's power.
     consumed = np.zeros(T)
-    at_start, at_end, part0 = np.empty(N), np.empty(N), np.empty(N)
+    part_sum = np.zeros(N)  # per interval: the parts of every motor
+    weights = np.zeros((n_J, N))  # per sample: d consumed / d power at fixed times
     for j in range(n_J):
         p0 = power[j, 0]
         for i in range(1, N):
@@ -1264,22 +1267,35 @@ def orbit_duals(
                 h0, w0 = (a0, a0 - b0) if a0 > 0.0 else (b0, b0 - a0)
                 part = 0.5 * h0 * h0 / w0
                 c_high, c_low = (h0 - part) / w0, part / w0
-                at_start[i], at_end[i] = (c_high, c_low) if a0 > 0.0 else (c_low, c_high)
+                at_start, at_end = (c_high, c_low) if a0 > 0.0 else (c_low, c_high)
             else:
                 part = 0.5 * max(a0, 0.0) + 0.5 * max(b0, 0.0)
-                at_start[i] = 0.5 if a0 > 0.0 else 0.0
-                at_end[i] = 0.5 if b0 > 0.0 else 0.0
-            part0[i] = part
-            consumed[0] += part * (time[0, i] - time[0, i - 1])
+                at_start = 0.5 if a0 > 0.0 else 0.0
+                at_end = 0.5 if b0 > 0.0 else 0.0
+            dt0 = time[0, i] - time[0, i - 1]
+            consumed[0] += part * dt0
+            part_sum[i] += part
+            weights[j, i - 1] += dt0 * at_start
+            weights[j, i] += dt0 * at_end
+    if T > 1:
+        weighted = np.zeros((T, N))  # sum_j weights[j] power[j] per sample, directions
+        if local_dynamics:
+            local_weighted = np.zeros((1, power.shape[1], N))
+            for j in range(n_J):
+                for c in range(power.shape[1]):
+                    for i in range(N):
+                        local_weighted[0, c, i] += weights[j, i] * power[j, c, i]
+            _combine(weighted.reshape((1, T, N)), local_weighted, Y, Ys, Yss, moves, theta_dot, 0)
+        else:
+            for j in range(n_J):
+                for k in range(1, T):
+                    for i in range(N):
+                        weighted[k, i] += weights[j, i] * power[j, k, i]
         for k in range(1, T):
-            pk, tk = power[j, k], time[k]
-            acc = 0.0
+            acc = weighted[k, 0]
             for i in range(1, N):
-                dt0 = time[0, i] - time[0, i - 1]
-                acc += part0[i] * (tk[i] - tk[i - 1]) + dt0 * (
-                    at_start[i] * pk[i - 1] + at_end[i] * pk[i]
-                )
-            consumed[k] += acc
+                acc += part_sum[i] * (time[k, i] - time[k, i - 1]) + weighted[k, i]
+            consumed[k] = acc
 
     # the impulse of the impact at theta-
     q_end, dq_end = np.empty((n, T)), np.empty((n, T))

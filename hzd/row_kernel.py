@@ -21,7 +21,7 @@ from numba import njit
 from hzdwalk.hzd.orbit_kernel import orbit_duals
 
 #: First 16 hex digits of the SHA-256 of ``orbit_kernel.py`` compiled into this module.
-ORBIT_KERNEL_DIGEST = "e3ae157900654769"
+ORBIT_KERNEL_DIGEST = "1826e42dcb5b917e"
 
 #: The largest float: what ``numpy.nan_to_num`` puts for an infinite derivative.
 LARGEST = 1.7976931348623157e308

@@ -373,7 +373,11 @@ class GaitProblem:
         return self._values[key]
 
     def derivatives(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-        """Derivatives at x (exact, or forward differences), cached by x.
+        """Derivatives at x (exact, or forward differences), cached for the latest x.
+
+        SLSQP asks for the objective's and the constraints' derivatives at one point in
+        turn; the one cached entry holds views into one compiled call's output (holding
+        more cost fresh memory per call, measurably).
 
         Returns:
             ``(d objective, d equality, d inequality)``, shapes (n,), (m_eq, n), (m_in, n).
@@ -382,8 +386,7 @@ class GaitProblem:
         if key not in self._derivatives and self._fused is not None:
             values, derivatives = self._fused_call(np.asarray(x, dtype=float), "x")
             assert derivatives is not None
-            if len(self._derivatives) > 4:
-                self._derivatives.clear()
+            self._derivatives.clear()  # the latest point only (see the docstring)
             self._derivatives[key] = derivatives
             self._values.setdefault(key, values)
         if key not in self._derivatives:
@@ -397,8 +400,7 @@ class GaitProblem:
             d_objective = self._objective_derivative(c_T, step, d_c_T, d_step)
             equality = jac[self._eq_columns] * self._eq_factor[:, None]
             inequality = jac[self._in_columns] * self._in_factor[:, None]
-            if len(self._derivatives) > 4:
-                self._derivatives.clear()
+            self._derivatives.clear()
             self._derivatives[key] = (
                 np.nan_to_num(d_objective),
                 np.nan_to_num(equality, copy=False),
