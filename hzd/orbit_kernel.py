@@ -15,11 +15,8 @@ through the constant products of :func:`_link_masses`, so a sample costs a few p
 per pair of links instead of a sum over the bodies, and a derivative direction costs the
 local partial derivatives (formed once per sample) times its link-angle tangents.
 
-Compiled once per machine into numba's cache beside this file; the cache is keyed by this
-file's modification time, so an upgrade that moves the module (``hzd`` became
-``hzdwalk.hzd``) must touch this file to retire entries that name the old module. The
-cache of :func:`hzd.row_kernel.orbit_rows` contains this kernel: ``row_kernel.py`` names
-this file's digest, so that a change here retires that entry too.
+Compiled once per machine into numba's cache, keyed by the contents of this file and of
+the files that import it (:mod:`hzd.compiled_cache`).
 
 The result is checked against the numpy program (and so against Pinocchio, through
 :class:`robot.planar_chain.PlanarChain`) when a :class:`hzd.gait_program.GaitProgram` is
@@ -31,7 +28,8 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
+
+from hzdwalk.hzd.compiled_cache import compiled
 
 TINY = 1e-12
 MIN_SPAN = 1e-9
@@ -44,7 +42,7 @@ MIN_SPAN = 1e-9
 # ``error_model="numpy"``.
 
 
-@njit(cache=True, error_model="numpy")
+@compiled
 def _mul(out, a, b):  # pragma: no cover - compiled
     """out = a b for duals (out may not alias a or b)."""
     a0, b0 = a[0], b[0]
@@ -53,7 +51,7 @@ def _mul(out, a, b):  # pragma: no cover - compiled
         out[k] = a0 * b[k] + a[k] * b0
 
 
-@njit(cache=True, error_model="numpy")
+@compiled
 def _matvec(out, M, x, accumulate):  # pragma: no cover - compiled
     """out (+)= M x for a constant matrix M (r, n) and duals x (n, T)."""
     r, n = M.shape
@@ -68,7 +66,7 @@ def _matvec(out, M, x, accumulate):  # pragma: no cover - compiled
                     out[i, k] += m * x[j, k]
 
 
-@njit(cache=True, error_model="numpy")
+@compiled
 def _links(q, rows, offsets, cos_, sin_):  # pragma: no cover - compiled
     """Dual cos and sin of the link angles phi = rows q + offsets; q (n, T)."""
     U, n = rows.shape
@@ -87,7 +85,7 @@ def _links(q, rows, offsets, cos_, sin_):  # pragma: no cover - compiled
             sin_[u, k] = c * d
 
 
-@njit(cache=True, error_model="numpy")
+@compiled
 def _rotated(cos_, sin_, Dx, Dz, RDx, RDz):  # pragma: no cover - compiled
     """R(phi_u) D[p, u] as duals: RDx, RDz of shape (P, U, T)."""
     P, U = Dx.shape
@@ -99,7 +97,7 @@ def _rotated(cos_, sin_, Dx, Dz, RDx, RDz):  # pragma: no cover - compiled
                 RDz[p, u, k] = Dx[p, u] * sin_[u, k] + Dz[p, u] * cos_[u, k]
 
 
-@njit(cache=True, error_model="numpy")
+@compiled
 def _lu_factor(A, pivots):  # pragma: no cover - compiled
     """A (m, m) overwritten by its LU factors with partial pivoting (row swaps in pivots).
 
@@ -125,7 +123,7 @@ def _lu_factor(A, pivots):  # pragma: no cover - compiled
                     A[i, j] -= f * A[c, j]
 
 
-@njit(cache=True, error_model="numpy")
+@compiled
 def _lu_solve(LU, pivots, X):  # pragma: no cover - compiled
     """X (m, r) overwritten by the solution of A X = X, A factored by :func:`_lu_factor`."""
     m, r = X.shape
@@ -148,7 +146,7 @@ def _lu_solve(LU, pivots, X):  # pragma: no cover - compiled
             X[c, j] = acc / LU[c, c]
 
 
-@njit(cache=True, error_model="numpy")
+@compiled
 def _impact(q, dq, rows, offsets, Dx, Dz, masses, rot, mass, swap):  # pragma: no cover
     """Plastic impact of foot 2 then relabeling (Eqs. 19-29), duals q, dq of shape (n, T).
 
@@ -241,7 +239,7 @@ def _impact(q, dq, rows, offsets, Dx, Dz, masses, rot, mass, swap):  # pragma: n
     return dq_plus, impulse
 
 
-@njit(cache=True, error_model="numpy")
+@compiled
 def _complete(
     free, theta_minus, H, H_inv, swap, theta_row, rows, offsets, Dx, Dz, masses, rot, mass
 ):  # pragma: no cover - compiled
@@ -304,7 +302,7 @@ def _complete(
 # (rows 1..), each a contiguous row over the N samples, so that the loops over the samples
 # are innermost and vectorized. Helpers write the derivative rows before the value row, so
 # that ``out`` may be one of the inputs.
-@njit(cache=True, error_model="numpy")
+@compiled
 def _g_mul(out, a, b, sign, accumulate):  # pragma: no cover - compiled
     """out (+)= sign a b for grid duals a, b (T, N)."""
     T, N = a.shape
@@ -317,7 +315,7 @@ def _g_mul(out, a, b, sign, accumulate):  # pragma: no cover - compiled
         out[0, i] = out[0, i] + v if accumulate else v
 
 
-@njit(cache=True, error_model="numpy")
+@compiled
 def _g_mul_point(out, a, b, accumulate):  # pragma: no cover - compiled
     """out (+)= a b for a grid dual a (T, N) and a point dual b (T,)."""
     T, N = a.shape
@@ -332,7 +330,7 @@ def _g_mul_point(out, a, b, accumulate):  # pragma: no cover - compiled
         out[0, i] = out[0, i] + v if accumulate else v
 
 
-@njit(cache=True, error_model="numpy")
+@compiled
 def _g_inverse(out, a):  # pragma: no cover - compiled
     """out = 1 / a for a grid dual a (T, N)."""
     T, N = a.shape
@@ -345,7 +343,7 @@ def _g_inverse(out, a):  # pragma: no cover - compiled
     out[0, :] = inv
 
 
-@njit(cache=True, error_model="numpy")
+@compiled
 def _bezier_grid(alpha, B0, B1, B2, Y, Ys, Yss, moves):  # pragma: no cover - compiled
     """Y[j] = alpha[j] B for the transposed Bernstein matrices B0, B1, B2 (n_alpha + 1, N).
 
@@ -382,7 +380,7 @@ def _bezier_grid(alpha, B0, B1, B2, Y, Ys, Yss, moves):  # pragma: no cover - co
                     Y[j, k, i] = Ys[j, k, i] = Yss[j, k, i] = 0.0
 
 
-@njit(cache=True, error_model="numpy")
+@compiled
 def _g_matvec(out, M, x, moves):  # pragma: no cover - compiled
     """out (r, T, N) = M (r, n) x (n, T, N) for a constant matrix M (zeros skipped).
 
@@ -410,7 +408,7 @@ def _g_matvec(out, M, x, moves):  # pragma: no cover - compiled
                     out[a, k, i] = 0.0
 
 
-@njit(cache=True, error_model="numpy")
+@compiled
 def _g_spring(phi, k_plus, k_minus, nu_plus, nu_minus, out):  # pragma: no cover
     """Torque law of Eq. 37 on a grid: -k+ d^nu+ (d >= 0), k- |d|^nu- (d < 0).
 
@@ -449,7 +447,7 @@ def _g_spring(phi, k_plus, k_minus, nu_plus, nu_minus, out):  # pragma: no cover
         out[0, i] = -k_plus[0] * power[i] if plus[i] else k_minus[0] * power[i]
 
 
-@njit(cache=True, error_model="numpy")
+@compiled
 def _g_cumulative(out, values, span, s):  # pragma: no cover - compiled
     """Running trapezoid over theta = theta+ + s span of grid duals values (T, N)."""
     T, N = values.shape
@@ -468,7 +466,7 @@ def _g_cumulative(out, values, span, s):  # pragma: no cover - compiled
         o0[i] = o0[i - 1] + 0.5 * (v0[i] + v0[i - 1]) * (s[i] - s[i - 1]) * span[0]
 
 
-@njit(cache=True, error_model="numpy")
+@compiled
 def _link_masses(Dx, Dz, masses):  # pragma: no cover - compiled
     """Mass-weighted products of the bodies' link vectors (constants of the robot).
 
@@ -492,7 +490,7 @@ def _link_masses(Dx, Dz, masses):  # pragma: no cover - compiled
     return A, G, a, b
 
 
-@njit(cache=True, error_model="numpy")
+@compiled
 def _moving(x, k):  # pragma: no cover - compiled
     """Whether the grid dual x (n, T, N) has a nonzero tangent along direction k."""
     for j in range(x.shape[0]):
@@ -502,7 +500,7 @@ def _moving(x, k):  # pragma: no cover - compiled
     return False
 
 
-@njit(cache=True, error_model="numpy")
+@compiled
 def _link_tangents(out, rows, x, k, moving):  # pragma: no cover - compiled
     """out (U, N) = rows x[:, k] (zeros where x does not move along direction k)."""
     U, n = rows.shape
@@ -526,7 +524,7 @@ def _link_tangents(out, rows, x, k, moving):  # pragma: no cover - compiled
                 out[u, i] = 0.0
 
 
-@njit(cache=True, error_model="numpy")
+@compiled
 def _geometry(
     q, sig, sig2, rows, offsets, Dx, Dz, masses, rot, momentum_row, gravity, mass, out
 ):  # pragma: no cover - compiled
@@ -800,7 +798,7 @@ def _geometry(
             com_rate_z[k, i] = body_v[1, k, i] / mass
 
 
-@njit(cache=True, error_model="numpy")
+@compiled
 def _combine(out, local, Y, Ys, Yss, moves, rate, start):  # pragma: no cover - compiled
     """Directions of a sample-local output from its local partial derivatives.
 
@@ -849,7 +847,7 @@ def _combine(out, local, Y, Ys, Yss, moves, rate, start):  # pragma: no cover - 
                     out[a, k, i] = 0.0
 
 
-@njit(cache=True, error_model="numpy")
+@compiled
 def _local_geometry(
     q,
     sig,
@@ -930,7 +928,7 @@ def _local_geometry(
     return local_q, local_s, local
 
 
-@njit(cache=True, error_model="numpy")
+@compiled
 def _dynamics(
     theta_dot, geometry, q, sig, springs, damping, spring_weights, c_stat, weight
 ):  # pragma: no cover - compiled
@@ -1005,7 +1003,7 @@ def _dynamics(
     return ground_force, swing_velocity, power
 
 
-@njit(cache=True, error_model="numpy")
+@compiled
 def orbit_duals(
     free,
     theta_minus,

@@ -3,12 +3,8 @@
 :func:`orbit_rows` runs :func:`hzd.orbit_kernel.orbit_duals` and applies an
 :class:`hzd.affine_rows.AffineRows` map to its arrays, for the value and every derivative
 direction at once, with the optimizer's guards against non-finite values. A module of its
-own, so that numba's cache of the orbit kernel (keyed by that file) outlives changes here.
-
-The reverse does not hold by itself: this module's cached machine code contains the orbit
-kernel it was compiled with, and numba keys the cache by this file alone. So this file
-names the digest of ``orbit_kernel.py`` (:data:`ORBIT_KERNEL_DIGEST`, checked by the
-tests): a change of the kernel changes this file too, which retires the stale entry.
+own; its cache entry holds the orbit kernel it was compiled with and is retired when
+either file changes (:mod:`hzd.compiled_cache` keys it by both files' contents).
 """
 
 from __future__ import annotations
@@ -16,18 +12,15 @@ from __future__ import annotations
 import math
 
 import numpy as np
-from numba import njit
 
+from hzdwalk.hzd.compiled_cache import compiled
 from hzdwalk.hzd.orbit_kernel import orbit_duals
-
-#: First 16 hex digits of the SHA-256 of ``orbit_kernel.py`` compiled into this module.
-ORBIT_KERNEL_DIGEST = "1826e42dcb5b917e"
 
 #: The largest float: what ``numpy.nan_to_num`` puts for an infinite derivative.
 LARGEST = 1.7976931348623157e308
 
 
-@njit(cache=True, error_model="numpy")
+@compiled
 def orbit_rows(
     arguments,
     pointer,

@@ -133,6 +133,9 @@ def make_executor(
     if count == 1:
         yield InlineExecutor()
         return
+    from hzdwalk.optim.compiled_code import prepare_compiled_code
+
+    prepare_compiled_code()  # once here, not once per worker: forked workers inherit it
     # fork where available (no __main__ guard needed in user scripts), spawn elsewhere
     method = "fork" if "fork" in multiprocessing.get_all_start_methods() else "spawn"
     before = set(multiprocessing.active_children())

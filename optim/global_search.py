@@ -285,7 +285,7 @@ def global_search(
     raw = np.vstack(
         [raw, subspace_starts(topology, start, unused, options.local_starts, options.seed + 4)]
     )
-    candidates = [np.round(b, 9) for b in raw]
+    candidates: list[np.ndarray] = [np.asarray(np.round(b, 9)) for b in raw]
     screening: dict[tuple[float, ...], float] = {}
     if candidates:
         for beta, gaits in zip(candidates, screen(candidates, start_gaits), strict=True):
@@ -305,7 +305,7 @@ def global_search(
         sub = subspace_starts(
             topology, start, unused, options.bound_starts - 2 * part, options.seed + 5
         )
-        pool = [np.round(b, 9) for b in np.vstack([near, box, sub])]
+        pool = [np.asarray(np.round(b, 9)) for b in np.vstack([near, box, sub])]
         bounds = bound(pool)
         order = np.argsort(bounds)[: options.bound_chosen]
         if progress is not None:

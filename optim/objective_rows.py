@@ -11,12 +11,11 @@ from __future__ import annotations
 
 import math
 
-from numba import njit
-
+from hzdwalk.hzd.compiled_cache import compiled
 from hzdwalk.hzd.row_kernel import LARGEST  # what numpy.nan_to_num puts for an infinity
 
 
-@njit(cache=True, error_model="numpy")
+@compiled
 def _finite(value):  # pragma: no cover - compiled
     """``numpy.nan_to_num`` of one number."""
     if math.isnan(value):
@@ -26,13 +25,13 @@ def _finite(value):  # pragma: no cover - compiled
     return value
 
 
-@njit(cache=True, error_model="numpy")
+@compiled
 def _sign(value):  # pragma: no cover - compiled
     """``numpy.sign`` of one number (0 for NaN, whose products the guards zero anyway)."""
     return 1.0 if value > 0.0 else (-1.0 if value < 0.0 else 0.0)
 
 
-@njit(cache=True, error_model="numpy")
+@compiled
 def finish_rows(
     out, picks, speed_row, factor, target_speed, weight, tiny, floor, nonfinite, d_objective
 ):  # pragma: no cover - compiled

@@ -254,20 +254,6 @@ def test_fused_guards_replace_non_finite_rows():
     assert_allclose(out[:3, 1:], np.broadcast_to(length[1:], (3, len(length) - 1)), rtol=1e-15)
 
 
-def test_row_kernel_names_the_orbit_kernel_it_embeds():
-    """numba caches orbit_rows with the orbit kernel compiled into it, keyed by row_kernel.py
-    alone: the digest there must follow every change of orbit_kernel.py."""
-    import hashlib
-    from pathlib import Path
-
-    from hzdwalk.hzd import orbit_kernel, row_kernel
-
-    digest = hashlib.sha256(Path(orbit_kernel.__file__).read_bytes()).hexdigest()[:16]
-    assert digest == row_kernel.ORBIT_KERNEL_DIGEST, (
-        f"orbit_kernel.py changed: set ORBIT_KERNEL_DIGEST = {digest!r} in row_kernel.py"
-    )
-
-
 def test_compiled_functions_use_strict_ieee_arithmetic():
     """With fast-math flags (reassociation, contraction) LLVM's results depend on how numba
     compiled a function (in-process, or loaded from a cache written by racing processes),
