@@ -24,7 +24,7 @@ browser:
 		echo "warning: could not install chromium (needs root); the browser test is skipped"
 
 # Two test processes (pytest-xdist): most tests use one core, the long ones their own two
-# workers; measured 163-167 s against 250-257 s in one process (README, Performance).
+# workers; see docs/results.md, Performance.
 test: $(STAMP) browser
 	$(BIN)/python -m pytest -q -n 2 --dist worksteal
 

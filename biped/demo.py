@@ -27,7 +27,7 @@ from hzdwalk.optim.spring_topologies import get_topology
 from hzdwalk.viz import orbit_playback
 from hzdwalk.viz.figures import make_figures, write_index
 
-#: Leg-leg stiffness used by the demo [N m/rad]: our pattern-search optimum (README).
+#: Leg-leg stiffness used by the demo [N m/rad]: our pattern-search optimum (docs/results.md).
 DEMO_K_LL = 928.0
 
 

@@ -1,7 +1,7 @@
 """Documented size limits of the inputs a user gives (gait files, configs, the API).
 
 Beyond them a run would allocate without bound or lose precision, so they are refused at
-the boundary with a message naming the value and the limit (README, Robustness).
+the boundary with a message naming the value and the limit (docs/robustness.md).
 """
 
 from __future__ import annotations

@@ -29,7 +29,7 @@ POLISH_SLACK = 0.1
 #: search (over 20 speeds of each robot, from the built-in guess and warm, a scale of 3
 #: against 0.1 lowers the summed optimal c_T by 0.2 % on bauer2015 and 6 % on rabbit5, in
 #: fewer iterations), short in the polish from the search's result (a scale of 3 there
-#: loses feasible gaits; README, performance). The finite-difference path keeps the
+#: loses feasible gaits; docs/results.md, Performance). The finite-difference path keeps the
 #: polish's scale throughout, the earlier method (with its gradients a search scale of 3
 #: made bauer2015's warm start 1.4 s to c_T 0.1086 instead of 0.1031).
 SEARCH_OBJECTIVE_SCALE = 3.0
@@ -56,7 +56,7 @@ class OptimizerOptions:
         search_n_theta: Phase samples of the search grid: a start is optimized on this
             coarser grid, then polished and verified on the evaluator's grid (0: search on
             the evaluator's grid). The polished gait matches a search on the full grid to
-            1e-4 in c_T (README, performance).
+            1e-4 in c_T (docs/results.md, Performance).
         multistart: Extra starts from randomly perturbed initial guesses (0: none).
         seed: Seed of the multistart perturbations.
     """

@@ -57,7 +57,7 @@ class GlobalSearchOptions:
         bound_chosen: How many of the best of those are solved at every speed.
         continued: How many of the best screened points get speed continuation.
         polish: How many of the best points are then polished by L-BFGS-B (0: none; the
-            pattern search that follows does the local work, README: Results).
+            pattern search that follows does the local work, docs/optimization.md).
         evaluations: Limit on mean-c_T evaluations of each polish.
         seed: Seed of the Sobol scrambling.
         weak_probes: Before the pattern search, switch a coupling unused (or weak) at

@@ -104,7 +104,7 @@ class Topology:
             beta: Parameters in the order of :attr:`parameters`.
             trunk_leg_sides: ``"swapped"`` (default): the paper's k+/nu+ of a trunk-leg
                 coupling act below its rest angle and k-/nu- above it, the reading that
-                reproduces the paper's one-sided rows (README, Results); ``"printed"``:
+                reproduces the paper's one-sided rows (docs/results.md, Table 3); ``"printed"``:
                 Eq. 37 as printed, k+/nu+ for phi >= phi_0.
         """
         if trunk_leg_sides not in TRUNK_LEG_SIDES:

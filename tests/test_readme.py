@@ -8,19 +8,38 @@ from pathlib import Path
 import pytest
 
 README = Path(__file__).resolve().parents[1] / "README.md"
-RESULTS_DOC = README.parent / "docs" / "results.md"
-BLOCKS = re.findall(r"```python\n(.*?)```", README.read_text(), flags=re.DOTALL)
+DOCS = README.parent / "docs"
+RESULTS_DOC = DOCS / "results.md"
+OPTIMIZATION_DOC = DOCS / "optimization.md"
+PAGES = [README, *sorted(DOCS.glob("*.md"))]
+BLOCKS = [
+    (page.relative_to(README.parent), index, block)
+    for page in PAGES
+    for index, block in enumerate(
+        re.findall(r"```python\n(.*?)```", page.read_text(), flags=re.DOTALL), start=1
+    )
+]
 
 
 def test_readme_has_python_blocks():
-    assert len(BLOCKS) >= 3
+    assert sum(1 for page, _, _ in BLOCKS if page.name == "README.md") >= 3
 
 
-@pytest.mark.parametrize("index", range(len(BLOCKS)))
-def test_readme_python_block_runs(index, tmp_path, monkeypatch, capsys):
+@pytest.mark.parametrize(
+    ("page", "index", "block"), BLOCKS, ids=[f"{p}:{i}" for p, i, _ in BLOCKS]
+)
+def test_documented_python_block_runs(page, index, block, tmp_path, monkeypatch, capsys):
+    """Every Python block of the README and of docs/ runs as printed, in a fresh folder."""
     monkeypatch.chdir(tmp_path)
-    code = compile(BLOCKS[index], f"README.md python block {index + 1}", "exec")
-    exec(code, {"__name__": f"readme_block_{index + 1}"})
+    code = compile(block, f"{page} python block {index}", "exec")
+    exec(code, {"__name__": f"doc_block_{index}"})
+
+
+def test_documentation_links_resolve():
+    """Every relative link of the README and docs/ names a file of the tree."""
+    for page in PAGES:
+        for target in re.findall(r"\]\(([^)#:]+)(?:#[^)]*)?\)", page.read_text()):
+            assert (page.parent / target).exists(), f"{page.name} links a missing {target}"
 
 
 def test_results_table3_is_the_committed_run():
@@ -75,8 +94,9 @@ def test_readme_links_the_results():
     assert "docs/results.md" in README.read_text()
 
 
-def test_readme_study_findings_are_the_committed_reports():
-    """The inertia and friction numbers the README quotes, recomputed from the reports."""
+def test_study_findings_are_the_committed_reports():
+    """The inertia and friction numbers docs/optimization.md quotes, recomputed from the
+    reports."""
     import json
 
     def rows(name):
@@ -100,6 +120,6 @@ def test_readme_study_findings_are_the_committed_reports():
         f"{friction['mu0 = 1']['with']:.5f}",
         f"{pct(friction['mu0 = 1']['with'] / 0.0407 - 1)}, k_ll {friction['mu0 = 1']['k_ll']:.0f}",
     ]
-    text = " ".join(README.read_text().split())  # line breaks as spaces
+    text = " ".join(OPTIMIZATION_DOC.read_text().split())  # line breaks as spaces
     for number in quoted:
-        assert number in text, f"README lacks the committed value {number}"
+        assert number in text, f"docs/optimization.md lacks the committed value {number}"
