@@ -81,6 +81,21 @@ class StalledRunError(OptimError):
         )
 
 
+class WorkerLostError(OptimError):
+    """A local worker process ended in the middle of a solve (killed, out of memory).
+
+    Attributes:
+        reason: What the pool reported.
+    """
+
+    def __init__(self, reason: str) -> None:
+        self.reason = reason
+        super().__init__(
+            "a worker process ended in the middle of a solve (killed, or out of memory); "
+            "finished solves are checkpointed, rerun with --resume"
+        )
+
+
 class RunLockedError(OptimError):
     """Another run is writing into the same output folder.
 

@@ -9,7 +9,15 @@ from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from typing import Any
 
-from hzdwalk.optim.exceptions import ConfigError, StalledRunError
+from hzdwalk.optim.exceptions import ConfigError, StalledRunError, WorkerLostError
+
+#: Local worker processes per core at most (a documented bound: more only add processes).
+WORKERS_PER_CORE = 4
+
+
+def max_workers() -> int:
+    """The largest ``workers`` a local pool accepts on this machine."""
+    return WORKERS_PER_CORE * (os.cpu_count() or 1)
 
 
 class InlineExecutor(cf.Executor):
@@ -50,11 +58,43 @@ def single_thread() -> None:
     _LIMITED_IN = os.getpid()
 
 
-def _worker_init() -> None:
-    """Worker processes: one BLAS thread; Ctrl-C and SIGTERM are the parent's to handle
-    (the parent stops its workers with SIGTERM, which simply ends them)."""
+def _die_with(parent: int) -> None:
+    """End this process when ``parent`` ends, however it ends (SIGKILL, the OOM killer).
+
+    On Linux the kernel's parent-death signal; elsewhere a thread that polls the parent.
+    """
     import signal
 
+    try:
+        import ctypes
+
+        libc = ctypes.CDLL(None, use_errno=True)
+        if libc.prctl(1, signal.SIGKILL, 0, 0, 0) != 0:  # PR_SET_PDEATHSIG
+            raise OSError(ctypes.get_errno(), "prctl")
+    except (OSError, AttributeError):
+        import threading
+        import time
+
+        def watch() -> None:
+            while os.getppid() == parent:
+                time.sleep(1.0)
+            os._exit(1)
+
+        threading.Thread(target=watch, name="parent-watch", daemon=True).start()
+    if os.getppid() != parent:  # the parent died before the signal was set
+        os._exit(1)
+
+
+def _worker_init(parent: int) -> None:
+    """Worker processes: die with the parent, hold none of its run locks, one BLAS thread;
+    Ctrl-C and SIGTERM are the parent's to handle (the parent stops its workers with
+    SIGTERM, which simply ends them)."""
+    import signal
+
+    from hzdwalk.optim.run_lock import release_inherited_locks
+
+    _die_with(parent)
+    release_inherited_locks()  # a forked copy of the lock's file would outlive the run
     signal.signal(signal.SIGINT, signal.SIG_IGN)
     signal.signal(signal.SIGTERM, signal.SIG_DFL)  # the parent's handler is not theirs
     single_thread()
@@ -128,8 +168,12 @@ def make_executor(
             client.close()
         return
     count = workers if workers is not None else (os.cpu_count() or 1)
-    if count < 1:
-        raise ConfigError("workers", count, "an integer >= 1")
+    if isinstance(count, bool) or not isinstance(count, int) or not 1 <= count <= max_workers():
+        raise ConfigError(
+            "workers",
+            count,
+            f"an integer in 1..{max_workers()} ({WORKERS_PER_CORE} per core of this machine)",
+        )
     if count == 1:
         yield InlineExecutor()
         return
@@ -143,14 +187,17 @@ def make_executor(
         max_workers=count,
         mp_context=multiprocessing.get_context(method),
         initializer=_worker_init,
+        initargs=(os.getpid(),),
     )
     try:
         yield pool
-    except BaseException:
+    except BaseException as error:
         # Ctrl-C or an error: stop at once; finished solves are already checkpointed
         for process in set(multiprocessing.active_children()) - before:  # the pool's workers
             process.terminate()
         pool.shutdown(wait=False, cancel_futures=True)
+        if isinstance(error, cf.process.BrokenProcessPool):
+            raise WorkerLostError(str(error)) from None
         raise
     pool.shutdown(wait=True)
 

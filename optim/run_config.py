@@ -30,6 +30,7 @@ import numpy as np
 
 from hzdwalk.optim.config_types import check_flag, check_integer, check_number, check_text
 from hzdwalk.optim.exceptions import ConfigError
+from hzdwalk.optim.executors import max_workers
 from hzdwalk.optim.gait_optimizer import OptimizerOptions
 from hzdwalk.optim.run_settings import (
     PAPER_SPEEDS,
@@ -96,7 +97,7 @@ class RunConfig:
         for name in ("speed_continuation", "resume"):
             check_flag(name, getattr(self, name))
         check_integer("max_polls", self.max_polls, 1)
-        check_integer("workers", self.workers, 1, optional=True)
+        check_integer("workers", self.workers, 1, optional=True, high=max_workers())
         for name in ("tol_mesh", "mesh"):
             check_number(name, getattr(self, name), 0.0, strict=True)
         check_number("min_decrease", self.min_decrease, 0.0)

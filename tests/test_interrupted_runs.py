@@ -179,3 +179,27 @@ def _state(pid: int) -> str:
         return Path(f"/proc/{pid}/stat").read_text().rsplit(")", 1)[1].split()[0]
     except OSError:
         return "Z"
+
+
+def test_sigkill_of_the_parent_takes_the_workers_and_frees_the_lock(tmp_path, reference):
+    """kill -9 (or the OOM killer) of a two-worker run: its workers end with it (the
+    parent-death signal), so --resume takes the folder's lock and finishes the run."""
+    expected, _ = reference
+    out = tmp_path / "out"
+    command = _command(tmp_path, out, workers=2)
+    process = _start(command)
+    deadline = time.monotonic() + 120
+    while len(_finished_solves(out)) < 2:
+        assert process.poll() is None and time.monotonic() < deadline, "no progress"
+        time.sleep(0.02)
+    workers = _children(process.pid)
+    assert workers, "a two-worker run has worker processes"
+    process.kill()  # the parent only, as the OOM killer would
+    process.wait(timeout=10)
+    deadline = time.monotonic() + 5
+    while any(Path(f"/proc/{w}").exists() and _state(w) != "Z" for w in workers):
+        assert time.monotonic() < deadline, f"orphaned workers: {workers}"
+        time.sleep(0.05)
+    finished = subprocess.run(command, capture_output=True, text=True, timeout=300)
+    assert finished.returncode == 0, finished.stderr
+    assert _result(out) == expected
