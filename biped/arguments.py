@@ -23,6 +23,18 @@ def integer_in(low: int, high: int) -> Callable[[str], int]:
     return parse
 
 
+def positive_number_up_to(high: float) -> Callable[[str], float]:
+    """An argparse type: a finite number in (0, high]."""
+
+    def parse(text: str) -> float:
+        value = positive_number(text)
+        if value > high:
+            raise argparse.ArgumentTypeError(f"{text!r} is not in (0, {high:g}]")
+        return value
+
+    return parse
+
+
 def positive_number(text: str) -> float:
     """An argparse type: a finite number > 0."""
     try:

@@ -19,6 +19,7 @@ import numpy as np
 
 from hzdwalk.biped.report import format_summary, robot_summary
 from hzdwalk.hzd import GaitCase, write_json_atomic
+from hzdwalk.hzd.gait_file import gait_file_name
 from hzdwalk.hzd.gait_verification import VERIFICATION_STEPS
 from hzdwalk.optim.executors import make_executor
 from hzdwalk.optim.run_settings import PAPER_SPEEDS, RunSettings
@@ -77,7 +78,7 @@ def run_demo(out: str, workers: int | None = None, no_verify: bool = False) -> i
     for name, gaits in rows.items():
         for v, result in gaits.items():
             case = result.gait_case(settings, name)
-            path = folder / "gaits" / f"{name}_v{v:.1f}.json"
+            path = folder / "gaits" / gait_file_name(name, v, decimals=1)
             checks = case.verification(0 if no_verify else VERIFICATION_STEPS)
             case.save(path, checks)
             files[f"{name}@{v:g}"] = str(path)

@@ -6,12 +6,12 @@ import argparse
 import json
 from typing import Any
 
-from hzdwalk.biped.arguments import integer_in, positive_number
+from hzdwalk.biped.arguments import integer_in, positive_number_up_to
 from hzdwalk.hzd import GaitCase
 from hzdwalk.hzd.full_order_simulation import KD, KP
 from hzdwalk.hzd.gait_evaluation import CONSTRAINT_MEANING, EQUALITY_CONSTRAINTS
 from hzdwalk.hzd.gait_verification import simulation_report
-from hzdwalk.hzd.limits import MAX_STEPS
+from hzdwalk.hzd.limits import MAX_KD, MAX_KP, MAX_STEPS
 
 _SHOWN = [
     ("cost_of_transport", "cost of transport c_T (Eq. 75)", "-"),
@@ -53,7 +53,7 @@ def run_evaluate(args: argparse.Namespace) -> int:
     report = evaluation_report(case)
     if args.json:
         print(json.dumps(report, indent=2))
-        return 0
+        return 0 if report["feasible"] else 1
     print(f"gait {args.gait}  robot {case.robot}")
     for key, label, unit in _SHOWN:
         print(f"  {label:<40} {_format(report[key]):>14} {unit}")
@@ -65,7 +65,7 @@ def run_evaluate(args: argparse.Namespace) -> int:
     print(f"  feasible: {report['feasible']}")
     for reason in report["reasons"]:
         print(f"    - {reason}")
-    return 0
+    return 0 if report["feasible"] else 1
 
 
 def run_simulate(args: argparse.Namespace) -> int:
@@ -121,10 +121,16 @@ def add_commands(subparsers: argparse._SubParsersAction) -> None:
         help="relative perturbation of L1 at the start, along the zero dynamics",
     )
     sim.add_argument(
-        "--kp", type=positive_number, default=KP, help=f"K_P of Eq. 55 [1/s^2] ({KP:g})"
+        "--kp",
+        type=positive_number_up_to(MAX_KP),
+        default=KP,
+        help=f"K_P of Eq. 55 [1/s^2] ({KP:g}; at most {MAX_KP:g})",
     )
     sim.add_argument(
-        "--kd", type=positive_number, default=KD, help=f"K_D of Eq. 55 [1/s] ({KD:g})"
+        "--kd",
+        type=positive_number_up_to(MAX_KD),
+        default=KD,
+        help=f"K_D of Eq. 55 [1/s] ({KD:g}; at most {MAX_KD:g})",
     )
     sim.add_argument("--json", action="store_true", help="print one JSON object")
     sim.set_defaults(handler=run_simulate)

@@ -18,7 +18,9 @@ from hzdwalk.optim.table3 import reproduce_table3
 def run_optimize(args: argparse.Namespace) -> int:
     """One speed: optimize, verify, write the gait file."""
     config = config_from_args(args)
-    run = gait_run(config, config.out or args.out or "gait.json", args.no_verify)
+    out = config.out or args.out or "gait.json"
+    check_output_path(out, inputs=[getattr(args, "config", None), config.robot])
+    run = gait_run(config, out, args.no_verify)
     if run.defaulted:  # say which spring values the user did not choose
         values = ", ".join(f"{p} = {v:g}" for p, v in run.beta.items())
         print(f"{config.topology}: {values} ({', '.join(run.defaulted)} by default; --beta)")
@@ -29,7 +31,9 @@ def run_optimize(args: argparse.Namespace) -> int:
         f"{result.iterations} iterations, {result.wall_time:.2f} s -> {run.path}"
     )
     sim = checks["simulation"]
-    if not sim.get("skipped"):
+    if not sim.get("skipped") and "steps" not in sim:  # nothing simulated: say why
+        print(f"  full-order simulation: not run ({sim.get('reason', 'no reason given')})")
+    elif not sim.get("skipped"):
         verdict = "OK" if sim["success"] else "FAILED " + sim["reason"]
         print(
             f"  full-order simulation ({len(sim['steps'])} steps): {verdict}, step time error "

@@ -19,7 +19,7 @@ def run_replay(args: argparse.Namespace) -> int:
     """Animate a gait file: the ideal orbit, or the full-order simulation of a perturbed start."""
     if args.html is None:  # beside nothing the user did not name: GAIT.html here
         args.html = Path(args.gait).with_suffix(".html").name
-    check_output_path(args.html)  # before the work
+    check_output_path(args.html, inputs=[args.gait])  # before the work
     case = GaitCase.from_file(args.gait)
     evaluation = case.evaluate()
     if not evaluation.orbit_exists:
@@ -52,7 +52,7 @@ def run_show(args: argparse.Namespace) -> int:
     q = np.array(args.q, dtype=float) if args.q else None
     if args.html is None:
         args.html = f"{Path(args.robot).stem}.html"
-    check_output_path(args.html)
+    check_output_path(args.html, inputs=[args.robot])
     path = show_html(args.robot, args.html, q)
     try:
         PlanarBiped.from_urdf(args.robot)

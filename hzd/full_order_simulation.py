@@ -14,8 +14,10 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from hzdwalk.hzd.exceptions import InvalidGaitError
 from hzdwalk.hzd.gait_evaluator import ModelSettings
 from hzdwalk.hzd.gait_parameters import GaitParameters
+from hzdwalk.hzd.limits import MAX_KD, MAX_KP, MAX_RHS_EVALUATIONS
 from hzdwalk.hzd.quadrature import cumulative_trapezoid, positive_part_integral
 from hzdwalk.robot import ActuatorModel, PlanarBiped
 
@@ -191,6 +193,10 @@ class ClosedLoopBiped:
         return np.max(np.abs(h - q[..., : self.n_J]), axis=-1)
 
 
+class _StepBudgetError(Exception):
+    """A simulated step used up :data:`hzd.limits.MAX_RHS_EVALUATIONS`."""
+
+
 def _binomials(degree: int) -> np.ndarray:
     """C(degree, j) for j = 0 .. degree."""
     return np.array([math.comb(degree, j) for j in range(degree + 1)], dtype=float)
@@ -250,6 +256,10 @@ def simulate(
     """
     from scipy.integrate import solve_ivp  # about 0.3 s: only when a simulation runs
 
+    for name, value, high in (("kp", kp, MAX_KP), ("kd", kd, MAX_KD)):
+        if isinstance(value, bool) or not (isinstance(value, (int, float)) and 0 < value <= high):
+            raise InvalidGaitError(name, repr(value), f"a finite number in (0, {high:g}]")
+
     loop = ClosedLoopBiped(biped, params, settings, kp, kd)
     n = biped.n
     c_theta = loop.c_theta
@@ -257,7 +267,12 @@ def simulate(
     force_tolerance = contact_tolerance * biped.total_mass * biped.gravity  # [N]
     impulse_tolerance = contact_tolerance * biped.total_mass * 1.0  # [N s]
 
+    budget = [0]
+
     def rhs(_t: float, x: np.ndarray) -> np.ndarray:
+        budget[0] += 1
+        if budget[0] > MAX_RHS_EVALUATIONS:
+            raise _StepBudgetError
         q, dq = x[:n], x[n:]
         _, ddq = loop.accelerations(q, dq, *biped.stance_dynamics(q, dq))
         return np.concatenate([dq, ddq])
@@ -278,16 +293,24 @@ def simulate(
     records, times, states, feet = [], [], [], []
     foot_x, reason = 0.0, ""
     for index in range(steps):
-        sol = solve_ivp(
-            rhs,
-            (0.0, max_step_time),
-            x,
-            method="DOP853",
-            rtol=rtol,
-            atol=atol,
-            events=(impact_event, stop_event),
-            dense_output=True,
-        )
+        budget[0] = 0
+        try:
+            sol = solve_ivp(
+                rhs,
+                (0.0, max_step_time),
+                x,
+                method="DOP853",
+                rtol=rtol,
+                atol=atol,
+                events=(impact_event, stop_event),
+                dense_output=True,
+            )
+        except _StepBudgetError:
+            reason = (
+                f"step {index}: stopped after {MAX_RHS_EVALUATIONS} evaluations of the "
+                "dynamics (the closed loop is too stiff to integrate; lower --kp/--kd)"
+            )
+            break
         completed = sol.status == 1 and len(sol.t_events[0]) > 0
         t_end = float(sol.t[-1])
         t = np.linspace(0.0, t_end, samples_per_step)

@@ -32,7 +32,7 @@ from hzdwalk.hzd.exceptions import InvalidGaitError
 from hzdwalk.hzd.gait_evaluation import ORBIT_CONSTRAINTS, GaitEvaluation
 from hzdwalk.hzd.gait_parameters import GaitParameters
 from hzdwalk.hzd.gait_program import GaitProgram
-from hzdwalk.hzd.limits import MAX_DEGREE, MAX_N_THETA
+from hzdwalk.hzd.limits import MAX_C_STAT, MAX_DAMPING, MAX_DEGREE, MAX_MU0, MAX_N_THETA
 from hzdwalk.hzd.orbit_program import OrbitConstants, PhysicsParameters, constraint_inputs, orbit
 from hzdwalk.hzd.reference_gait import symmetric_gait
 from hzdwalk.robot import C_STAT_BAUER2015, ElasticCoupling, PlanarBiped
@@ -69,12 +69,15 @@ class ModelSettings:
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "couplings", tuple(self.couplings))
-        for name, strict in (("damping", False), ("c_stat", False), ("mu0", True)):
+        bounds = (("damping", False, MAX_DAMPING), ("c_stat", False, MAX_C_STAT),
+                  ("mu0", True, MAX_MU0))  # fmt: skip
+        for name, strict, high in bounds:
             value = getattr(self, name)
             number = isinstance(value, (int, float)) and not isinstance(value, bool)
-            if not (number and math.isfinite(value)) or value < 0 or (strict and value == 0):
-                allowed = "a finite number > 0" if strict else "a finite number >= 0"
-                raise InvalidGaitError(name, repr(value), allowed)
+            valid = number and math.isfinite(value) and (value > 0 if strict else value >= 0)
+            if not valid or value > high:
+                low = "> 0" if strict else ">= 0"
+                raise InvalidGaitError(name, repr(value), f"a finite number {low} and <= {high:g}")
 
 
 def _swing_leg_pendulum(biped: PlanarBiped) -> tuple[float, float, float]:

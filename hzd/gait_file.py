@@ -21,7 +21,7 @@ from __future__ import annotations
 import json
 import math
 import os
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any, TextIO
@@ -39,6 +39,7 @@ from hzdwalk.robot import (
     PowerLawSpring,
     RobotError,
 )
+from hzdwalk.robot.input_file import read_input_text
 
 FORMAT = "hzdwalk-gait"
 VERSION = 1
@@ -153,6 +154,13 @@ def _number(data: dict[str, Any], key: str, path: str, default: float | None = N
     return float(value)
 
 
+def gait_file_name(name: str, speed: float, decimals: int = 2) -> str:
+    """``NAME_vSPEED.json`` with the speed at ``decimals`` places when that is exact, else
+    in full: two speeds never share a file (0.801 and 0.804 m/s are not both ``_v0.80``)."""
+    short = f"{speed:.{decimals}f}"
+    return f"{name}_v{short if float(short) == speed else repr(float(speed))}.json"
+
+
 def load_gait(path: str | Path) -> GaitFile:
     """Read and validate a gait file.
 
@@ -161,11 +169,13 @@ def load_gait(path: str | Path) -> GaitFile:
     """
     text_path = str(path)
     try:
-        data = json.loads(Path(path).read_text())
+        data = json.loads(read_input_text(path))
     except OSError as error:
         raise GaitFileError(text_path, "", f"cannot read ({error.strerror})") from None
     except (json.JSONDecodeError, UnicodeDecodeError) as error:
         raise GaitFileError(text_path, "", f"not JSON ({error})") from None
+    except RecursionError:
+        raise GaitFileError(text_path, "", "not JSON (nested too deeply)") from None
     if not isinstance(data, dict):
         raise GaitFileError(text_path, "", "top level must be a JSON object")
     if data.get("format") != FORMAT:
@@ -265,17 +275,24 @@ def gait_to_dict(
     return data
 
 
-def check_output_path(path: str | Path) -> Path:
+def check_output_path(path: str | Path, inputs: Sequence[str | Path | None] = ()) -> Path:
     """Refuse, before any work, an output that could not be written or must not be replaced.
 
-    Only regular files are replaced (never a device, FIFO or folder); the folder must be
-    creatable and writable.
+    Only regular files are replaced (never a device, FIFO or folder, nor a file the command
+    reads: ``replay G.json --html G.json``); the folder must be creatable and writable.
+
+    Args:
+        path: The output file.
+        inputs: Files the command reads (None entries are skipped).
 
     Raises:
         OutputPathError: The path names what it is not allowed to replace, or cannot be
             written.
     """
     path = Path(path)
+    for given in inputs:
+        if given is not None and _same_file(path, Path(given)):
+            raise OutputPathError(str(path), f"is the input {str(given)!r}; give another path")
     if path.exists() and not path.is_file():
         kind = "a folder" if path.is_dir() else "not a regular file (device, FIFO, socket)"
         raise OutputPathError(str(path), f"is {kind}; give a file path to write")
@@ -287,6 +304,13 @@ def check_output_path(path: str | Path) -> Path:
     if not os.access(folder, os.W_OK | os.X_OK):
         raise OutputPathError(str(path), f"folder {str(folder)!r} is not writable")
     return path
+
+
+def _same_file(a: Path, b: Path) -> bool:
+    try:
+        return a.resolve() == b.resolve() or (a.exists() and b.exists() and a.samefile(b))
+    except OSError:
+        return False
 
 
 def failed_result_path(path: str | Path) -> Path:

@@ -40,6 +40,7 @@ from hzdwalk.optim.run_settings import (
 )
 from hzdwalk.optim.spring_optimizer import MIN_DECREASE, SEARCHES
 from hzdwalk.optim.spring_topologies import get_topology
+from hzdwalk.robot.input_file import read_input_text
 
 _OPTIMIZER_KEYS = {f.name for f in fields(OptimizerOptions)}
 
@@ -205,13 +206,15 @@ def load_config(path: str | Path) -> RunConfig:
         ConfigError: Unreadable or malformed TOML, unknown keys, invalid values.
     """
     try:
-        data = tomllib.loads(Path(path).read_text(encoding="utf-8"))
+        data = tomllib.loads(read_input_text(path))
     except UnicodeDecodeError as error:
         raise ConfigError("config", str(path), f"not UTF-8 text ({error.reason})") from None
     except OSError as error:
         raise ConfigError("config", str(path), f"cannot read ({error.strerror})") from None
     except tomllib.TOMLDecodeError as error:
         raise ConfigError("config", str(path), f"malformed TOML ({error})") from None
+    except RecursionError:
+        raise ConfigError("config", str(path), "malformed TOML (nested too deeply)") from None
     base = RunConfig()
     if "out" in data and isinstance(data["out"], str) and not Path(data["out"]).is_absolute():
         data["out"] = str(Path(path).parent / data["out"])

@@ -10,6 +10,7 @@ from typing import Any
 import numpy as np
 
 from hzdwalk.hzd import write_json_atomic
+from hzdwalk.hzd.gait_file import gait_file_name
 from hzdwalk.hzd.gait_verification import VERIFICATION_STEPS, checks_passed
 from hzdwalk.optim.checkpoint import Checkpoint
 from hzdwalk.optim.executors import make_executor
@@ -107,7 +108,7 @@ def spring_run(
     data["settings"] = identity
     gaits, unverified = {}, []
     for v, checks in checks_of.items():
-        path = folder / "gaits" / f"{topology.name}_v{v:.2f}.json"
+        path = folder / "gaits" / gait_file_name(topology.name, v)
         solved[v].gait_case(config.settings(), topology.name).save(path, checks)
         gaits[f"{v:g}"] = {"file": str(path.relative_to(folder)), "checks": checks}
         if not checks_passed(checks):

@@ -22,6 +22,7 @@ from typing import Any
 
 from hzdwalk.robot.biped_description import DEFAULT_BASE_JOINTS, DEFAULT_FEET, BipedDescription
 from hzdwalk.robot.exceptions import NotPlanarBipedError, UrdfParseError
+from hzdwalk.robot.input_file import read_input_text
 
 KEYS = {"base_joints", "actuated_joints", "feet", "hips", "swap", "theta", "joint_limits",
         "foot_clearance", "couplings"}  # fmt: skip
@@ -89,9 +90,14 @@ def load_description(path: str | Path) -> BipedDescription:
         NotPlanarBipedError: A key is unknown or malformed, or names an unknown joint.
     """
     try:
-        data: dict[str, Any] = tomllib.loads(Path(path).read_text(encoding="utf-8"))
-    except (OSError, UnicodeDecodeError, tomllib.TOMLDecodeError) as error:
+        data: dict[str, Any] = tomllib.loads(read_input_text(path))
+    except OSError as error:
+        reason = error.strerror or str(error)
+        raise UrdfParseError(str(path), f"robot description: {reason}") from None
+    except (UnicodeDecodeError, tomllib.TOMLDecodeError) as error:
         raise UrdfParseError(str(path), f"robot description: {error}") from None
+    except RecursionError:
+        raise UrdfParseError(str(path), "robot description: nested too deeply") from None
     unknown = sorted(set(data) - KEYS)
     if unknown:
         raise NotPlanarBipedError(f"description key {unknown[0]!r}", "unknown key",

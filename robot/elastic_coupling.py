@@ -24,6 +24,14 @@ from hzdwalk.robot.exceptions import InvalidParameterError
 COUPLING_KINDS = ("leg_leg", "trunk_leg")
 
 
+#: Largest spring stiffness [N m/rad^nu] and exponent: far above the paper's end stops
+#: (k 3.8e4, nu 12); beyond them the torques overflow on the grid.
+MAX_STIFFNESS = 1e7
+MAX_EXPONENT = 100.0
+#: Largest viscous joint damping [N m s/rad] (read by hzd.limits).
+MAX_DAMPING = 1e4
+
+
 @dataclass(frozen=True)
 class PowerLawSpring:
     """Torque-angle law of Eq. 37.
@@ -45,12 +53,13 @@ class PowerLawSpring:
     def __post_init__(self) -> None:
         for name in ("k_plus", "k_minus"):
             value = getattr(self, name)
-            if not (math.isfinite(value) and value >= 0):
-                raise InvalidParameterError(name, value, "a finite stiffness >= 0 [N m/rad^nu]")
+            if not (math.isfinite(value) and 0 <= value <= MAX_STIFFNESS):
+                allowed = f"a stiffness in [0, {MAX_STIFFNESS:g}] [N m/rad^nu]"
+                raise InvalidParameterError(name, value, allowed)
         for name in ("nu_plus", "nu_minus"):
             value = getattr(self, name)
-            if not (math.isfinite(value) and value > 0):
-                raise InvalidParameterError(name, value, "a finite exponent > 0")
+            if not (math.isfinite(value) and 0 < value <= MAX_EXPONENT):
+                raise InvalidParameterError(name, value, f"an exponent in (0, {MAX_EXPONENT:g}]")
         if not math.isfinite(self.rest_angle):
             raise InvalidParameterError("rest_angle", self.rest_angle, "a finite angle [rad]")
 
@@ -131,8 +140,9 @@ class PassiveElements:
     n_actuated: int = 2
 
     def __post_init__(self) -> None:
-        if not (math.isfinite(self.damping) and self.damping >= 0):
-            raise InvalidParameterError("damping", self.damping, "finite and >= 0 [N m s/rad]")
+        if not (math.isfinite(self.damping) and 0 <= self.damping <= MAX_DAMPING):
+            allowed = f"in [0, {MAX_DAMPING:g}] [N m s/rad]"
+            raise InvalidParameterError("damping", self.damping, allowed)
 
     def _weights(self) -> Sequence[tuple[np.ndarray, PowerLawSpring]]:
         return [

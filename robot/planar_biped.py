@@ -44,6 +44,7 @@ from hzdwalk.robot.exceptions import (
     NotPlanarBipedError,
     UrdfParseError,
 )
+from hzdwalk.robot.input_file import read_input
 from hzdwalk.robot.urdf_normalization import NormalizedUrdf, normalize_urdf
 
 _XZ = slice(0, 3, 2)  # world x and z rows of a 3D vector (a view, no index list)
@@ -179,8 +180,10 @@ def read_urdf(
         UrdfParseError: Not readable XML, not a ``<robot>``, or a non-finite number.
     """
     try:
-        root = ET.parse(path).getroot()
-    except (ET.ParseError, OSError) as error:
+        root = ET.fromstring(read_input(path))
+    except OSError as error:
+        raise UrdfParseError(str(path), f"cannot read ({error.strerror or error})") from None
+    except ET.ParseError as error:
         raise UrdfParseError(str(path), f"not readable XML ({error})") from None
     if root.tag != "robot":
         raise UrdfParseError(str(path), f"root element is <{root.tag}>, expected <robot>")
@@ -277,7 +280,7 @@ class PlanarBiped:
         """
         path = resolve_urdf(robot)
         beside = path.with_suffix(".toml")
-        if description is None and beside.is_file():
+        if description is None and os.path.lexists(beside):  # a FIFO or folder is refused
             from hzdwalk.robot.description_file import load_description
 
             description = load_description(beside)

@@ -55,9 +55,10 @@ def test_evaluate_reports_alpha_deviation(gait_path, capsys):
     data = json.loads(gait_path.read_text())
     data["alpha"][0][1] += 0.01
     gait_path.write_text(json.dumps(data))
-    assert main(["evaluate", str(gait_path), "--json"]) == 0
+    code = main(["evaluate", str(gait_path), "--json"])
     report = json.loads(capsys.readouterr().out)
     assert set(report) >= REQUIRED_KEYS
+    assert code == (0 if report["feasible"] else 1)  # the exit code follows the verdict
     assert_allclose(report["alpha_invariance_deviation"], 0.01, rtol=1e-9)
     assert set(report["constraints"]) >= {"speed", "contact_closing", "unilateral_stance"}
 

@@ -8,6 +8,7 @@ nothing lost, in bounded time.
 from __future__ import annotations
 
 import fcntl
+import json
 import os
 import subprocess
 import sys
@@ -23,7 +24,11 @@ from hzdwalk.optim.run_lock import LOCK_NAME, run_lock
 
 
 def _expect_error(argv, capsys, *fragments):
-    assert main(argv) == 2
+    try:
+        code = main(argv)
+    except SystemExit as stop:  # argparse's own errors (one line, see biped.cli)
+        code = stop.code
+    assert code == 2
     err = capsys.readouterr().err.strip()
     assert err.startswith("biped: error:") and "Traceback" not in err, err
     assert len(err.splitlines()) == 1, err
@@ -172,3 +177,212 @@ def test_forked_children_do_not_keep_the_run_lock(tmp_path):
     finally:
         os.kill(pid, 9)
         os.waitpid(pid, 0)
+
+
+# ------------------------------------------------------------------ bounded reads
+def _bad_file(tmp_path: Path, kind: str) -> str:
+    if kind == "fifo":
+        path = tmp_path / "pipe.json"
+        os.mkfifo(path)
+        return str(path)
+    if kind == "device":
+        return "/dev/zero"
+    if kind == "link to a device":
+        path = tmp_path / "zero.json"
+        path.symlink_to("/dev/zero")
+        return str(path)
+    raise AssertionError(kind)
+
+
+KINDS = ["fifo", "device", "link to a device"]
+
+
+@pytest.mark.parametrize("kind", KINDS)
+def test_special_files_as_inputs_are_refused_without_blocking(kind, tmp_path, capsys):
+    path = _bad_file(tmp_path, kind)
+    started = time.monotonic()
+    _expect_error(["evaluate", path], capsys, "not a regular file")
+    _expect_error(["simulate", path], capsys, "not a regular file")
+    _expect_error(["springs", "--check", "--config", path], capsys, "not a regular file")
+    _expect_error(["info", path], capsys, "URDF")  # not a robot file: one line as well
+    assert time.monotonic() - started < 20
+
+
+def test_description_toml_that_is_a_fifo_is_refused(tmp_path, capsys):
+    from hzdwalk.robot import bundled_urdf_path
+
+    urdf = tmp_path / "walker.urdf"
+    urdf.write_text(bundled_urdf_path("bauer2015").read_text())
+    os.mkfifo(tmp_path / "walker.toml")
+    _expect_error(["info", str(urdf)], capsys, "not a regular file")
+
+
+def test_inputs_above_the_size_limit_are_refused_before_parsing(tmp_path, capsys, monkeypatch):
+    from hzdwalk.robot import input_file
+
+    monkeypatch.setattr(input_file, "MAX_INPUT_BYTES", 1000)
+    path = tmp_path / "big.json"
+    path.write_text(" " * 2000 + "{}")
+    _expect_error(["evaluate", str(path)], capsys, "larger than the 1000 bytes")
+    config = tmp_path / "big.toml"
+    config.write_text("# " + "x" * 2000 + '\ntopology = "none"\n')
+    _expect_error(["springs", "--check", "--config", str(config)], capsys, "larger than")
+
+
+def test_deeply_nested_inputs_are_one_line(tmp_path, capsys):
+    gait = tmp_path / "deep.json"
+    gait.write_text("[" * 50_000 + "]" * 50_000)
+    _expect_error(["evaluate", str(gait)], capsys, "nested too deeply")
+    config = tmp_path / "deep.toml"
+    config.write_text("x = " + "[" * 50_000 + "]" * 50_000 + "\n")
+    _expect_error(["springs", "--check", "--config", str(config)], capsys, "config")
+
+
+def test_optimize_without_a_periodic_orbit_is_an_honest_failure(tmp_path, capsys):
+    """--speed 0.001: no feasible gait, no orbit to simulate; exit 1 with the failed file
+    beside the requested one (was a KeyError traceback after writing it)."""
+    out = tmp_path / "g.json"
+    assert main(["optimize", "--speed", "0.001", "--out", str(out)]) == 1
+    captured = capsys.readouterr()
+    assert "Traceback" not in captured.err
+    assert "NOT feasible" in captured.out and "not run (no periodic orbit" in captured.out
+    assert not out.exists() and (tmp_path / "g.failed.json").is_file()
+
+
+# ------------------------------------------------------------------ HTML
+MARKUP = "trunk</script><script>window.pwned=1</script><b>"
+
+
+def test_names_with_markup_cannot_inject_script_into_the_playback(tmp_path):
+    """A link named ``trunk</script><script>...`` (escaped in the URDF, as XML requires):
+    the show HTML keeps exactly its own three script elements, the meta block parses back
+    to the names as they are, and the title is text."""
+    import html
+    import re
+    from xml.sax.saxutils import quoteattr
+
+    from hzdwalk.robot import bundled_urdf_path
+    from hzdwalk.viz import show_html
+
+    urdf = bundled_urdf_path("bauer2015").read_text().replace('"trunk"', quoteattr(MARKUP))
+    robot = tmp_path / f"{MARKUP.replace('/', '_')}.urdf"
+    robot.write_text(urdf)
+    page = show_html(str(robot), tmp_path / "show.html").read_text()
+    assert page.count("<script") == 3 and page.count("</script>") == 3, "injected script"
+    title = re.search(r"<title>(.*?)</title>", page, flags=re.DOTALL)
+    assert title and "<" not in title.group(1) and MARKUP[:5] in html.unescape(title.group(1))
+    meta = re.search(r'<script type="application/json" id="[^"]+">(.*?)</script>', page)
+    assert meta and any(MARKUP in name for name in json.loads(meta.group(1))["objects"])
+
+
+def test_figure_index_escapes_file_names(tmp_path):
+    from hzdwalk.viz.figures import write_index
+
+    figure = tmp_path / f"{MARKUP.replace('/', '_')}.png"
+    page = write_index(tmp_path, [figure], []).read_text()
+    assert "<script>" not in page and "<b>" not in page
+
+
+# ------------------------------------------------------------------ names
+def test_speeds_that_round_alike_get_their_own_gait_files():
+    from hzdwalk.hzd.gait_file import gait_file_name
+
+    names = {gait_file_name("lin-ll", v) for v in (0.8, 0.801, 0.804, 1.0, 2.2)}
+    assert len(names) == 5
+    assert gait_file_name("lin-ll", 1.0) == "lin-ll_v1.00.json"  # committed results' names
+    assert gait_file_name("none", 1.2, decimals=1) == "none_v1.2.json"
+    assert gait_file_name("none", 0.801) == "none_v0.801.json"
+
+
+def test_an_output_that_is_an_input_is_refused(tmp_path, capsys):
+    from hzdwalk.hzd import GaitCase, ModelSettings, symmetric_gait
+    from hzdwalk.robot import bundled_urdf_path, load_biped
+
+    biped = load_biped("bauer2015")
+    gait = GaitCase("bauer2015", biped, symmetric_gait(biped), ModelSettings()).save(
+        tmp_path / "G.json"
+    )
+    before = gait.read_bytes()
+    _expect_error(["replay", str(gait), "--html", str(gait)], capsys, "is the input")
+    assert gait.read_bytes() == before
+    urdf = tmp_path / "R.urdf"
+    urdf.write_text(bundled_urdf_path("bauer2015").read_text())
+    _expect_error(["show", str(urdf), "--html", str(urdf)], capsys, "is the input")
+    config = tmp_path / "run.toml"
+    config.write_text("speed = 1.0\n")
+    args = ["optimize", "--config", str(config), "--out", str(config)]
+    _expect_error(args, capsys, "is the input")
+    assert config.read_text() == "speed = 1.0\n"
+    _expect_error(["optimize", "--robot", str(urdf), "--speed", "1.0", "--out", str(urdf)],
+                  capsys, "is the input")  # fmt: skip
+
+
+def test_evaluate_exits_1_on_an_infeasible_gait(tmp_path, capsys):
+    """As its help says: 0 feasible, 1 infeasible (was 0 for both)."""
+    from hzdwalk.hzd import GaitCase, ModelSettings, symmetric_gait
+    from hzdwalk.robot import load_biped
+
+    committed = Path(__file__).resolve().parents[1] / "results" / "table3" / "lin-ll" / "gaits"
+    assert main(["evaluate", str(committed / "lin-ll_v1.00.json")]) == 0
+    biped = load_biped("bauer2015")
+    params = symmetric_gait(biped, half_angle=0.6, trunk_lean=0.5)  # far from any gait
+    path = GaitCase("bauer2015", biped, params, ModelSettings()).save(tmp_path / "bad.json")
+    capsys.readouterr()
+    assert main(["evaluate", str(path)]) == 1
+    assert "feasible: False" in capsys.readouterr().out
+    assert main(["evaluate", str(path), "--json"]) == 1
+
+
+# ------------------------------------------------------------------ physical bounds
+GAIT = Path(__file__).resolve().parents[1] / "results" / "table3" / "lin-ll" / "gaits"
+
+
+@pytest.mark.parametrize(("option", "value"), [("--kp", "1e300"), ("--kd", "1e200")])
+def test_huge_controller_gains_are_refused(option, value, capsys):
+    _expect_error(["simulate", str(GAIT / "lin-ll_v1.00.json"), option, value], capsys, option)
+
+
+def test_simulation_api_bounds_gains_and_stops_a_stiff_step(monkeypatch):
+    """The Python API refuses gains beyond the limits, and a step whose integration takes
+    more than the evaluation budget is stopped with a reason instead of running for ever."""
+    from hzdwalk.hzd import GaitCase, InvalidGaitError
+    from hzdwalk.hzd import full_order_simulation as simulation
+
+    case = GaitCase.from_file(GAIT / "lin-ll_v1.00.json")
+    with pytest.raises(InvalidGaitError, match="kp"):
+        case.simulate(1, kp=1e300)
+    monkeypatch.setattr(simulation, "MAX_RHS_EVALUATIONS", 50)
+    started = time.monotonic()
+    run = case.simulate(2)
+    assert not run.success and "evaluations of the dynamics" in run.reason
+    assert time.monotonic() - started < 10
+
+
+@pytest.mark.parametrize(
+    "option",
+    [["--damping", "1e308"], ["--mu0", "1e300"], ["--c-stat", "1e300"]],
+    ids=["damping", "mu0", "c_stat"],
+)
+def test_huge_physical_values_are_refused(option, tmp_path, capsys):
+    argv = ["optimize", "--speed", "1.0", "--out", str(tmp_path / "g.json"), *option]
+    _expect_error(argv, capsys, option[0].lstrip("-").replace("-", "_"))
+    assert not (tmp_path / "g.json").exists()
+
+
+@pytest.mark.parametrize(
+    ("key", "value"),
+    [("damping", 1e308), ("couplings", [{"kind": "leg_leg", "k_plus": 1e308, "k_minus": 1.0}])],
+)
+def test_huge_values_in_a_gait_file_are_refused(key, value, tmp_path, capsys):
+    data = json.loads((GAIT / "lin-ll_v1.00.json").read_text())
+    if key == "couplings":
+        coupling = dict(data["couplings"][0])
+        coupling["k_plus"] = 1e308
+        value = [coupling]
+    data[key] = value
+    path = tmp_path / "huge.json"
+    path.write_text(json.dumps(data))
+    started = time.monotonic()
+    _expect_error(["evaluate", str(path)], capsys)
+    _expect_error(["simulate", str(path)], capsys)
+    assert time.monotonic() - started < 20

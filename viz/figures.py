@@ -302,12 +302,18 @@ def make_figures(
 
 def write_index(out: str | Path, figures: list[Path], playbacks: list[Path]) -> Path:
     """An index.html showing the figures and linking the playbacks."""
+    from html import escape
+    from urllib.parse import quote
+
     out = Path(out)
     items = "\n".join(
-        f'<figure><img src="{p.name}" width="600"><figcaption>{p.stem}</figcaption></figure>'
+        f'<figure><img src="{escape(quote(p.name))}" width="600">'
+        f"<figcaption>{escape(p.stem)}</figcaption></figure>"
         for p in figures
     )
-    links = "\n".join(f'<li><a href="{p.name}">{p.stem}</a></li>' for p in playbacks)
+    links = "\n".join(
+        f'<li><a href="{escape(quote(p.name))}">{escape(p.stem)}</a></li>' for p in playbacks
+    )
     html = (
         f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>hzdwalk results</title>"
         f"</head><body><h1>hzdwalk results</h1><h2>Gait playbacks</h2><ul>{links}</ul>"

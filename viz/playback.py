@@ -110,6 +110,13 @@ def scene_commands(scene: RobotScene, q: np.ndarray, ground: bool = True) -> lis
     return commands
 
 
+def script_json(data: Any) -> str:
+    """JSON that is safe inside ``<script>``: ``<``, ``>`` and ``&`` as unicode escapes, so
+    that no name in it (a link called ``</script><script>...``) can end the element."""
+    text = json.dumps(data)
+    return text.replace("<", "\\u003c").replace(">", "\\u003e").replace("&", "\\u0026")
+
+
 def write_html(
     path: str | Path, commands: Sequence[Any], meta: dict[str, Any], title: str
 ) -> Path:
@@ -128,7 +135,7 @@ def write_html(
     )
     html = f"""<!DOCTYPE html>
 <html>
-<head><meta charset="utf-8"><title>{title}</title>
+<head><meta charset="utf-8"><title>{html_escape.escape(title)}</title>
 <style>body {{ margin: 0; }}
 #meshcat-pane {{ width: 100vw; height: 100vh; overflow: hidden; }}
 #hzdwalk-caption {{ position: absolute; top: 12px; left: 12px; z-index: 10;
@@ -138,7 +145,7 @@ def write_html(
 <body>
 {overlay}
 <div id="meshcat-pane"></div>
-<script type="application/json" id="{META_ID}">{json.dumps(meta)}</script>
+<script type="application/json" id="{META_ID}">{script_json(meta)}</script>
 <script>{_viewer_script()}</script>
 <script>
 var viewer = new MeshCat.Viewer(document.getElementById("meshcat-pane"));
