@@ -23,6 +23,23 @@ def integer_in(low: int, high: int) -> Callable[[str], int]:
     return parse
 
 
+def number_between(low: float, high: float) -> Callable[[str], float]:
+    """An argparse type: a finite number in the open interval (low, high)."""
+
+    def parse(text: str) -> float:
+        try:
+            value = float(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+        if not (math.isfinite(value) and low < value < high):
+            raise argparse.ArgumentTypeError(
+                f"{text!r} is not a finite number in ({low:g}, {high:g})"
+            )
+        return value
+
+    return parse
+
+
 def positive_number_up_to(high: float) -> Callable[[str], float]:
     """An argparse type: a finite number in (0, high]."""
 

@@ -6,7 +6,7 @@ import argparse
 import json
 from typing import Any
 
-from hzdwalk.biped.arguments import integer_in, positive_number_up_to
+from hzdwalk.biped.arguments import integer_in, number_between, positive_number_up_to
 from hzdwalk.hzd import GaitCase
 from hzdwalk.hzd.full_order_simulation import KD, KP
 from hzdwalk.hzd.gait_evaluation import CONSTRAINT_MEANING, EQUALITY_CONSTRAINTS
@@ -116,7 +116,7 @@ def add_commands(subparsers: argparse._SubParsersAction) -> None:
     )
     sim.add_argument(
         "--perturb",
-        type=float,
+        type=number_between(-1.0, 1.0),
         default=0.0,
         help="relative perturbation of L1 at the start, along the zero dynamics",
     )

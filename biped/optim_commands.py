@@ -8,6 +8,7 @@ from pathlib import Path
 
 from hzdwalk.biped.run_options import add_model_options, add_run_options, config_from_args
 from hzdwalk.hzd.gait_file import check_output_path
+from hzdwalk.optim.exceptions import ConfigError
 from hzdwalk.optim.gait_run import gait_run
 from hzdwalk.optim.run_lock import run_lock
 from hzdwalk.optim.spring_run import spring_run
@@ -73,7 +74,9 @@ def run_table3(args: argparse.Namespace) -> int:
     """All (or selected) rows of Table 3, printed beside the paper's values and saved."""
     base = config_from_args(args)
     folder = Path(base.out or "out/table3")
-    names = args.rows.split(",") if args.rows else list(TOPOLOGIES)
+    names = list(TOPOLOGIES) if args.rows is None else [n.strip() for n in args.rows.split(",")]
+    if not all(names):
+        raise ConfigError("rows", args.rows, f"a comma-separated list of {list(TOPOLOGIES)}")
     for name in names:
         get_topology(name)
     with run_lock(folder):

@@ -7,7 +7,7 @@ from pathlib import Path
 
 import numpy as np
 
-from hzdwalk.biped.arguments import integer_in
+from hzdwalk.biped.arguments import integer_in, number_between
 from hzdwalk.hzd import GaitCase, InvalidGaitError
 from hzdwalk.hzd.gait_file import check_output_path
 from hzdwalk.hzd.limits import MAX_STEPS
@@ -81,7 +81,7 @@ def add_commands(subparsers: argparse._SubParsersAction) -> None:
     )
     replay.add_argument(
         "--perturb",
-        type=float,
+        type=number_between(-1.0, 1.0),
         default=0.0,
         help="relative L1 perturbation of the simulated start",
     )

@@ -161,6 +161,23 @@ def gait_file_name(name: str, speed: float, decimals: int = 2) -> str:
     return f"{name}_v{short if float(short) == speed else repr(float(speed))}.json"
 
 
+class _DuplicateKeyError(ValueError):
+    def __init__(self, key: str) -> None:
+        super().__init__(key)
+        self.key = key
+
+
+def _unique_keys(pairs: list[tuple[str, Any]]) -> dict[str, Any]:
+    """A JSON object whose keys are all different (a second "robot" is an error, not the
+    value that wins)."""
+    data: dict[str, Any] = {}
+    for key, value in pairs:
+        if key in data:
+            raise _DuplicateKeyError(key)
+        data[key] = value
+    return data
+
+
 def load_gait(path: str | Path) -> GaitFile:
     """Read and validate a gait file.
 
@@ -169,10 +186,12 @@ def load_gait(path: str | Path) -> GaitFile:
     """
     text_path = str(path)
     try:
-        data = json.loads(read_input_text(path))
+        data = json.loads(read_input_text(path), object_pairs_hook=_unique_keys)
     except OSError as error:
         raise GaitFileError(text_path, "", f"cannot read ({error.strerror})") from None
-    except (json.JSONDecodeError, UnicodeDecodeError) as error:
+    except _DuplicateKeyError as error:
+        raise GaitFileError(text_path, error.key, "appears twice in one object") from None
+    except (ValueError, UnicodeDecodeError) as error:  # JSONDecodeError, a 5001-digit int
         raise GaitFileError(text_path, "", f"not JSON ({error})") from None
     except RecursionError:
         raise GaitFileError(text_path, "", "not JSON (nested too deeply)") from None
@@ -195,9 +214,17 @@ def load_gait(path: str | Path) -> GaitFile:
     candidate = Path(path).parent / robot
     if robot.endswith(".urdf") and not os.path.isabs(robot) and candidate.is_file():
         robot = str(candidate)
+    rows = data.get("alpha")
+    numeric = isinstance(rows, list) and all(
+        isinstance(row, list)
+        and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in row)
+        for row in rows
+    )
+    if not numeric:
+        raise GaitFileError(text_path, "alpha", "must be a list of rows of numbers")
     try:
-        alpha = np.array(data.get("alpha"), dtype=float)
-    except (TypeError, ValueError):
+        alpha = np.array(rows, dtype=float)
+    except (TypeError, ValueError, OverflowError):
         raise GaitFileError(text_path, "alpha", "must be a list of rows of numbers") from None
     if alpha.ndim != 2 or not 4 <= alpha.shape[1] <= MAX_DEGREE + 1 or len(alpha) > 64:
         raise GaitFileError(

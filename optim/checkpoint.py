@@ -13,7 +13,34 @@ from pathlib import Path
 from typing import Any
 
 from hzdwalk.optim.exceptions import CheckpointError
-from hzdwalk.optim.inner_solve import InnerResult
+from hzdwalk.optim.inner_solve import InnerResult, invalid_solve_record
+from hzdwalk.robot.input_file import read_input
+
+#: The largest checkpoint read [bytes] (a Table 3 row's holds a few MB).
+MAX_CHECKPOINT_BYTES = 2**30
+
+
+def _open(path: Path, flags: int) -> int:
+    """A descriptor of the checkpoint, never through a symbolic link (it would append to,
+    or truncate, the file it points to)."""
+    try:
+        return os.open(path, flags | os.O_NOFOLLOW | os.O_CLOEXEC, 0o644)
+    except OSError:
+        if path.is_symlink():
+            raise CheckpointError(str(path), "is a symbolic link; remove it") from None
+        raise
+
+
+def _read(path: Path) -> bytes:
+    """The checkpoint's bytes (empty when missing): a regular file, bounded in size."""
+    if path.is_symlink():
+        raise CheckpointError(str(path), "is a symbolic link; remove it")
+    if not os.path.lexists(path):
+        return b""
+    try:
+        return read_input(path, MAX_CHECKPOINT_BYTES)
+    except OSError as error:
+        raise CheckpointError(str(path), f"cannot read ({error.strerror or error})") from None
 
 
 class Checkpoint:
@@ -41,7 +68,7 @@ class Checkpoint:
         self.loaded = 0
         if self.path is None:
             return
-        data = self.path.read_bytes() if self.path.is_file() else b""
+        data = _read(self.path)
         if sum(1 for line in data.splitlines() if line.strip()) > 1:
             if not resume:
                 raise CheckpointError(
@@ -50,15 +77,18 @@ class Checkpoint:
             self._load(data)
         else:  # new (a file holding only an identity line has nothing to lose)
             self.path.parent.mkdir(parents=True, exist_ok=True)
-            self.path.write_text("")
+            os.close(_open(self.path, os.O_WRONLY | os.O_CREAT | os.O_TRUNC))
             self._append({"identity": self.identity})
 
     def _load(self, data: bytes) -> None:
         assert self.path is not None
         if not data.endswith(b"\n"):  # killed mid-write: drop the cut line before appending
-            with open(self.path, "r+b") as handle:
-                handle.truncate(data.rfind(b"\n") + 1)
-                os.fsync(handle.fileno())
+            descriptor = _open(self.path, os.O_RDWR)
+            try:
+                os.ftruncate(descriptor, data.rfind(b"\n") + 1)
+                os.fsync(descriptor)
+            finally:
+                os.close(descriptor)
             data = data[: data.rfind(b"\n") + 1]
         lines = data.decode("utf-8", "replace").splitlines()
         try:
@@ -80,19 +110,26 @@ class Checkpoint:
                 "give the same options to resume it)",
             )
         for number, line in enumerate(lines[1:], start=2):
+            result = None
             try:
-                result = InnerResult.from_dict(json.loads(line))
-            except (json.JSONDecodeError, KeyError, TypeError):
-                raise CheckpointError(str(self.path), f"line {number} is corrupt") from None
+                record = json.loads(line)
+                problem = invalid_solve_record(record)
+                result = InnerResult.from_dict(record) if not problem else None
+            except (ValueError, KeyError, TypeError, RecursionError):  # JSONDecodeError too
+                problem = "not a solve record"
+            if result is None:
+                raise CheckpointError(str(self.path), f"line {number} is corrupt ({problem})")
             self.results[result.key] = result
         self.loaded = len(self.results)
 
     def _append(self, data: dict[str, Any]) -> None:
         assert self.path is not None
-        with open(self.path, "a") as handle:
-            handle.write(json.dumps(data, allow_nan=False) + "\n")
-            handle.flush()
-            os.fsync(handle.fileno())
+        descriptor = _open(self.path, os.O_WRONLY | os.O_APPEND | os.O_CREAT)
+        try:
+            os.write(descriptor, (json.dumps(data, allow_nan=False) + "\n").encode())
+            os.fsync(descriptor)
+        finally:
+            os.close(descriptor)
 
     def get(self, key: str) -> InnerResult | None:
         """A finished result, if any."""

@@ -124,15 +124,28 @@ def _connect(client_class: Any, scheduler: str, timeout: float) -> Any:
     error = outcome.get("error")
     if thread.is_alive():
         reason = "it accepted the connection but did not answer"
-    elif isinstance(error, (OSError, TimeoutError)):
-        reason = str(error)
+    elif isinstance(error, Exception):  # a malformed address, not a Dask scheduler (an HTTP
+        # server answering gives a MemoryError of "3.07 EiB"), a refused connection
+        lines = str(error).strip().splitlines() or ["no message"]
+        reason = f"{type(error).__name__}: {lines[0]}"
     elif error is not None:
-        raise error
+        raise error  # KeyboardInterrupt and the like
     else:  # pragma: no cover - the thread ended without a result
         reason = "no client"
     raise ConfigError(
         "scheduler", scheduler, f"no Dask scheduler reachable within {timeout:g} s ({reason})"
     )
+
+
+def _check_address(scheduler: str) -> None:
+    """``tcp://HOST:PORT`` (or ``tls://``, ``ucx://``, ``inproc://``), or ``HOST:PORT``."""
+    import re
+
+    pattern = r"((tcp|tls|ucx|ws|wss)://)?[A-Za-z0-9_.\-\[\]:]+:[0-9]{1,5}|inproc://\S+"
+    if not isinstance(scheduler, str) or not re.fullmatch(pattern, scheduler):
+        raise ConfigError(
+            "scheduler", scheduler, "a Dask scheduler address tcp://HOST:PORT (or HOST:PORT)"
+        )
 
 
 #: Seconds to wait for a Dask scheduler to answer before a run fails with a clear error.
@@ -155,6 +168,7 @@ def make_executor(
         A ``concurrent.futures``-like executor (``distributed.Client`` for Dask).
     """
     if scheduler:
+        _check_address(scheduler)
         try:
             from distributed import Client
         except ImportError:

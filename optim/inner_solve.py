@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+import math
 import time
 from dataclasses import dataclass, field
 from typing import Any
@@ -152,6 +153,33 @@ _METRICS = (
     "theta_minus",
     "max_abs_torque",
 )
+
+
+def _finite_number(value: Any) -> bool:
+    """A finite int or float that is not a boolean."""
+    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
+
+
+def invalid_solve_record(record: Any) -> str:
+    """What is wrong with an :meth:`InnerResult.to_dict` record read back from a file
+    (a checkpoint line, a result's speeds), '' when nothing: the types
+    :meth:`InnerResult.from_dict` relies on, and no success without a finite c_T."""
+    if not isinstance(record, dict):
+        return "not a JSON object"
+    if not isinstance(record.get("key"), str) or not isinstance(record.get("success"), bool):
+        return "no key or success"
+    speed: Any = record.get("speed")
+    cost: Any = record.get("cost_of_transport")
+    if not (_finite_number(speed) and speed > 0):
+        return f"speed {speed!r}"
+    if record["success"] and not _finite_number(cost):
+        return f"a success with cost of transport {cost!r}"
+    beta = record.get("beta")
+    if not (isinstance(beta, list) and all(_finite_number(b) for b in beta)):
+        return f"beta {beta!r}"
+    if not isinstance(record.get("metrics", {}), dict):
+        return "metrics not an object"
+    return ""
 
 
 def solve_inner(task: InnerTask) -> InnerResult:

@@ -3,8 +3,11 @@
 from __future__ import annotations
 
 import math
+import numbers
 from dataclasses import asdict, dataclass, field, replace
 from typing import Any
+
+import numpy as np
 
 from hzdwalk.hzd import GaitEvaluator, ModelSettings
 from hzdwalk.hzd.limits import MAX_DEGREE, MAX_N_THETA
@@ -114,14 +117,25 @@ def cached_biped(robot: str):
     return _BIPEDS[robot]
 
 
+def _is_number(value: Any) -> bool:
+    """A real number that is not a boolean (``True`` is not 1 m/s) nor a string."""
+    return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
+
+
+def _iterate(values: Any) -> list[Any]:
+    try:
+        return list(values)
+    except TypeError:
+        return [values, None]  # not a list: fails the number check
+
+
 def validate_speeds(speeds: Any) -> tuple[float, ...]:
     """Speeds as a tuple of floats in (0, 5) m/s, non-empty (clear error otherwise)."""
-    if isinstance(speeds, (int, float)):
+    if _is_number(speeds):
         speeds = [speeds]
-    try:
-        values = tuple(float(v) for v in speeds)
-    except (TypeError, ValueError):
-        raise ConfigError("speeds", speeds, "a list of numbers [m/s]") from None
+    if isinstance(speeds, (str, bytes)) or not all(_is_number(v) for v in _iterate(speeds)):
+        raise ConfigError("speeds", speeds, "a list of numbers [m/s] (not booleans or strings)")
+    values = tuple(float(v) for v in speeds)
     if not values:
         raise ConfigError("speeds", [], "at least one speed [m/s]")
     for v in values:

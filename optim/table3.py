@@ -12,6 +12,7 @@ from typing import Any
 
 from hzdwalk.hzd import write_json_atomic
 from hzdwalk.optim.executors import make_executor
+from hzdwalk.optim.result_files import read_spring_result
 from hzdwalk.optim.run_config import RunConfig, config_from_mapping
 from hzdwalk.optim.spring_run import spring_run
 from hzdwalk.optim.spring_topologies import TOPOLOGIES, embed
@@ -196,7 +197,7 @@ def reproduce_table3(
     for name in TOPOLOGIES:  # rows finished by earlier runs stay in the summary
         earlier = folder / name / f"springs_{name}.json"
         if earlier.is_file() and name not in names:
-            results[name] = json.loads(earlier.read_text())
+            results[name] = read_spring_result(earlier)
     summary_path = folder / "table3.json"
     rows: list[dict[str, Any]] = []
 

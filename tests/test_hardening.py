@@ -386,3 +386,169 @@ def test_huge_values_in_a_gait_file_are_refused(key, value, tmp_path, capsys):
     _expect_error(["evaluate", str(path)], capsys)
     _expect_error(["simulate", str(path)], capsys)
     assert time.monotonic() - started < 20
+
+
+# ------------------------------------------------------------------ types and values
+def _gait_with(tmp_path: Path, text_change) -> str:
+    text = text_change((GAIT / "lin-ll_v1.00.json").read_text())
+    path = tmp_path / "changed.json"
+    path.write_text(text)
+    return str(path)
+
+
+@pytest.mark.parametrize(
+    ("change", "fragment"),
+    [
+        (lambda t: t[: t.rindex("}")] + ', "robot": "rabbit5"}', "appears twice"),
+        (lambda t: t[: t.rindex("}")] + ', "x": ' + "9" * 5001 + "}", "not JSON"),
+        (lambda t: t.replace("[\n      0.16417597931040537", "[true", 1), "alpha"),
+        (lambda t: json.dumps({**json.loads(t), "theta_minus": "0.3"}), "theta_minus"),
+    ],
+    ids=["duplicate key", "5001-digit integer", "boolean alpha", "string number"],
+)  # fmt: skip
+def test_gait_file_types_are_checked(change, fragment, tmp_path, capsys):
+    _expect_error(["evaluate", _gait_with(tmp_path, change)], capsys, fragment)
+
+
+@pytest.mark.parametrize("speeds", ["[true, 0.8]", '["0.8"]', "0.8e400"])
+def test_speeds_must_be_numbers(speeds, tmp_path, capsys):
+    config = tmp_path / "run.toml"
+    config.write_text(f'topology = "none"\nspeeds = {speeds}\n')
+    _expect_error(["springs", "--check", "--config", str(config)], capsys, "speed")
+
+
+def test_speeds_from_python_must_be_numbers():
+    from hzdwalk.optim.run_settings import validate_speeds
+
+    for bad in ([True, 0.8], ["0.8"], "0.8", [None]):
+        with pytest.raises(ConfigError, match="speeds"):
+            validate_speeds(bad)
+    assert validate_speeds([0.8, 1]) == (0.8, 1.0)
+
+
+def test_perturbation_and_rows_are_checked(tmp_path, capsys):
+    gait = str(GAIT / "lin-ll_v1.00.json")
+    _expect_error(["simulate", gait, "--perturb", "nan"], capsys, "--perturb")
+    _expect_error(["replay", gait, "--from-simulation", "--perturb", "inf"], capsys, "--perturb")
+    _expect_error(["table3", "--rows", "", "--out", str(tmp_path / "t")], capsys, "rows")
+    _expect_error(["table3", "--rows", "none,", "--out", str(tmp_path / "t")], capsys, "rows")
+
+
+@pytest.mark.parametrize("address", ["not a url", "tcp://", "http://127.0.0.1:80/x"])
+def test_malformed_scheduler_addresses_are_one_line(address, tmp_path, capsys):
+    argv = ["springs", "--topology", "none", "--speeds", "0.8", "--out", str(tmp_path / "s")]
+    _expect_error([*argv, "--scheduler", address], capsys, "scheduler")
+
+
+def test_a_scheduler_address_that_is_no_dask_scheduler_is_one_line():
+    """A server on the port that answers at once with HTTP (distributed read its reply as
+    a frame of 3 EiB and raised MemoryError): one line, within the connect timeout."""
+    import socket
+    import threading
+
+    pytest.importorskip("distributed")
+    listener = socket.create_server(("127.0.0.1", 0))
+    listener.settimeout(0.2)
+    stop = threading.Event()
+
+    def answer_http() -> None:
+        while not stop.is_set():
+            try:
+                connection, _ = listener.accept()
+            except OSError:
+                continue
+            with connection:
+                connection.sendall(b"HTTP/1.1 200 OK\r\nContent-Length: 2\r\n\r\nhi" * 64)
+
+    thread = threading.Thread(target=answer_http, daemon=True)
+    thread.start()
+    try:
+        address = f"tcp://127.0.0.1:{listener.getsockname()[1]}"
+        started = time.monotonic()
+        with pytest.raises(ConfigError, match="scheduler"):  # noqa: SIM117
+            with executors.make_executor(scheduler=address, timeout=3.0):
+                pass
+        assert time.monotonic() - started < 10
+    finally:
+        stop.set()
+        thread.join(timeout=5)
+        listener.close()
+
+
+# ------------------------------------------------------------------ checkpoints
+def _checkpoint_with(tmp_path: Path, line: str) -> Path:
+    from hzdwalk.optim.checkpoint import Checkpoint
+
+    path = tmp_path / "c.jsonl"
+    Checkpoint(path, {"run": 1})
+    with open(path, "a") as handle:
+        handle.write(line + "\n")
+    return path
+
+
+GOOD = {"key": "k", "success": True, "speed": 1.0, "beta": [900.0], "cost_of_transport": 0.05,
+        "alpha": [[0.0]], "theta_minus": 0.1, "theta_plus": -0.1}  # fmt: skip
+
+
+@pytest.mark.parametrize(
+    "line",
+    [
+        "[1, 2, 3]",
+        json.dumps({**GOOD, "speed": "fast"}),
+        json.dumps({**GOOD, "cost_of_transport": float("nan")}),
+        json.dumps({**GOOD, "beta": ["900"]}),
+        json.dumps({**GOOD, "success": "yes"}),
+    ],
+    ids=["a list", "a string speed", "a NaN success", "a string beta", "a string success"],
+)
+def test_corrupt_checkpoint_lines_are_refused_by_number(line, tmp_path):
+    from hzdwalk.optim.checkpoint import Checkpoint
+    from hzdwalk.optim.exceptions import CheckpointError
+
+    path = _checkpoint_with(tmp_path, line)
+    with pytest.raises(CheckpointError, match="line 2 is corrupt"):
+        Checkpoint(path, {"run": 1}, resume=True)
+    assert Checkpoint(_checkpoint_with(tmp_path / "ok", json.dumps(GOOD)), {"run": 1},
+                      resume=True).loaded == 1  # fmt: skip
+
+
+def test_a_checkpoint_that_is_a_symbolic_link_is_refused(tmp_path):
+    from hzdwalk.optim.checkpoint import Checkpoint
+    from hzdwalk.optim.exceptions import CheckpointError
+
+    victim = tmp_path / "precious.txt"
+    victim.write_text("keep me")
+    link = tmp_path / "c.jsonl"
+    link.symlink_to(victim)
+    with pytest.raises(CheckpointError, match="symbolic link"):
+        Checkpoint(link, {"run": 1}, resume=True)
+    assert victim.read_text() == "keep me"
+
+
+# ------------------------------------------------------------------ result files read back
+@pytest.mark.parametrize(
+    "content",
+    ["{not json", "[1, 2]", '{"topology": "lin-ll", "beta": {}, "speeds": [[1]]}',
+     '{"topology": "lin-ll", "beta": {}, "speeds": [{"key": "k", "success": true, '
+     '"speed": "fast", "beta": []}]}'],
+    ids=["not JSON", "a list", "a speed that is a list", "a string speed"],
+)  # fmt: skip
+def test_corrupt_result_files_are_one_line(content, tmp_path, capsys):
+    """An earlier row's summary that was cut or edited, read by table3 (resuming other rows)
+    and by figures: one line naming the file."""
+    row = tmp_path / "T" / "lin-ll"
+    row.mkdir(parents=True)
+    (row / "springs_lin-ll.json").write_text(content)
+    _expect_error(["figures", str(tmp_path / "T"), "--out", str(tmp_path / "f")], capsys,
+                  "springs_lin-ll.json")  # fmt: skip
+    argv = ["table3", "--out", str(tmp_path / "T"), "--rows", "none", "--speeds", "0.8"]
+    _expect_error([*argv, "--no-verify"], capsys, "springs_lin-ll.json")
+
+
+def test_corrupt_table3_summary_is_one_line(tmp_path, capsys):
+    import shutil
+
+    shutil.copytree(GAIT.parents[1] / "none", tmp_path / "none")  # one committed row
+    (tmp_path / "table3.json").write_text('{"rows": [{"topology": 3}]}')
+    _expect_error(["figures", str(tmp_path), "--out", str(tmp_path / "f")], capsys,
+                  "table3.json")  # fmt: skip

@@ -8,7 +8,6 @@ the gaits through :mod:`hzd` (forward kinematics of the stored orbit).
 
 from __future__ import annotations
 
-import json
 from collections.abc import Callable
 from pathlib import Path
 from typing import Any
@@ -18,6 +17,7 @@ import pinocchio as pin
 
 from hzdwalk.hzd import write_text_atomic
 from hzdwalk.hzd.pendulum_impact import pendulum_impact_loss
+from hzdwalk.optim.result_files import read_spring_result, read_table3_summary
 
 LABELS = {"none": "w/o spring", "lin-ll": "lin. l_l spring"}
 
@@ -39,7 +39,7 @@ def load_results(source: str | Path) -> dict[str, dict[str, Any]]:
     for path in files:
         if path.name.endswith(".partial.json"):
             continue
-        data = json.loads(path.read_text())
+        data = read_spring_result(path)
         if "speeds" in data and "topology" in data:
             data["_folder"] = str(path.parent)
             results[data["topology"]] = data
@@ -293,7 +293,7 @@ def make_figures(
         written.append(path)
     table = Path(source) / "table3.json" if Path(source).is_dir() else None
     if table is not None and table.is_file():
-        fig = table3_figure(json.loads(table.read_text()))
+        fig = table3_figure(read_table3_summary(table))
         path = out / "table3_comparison.png"
         fig.savefig(path, dpi=110)
         written.append(path)
