@@ -2,7 +2,7 @@
 gait files, and the full-order simulation that checks them. Reads only :mod:`robot`."""
 
 from hzdwalk.hzd.bezier import BezierBasis, bernstein
-from hzdwalk.hzd.exceptions import GaitFileError, HzdError, InvalidGaitError
+from hzdwalk.hzd.exceptions import ArgumentTypeError, GaitFileError, HzdError, InvalidGaitError
 from hzdwalk.hzd.full_order_simulation import SimulationResult, StepRecord, orbit_start, simulate
 from hzdwalk.hzd.gait_case import GaitCase
 from hzdwalk.hzd.gait_evaluation import CONSTRAINT_MEANING, EQUALITY_CONSTRAINTS, GaitEvaluation
@@ -25,6 +25,7 @@ from hzdwalk.hzd.reference_gait import symmetric_gait
 __all__ = [
     "CONSTRAINT_MEANING",
     "EQUALITY_CONSTRAINTS",
+    "ArgumentTypeError",
     "BezierBasis",
     "GaitCase",
     "GaitEvaluation",

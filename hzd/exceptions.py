@@ -23,6 +23,22 @@ class InvalidGaitError(HzdError, ValueError):
         super().__init__(f"invalid {name} = {value}: allowed is {allowed}")
 
 
+class ArgumentTypeError(HzdError, TypeError):
+    """An argument of the Python API has the wrong type.
+
+    Attributes:
+        name: The argument.
+        value: What was given (shortened).
+        allowed: What is allowed instead.
+    """
+
+    def __init__(self, name: str, value: object, allowed: str) -> None:
+        self.name = name
+        self.value = value
+        self.allowed = allowed
+        super().__init__(f"invalid {name} = {value}: allowed is {allowed}")
+
+
 class GaitFileError(HzdError):
     """A gait file cannot be read or does not follow the format.
 

@@ -26,6 +26,7 @@ from dataclasses import dataclass
 import numpy as np
 import pinocchio as pin
 
+from hzdwalk.hzd.argument_checks import optional_number, require, require_number
 from hzdwalk.hzd.bezier import BezierBasis
 from hzdwalk.hzd.constraint_set import block_values, constraint_rows, constraint_scales
 from hzdwalk.hzd.exceptions import InvalidGaitError
@@ -109,6 +110,10 @@ class GaitEvaluator:
         degree: int = 11,
         tolerance: float = 1e-5,
     ) -> None:
+        require("biped", biped, PlanarBiped, "a robot.PlanarBiped (robot.load_biped(name))")
+        if settings is not None:
+            require("settings", settings, ModelSettings, "an hzd.ModelSettings or None")
+        require_number("tolerance", tolerance, positive=True)
         for name, value, high in (
             ("n_theta", n_theta, MAX_N_THETA),
             ("degree", degree, MAX_DEGREE),
@@ -268,7 +273,9 @@ class GaitEvaluator:
         self, gaits: Sequence[GaitParameters], target_speed: float | None = None
     ) -> list[GaitEvaluation]:
         """Evaluate several gaits in one vectorized pass (same results as one by one)."""
+        target_speed = optional_number("target_speed", target_speed, positive=True)
         for params in gaits:
+            require("params", params, GaitParameters, "an hzd.GaitParameters")
             if params.alpha.shape != (self.n_J, self.degree + 1):
                 raise InvalidGaitError(
                     "alpha shape", params.alpha.shape, f"({self.n_J}, {self.degree + 1})"

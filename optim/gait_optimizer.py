@@ -9,6 +9,7 @@ from typing import Any
 import numpy as np
 
 from hzdwalk.hzd import GaitEvaluation, GaitEvaluator, GaitParameters
+from hzdwalk.hzd.argument_checks import require, require_number
 from hzdwalk.hzd.gait_program import DERIVATIVES
 from hzdwalk.hzd.limits import MAX_N_THETA
 from hzdwalk.optim.config_types import check_integer, check_number, check_text
@@ -216,6 +217,12 @@ def optimize_gait(
     Raises:
         UnreachableSpeedError: The speed is at or above the robot's walking limit.
     """
+    require("evaluator", evaluator, GaitEvaluator, "an hzd.GaitEvaluator")
+    speed = require_number("speed", speed, positive=True)
+    if initial is not None:
+        require("initial", initial, GaitParameters, "an hzd.GaitParameters or None")
+    if options is not None:
+        require("options", options, OptimizerOptions, "an optim.OptimizerOptions or None")
     if not evaluator.walking_speed_limit > speed:
         raise UnreachableSpeedError(speed, evaluator.walking_speed_limit, evaluator.leg_length)
     options = options or OptimizerOptions()

@@ -21,6 +21,7 @@ from pathlib import Path
 from typing import Any
 
 from hzdwalk.robot.biped_description import DEFAULT_BASE_JOINTS, DEFAULT_FEET, BipedDescription
+from hzdwalk.robot.elastic_coupling import COUPLING_KINDS
 from hzdwalk.robot.exceptions import NotPlanarBipedError, UrdfParseError
 from hzdwalk.robot.input_file import read_input_text
 
@@ -39,7 +40,7 @@ def _names(
     count: int | None = None,
     what: str = "joint or frame names",
 ) -> tuple:
-    """A list of non-empty strings (of ``count`` entries when given)."""
+    """A list of different non-empty strings (of ``count`` entries when given)."""
     value = data.get(key, default)
     if (
         not isinstance(value, (list, tuple))
@@ -48,6 +49,9 @@ def _names(
     ):
         size = f"{count} " if count is not None else ""
         raise _bad(key, value, f"a list of {size}{what} (strings)")
+    repeated = sorted({v for v in value if list(value).count(v) > 1})
+    if repeated:
+        raise _bad(key, value, f"a list of different {what} ({repeated[0]!r} appears twice)")
     return tuple(value)
 
 
@@ -112,7 +116,14 @@ def load_description(path: str | Path) -> BipedDescription:
     base = _names(data, "base_joints", DEFAULT_BASE_JOINTS, 3)
     feet, foot_links = _feet(data.get("feet", list(DEFAULT_FEET)))
     hips = _names(data, "hips", ())
-    couplings = _names(data, "couplings", ("leg_leg", "trunk_leg"), what="coupling kinds")
+    couplings = _names(data, "couplings", COUPLING_KINDS, what="coupling kinds")
+    unknown_kinds = [c for c in couplings if c not in COUPLING_KINDS]
+    if unknown_kinds:
+        raise _bad("couplings", list(couplings), f"coupling kinds out of {list(COUPLING_KINDS)}")
+    overlap = sorted(set(base) & set(actuated))
+    if overlap:
+        allowed = f"joints other than the base joints ({overlap[0]!r} is a base joint)"
+        raise _bad("actuated_joints", list(actuated), allowed)
     coordinates = [*actuated, base[2]]
     swap = list(range(len(coordinates)))
     pairs = data.get("swap", [])

@@ -131,6 +131,24 @@ def _is_prismatic(joint: pin.JointModel, axis_index: int) -> bool:
     )
 
 
+#: Largest mass of one body [kg] and largest CoM offset [m] or inertia entry [kg m^2]:
+#: far beyond any walking robot; beyond them the dynamics overflow.
+MAX_BODY_MASS = 1e6
+MAX_BODY_SIZE = 1e6
+#: Deepest element nesting of a URDF (a real one has 3-4 levels).
+MAX_URDF_DEPTH = 64
+
+
+def _check_depth(path: Path, root: ET.Element) -> None:
+    """Refuse absurd nesting before anything walks the tree recursively."""
+    stack = [(root, 1)]
+    while stack:
+        element, depth = stack.pop()
+        if depth > MAX_URDF_DEPTH:
+            raise UrdfParseError(str(path), f"elements nested deeper than {MAX_URDF_DEPTH} levels")
+        stack.extend((child, depth + 1) for child in element)
+
+
 def _check_numbers(path: Path, root: ET.Element) -> None:
     """Refuse non-numeric or non-finite values in the links' and joints' numeric fields."""
     for element in root.iter():
@@ -187,6 +205,7 @@ def read_urdf(
         raise UrdfParseError(str(path), f"not readable XML ({error})") from None
     if root.tag != "robot":
         raise UrdfParseError(str(path), f"root element is <{root.tag}>, expected <robot>")
+    _check_depth(path, root)
     _check_numbers(path, root)
     return normalize_urdf(root, foot_links)
 
@@ -296,11 +315,18 @@ class PlanarBiped:
         for j in range(1, self.model.njoints):
             inertia = self.model.inertias[j]
             where = f"body of joint {self.model.names[j]!r}"
-            if not np.isfinite(inertia.mass) or inertia.mass < 0:
-                raise InvalidParameterError(f"mass of {where}", inertia.mass, "finite and >= 0")
+            if not np.isfinite(inertia.mass) or not 0 <= inertia.mass <= MAX_BODY_MASS:
+                raise InvalidParameterError(
+                    f"mass of {where}", inertia.mass, f"in [0, {MAX_BODY_MASS:g}] kg"
+                )
             values = np.concatenate([inertia.lever, inertia.inertia.ravel()])
-            if not np.all(np.isfinite(values)):
-                raise InvalidParameterError(f"inertia of {where}", "non-finite", "finite values")
+            if not np.all(np.isfinite(values)) or np.max(np.abs(values)) > MAX_BODY_SIZE:
+                raise InvalidParameterError(
+                    f"inertia of {where}",
+                    "non-finite or huge",
+                    f"finite values, CoM within {MAX_BODY_SIZE:g} m and inertia within "
+                    f"{MAX_BODY_SIZE:g} kg m^2",
+                )
             if np.min(np.linalg.eigvalsh(inertia.inertia)) < -1e-9:
                 raise InvalidParameterError(
                     f"rotational inertia of {where}",

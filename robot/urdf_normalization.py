@@ -126,7 +126,8 @@ def normalize_urdf(
         foot_links: Feet given as ``(frame name, link, offset [m])`` to add as frames.
 
     Raises:
-        NotPlanarBipedError: A foot's link does not exist or its name is taken.
+        NotPlanarBipedError: A foot's link does not exist or its name is taken; a joint
+            mimics another.
     """
     notes: list[str] = []
     for name, link, offset in foot_links:
@@ -136,6 +137,13 @@ def normalize_urdf(
     joints = list(root.iter("joint"))
     for joint in joints:
         name, kind = joint.get("name", "?"), joint.get("type", "")
+        mimic = joint.find("mimic")
+        if mimic is not None:  # Pinocchio would read it as an independent joint
+            raise NotPlanarBipedError(
+                f"joint {name!r}",
+                f"<mimic joint={mimic.get('joint')!r}> (it follows another joint)",
+                "independent joints: every joint but the base is actuated on its own",
+            )
         if kind not in ("revolute", "continuous"):
             continue
         if kind == "continuous":

@@ -197,3 +197,91 @@ def test_the_unmutated_inputs_are_accepted(name, tmp_path, capsys):
         path = tmp_path / "run.toml"
         path.write_text(_toml(CONFIG))
         assert main(["springs", "--config", str(path), "--check", "--out", str(tmp_path)]) == 0
+
+
+#: Markup, huge and odd names a URDF attribute may hold.
+NAMES = st.one_of(
+    st.text(max_size=12),
+    st.sampled_from(["trunk</script><script>x=1</script>", "a" * 5000, "", "hip_1", "foot_2"]),
+)
+
+
+@FUZZ
+@given(data=st.data())
+def test_mutated_urdfs(data, tmp_path, capsys):
+    """RABBIT's URDF with one attribute replaced (a name, a number, an axis, a type), an
+    element dropped or duplicated, nesting added, or the text cut short; with its TOML."""
+    import xml.etree.ElementTree as ET
+
+    root = ET.fromstring(RABBIT.read_text())
+    elements = list(root.iter())
+    element = elements[data.draw(st.integers(1, len(elements) - 1))]
+    action = data.draw(st.sampled_from(["attribute", "drop", "duplicate", "nest", "cut"]))
+    text = ""
+    if action == "attribute" and element.attrib:
+        key = data.draw(st.sampled_from(sorted(element.attrib)))
+        value = data.draw(st.one_of(NAMES, SCALARS.map(str)))
+        element.set(key, value)
+    elif action in ("drop", "duplicate"):
+        parent = next(p for p in root.iter() if element in list(p))
+        if action == "drop":
+            parent.remove(element)
+        else:
+            parent.append(element)
+    if action == "cut":
+        full = RABBIT.read_text()
+        text = full[: data.draw(st.integers(0, len(full)))]
+    else:
+        text = ET.tostring(root, encoding="unicode")
+    if action == "nest":  # as text: ElementTree itself cannot write 10,000 levels
+        depth = data.draw(st.sampled_from([10, 100, 10_000]))
+        text = text.replace("</robot>", "<n>" * depth + "</n>" * depth + "</robot>")
+    (tmp_path / "rabbit5.urdf").write_text(text, encoding="utf-8", errors="surrogateescape")
+    (tmp_path / "rabbit5.toml").write_text(RABBIT.with_suffix(".toml").read_text())
+    run_cli(["info", str(tmp_path / "rabbit5.urdf")], capsys)
+
+
+API_ERRORS: tuple[type[BaseException], ...] = ()
+
+
+def _api_errors() -> tuple[type[BaseException], ...]:
+    from hzdwalk.hzd import HzdError
+    from hzdwalk.optim.exceptions import OptimError
+    from hzdwalk.robot import RobotError
+
+    return (HzdError, OptimError, RobotError)
+
+
+@FUZZ
+@given(data=st.data())
+def test_python_api_with_mutated_arguments(data):
+    """The public entry points called with arbitrary arguments in place of one: a result,
+    or one of the package's own errors (a data-carrying error with a message), never an
+    AttributeError or a traceback from inside; within the time bound."""
+    from hzdwalk.hzd import GaitEvaluator, ModelSettings, symmetric_gait
+    from hzdwalk.optim.gait_optimizer import OptimizerOptions, optimize_gait
+    from hzdwalk.robot import load_biped
+
+    biped = load_biped("bauer2015")
+    evaluator = GaitEvaluator(biped, ModelSettings(), n_theta=101)
+    params = symmetric_gait(biped)
+    calls = {
+        "GaitEvaluator": lambda a: GaitEvaluator(*a),
+        "evaluate": lambda a: evaluator.evaluate(*a),
+        "optimize_gait": lambda a: optimize_gait(*a),
+        "ModelSettings": lambda a: ModelSettings(*a),
+    }
+    valid = {
+        "GaitEvaluator": [biped, ModelSettings(), 101],
+        "evaluate": [params, 1.0],
+        "optimize_gait": [evaluator, 1.0, None, OptimizerOptions(max_iterations=2)],
+        "ModelSettings": [(), 0.0, 0.00181, 0.6],
+    }
+    name = data.draw(st.sampled_from(sorted(calls)))
+    arguments = list(valid[name])
+    arguments[data.draw(st.integers(0, len(arguments) - 1))] = data.draw(VALUES)
+    with time_bound(TIME_BOUND):
+        try:
+            calls[name](arguments)
+        except _api_errors() as error:
+            assert str(error) and "\n" not in str(error), repr(error)

@@ -552,3 +552,67 @@ def test_corrupt_table3_summary_is_one_line(tmp_path, capsys):
     (tmp_path / "table3.json").write_text('{"rows": [{"topology": 3}]}')
     _expect_error(["figures", str(tmp_path), "--out", str(tmp_path / "f")], capsys,
                   "table3.json")  # fmt: skip
+
+
+# ------------------------------------------------------------------ robots
+def _robot_variant(tmp_path: Path, name: str, urdf_change=None, toml_change=None) -> str:
+    from hzdwalk.robot import bundled_urdf_path
+
+    source = bundled_urdf_path("rabbit5")
+    urdf = source.read_text()
+    (tmp_path / f"{name}.urdf").write_text(urdf_change(urdf) if urdf_change else urdf)
+    toml = source.with_suffix(".toml").read_text()
+    (tmp_path / f"{name}.toml").write_text(toml_change(toml) if toml_change else toml)
+    return str(tmp_path / f"{name}.urdf")
+
+
+ROBOT_VARIANTS = {
+    "mimic joint": (
+        lambda u: u.replace('<joint name="knee_2" type="revolute">',
+                            '<joint name="knee_2" type="revolute"><mimic joint="knee_1"/>', 1),
+        None, "mimic"),
+    "huge mass": (lambda u: u.replace('<mass value="12', '<mass value="1e308', 1), None, "mass"),
+    "deep nesting": (
+        lambda u: u.replace("</robot>", "<a>" * 100_000 + "</a>" * 100_000 + "</robot>"),
+        None, "nested deeper"),
+    "unknown coupling": (None, lambda t: t.replace('couplings = ["leg_leg", "trunk_leg"]',
+                                                   'couplings = ["elbow"]'), "elbow"),
+    "a hip twice": (None, lambda t: t.replace('hips = ["hip_1", "hip_2"]',
+                                              'hips = ["hip_1", "hip_1"]'), "appears twice"),
+    "an actuated joint twice": (
+        None, lambda t: t.replace('"hip_2", "knee_2"]', '"hip_2", "hip_2"]', 1), "appears twice"),
+    "a base joint actuated": (
+        None, lambda t: t.replace('"hip_2", "knee_2"]', '"hip_2", "knee_2", "base_pitch"]', 1),
+        "base joint"),
+}  # fmt: skip
+
+
+@pytest.mark.parametrize("variant", list(ROBOT_VARIANTS))
+def test_robot_files_are_checked(variant, tmp_path, capsys):
+    urdf_change, toml_change, fragment = ROBOT_VARIANTS[variant]
+    path = _robot_variant(tmp_path, "walker", urdf_change, toml_change)
+    _expect_error(["info", path], capsys, fragment)
+
+
+# ------------------------------------------------------------------ the Python API
+def test_python_api_names_wrong_argument_types():
+    from hzdwalk.hzd import ArgumentTypeError, GaitEvaluator, ModelSettings, symmetric_gait
+    from hzdwalk.optim.gait_optimizer import optimize_gait
+    from hzdwalk.robot import load_biped
+
+    biped = load_biped("bauer2015")
+    evaluator = GaitEvaluator(biped, ModelSettings(), n_theta=101)
+    params = symmetric_gait(biped)
+    cases = [
+        (lambda: evaluator.evaluate(None, 1.0), "params"),
+        (lambda: evaluator.evaluate(params, "1.0"), "target_speed"),
+        (lambda: optimize_gait(evaluator, "1.2"), "speed"),
+        (lambda: optimize_gait(evaluator, True), "speed"),
+        (lambda: optimize_gait(evaluator, 1.2, options={"max_iterations": 3}), "options"),
+        (lambda: optimize_gait(evaluator, 1.2, initial=[1, 2]), "initial"),
+        (lambda: GaitEvaluator(biped, {"damping": 1}), "settings"),
+        (lambda: GaitEvaluator("bauer2015"), "biped"),
+    ]
+    for call, name in cases:
+        with pytest.raises(ArgumentTypeError, match=f"invalid {name} ="):
+            call()
