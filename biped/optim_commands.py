@@ -10,7 +10,7 @@ from hzdwalk.biped.run_options import add_model_options, add_run_options, config
 from hzdwalk.hzd.gait_file import check_output_path
 from hzdwalk.optim.exceptions import ConfigError
 from hzdwalk.optim.gait_run import gait_run
-from hzdwalk.optim.run_lock import run_lock
+from hzdwalk.optim.run_lock import output_lock, run_lock
 from hzdwalk.optim.spring_run import spring_run
 from hzdwalk.optim.spring_topologies import TOPOLOGIES, get_topology
 from hzdwalk.optim.table3 import reproduce_table3
@@ -21,7 +21,8 @@ def run_optimize(args: argparse.Namespace) -> int:
     config = config_from_args(args)
     out = config.out or args.out or "gait.json"
     check_output_path(out, inputs=[getattr(args, "config", None), config.robot])
-    run = gait_run(config, out, args.no_verify)
+    with output_lock(out):  # a second run into the same file is refused, not lost
+        run = gait_run(config, out, args.no_verify)
     if run.defaulted:  # say which spring values the user did not choose
         values = ", ".join(f"{p} = {v:g}" for p, v in run.beta.items())
         print(f"{config.topology}: {values} ({', '.join(run.defaulted)} by default; --beta)")

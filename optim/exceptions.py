@@ -81,6 +81,22 @@ class StalledRunError(OptimError):
         )
 
 
+class RunStoppedError(OptimError):
+    """The run's local pool stopped (Ctrl-C, SIGTERM or an error in another thread) while
+    solves were still outstanding.
+
+    Attributes:
+        pending: Solves that will not finish.
+    """
+
+    def __init__(self, pending: int) -> None:
+        self.pending = pending
+        super().__init__(
+            f"the run stopped with {pending} solves outstanding; finished solves are "
+            "checkpointed, rerun with --resume"
+        )
+
+
 class WorkerLostError(OptimError):
     """A local worker process ended in the middle of a solve (killed, out of memory).
 

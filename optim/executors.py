@@ -5,11 +5,26 @@ from __future__ import annotations
 import concurrent.futures as cf
 import multiprocessing
 import os
+import threading
+import time
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from typing import Any
 
-from hzdwalk.optim.exceptions import ConfigError, StalledRunError, WorkerLostError
+from hzdwalk.optim.exceptions import ConfigError, RunStoppedError, StalledRunError, WorkerLostError
+
+#: How often a wait for a local pool's solves looks whether the pool stopped [s].
+POLL_SECONDS = 0.2
+
+
+def stopping(executor: Any) -> threading.Event | None:
+    """The event a local pool sets when it stops for an interrupt or an error (None for
+    other executors): threads still waiting on its solves (the concurrent rows of Table 3)
+    then stop within :data:`POLL_SECONDS` instead of waiting for futures whose workers are
+    gone."""
+    event = getattr(executor, "hzdwalk_stopping", None)
+    return event if isinstance(event, threading.Event) else None
+
 
 #: Local worker processes per core at most (a documented bound: more only add processes).
 WORKERS_PER_CORE = 4
@@ -203,10 +218,12 @@ def make_executor(
         initializer=_worker_init,
         initargs=(os.getpid(),),
     )
+    pool.hzdwalk_stopping = threading.Event()  # type: ignore[attr-defined]
     try:
         yield pool
     except BaseException as error:
         # Ctrl-C or an error: stop at once; finished solves are already checkpointed
+        pool.hzdwalk_stopping.set()  # type: ignore[attr-defined]  # its waiting threads stop
         for process in set(multiprocessing.active_children()) - before:  # the pool's workers
             process.terminate()
         pool.shutdown(wait=False, cancel_futures=True)
@@ -221,19 +238,24 @@ def make_executor(
 STALL_TIMEOUT = 600.0
 
 
-def as_completed(futures: Sequence[Any], stall_timeout: float | None = None) -> Iterator[Any]:
+def as_completed(
+    futures: Sequence[Any], stall_timeout: float | None = None, executor: Any = None
+) -> Iterator[Any]:
     """Futures in completion order, for concurrent.futures and Dask futures alike.
 
     Args:
         futures: The submitted solves.
         stall_timeout: Seconds [s]; None reads :data:`STALL_TIMEOUT` at call time (set it
             for robots whose single solve takes longer).
+        executor: Where the futures run: a local pool that stops ends the wait.
 
     Raises:
         StalledRunError: None finished within ``stall_timeout`` seconds of the previous one
             (a frozen scheduler or worker; the connection itself may look alive).
+        RunStoppedError: ``executor`` stopped (an interrupt in another thread).
     """
     stall_timeout = STALL_TIMEOUT if stall_timeout is None else stall_timeout
+    stop = stopping(executor)
     pending = set(futures)
     dask = bool(futures) and type(futures[0]).__module__.startswith("distributed")
     while pending:
@@ -245,7 +267,15 @@ def as_completed(futures: Sequence[Any], stall_timeout: float | None = None) -> 
             except TimeoutError:
                 done = set()
         else:
-            done, _ = cf.wait(pending, stall_timeout, cf.FIRST_COMPLETED)
+            done, deadline = set(), time.monotonic() + stall_timeout
+            while True:
+                step = max(0.0, deadline - time.monotonic())
+                step = min(POLL_SECONDS, step) if stop is not None else step
+                done, _ = cf.wait(pending, step, cf.FIRST_COMPLETED)
+                if done or time.monotonic() >= deadline:
+                    break
+                if stop is not None and stop.is_set():
+                    raise RunStoppedError(len(pending))
         if not done:
             raise StalledRunError(stall_timeout, len(pending))
         for future in done:

@@ -23,7 +23,7 @@ from pathlib import Path
 from hzdwalk.optim.exceptions import ConfigError, RunLockedError
 
 LOCK_NAME = ".run.lock"
-#: Lock files this process holds: resolved folder -> (pid of the holder, descriptor).
+#: Lock files this process holds: resolved path -> (pid of the holder, descriptor).
 _HELD: dict[Path, tuple[int, int]] = {}
 
 
@@ -53,12 +53,14 @@ def _holder(descriptor: int) -> str:
     return os.read(descriptor, 64).decode(errors="replace").strip() or "unknown"
 
 
-def _check_overlap(folder: Path) -> None:
-    """Refuse when a folder above or below ``folder`` is locked by another live run."""
+def _check_overlap(folder: Path, below: bool = True) -> None:
+    """Refuse when a folder above (or, with ``below``, inside) ``folder`` is locked by
+    another live run."""
     candidates = [parent / LOCK_NAME for parent in folder.parents]
-    candidates += [p for p in folder.rglob(LOCK_NAME) if p.parent != folder]
+    if below:
+        candidates += [p for p in folder.rglob(LOCK_NAME) if p.parent != folder]
     for path in candidates:
-        if path.parent.resolve() in _HELD or path.is_symlink() or not path.is_file():
+        if path.resolve() in _HELD or path.is_symlink() or not path.is_file():
             continue  # our own run's, or not a lock
         try:
             descriptor = os.open(path, os.O_RDONLY | os.O_NOFOLLOW | os.O_CLOEXEC)
@@ -83,15 +85,40 @@ def run_lock(folder: str | Path) -> Iterator[Path]:
     """
     folder = Path(folder)
     folder.mkdir(parents=True, exist_ok=True)
-    path = folder / LOCK_NAME
+    with _held(folder / LOCK_NAME, folder, str(folder)) as path:
+        yield path
+
+
+@contextmanager
+def output_lock(output: str | Path) -> Iterator[Path]:
+    """Hold the lock of one output file (``biped optimize --out G.json``) while the block
+    runs: a second run writing the same file, or into a folder another run holds, is
+    refused. The lock is ``.G.json.lock`` beside the file.
+
+    Raises:
+        RunLockedError: Another live run writes the same file, or holds a folder above it.
+    """
+    output = Path(output)
+    output.parent.mkdir(parents=True, exist_ok=True)
+    lock = output.parent / f".{output.name}.lock"
+    with _held(lock, output.parent, str(output), folder_lock=False) as path:
+        yield path
+
+
+@contextmanager
+def _held(path: Path, folder: Path, what: str, folder_lock: bool = True) -> Iterator[Path]:
+    """The lock file ``path`` locked for the block (``folder``: where the run writes)."""
     descriptor = _open_lock_file(path)
-    key = folder.resolve()
+    key = path.resolve()
     try:
         try:
             fcntl.flock(descriptor, fcntl.LOCK_EX | fcntl.LOCK_NB)
         except BlockingIOError:
-            raise RunLockedError(str(folder), _holder(descriptor)) from None
-        _check_overlap(key)
+            raise RunLockedError(what, _holder(descriptor)) from None
+        if folder_lock:
+            _check_overlap(folder.resolve())
+        else:  # a file: only the folders above it (and its own) can be held by a run
+            _check_overlap(folder.resolve() / "_", below=False)
         os.ftruncate(descriptor, 0)
         os.lseek(descriptor, 0, os.SEEK_SET)
         os.write(descriptor, str(os.getpid()).encode())

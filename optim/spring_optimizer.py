@@ -123,7 +123,7 @@ class SpeedGrid:
             else:
                 pending.setdefault(task.key, task)
         futures = {self.executor.submit(solve_inner, t): t for t in pending.values()}
-        for future in as_completed(list(futures)):
+        for future in as_completed(list(futures), executor=self.executor):
             result = future.result()
             self.checkpoint.add(result)
             results[result.key] = result

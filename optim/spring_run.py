@@ -13,7 +13,7 @@ from hzdwalk.hzd import write_json_atomic
 from hzdwalk.hzd.gait_file import gait_file_name
 from hzdwalk.hzd.gait_verification import VERIFICATION_STEPS, checks_passed
 from hzdwalk.optim.checkpoint import Checkpoint
-from hzdwalk.optim.executors import make_executor
+from hzdwalk.optim.executors import as_completed, make_executor
 from hzdwalk.optim.inner_solve import verify_inner
 from hzdwalk.optim.run_config import RunConfig
 from hzdwalk.optim.spring_optimizer import (
@@ -25,6 +25,15 @@ from hzdwalk.optim.spring_topologies import get_topology
 
 #: Checkpoint settings a resumed run may change: they steer the outer search, no solve.
 OUTER_SETTINGS = ("tol_mesh", "min_decrease")
+
+
+def _remove_stale_gaits(folder: Path, name: str, gaits: dict[str, Any]) -> None:
+    """Remove this topology's gait files that the new result does not list (an earlier run
+    at other speeds): the folder then holds the result's gaits only."""
+    kept = {Path(g["file"]).name for g in gaits.values()}
+    for path in folder.glob(f"{name}_v*.json"):
+        if path.name not in kept and not path.is_symlink():
+            path.unlink(missing_ok=True)
 
 
 def spring_run(
@@ -89,7 +98,12 @@ def spring_run(
                 v: executor.submit(verify_inner, config.settings(), topology.name, g, steps)
                 for v, g in solved.items()
             }
-            checks_of = {v: future.result() for v, future in futures.items()}
+            speed_of = {future: v for v, future in futures.items()}
+            finished = {
+                speed_of[f]: f.result()
+                for f in as_completed(list(futures.values()), executor=executor)
+            }
+            checks_of = dict(sorted(finished.items()))
     except KeyboardInterrupt:
         write_json_atomic(
             folder / f"springs_{topology.name}.partial.json",
@@ -115,6 +129,7 @@ def spring_run(
             unverified.append(v)
     data["gait_files"] = gaits
     data["unverified_gaits"] = unverified
+    _remove_stale_gaits(folder / "gaits", topology.name, gaits)
     if unverified:
         print(
             f"biped: warning: {topology.name}: gaits at {unverified} m/s failed the "

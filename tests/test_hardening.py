@@ -616,3 +616,85 @@ def test_python_api_names_wrong_argument_types():
     for call, name in cases:
         with pytest.raises(ArgumentTypeError, match=f"invalid {name} ="):
             call()
+
+
+def test_two_optimize_runs_into_one_file_are_refused(tmp_path, capsys):
+    """The second run is refused while the first holds the file (was: both ran, one lost)."""
+    from hzdwalk.optim.run_lock import output_lock
+
+    out = tmp_path / "g.json"
+    holder = _hold_lock_elsewhere_file(tmp_path / f".{out.name}.lock")
+    try:
+        _expect_error(["optimize", "--speed", "1.0", "--out", str(out)], capsys, "in use")
+    finally:
+        holder.kill()
+        holder.wait()
+    with output_lock(out):  # free again once the other run ended
+        pass
+
+
+def test_an_output_file_inside_a_running_folder_is_refused(tmp_path, capsys):
+    holder = _hold_lock_elsewhere(tmp_path / "T")
+    try:
+        out = tmp_path / "T" / "g.json"
+        _expect_error(["optimize", "--speed", "1.0", "--out", str(out)], capsys, "in use")
+    finally:
+        holder.kill()
+        holder.wait()
+
+
+def _hold_lock_elsewhere_file(lock: Path) -> subprocess.Popen:
+    code = (
+        "import fcntl, os, time\n"
+        f"fd = os.open({str(lock)!r}, os.O_RDWR | os.O_CREAT)\n"
+        "fcntl.flock(fd, fcntl.LOCK_EX)\n"
+        "print('locked', flush=True)\n"
+        "time.sleep(60)\n"
+    )
+    holder = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
+    assert holder.stdout and holder.stdout.readline().strip() == "locked"
+    return holder
+
+
+def test_a_rerun_at_other_speeds_leaves_no_stale_gait_files(tmp_path):
+    from hzdwalk.optim.spring_run import _remove_stale_gaits
+
+    gaits = tmp_path / "gaits"
+    gaits.mkdir()
+    for name in ("none_v0.80.json", "none_v1.20.json", "lin-ll_v0.80.json", "notes.txt"):
+        (gaits / name).write_text("{}")
+    _remove_stale_gaits(gaits, "none", {"1.2": {"file": "gaits/none_v1.20.json"}})
+    assert sorted(p.name for p in gaits.iterdir()) == [
+        "lin-ll_v0.80.json", "none_v1.20.json", "notes.txt"
+    ]  # fmt: skip
+
+
+def test_waits_on_solves_end_when_the_pool_stops():
+    """A thread waiting on a solve whose worker is gone (a future that never resolves) ends
+    within a poll once its pool stops, instead of waiting for the stall timeout."""
+    import concurrent.futures as cf
+    import threading
+
+    from hzdwalk.optim.exceptions import RunStoppedError
+
+    class Pool:  # what make_executor attaches to its process pool
+        hzdwalk_stopping = threading.Event()
+
+    never: cf.Future = cf.Future()
+    outcome: list[BaseException] = []
+
+    def wait_for_it() -> None:
+        try:
+            list(executors.as_completed([never], stall_timeout=600.0, executor=Pool()))
+        except BaseException as error:
+            outcome.append(error)
+
+    thread = threading.Thread(target=wait_for_it)
+    thread.start()
+    time.sleep(0.3)
+    assert thread.is_alive()
+    started = time.monotonic()
+    Pool.hzdwalk_stopping.set()
+    thread.join(timeout=5)
+    assert not thread.is_alive() and time.monotonic() - started < 1.0
+    assert isinstance(outcome[0], RunStoppedError)

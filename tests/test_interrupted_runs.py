@@ -203,3 +203,29 @@ def test_sigkill_of_the_parent_takes_the_workers_and_frees_the_lock(tmp_path, re
     finished = subprocess.run(command, capture_output=True, text=True, timeout=300)
     assert finished.returncode == 0, finished.stderr
     assert _result(out) == expected
+
+
+@pytest.mark.parametrize("signal_number", [signal.SIGINT, signal.SIGTERM], ids=["INT", "TERM"])
+def test_table3_stops_within_seconds(signal_number, tmp_path):
+    """Ctrl-C or SIGTERM of `biped table3` with rows running concurrently: the row threads
+    stop with the workers (they waited about 600 s for solves that never came)."""
+    out = tmp_path / "t3"
+    command = [
+        sys.executable, "-m", "hzdwalk.biped", "table3", "--rows", "none,lin-ll",
+        "--speeds", "0.8", "1.2", "--workers", "2", "--no-verify", "--search", "pattern",
+        "--tol-mesh", "0.01", "--mesh", "0.1", "--out", str(out),
+    ]  # fmt: skip
+    process = _start(command)
+    deadline = time.monotonic() + 120
+    checkpoints = lambda: list(out.glob("*/*.checkpoint.jsonl"))  # noqa: E731
+    while sum(len(p.read_bytes().splitlines()) for p in checkpoints()) < 3:
+        assert process.poll() is None and time.monotonic() < deadline, "no progress"
+        time.sleep(0.02)
+    sent = time.monotonic()
+    os.killpg(process.pid, signal_number)
+    process.wait(timeout=30)
+    stopped = time.monotonic() - sent
+    err = process.stderr.read().decode() if process.stderr else ""
+    assert stopped < 3.0, f"took {stopped:.2f} s to stop; stderr: {err[-800:]}"
+    assert process.returncode == (130 if signal_number == signal.SIGINT else 143), err
+    assert "Traceback" not in err, err
