@@ -217,9 +217,11 @@ def main(argv: Sequence[str] | None = None) -> int:
     if args.command is None:
         parser.print_help()
         return 0
+    from hzdwalk.hzd.compiled_cache import announce_compilation
     from hzdwalk.optim.executors import single_thread
 
     single_thread()  # small matrices: threaded BLAS is slower (optim.executors)
+    announce_compilation(_compiling)
     previous = None
     if threading.current_thread() is threading.main_thread():
         previous = signal.signal(signal.SIGTERM, _terminate)
@@ -228,6 +230,16 @@ def main(argv: Sequence[str] | None = None) -> int:
     finally:
         if previous is not None:
             signal.signal(signal.SIGTERM, previous)
+
+
+def _compiling(cache_folder: str) -> None:
+    """The first compilation on this machine, said before its silent minute."""
+    print(
+        "biped: compiling the kernel for this machine, once (about a minute; cached in "
+        f"{cache_folder})",
+        file=sys.stderr,
+        flush=True,
+    )
 
 
 def _dispatch(args: argparse.Namespace) -> int:

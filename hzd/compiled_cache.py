@@ -34,7 +34,7 @@ from pathlib import Path
 from typing import Any
 
 import numba
-from numba.core import caching
+from numba.core import caching, event
 
 #: Options of every compiled function (see the module docstring).
 OPTIONS: dict[str, Any] = {"cache": True, "error_model": "numpy"}
@@ -156,3 +156,39 @@ def compiled(function: Callable[..., Any]) -> Any:
             source_stamp=stamp,
         )
     return dispatcher
+
+
+class _FirstCompilation(event.Listener):
+    """Tells once per process that the package's code is being compiled (numba's event of
+    a cache miss; loading the cache sends none)."""
+
+    def __init__(self, tell: Callable[[str], None]) -> None:
+        self._tell = tell  # not "notify": the Listener's own dispatch method
+        self.told = False
+
+    def on_start(self, ev: event.Event) -> None:
+        dispatcher = (ev.data or {}).get("dispatcher")
+        module = getattr(getattr(dispatcher, "py_func", None), "__module__", "") or ""
+        if self.told or module.split(".")[0] != "hzdwalk":
+            return
+        self.told = True
+        cache = getattr(dispatcher, "_cache", None)
+        self._tell(str(getattr(cache, "cache_path", "") or "no cache (not writable)"))
+
+    def on_end(self, ev: event.Event) -> None:
+        """Nothing at the end (the first compilation calls others)."""
+
+
+_ANNOUNCED: list[_FirstCompilation] = []
+
+
+def announce_compilation(notify: Callable[[str], None]) -> None:
+    """Call ``notify(cache folder)`` when this process first compiles the package's code
+    (a new machine, a changed source, a damaged cache), so that a command can say why its
+    first minute is silent. Registered once per process (later calls replace the notice)."""
+    if _ANNOUNCED:
+        _ANNOUNCED[0]._tell = notify
+        return
+    listener = _FirstCompilation(notify)
+    event.register("numba:compile", listener)
+    _ANNOUNCED.append(listener)

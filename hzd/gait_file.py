@@ -394,7 +394,20 @@ def save_gait(
     target_speed: float | None = None,
     checks: dict[str, Any] | None = None,
 ) -> Path:
-    """Write a gait file atomically."""
+    """Write a gait file atomically; a robot given as a file path is stored relative to the
+    gait file's folder, so the file loads from any working directory."""
+    stored = robot_reference(robot, Path(path).parent)
     return write_json_atomic(
-        path, gait_to_dict(robot, params, settings, metrics, target_speed, checks)
+        path, gait_to_dict(stored, params, settings, metrics, target_speed, checks)
     )
+
+
+def robot_reference(robot: str, folder: str | Path) -> str:
+    """How a gait file in ``folder`` names ``robot``: a bundled or catalog name as it is, an
+    existing URDF path relative to ``folder`` (absolute when on another drive)."""
+    if not (robot.endswith(".urdf") and os.path.isfile(robot)):
+        return robot
+    try:
+        return os.path.relpath(os.path.abspath(robot), os.path.abspath(folder))
+    except ValueError:  # another drive (Windows)
+        return os.path.abspath(robot)

@@ -21,6 +21,16 @@ from hzdwalk.robot import PlanarBiped, load_biped
 single_thread()
 
 
+@pytest.fixture(scope="session", autouse=True)
+def compiled_code() -> None:
+    """Compile (or load) the kernels before the first test, as a run's parent does: no
+    test's timing or captured output then depends on whether it came first on a fresh
+    clone (the first compilation takes about a minute and is announced on stderr)."""
+    from hzdwalk.optim.compiled_code import prepare_compiled_code
+
+    prepare_compiled_code()
+
+
 @pytest.fixture(scope="session")
 def biped() -> PlanarBiped:
     return load_biped("bauer2015")

@@ -151,3 +151,36 @@ def test_read_only_places_fall_back_to_a_temporary_folder(monkeypatch, tmp_path)
     twice = compiled_cache.compiled(lambda v: 2.0 * v)
     assert twice(1.25) == 2.5
     compiled_cache._use_fallback_folder.cache_clear()
+
+
+def test_the_first_compilation_is_announced_once():
+    """A cache miss of the package's code calls the notice once per process (with the
+    cache folder); other code and later compilations do not."""
+    import numba
+    from numba.core import event
+
+    from hzdwalk.hzd.compiled_cache import _FirstCompilation
+
+    told: list[str] = []
+    listener = _FirstCompilation(told.append)
+    event.register("numba:compile", listener)
+    try:
+
+        def other(v):
+            return v + 1.0
+
+        numba.njit(other)(1.0)  # not the package's: no notice
+        assert told == []
+
+        def ours(v):
+            return v + 2.0
+
+        def ours_too(v):
+            return v + 3.0
+
+        ours.__module__ = ours_too.__module__ = "hzdwalk.probe"
+        numba.njit(ours)(1.0)
+        numba.njit(ours_too)(1.0)
+        assert len(told) == 1 and told[0]
+    finally:
+        event.unregister("numba:compile", listener)

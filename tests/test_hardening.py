@@ -698,3 +698,24 @@ def test_waits_on_solves_end_when_the_pool_stops():
     thread.join(timeout=5)
     assert not thread.is_alive() and time.monotonic() - started < 1.0
     assert isinstance(outcome[0], RunStoppedError)
+
+
+# ------------------------------------------------------------------ portable gait files
+def test_gait_files_name_their_robot_relative_to_themselves(tmp_path, monkeypatch, capsys):
+    """optimize --robot ../robots/w.urdf --out sub/g.json from one folder; the gait file
+    evaluates from any other folder (it stored the path relative to the run's folder)."""
+    from hzdwalk.hzd import GaitCase, ModelSettings, symmetric_gait
+    from hzdwalk.robot import bundled_urdf_path, load_biped
+
+    robots, work, elsewhere = tmp_path / "robots", tmp_path / "work", tmp_path / "elsewhere"
+    for folder in (robots, work / "sub", elsewhere):
+        folder.mkdir(parents=True)
+    (robots / "w.urdf").write_text(bundled_urdf_path("bauer2015").read_text())
+    monkeypatch.chdir(work)
+    biped = load_biped("../robots/w.urdf")
+    case = GaitCase("../robots/w.urdf", biped, symmetric_gait(biped), ModelSettings())
+    path = case.save("sub/g.json")
+    assert json.loads(path.read_text())["robot"] == "../../robots/w.urdf"
+    monkeypatch.chdir(elsewhere)
+    assert main(["evaluate", str(work / "sub" / "g.json")]) in (0, 1)
+    assert "robot" in capsys.readouterr().out
