@@ -11,6 +11,7 @@ import argparse
 import importlib.metadata
 import json
 import os
+import shlex
 import signal
 import sys
 import textwrap
@@ -242,6 +243,14 @@ def _compiling(cache_folder: str) -> None:
     )
 
 
+def _resume_hint(args: argparse.Namespace) -> str:
+    """How to continue a checkpointed command that was stopped (empty for the others)."""
+    if not hasattr(args, "resume"):
+        return ""
+    command = " ".join(shlex.quote(a) for a in sys.argv[1:] if a != "--resume")
+    return f"; finished solves are checkpointed, continue with: biped {command} --resume"
+
+
 def _dispatch(args: argparse.Namespace) -> int:
     """Run the chosen command; errors and interruptions become exit codes."""
     try:
@@ -257,7 +266,7 @@ def _dispatch(args: argparse.Namespace) -> int:
             raise
         print(
             f"biped: error: {args.command} needs the optional package {package!r}: "
-            f"pip install 'hzdwalk[{EXTRAS[package]}]' (or: make test, which installs all)",
+            f"pip install 'hzdwalk[{EXTRAS[package]}]'",
             file=sys.stderr,
         )
         return 2
@@ -272,10 +281,10 @@ def _dispatch(args: argparse.Namespace) -> int:
         print(f"biped: error: cannot access{target}: {error.strerror or error}", file=sys.stderr)
         return 2
     except Terminated:
-        print("biped: terminated", file=sys.stderr)
+        print(f"biped: terminated{_resume_hint(args)}", file=sys.stderr)
         return 143
     except KeyboardInterrupt:
-        print("biped: interrupted", file=sys.stderr)
+        print(f"biped: interrupted{_resume_hint(args)}", file=sys.stderr)
         return 130
 
 

@@ -43,6 +43,20 @@ def _read(path: Path) -> bytes:
         raise CheckpointError(str(path), f"cannot read ({error.strerror or error})") from None
 
 
+def _differences(recorded: dict[str, Any], current: dict[str, Any], keys: list[str]) -> list[str]:
+    """``key: recorded -> current`` for each differing key, nested tables by dotted key
+    (``settings.physics.damping: 0.0 -> 0.5``, not just ``settings``)."""
+    named: list[str] = []
+    for key in keys:
+        old, new = recorded.get(key), current.get(key)
+        if isinstance(old, dict) and isinstance(new, dict):
+            inner = sorted(k for k in set(old) | set(new) if old.get(k) != new.get(k))
+            named += [f"{key}.{item}" for item in _differences(old, new, inner)]
+        else:
+            named.append(f"{key}: {old!r} -> {new!r}")
+    return named
+
+
 class Checkpoint:
     """Append-only store of inner results keyed by :attr:`InnerTask.key`.
 
@@ -104,9 +118,10 @@ class Checkpoint:
             if recorded.get(k) != self.identity.get(k) and k not in self.may_differ
         )
         if differ:
+            named = _differences(recorded, self.identity, differ)
             raise CheckpointError(
                 str(self.path),
-                f"belongs to a different run (settings differ: {', '.join(differ)}; "
+                f"belongs to a different run (settings differ: {'; '.join(named)}; "
                 "give the same options to resume it)",
             )
         for number, line in enumerate(lines[1:], start=2):

@@ -4,11 +4,12 @@ from __future__ import annotations
 
 import time
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
 import numpy as np
 
-from hzdwalk.hzd import GaitEvaluation, GaitEvaluator, GaitParameters
+from hzdwalk.hzd import GaitCase, GaitEvaluation, GaitEvaluator, GaitParameters
 from hzdwalk.hzd.argument_checks import require, require_number
 from hzdwalk.hzd.gait_program import DERIVATIVES
 from hzdwalk.hzd.limits import MAX_N_THETA
@@ -130,6 +131,26 @@ class GaitOptimizationResult:
     evaluations: int = 0
     wall_time: float = 0.0
     physics_gradient: np.ndarray | None = field(default=None, repr=False)
+    case: GaitCase | None = field(default=None, repr=False, compare=False)
+
+    def __repr__(self) -> str:
+        verdict = "verified" if self.success else f"failed: {self.message[:60]}"
+        return (
+            f"GaitOptimizationResult({verdict}, speed {self.speed:g} m/s, "
+            f"c_T {self.cost_of_transport:.5f}, max violation {self.max_violation():.1e}, "
+            f"{self.iterations} iterations, {self.wall_time:.2f} s)"
+        )
+
+    def save(self, path: str | Path, steps: int = 2) -> Path:
+        """Write the gait file (re-evaluated, with ``steps`` full-order steps simulated and
+        this optimization's record), as ``biped optimize`` does.
+
+        Raises:
+            ValueError: The result carries no robot (built by hand, not by optimize_gait).
+        """
+        if self.case is None:
+            raise ValueError("this result has no robot to save with; use hzd.GaitCase")
+        return self.case.save(path, {"optimizer": self.summary()}, steps)
 
     @property
     def cost_of_transport(self) -> float:
@@ -308,4 +329,12 @@ def optimize_gait(
         evaluations=problem.evaluations + (search.evaluations if coarse else 0),
         wall_time=time.perf_counter() - start_time,
         physics_gradient=gradient,
+        case=GaitCase(
+            evaluator.biped.name,
+            evaluator.biped,
+            params,
+            evaluator.settings,
+            float(speed),
+            evaluator.n_theta,
+        ),
     )

@@ -117,6 +117,12 @@ def cached_biped(robot: str):
     return _BIPEDS[robot]
 
 
+def comparable_with_paper(speeds: Any) -> bool:
+    """The paper's means are over 0.4, 0.6, ..., 2.2 m/s: only a run on them compares."""
+    speeds = list(speeds)
+    return len(speeds) == len(PAPER_SPEEDS) and bool(np.allclose(speeds, PAPER_SPEEDS))
+
+
 def _is_number(value: Any) -> bool:
     """A real number that is not a boolean (``True`` is not 1 m/s) nor a string."""
     return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))

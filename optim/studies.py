@@ -17,7 +17,7 @@ import numpy as np
 
 from hzdwalk.optim.exceptions import ConfigError
 from hzdwalk.optim.run_config import RunConfig, config_from_mapping
-from hzdwalk.optim.run_settings import PAPER_SPEEDS
+from hzdwalk.optim.run_settings import PAPER_SPEEDS, comparable_with_paper
 from hzdwalk.robot import C_STAT_BAUER2015, BipedParameters, write_urdf
 
 
@@ -173,11 +173,6 @@ def variant_config(base: RunConfig, variant: Variant, folder: Path, topology: st
         folder.mkdir(parents=True, exist_ok=True)
         changes["robot"] = str(write_urdf(folder / f"{params.name}.urdf", params))
     return config_from_mapping({"topology": topology, "beta": {}, **changes}, base)
-
-
-def comparable_with_paper(speeds: Sequence[float]) -> bool:
-    """The paper's means are over 0.4, 0.6, ..., 2.2 m/s: only a run on them compares."""
-    return len(speeds) == len(PAPER_SPEEDS) and bool(np.allclose(speeds, PAPER_SPEEDS))
 
 
 def study_rows(

@@ -14,6 +14,7 @@ from hzdwalk.hzd import write_json_atomic
 from hzdwalk.optim.executors import make_executor
 from hzdwalk.optim.result_files import read_spring_result
 from hzdwalk.optim.run_config import RunConfig, config_from_mapping
+from hzdwalk.optim.run_settings import PAPER_SPEEDS, comparable_with_paper
 from hzdwalk.optim.spring_run import spring_run
 from hzdwalk.optim.spring_topologies import TOPOLOGIES, embed
 
@@ -53,9 +54,22 @@ def table3_rows(results: dict[str, dict[str, Any]]) -> list[dict[str, Any]]:
     return rows
 
 
-def format_table3(rows: list[dict[str, Any]]) -> str:
-    """Markdown table of :func:`table3_rows` (phi_0 in the paper's convention)."""
+def format_table3(rows: list[dict[str, Any]], speeds: Any = PAPER_SPEEDS) -> str:
+    """Markdown table of :func:`table3_rows` (phi_0 in the paper's convention); a run on other
+    speeds than the paper's is headed as not comparable and shows no deviation."""
+    comparable = comparable_with_paper(speeds)
+    head = (
+        []
+        if comparable
+        else [
+            f"Reduced run: means over {len(list(speeds))} speeds "
+            f"({', '.join(f'{v:g}' for v in speeds)} m/s), not comparable with the paper's means "
+            "over 0.4 ... 2.2 m/s (no deviation shown).",
+            "",
+        ]
+    )
     lines = [
+        *head,
         "| topology | beta (ours) | beta (paper) | mean c_T ours | paper | deviation | saving ours"
         " | saving paper | wall time |",
         "|---|---|---|---|---|---|---|---|---|",
@@ -69,7 +83,7 @@ def format_table3(rows: list[dict[str, Any]]) -> str:
         lines.append(
             f"| {r['label']} | {fmt(r['beta'])} | {fmt(r['paper_beta'])} | "
             f"{cost:.4f} | {r['paper_mean_cost_of_transport']:.4f} | "
-            f"{r['deviation'] * 100:+.1f} % | "
+            + (f"{r['deviation'] * 100:+.1f} % | " if comparable else "- | ")
             + (f"{r['saving'] * 100:.1f} %" if r["saving"] is not None else "-")
             + f" | {r['paper_saving'] * 100:.1f} % | {r['wall_time']:.0f} s |"
             if cost is not None
@@ -233,6 +247,6 @@ def reproduce_table3(
                 rows = table3_rows({n: results[n] for n in TOPOLOGIES if n in results})
                 elapsed = time.perf_counter() - started
                 write_json_atomic(summary_path, {"rows": rows, "wall_time": elapsed})
-    table = format_table3(rows)
+    table = format_table3(rows, base.speeds)
     (folder / "table3.md").write_text(table + "\n")
     return Table3Result(results, rows, table, time.perf_counter() - started)

@@ -140,7 +140,7 @@ class BipedDescription:
         return matrix
 
 
-def _partner(name: str, names: Sequence[str]) -> str | None:
+def leg_partner(name: str, names: Sequence[str]) -> str | None:
     """The name with leg index 1 and 2 exchanged (``hip_1`` <-> ``hip_2``), if present."""
     swapped = re.sub(
         r"(?<![0-9])([12])(?![0-9])", lambda m: "2" if m.group(1) == "1" else "1", name
@@ -176,7 +176,7 @@ def description_from_conventions(
     names = list(actuated_joints)
     swap = []
     for name in names:
-        partner = _partner(name, names)
+        partner = leg_partner(name, names)
         if partner is None:
             raise NotPlanarBipedError(
                 f"joint {name!r}",

@@ -20,7 +20,12 @@ import tomllib
 from pathlib import Path
 from typing import Any
 
-from hzdwalk.robot.biped_description import DEFAULT_BASE_JOINTS, DEFAULT_FEET, BipedDescription
+from hzdwalk.robot.biped_description import (
+    DEFAULT_BASE_JOINTS,
+    DEFAULT_FEET,
+    BipedDescription,
+    leg_partner,
+)
 from hzdwalk.robot.elastic_coupling import COUPLING_KINDS
 from hzdwalk.robot.exceptions import NotPlanarBipedError, UrdfParseError
 from hzdwalk.robot.input_file import read_input_text
@@ -53,6 +58,18 @@ def _names(
     if repeated:
         raise _bad(key, value, f"a list of different {what} ({repeated[0]!r} appears twice)")
     return tuple(value)
+
+
+def _conventional_pairs(actuated: tuple[str, ...]) -> list[list[str]]:
+    """The leg swap by the naming convention (``hip_1`` <-> ``hip_2``) when a description
+    gives no ``swap``. A joint without a partner stays unpaired; the loaded robot refuses
+    it (:meth:`robot.PlanarBiped._validate_swap`) once the joint names are checked."""
+    pairs: list[list[str]] = []
+    for name in actuated:
+        partner = leg_partner(name, actuated)
+        if partner is not None and [partner, name] not in pairs:
+            pairs.append([name, partner])
+    return pairs
 
 
 def _feet(value: Any) -> tuple[tuple[str, str], tuple[tuple[str, str, Any], ...]]:
@@ -126,7 +143,7 @@ def load_description(path: str | Path) -> BipedDescription:
         raise _bad("actuated_joints", list(actuated), allowed)
     coordinates = [*actuated, base[2]]
     swap = list(range(len(coordinates)))
-    pairs = data.get("swap", [])
+    pairs = data.get("swap", _conventional_pairs(actuated))
     if not isinstance(pairs, list):
         raise _bad("swap", pairs, "a list of [joint, joint] pairs")
     for pair in pairs:

@@ -282,6 +282,7 @@ class PlanarBiped:
         self._embedding[self.stance_index, np.arange(self.n)] = 1.0
         self._check_mass_matrix()
         self._validate_geometry()
+        self._validate_swap()
 
     # ------------------------------------------------------------------ loading
     @classmethod
@@ -352,6 +353,19 @@ class PlanarBiped:
                     f"moment of inertia about y (iyy) of {where}",
                     float(inertia.inertia[1, 1]),
                     "> 0 [kg m^2] (give a point mass a small positive value)",
+                )
+
+    def _validate_swap(self) -> None:
+        """The leg relabeling exchanges every actuated joint with one of the other leg (a
+        joint mapped onto itself would make the impact a no-op: theta+ = theta-)."""
+        d = self.description
+        for i, name in enumerate(d.actuated_joints):
+            if d.swap[i] == i:
+                raise NotPlanarBipedError(
+                    f"leg swap of joint {name!r}",
+                    "no partner on the other leg",
+                    "swap = [[joint, joint], ...] in the description, or joints named with "
+                    "leg index 1/2 (hip_1 <-> hip_2)",
                 )
 
     def _validate_geometry(self) -> None:

@@ -719,3 +719,87 @@ def test_gait_files_name_their_robot_relative_to_themselves(tmp_path, monkeypatc
     monkeypatch.chdir(elsewhere)
     assert main(["evaluate", str(work / "sub" / "g.json")]) in (0, 1)
     assert "robot" in capsys.readouterr().out
+
+
+# ------------------------------------------------------------------ messages
+def test_a_checkpoint_of_other_settings_names_the_setting(tmp_path):
+    from hzdwalk.optim.checkpoint import Checkpoint
+    from hzdwalk.optim.exceptions import CheckpointError
+
+    path = tmp_path / "c.jsonl"
+    checkpoint = Checkpoint(path, {"settings": {"physics": {"damping": 0.0}}, "speeds": [1]})
+    checkpoint._append(GOOD)
+    with pytest.raises(CheckpointError, match=r"settings\.physics\.damping: 0\.0 -> 0\.5"):
+        Checkpoint(path, {"settings": {"physics": {"damping": 0.5}}, "speeds": [1]}, resume=True)
+
+
+def test_an_interrupted_run_prints_its_resume_command(tmp_path):
+    import signal
+
+    out = tmp_path / "out"
+    command = [sys.executable, "-m", "hzdwalk.biped", "springs", "--topology", "lin-ll",
+               "--speeds", "0.8", "1.2", "--search", "pattern", "--workers", "1",
+               "--no-verify", "--out", str(out)]  # fmt: skip
+    process = subprocess.Popen(command, stderr=subprocess.PIPE, stdout=subprocess.DEVNULL)
+    checkpoint = out / "lin-ll.checkpoint.jsonl"
+    deadline = time.monotonic() + 120
+    while not checkpoint.is_file() or len(checkpoint.read_bytes().splitlines()) < 2:
+        assert process.poll() is None and time.monotonic() < deadline, "no progress"
+        time.sleep(0.02)
+    process.send_signal(signal.SIGINT)
+    _, err = process.communicate(timeout=30)
+    last = err.decode().strip().splitlines()[-1]
+    assert process.returncode == 130, last
+    assert "continue with: biped springs" in last and last.endswith("--resume"), last
+
+
+def test_figure_index_has_no_empty_playback_heading(tmp_path):
+    from hzdwalk.viz.figures import write_index
+
+    page = write_index(tmp_path, [tmp_path / "fig.png"], []).read_text()
+    assert "Gait playbacks" not in page and "fig.png" in page
+
+
+def test_a_reduced_table3_is_labelled_not_comparable():
+    import json as json_module
+
+    from hzdwalk.optim.table3 import format_table3
+
+    summary = GAIT.parents[1] / "table3.json"
+    rows = json_module.loads(summary.read_text())["rows"]
+    full = format_table3(rows)
+    assert full == (GAIT.parents[1] / "table3.md").read_text().strip()  # unchanged
+    reduced = format_table3(rows, (0.6, 1.2, 1.8))
+    assert reduced.startswith("Reduced run: means over 3 speeds (0.6, 1.2, 1.8 m/s)")
+    assert "+0.6 %" in full and "+0.6 %" not in reduced
+
+
+def test_an_optimization_result_prints_one_line_and_saves_itself(tmp_path):
+    from hzdwalk.hzd import GaitCase, GaitEvaluator, ModelSettings
+    from hzdwalk.optim.gait_optimizer import optimize_gait
+    from hzdwalk.robot import load_biped
+
+    result = optimize_gait(GaitEvaluator(load_biped("bauer2015"), ModelSettings(), 101), 1.0)
+    text = repr(result)
+    assert "\n" not in text and "c_T 0." in text and "alpha" not in text, text
+    path = result.save(tmp_path / "g.json", steps=1)
+    saved = GaitCase.from_file(path)
+    assert abs(saved.evaluate().cost_of_transport - result.cost_of_transport) < 1e-3
+    assert json.loads(path.read_text())["checks"]["optimizer"]["success"] == result.success
+
+
+def test_a_description_without_swap_follows_the_naming_convention(tmp_path, capsys):
+    """Without `swap` the legs swap by their index (was the identity: `info` OK, then
+    optimize failed with "theta_plus - theta_minus = 5.55e-17")."""
+    from hzdwalk.robot import load_biped
+
+    toml = lambda t: "\n".join(l for l in t.splitlines() if not l.startswith("swap"))  # noqa: E731, E741
+    path = _robot_variant(tmp_path, "walker", None, toml)
+    assert load_biped(path).description.swap == load_biped("rabbit5").description.swap
+    odd = _robot_variant(
+        tmp_path, "odd", None, lambda t: toml(t).replace("knee_2", "knee_b")
+    )
+    (tmp_path / "odd.urdf").write_text(
+        (tmp_path / "odd.urdf").read_text().replace("knee_2", "knee_b")
+    )
+    _expect_error(["info", odd], capsys, "swap")

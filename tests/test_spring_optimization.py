@@ -185,7 +185,7 @@ def test_resume_redoes_no_finished_solve(tmp_path, uninterrupted):
     again = Checkpoint(path, identity, resume=True)  # the cut line was removed, not glued on
     assert again.loaded == uninterrupted.inner_solves
     assert all(json.loads(line) for line in path.read_text().splitlines())
-    with pytest.raises(CheckpointError, match="settings differ: case, tol_mesh"):
+    with pytest.raises(CheckpointError, match=r"settings differ: case: .*; tol_mesh: "):
         Checkpoint(path, {"case": "other", "tol_mesh": 1e-3}, resume=True)
     looser = Checkpoint(
         path, {**identity, "tol_mesh": 1e-3}, resume=True, may_differ=("tol_mesh",)

@@ -315,8 +315,9 @@ def write_index(out: str | Path, figures: list[Path], playbacks: list[Path]) -> 
         f'<li><a href="{escape(quote(p.name))}">{escape(p.stem)}</a></li>' for p in playbacks
     )
     html = (
-        f"<!DOCTYPE html><html><head><meta charset='utf-8'><title>hzdwalk results</title>"
-        f"</head><body><h1>hzdwalk results</h1><h2>Gait playbacks</h2><ul>{links}</ul>"
-        f"<h2>Figures</h2>{items}</body></html>\n"
+        "<!DOCTYPE html><html><head><meta charset='utf-8'><title>hzdwalk results</title>"
+        "</head><body><h1>hzdwalk results</h1>"
+        + (f"<h2>Gait playbacks</h2><ul>{links}</ul>" if links else "")
+        + f"<h2>Figures</h2>{items}</body></html>\n"
     )
     return write_text_atomic(out / "index.html", html)
