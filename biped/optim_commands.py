@@ -64,8 +64,9 @@ def run_springs(args: argparse.Namespace) -> int:
     cost = result.mean_cost_of_transport
     print(
         f"{config.topology}: beta = {json.dumps({k: round(v, 4) for k, v in result.beta.items()})}"
-        f", mean c_T = {cost:.5f}, {result.inner_solves} inner solves "
-        f"({result.resumed_solves} from checkpoint), {result.wall_time:.1f} s: {result.message}"
+        f", mean c_T = {cost:.5f}, {result.inner_solves} inner solves"
+        + (f" ({result.resumed_solves} from an earlier run)" if result.resumed_solves else "")
+        + f", {result.wall_time:.1f} s: {result.message}"
     )
     print(f"wrote {folder / f'springs_{config.topology}.json'}")
     return 0 if result.success and not written["unverified_gaits"] else 1

@@ -80,6 +80,8 @@ class Checkpoint:
         self.may_differ = may_differ
         self.results: dict[str, InnerResult] = {}
         self.loaded = 0
+        #: Keys of the solves an earlier run had finished (loaded on resume).
+        self.loaded_keys: frozenset[str] = frozenset()
         if self.path is None:
             return
         data = _read(self.path)
@@ -136,6 +138,7 @@ class Checkpoint:
                 raise CheckpointError(str(self.path), f"line {number} is corrupt ({problem})")
             self.results[result.key] = result
         self.loaded = len(self.results)
+        self.loaded_keys = frozenset(self.results)
 
     def _append(self, data: dict[str, Any]) -> None:
         assert self.path is not None

@@ -119,7 +119,8 @@ class SpeedGrid:
             done = self.checkpoint.get(task.key)
             if done is not None:
                 results[task.key] = done
-                self.resumed += 1
+                # an earlier run's solve; a solve repeated within this run is not "resumed"
+                self.resumed += task.key in getattr(self.checkpoint, "loaded_keys", ())
             else:
                 pending.setdefault(task.key, task)
         futures = {self.executor.submit(solve_inner, t): t for t in pending.values()}

@@ -796,10 +796,20 @@ def test_a_description_without_swap_follows_the_naming_convention(tmp_path, caps
     toml = lambda t: "\n".join(l for l in t.splitlines() if not l.startswith("swap"))  # noqa: E731, E741
     path = _robot_variant(tmp_path, "walker", None, toml)
     assert load_biped(path).description.swap == load_biped("rabbit5").description.swap
-    odd = _robot_variant(
-        tmp_path, "odd", None, lambda t: toml(t).replace("knee_2", "knee_b")
-    )
+    odd = _robot_variant(tmp_path, "odd", None, lambda t: toml(t).replace("knee_2", "knee_b"))
     (tmp_path / "odd.urdf").write_text(
         (tmp_path / "odd.urdf").read_text().replace("knee_2", "knee_b")
     )
     _expect_error(["info", odd], capsys, "swap")
+
+
+def test_a_fresh_spring_run_reports_no_resumed_solves(tmp_path, capsys):
+    """Solves repeated within a run (speed continuation) are not "from checkpoint"; only
+    an earlier run's are, on --resume."""
+    argv = ["springs", "--topology", "none", "--speeds", "0.8", "1.2", "--workers", "1",
+            "--no-verify", "--out", str(tmp_path / "o")]  # fmt: skip
+    assert main(argv) == 0
+    first = capsys.readouterr().out
+    assert "from an earlier run" not in first and "from checkpoint" not in first, first
+    assert main([*argv, "--resume"]) == 0
+    assert "from an earlier run" in capsys.readouterr().out
