@@ -94,3 +94,24 @@ def test_screenshot_shows_the_robot(tmp_path, biped):
     assert len(rows) > 50, f"only {len(rows)} robot-coloured pixels"
     height, width = orange.shape
     assert 0.2 * width < cols.mean() < 0.8 * width and 0.1 * height < rows.mean() < 0.9 * height
+
+
+@NEEDS_CHROMIUM
+def test_simulation_playbacks_and_show_pages_have_a_caption(tmp_path, biped):
+    """The caption box is rendered on a full-order simulation playback and on a `show` page
+    (issue 34: they had none)."""
+    from hzdwalk.viz import show_html, simulation_playback
+
+    assert CHROMIUM is not None, "the set-up (make test) installs Debian's chromium"
+    case = GaitCase("bauer2015", biped, symmetric_gait(biped, 0.2, -0.1), ModelSettings())
+    run = case.simulate(steps=1)
+    pages = {
+        "simulation": simulation_playback(case, run, tmp_path / "sim.html"),
+        "show": show_html("bauer2015", tmp_path / "show.html"),
+    }
+    for label, page in pages.items():
+        assert read_meta(page)["caption"], label
+        pixels = _screenshot(page.as_uri(), tmp_path / f"{label}.png", tmp_path / f"p{label}")
+        box = pixels[16:40, 16:300].mean(axis=2)
+        assert np.mean(box > 0.8) > 0.5, f"{label}: no caption box"
+        assert np.mean(box < 0.35) > 0.02, f"{label}: no caption text"

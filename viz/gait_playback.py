@@ -3,11 +3,12 @@
 from __future__ import annotations
 
 from pathlib import Path
+from typing import Any
 
 import numpy as np
 
-from hzdwalk.hzd import GaitCase, GaitEvaluation, SimulationResult
-from hzdwalk.viz.playback import animation_html
+from hzdwalk.hzd import GaitCase, GaitEvaluation, SimulationResult, write_text_atomic
+from hzdwalk.viz.playback import animation_document, animation_html
 from hzdwalk.viz.robot_scene import RobotScene
 
 
@@ -89,6 +90,19 @@ def orbit_playback(
     """Animate ``steps`` steps of the periodic orbit, timed by its real step time.
 
     ``name`` (e.g. the gait file) appears in the caption."""
+    document, _ = orbit_document(case, evaluation, steps, fps, trace, name)
+    return write_text_atomic(html, document)
+
+
+def orbit_document(
+    case: GaitCase,
+    evaluation: GaitEvaluation,
+    steps: int,
+    fps: float = 30.0,
+    trace: bool = True,
+    name: str = "",
+) -> tuple[str, dict[str, Any]]:
+    """The page of :func:`orbit_playback` as a string, with what it shows."""
     n = case.biped.n
     times = [evaluation.time] * steps
     states = [evaluation.q[:, :n]] * steps
@@ -103,14 +117,9 @@ def orbit_playback(
         "cost_of_transport": evaluation.cost_of_transport,
         "caption": caption(case, evaluation, steps, name),
     }
-    return animation_html(
-        RobotScene(case.robot if case.biped.urdf_path is None else str(case.biped.urdf_path)),
-        configurations,
-        fps,
-        html,
-        meta,
-        traces if trace else None,
-    )
+    scene = RobotScene(case.robot if case.biped.urdf_path is None else str(case.biped.urdf_path))
+    document = animation_document(scene, configurations, fps, meta, traces if trace else None)
+    return document, meta
 
 
 def simulation_playback(
@@ -126,6 +135,10 @@ def simulation_playback(
         "step_time": float(np.mean([s.step_time for s in run.steps])),
         "source": "full-order simulation",
         "success": run.success,
+        "caption": (
+            f"{Path(case.robot).stem}: full-order simulation, {len(run.steps)} steps, "
+            + ("each step completed" if run.success else f"FAILED: {run.reason or 'a contact'}")
+        ),
     }
     return animation_html(
         RobotScene(str(case.biped.urdf_path)),

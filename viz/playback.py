@@ -122,6 +122,11 @@ def write_html(
 ) -> Path:
     """Write the standalone HTML atomically; ``meta["caption"]``, when given, is shown over
     the scene (robot, gait, speed, c_T, springs, steps)."""
+    return write_text_atomic(path, html_document(commands, meta, title))
+
+
+def html_document(commands: Sequence[Any], meta: dict[str, Any], title: str) -> str:
+    """The standalone HTML of :func:`write_html`, as a string."""
     import html as html_escape
 
     caption = meta.get("caption")
@@ -160,7 +165,7 @@ if (still !== null && viewer.animator) {{
 </body>
 </html>
 """
-    return write_text_atomic(path, html)
+    return html
 
 
 def show_html(robot: str, path: str | Path, q: np.ndarray | None = None) -> Path:
@@ -173,7 +178,12 @@ def show_html(robot: str, path: str | Path, q: np.ndarray | None = None) -> Path
     centre = ((low[0] + high[0]) / 2, (low[1] + high[1]) / 2)
     commands.append(_shift_command(world_shift(centre)))
     commands += camera_commands(max(CAMERA_DISTANCE, 1.4 * float(np.max(high - low))))
-    meta = {"robot": robot, "objects": [o.name for o in scene.objects], "frames": 0}
+    meta = {
+        "robot": robot,
+        "objects": [o.name for o in scene.objects],
+        "frames": 0,
+        "caption": f"{Path(robot).stem}: standing, {len(scene.objects)} bodies (drag to orbit)",
+    }
     return write_html(path, commands, meta, f"{robot} (hzdwalk)")
 
 
@@ -240,6 +250,18 @@ def animation_html(
     traces: dict[str, np.ndarray] | None = None,
 ) -> Path:
     """Write an animation of configurations sampled at ``fps`` frames per second."""
+    document = animation_document(scene, configurations, fps, meta, traces)
+    return write_text_atomic(path, document)
+
+
+def animation_document(
+    scene: RobotScene,
+    configurations: Sequence[np.ndarray],
+    fps: float,
+    meta: dict[str, Any],
+    traces: dict[str, np.ndarray] | None = None,
+) -> str:
+    """The standalone HTML of an animation (:func:`animation_html`), as a string."""
     import meshcat.animation as ma
     import meshcat.commands as c
     import meshcat.geometry as g
@@ -282,7 +304,7 @@ def animation_html(
         "duration": (len(configurations) - 1) / fps,
         "objects": [o.name for o in scene.objects],
     }
-    return write_html(path, commands, meta, f"{meta.get('robot', 'robot')} gait (hzdwalk)")
+    return html_document(commands, meta, f"{meta.get('robot', 'robot')} gait (hzdwalk)")
 
 
 def read_meta(path: str | Path) -> dict[str, Any]:
