@@ -22,7 +22,7 @@ def args_beta(args: argparse.Namespace) -> list[str]:
 #: Run-config keys that are also flags (same name, ``-`` for ``_``); the rest are set in the
 #: TOML only: ``beta`` (``--beta NAME=VALUE``), ``resume`` (a switch), ``optimizer`` (its
 #: own flags below) and ``degree``.
-CONFIG_ONLY = ("beta", "resume", "optimizer", "degree")
+CONFIG_ONLY = ("beta", "resume", "quiet", "optimizer", "degree")
 FLAG_KEYS = tuple(key for key in CONFIG_KEYS if key not in CONFIG_ONLY)
 
 
@@ -34,8 +34,9 @@ def config_from_args(args: argparse.Namespace, **fixed: Any) -> RunConfig:
         value = getattr(args, key, None)
         if value is not None:
             given[key] = value
-    if getattr(args, "resume", False):
-        given["resume"] = True
+    for switch in ("resume", "quiet"):
+        if getattr(args, switch, False):
+            given[switch] = True
     beta = dict(base.beta)
     for item in args_beta(args):
         name, _, value = item.partition("=")
@@ -115,4 +116,7 @@ def add_run_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--workers", type=int, help="local worker processes (all cores)")
     parser.add_argument("--scheduler", help="Dask scheduler address tcp://HOST:PORT")
     parser.add_argument("--resume", action="store_true", help="continue from the checkpoint")
+    parser.add_argument(
+        "--quiet", action="store_true", help="no progress lines (for logs; the summary prints)"
+    )
     parser.add_argument("--no-verify", action="store_true", help="skip gait simulations")

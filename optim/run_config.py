@@ -69,6 +69,7 @@ class RunConfig:
         scheduler: Dask scheduler address, or None for local.
         out: Output path (file for ``optimize``, folder otherwise).
         resume: Continue from the checkpoint in ``out``.
+        quiet: No progress lines (the summary still prints; for logs).
         search: Outer search over the springs, ``"global"`` or ``"pattern"``
             (:func:`optim.spring_optimizer.optimize_springs`).
         inner: Robot, physics, grid and optimizer of the inner solves.
@@ -87,6 +88,7 @@ class RunConfig:
     scheduler: str | None = None
     out: str | None = None
     resume: bool = False
+    quiet: bool = False
     search: str = "global"
     inner: RunSettings = field(default_factory=RunSettings)
 
@@ -95,7 +97,7 @@ class RunConfig:
             check_text(name, getattr(self, name))
         for name in ("scheduler", "out"):
             check_text(name, getattr(self, name), optional=True)
-        for name in ("speed_continuation", "resume"):
+        for name in ("speed_continuation", "resume", "quiet"):
             check_flag(name, getattr(self, name))
         check_integer("max_polls", self.max_polls, 1)
         check_integer("workers", self.workers, 1, optional=True, high=max_workers())

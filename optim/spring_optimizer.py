@@ -9,6 +9,7 @@ does not depend on which executor ran it.
 
 from __future__ import annotations
 
+import math
 import sys
 import time
 from collections.abc import Callable, Sequence
@@ -124,6 +125,9 @@ class SpeedGrid:
             else:
                 pending.setdefault(task.key, task)
         futures = {self.executor.submit(solve_inner, t): t for t in pending.values()}
+        expect = getattr(self.progress, "expect", None)
+        if expect is not None and futures:
+            expect(len(futures))
         for future in as_completed(list(futures), executor=self.executor):
             result = future.result()
             self.checkpoint.add(result)
@@ -487,25 +491,71 @@ def _second_look(
 
 
 class ProgressReporter:
-    """Progress of long runs: a tqdm bar on a terminal, plain status lines otherwise.
+    """Progress of long runs: a tqdm bar on a terminal, a status line every few seconds
+    otherwise (a log), nothing when quiet.
 
-    Call it with one status line per finished inner solve or accepted center.
+    Call it with one status line per finished inner solve, or a line naming an accepted
+    ``center`` (always shown). :meth:`expect` announces a batch of solves, so the bar and
+    the log lines give a total and an estimated time to the batch's end.
+
+    Args:
+        description: What is counted (``"lin-ll: inner solves"``).
+        quiet: Print nothing (the command's summary still prints).
+        interval: Seconds between two log lines [s] (terminal: the bar updates itself).
     """
 
-    def __init__(self, description: str = "inner solves") -> None:
+    def __init__(
+        self, description: str = "inner solves", quiet: bool = False, interval: float = 10.0
+    ) -> None:
+        self.description = description
+        self.quiet = quiet
+        self.interval = interval
+        self.done = 0
+        self.expected = 0
+        self._started = time.monotonic()
+        self._printed = -math.inf
         self._bar = None
-        if sys.stderr.isatty():
+        if sys.stderr.isatty() and not quiet:
             from tqdm import tqdm
 
-            self._bar = tqdm(desc=description, unit="solve", file=sys.stderr)
+            self._bar = tqdm(desc=description, unit="solve", file=sys.stderr, total=0)
+
+    def expect(self, count: int) -> None:
+        """``count`` more solves are on their way (a poll, a screening, a round)."""
+        self.expected += int(count)
+        if self._bar is not None:
+            self._bar.total = self.expected
+            self._bar.refresh()
+
+    def _eta(self) -> str:
+        elapsed = time.monotonic() - self._started
+        left = self.expected - self.done
+        if self.done == 0 or left <= 0:
+            return ""
+        return f", about {left * elapsed / self.done:.0f} s to the end of this batch"
 
     def __call__(self, line: str) -> None:
-        if self._bar is None:
-            print(line, file=sys.stderr, flush=True)
-        elif "center" in line:
-            self._bar.set_postfix_str(line.split(": ", 1)[-1])
-        else:
-            self._bar.update(1)
+        if self.quiet:
+            return
+        is_center = "center" in line
+        if not is_center:
+            self.done += 1
+        if self._bar is not None:
+            if is_center:
+                self._bar.set_postfix_str(line.split(": ", 1)[-1])
+            else:
+                self._bar.update(1)
+            return
+        now = time.monotonic()
+        if is_center or now - self._printed >= self.interval:
+            self._printed = now
+            total = f" of {self.expected}" if self.expected >= self.done else ""
+            print(
+                f"{self.description}: {self.done}{total} done in {now - self._started:.0f} s"
+                f"{self._eta()}; {line}",
+                file=sys.stderr,
+                flush=True,
+            )
 
     def close(self) -> None:
         """Finish the bar (if any)."""

@@ -70,7 +70,7 @@ def spring_run(
     }
     checkpoint_path = folder / f"{topology.name}.checkpoint.jsonl"
     checkpoint: Checkpoint | None = None
-    progress = ProgressReporter(f"{topology.name}: inner solves")
+    progress = ProgressReporter(f"{topology.name}: inner solves", quiet=config.quiet)
     try:
         shared = nullcontext(executor) if executor is not None else None
         with shared or make_executor(config.scheduler, config.workers) as executor:

@@ -813,3 +813,26 @@ def test_a_fresh_spring_run_reports_no_resumed_solves(tmp_path, capsys):
     assert "from an earlier run" not in first and "from checkpoint" not in first, first
     assert main([*argv, "--resume"]) == 0
     assert "from an earlier run" in capsys.readouterr().out
+
+
+# ------------------------------------------------------------------ progress
+def test_progress_in_a_log_is_throttled_with_totals(capsys):
+    """Piped to a log: a line every `interval` seconds with the total expected and an
+    estimate, every accepted center; nothing when quiet (was one line per solve)."""
+    from hzdwalk.optim.spring_optimizer import ProgressReporter
+
+    progress = ProgressReporter("lin-ll: inner solves", interval=60.0)
+    progress.expect(100)
+    for k in range(100):
+        progress(f"lin-ll: solve {k + 1} done")
+    progress("lin-ll: center [900.0] mean c_T 0.0512 mesh 1e-2")
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert len(lines) == 2, lines
+    assert lines[0].startswith("lin-ll: inner solves: 1 of 100 done")
+    assert "100 of 100 done" in lines[1] and "center" in lines[1]
+    quiet = ProgressReporter("x", quiet=True)
+    quiet.expect(3)
+    for _ in range(3):
+        quiet("solve done")
+    quiet("center [1] mean c_T 1")
+    assert capsys.readouterr().err == ""
