@@ -16,6 +16,7 @@ import signal
 import sys
 import textwrap
 import threading
+import traceback
 import typing
 from collections.abc import Sequence
 
@@ -256,8 +257,8 @@ def _dispatch(args: argparse.Namespace) -> int:
     try:
         return int(args.handler(args))
     except USER_ERRORS as error:
-        if args.debug:
-            raise
+        if args.debug:  # the traceback too, but the same exit code
+            traceback.print_exc()
         print(f"biped: error: {error}", file=sys.stderr)
         return 2
     except ModuleNotFoundError as error:
@@ -276,7 +277,7 @@ def _dispatch(args: argparse.Namespace) -> int:
         return 141  # 128 + SIGPIPE, as a tool killed by the closed pipe reports
     except OSError as error:
         if args.debug:
-            raise
+            traceback.print_exc()
         target = f" {error.filename!r}" if error.filename else ""
         print(f"biped: error: cannot access{target}: {error.strerror or error}", file=sys.stderr)
         return 2

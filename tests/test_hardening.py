@@ -836,3 +836,11 @@ def test_progress_in_a_log_is_throttled_with_totals(capsys):
         quiet("solve done")
     quiet("center [1] mean c_T 1")
     assert capsys.readouterr().err == ""
+
+
+def test_debug_shows_the_traceback_and_keeps_the_exit_code(tmp_path, capsys):
+    bad = tmp_path / "bad.json"
+    bad.write_text("{not json")
+    assert main(["--debug", "evaluate", str(bad)]) == 2  # was 1 (the raised exception)
+    err = capsys.readouterr().err
+    assert "Traceback" in err and err.strip().splitlines()[-1].startswith("biped: error:")
