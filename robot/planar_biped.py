@@ -139,6 +139,20 @@ MAX_BODY_SIZE = 1e6
 MAX_URDF_DEPTH = 64
 
 
+def frame_id(model: pin.Model, name: str) -> int:
+    """The frame called ``name``: the link's (body) frame when a fixed joint has the same
+    name (as some exporters write a foot), else the only one (Pinocchio alone refuses the
+    ambiguity with "Several frames match the filter")."""
+    matches = [i for i, frame in enumerate(model.frames) if frame.name == name]
+    if len(matches) > 1:
+        bodies = [i for i in matches if model.frames[i].type == pin.FrameType.BODY]
+        if bodies:
+            return bodies[0]
+    if not matches:
+        return int(model.getFrameId(name))
+    return matches[0]
+
+
 def _check_depth(path: Path, root: ET.Element) -> None:
     """Refuse absurd nesting before anything walks the tree recursively."""
     stack = [(root, 1)]
@@ -272,7 +286,7 @@ class PlanarBiped:
         self.actuated_index = np.array([idx[j] for j in d.actuated_joints])
         #: Full-coordinate index of each stance coordinate (q_J..., q_A).
         self.stance_index = np.append(self.actuated_index, self.pitch_index)
-        self.foot_frame_ids = tuple(model.getFrameId(f) for f in d.feet)
+        self.foot_frame_ids = tuple(frame_id(model, f) for f in d.feet)
         self.total_mass = float(sum(inertia.mass for inertia in model.inertias))
         self.B = np.vstack([np.eye(d.n_actuated), np.zeros((1, d.n_actuated))])
         self._lower = np.tril_indices(model.nv, -1)
@@ -440,7 +454,7 @@ class PlanarBiped:
                 raise MissingFrameError(foot, frame_names)
         chains = []
         for foot in feet:
-            j = model.frames[model.getFrameId(foot)].parentJoint
+            j = model.frames[frame_id(model, foot)].parentJoint
             chain = []
             while j > 3:
                 chain.append(model.names[j])

@@ -1,6 +1,6 @@
 """Planar biped URDFs as others write them, rewritten to the form the toolkit reads.
 
-Three rewrites of the XML before Pinocchio parses it (Pinocchio itself adds a root joint
+Rewrites of the XML before Pinocchio parses it (Pinocchio itself adds a root joint
 on request; here the planar base is added the same way), each reported in a note:
 
 * a revolute or continuous joint about ``0 1 0`` is folded to ``0 -1 0`` with its limits
@@ -8,6 +8,10 @@ on request; here the planar base is added the same way), each reported in a note
   and so every result, is the same);
 * a ``continuous`` joint becomes ``revolute`` with limits of +-1000 rad (one coordinate,
   no wrap-around; Pinocchio would give it two, cos and sin);
+* a revolute or prismatic joint without ``<limit>``, or without its bounds, effort or
+  velocity (which Drake and yourdfpy accept), gets them: unbounded, no effort or velocity
+  limit;
+* a child element repeated identically (an ``<axis>`` twice) is read once;
 * a root link without base joints (the trunk, as most robot URDFs have it) gets the planar
   base of :data:`robot.biped_description.DEFAULT_BASE_JOINTS` added above it: prismatic x,
   prismatic z, then pitch about ``0 -1 0`` at the root link's origin.
@@ -75,6 +79,44 @@ def _unbounded_revolute(joint: ET.Element) -> None:
     limit.attrib.setdefault("velocity", "0")
 
 
+def _complete_limit(joint: ET.Element) -> list[str]:
+    """A revolute or prismatic joint's ``<limit>`` completed as Drake and yourdfpy read it:
+    a missing element or bound means unbounded (+-:data:`CONTINUOUS_LIMIT`), a missing
+    effort or velocity no limit (0, as for a continuous joint). Returns what was added."""
+    limit = joint.find("limit")
+    added = []
+    if limit is None:
+        limit = ET.SubElement(joint, "limit")
+        added.append("<limit>")
+    for key, value in (
+        ("lower", -CONTINUOUS_LIMIT),
+        ("upper", CONTINUOUS_LIMIT),
+        ("effort", 0.0),
+        ("velocity", 0.0),
+    ):
+        if key not in limit.attrib:
+            limit.set(key, repr(value))
+            if added != ["<limit>"]:
+                added.append(key)
+    return added
+
+
+def _drop_identical_duplicates(element: ET.Element) -> list[str]:
+    """Remove children that repeat an earlier child exactly (tag, attributes, content), as
+    lenient parsers ignore them; returns the tags removed."""
+    seen: set[bytes] = set()
+    removed = []
+    for child in list(element):
+        tail, child.tail = child.tail, None  # the whitespace after it is not its content
+        key = ET.tostring(child)
+        child.tail = tail
+        if key in seen:
+            element.remove(child)
+            removed.append(child.tag)
+        seen.add(key)
+    return removed
+
+
 def _add_planar_base(root: ET.Element, top: str) -> str:
     """world -> prismatic x -> prismatic z -> pitch (0 -1 0) -> ``top``; the new root's name."""
     links = {link.get("name") for link in root.iter("link")}
@@ -134,6 +176,11 @@ def normalize_urdf(
         _add_foot(root, name, link, offset)
         notes.append(f"foot {name!r}: point {list(offset)} m on link {link!r}")
     folded: list[str] = []
+    for element in [*root.findall("link"), *root.findall("joint")]:
+        for tag in _drop_identical_duplicates(element):
+            notes.append(
+                f"{element.tag} {element.get('name', '?')!r}: a repeated identical <{tag}> ignored"
+            )
     joints = list(root.iter("joint"))
     for joint in joints:
         name, kind = joint.get("name", "?"), joint.get("type", "")
@@ -144,6 +191,15 @@ def normalize_urdf(
                 f"<mimic joint={mimic.get('joint')!r}> (it follows another joint)",
                 "independent joints: every joint but the base is actuated on its own",
             )
+        if kind in ("revolute", "prismatic"):
+            added = _complete_limit(joint)
+            if added:
+                what = (
+                    "no <limit>" if added == ["<limit>"] else f"<limit> without {', '.join(added)}"
+                )
+                notes.append(
+                    f"joint {name!r}: {what}, read as unbounded (no effort or velocity limit)"
+                )
         if kind not in ("revolute", "continuous"):
             continue
         if kind == "continuous":

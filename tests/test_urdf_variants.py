@@ -40,6 +40,21 @@ def without_base(text: str) -> str:
     return re.sub(r'\s*<link name="(world|base_x_link|base_z_link)"/>', "", text)
 
 
+def lenient_limits(text: str) -> str:
+    """As Drake and yourdfpy accept: prismatic base joints without <limit>, and revolute
+    joints with only an effort limit."""
+    text = re.sub(r'(<joint name="base_[xz]".*?)\s*<limit[^>]*/>', r"\1", text, flags=re.S)
+    return re.sub(
+        r'(<joint name="hip_\d".*?)<limit[^>]*/>', r'\1<limit effort="35"/>', text, flags=re.S
+    )
+
+
+def repeated_and_same_named(text: str) -> str:
+    """An element written twice identically, and fixed foot joints named like their link."""
+    text = text.replace('<axis xyz="0 -1 0"/>', '<axis xyz="0 -1 0"/><axis xyz="0 -1 0"/>', 1)
+    return re.sub(r'<joint name="(foot_\d)_joint"', r'<joint name="\1"', text)
+
+
 def _write(tmp_path: Path, name: str, text: str) -> str:
     path = tmp_path / f"{name}.urdf"
     path.write_text(text)
@@ -54,7 +69,16 @@ def _cost(biped, case: GaitCase) -> float:
 
 
 @pytest.mark.parametrize(
-    "variant", [plus_y, continuous, without_base, lambda t: without_base(continuous(plus_y(t)))]
+    "variant",
+    [
+        plus_y,
+        continuous,
+        without_base,
+        lambda t: without_base(continuous(plus_y(t))),
+        lenient_limits,
+        repeated_and_same_named,
+    ],
+    ids=["plus_y", "continuous", "without_base", "all three", "lenient limits", "repeated"],
 )
 def test_bauer2015_variants_reproduce_the_gait(variant, tmp_path):
     text = variant(BAUER)
