@@ -21,6 +21,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from hzdwalk.hzd.constraint_set import constraint_rows
+from hzdwalk.hzd.kernel_layout import ARRAYS, SCALARS, value_picks
 from hzdwalk.hzd.orbit_program import ConstraintInputs, OrbitConstants, PhysicsParameters
 
 #: Relative agreement of the derived map with ``constraint_rows`` on random arrays.
@@ -36,31 +37,25 @@ def kernel_shapes(n: int, N: int) -> tuple[tuple[int, int], ...]:
 
 def kernel_inputs(out: tuple[np.ndarray, ...]) -> ConstraintInputs:
     """The kernel's orbit arrays as :class:`ConstraintInputs` of its T duals (value, then
-    the directions): its layout (..., T, N) becomes (T, N, ...)."""
-    q, force, foot, velocity = (a.transpose(1, 2, 0) for a in (out[0], out[2], out[3], out[4]))
-    scalars = out[8].T
-    return ConstraintInputs(
-        q=q,
-        time=out[1],
-        ground_force=force,
-        swing_foot=foot,
-        swing_velocity=velocity,
-        L1_squared=out[5],
-        momentum_gain=out[6],
-        impulse=out[7].T,
-        span=scalars[:, 0],
-        floquet=scalars[:, 1],
-        V0_minus=scalars[:, 2],
-        delta0=scalars[:, 3],
-        consumed=scalars[:, 4],
-        step_length=scalars[:, 5],
-    )
+    the directions): its layout (..., T, N) becomes (T, N, ...) (names from
+    :mod:`hzd.kernel_layout`)."""
+    arrays = dict(zip(ARRAYS, out, strict=True))
+    for name in ("q", "ground_force", "swing_foot", "swing_velocity"):
+        arrays[name] = arrays[name].transpose(1, 2, 0)
+    arrays["impulse"] = arrays["impulse"].T
+    scalars = arrays.pop("scalars").T
+    named = {name: scalars[:, index] for index, name in enumerate(SCALARS)}
+    return ConstraintInputs(**arrays, **named)
 
 
 def _kernel_layout(arrays: list[np.ndarray]) -> tuple[np.ndarray, ...]:
     """(A, T, B) arrays in the kernel's own return shapes (see :func:`orbit_duals`)."""
-    q, time, force, foot, velocity, l1, gain, impulse, scalars = arrays
-    return (q, time[0], force, foot, velocity, l1[0], gain[0], impulse[..., 0], scalars[..., 0])
+    squeezed = {"time": 0, "L1_squared": 0, "momentum_gain": 0}  # (1, T, N) -> (T, N)
+    pointwise = {"impulse", "scalars"}  # (k, T, 1) -> (k, T)
+    return tuple(
+        a[squeezed[name]] if name in squeezed else a[..., 0] if name in pointwise else a
+        for name, a in zip(ARRAYS, arrays, strict=True)
+    )
 
 
 @dataclass(frozen=True)
@@ -107,6 +102,12 @@ class AffineRows:
             self.coefficient[entries] * np.repeat(scale, counts),
             offset,
         )
+
+    @classmethod
+    def value_picks(cls, n_samples: int) -> AffineRows:
+        """Rows of the consumed energy, the step length and the step time
+        (:func:`hzd.kernel_layout.value_picks`)."""
+        return cls.picks(value_picks(n_samples))
 
     @classmethod
     def picks(cls, entries: list[tuple[int, int, int]]) -> AffineRows:

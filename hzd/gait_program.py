@@ -282,7 +282,7 @@ class GaitProgram:
         (cached); None where :meth:`affine_rows` is None."""
         if "values" not in self._affine:
             rows = self.affine_rows()
-            picks = AffineRows.picks([(8, 4, 0), (8, 5, 0), (1, 0, len(self.constants.s) - 1)])
+            picks = AffineRows.value_picks(len(self.constants.s))
             self._affine["values"] = None if rows is None else AffineRows.stacked([picks, rows])
         return self._affine["values"]
 
@@ -407,7 +407,7 @@ class GaitProgram:
         d_c_T = (tangents.consumed * step - consumed * d_step) / (c.weight * step**2)
         return np.concatenate([d_c_T[:, None], d_speed[:, None], *columns.values()], axis=1)
 
-    def _blocks(self, target_speed: float | None) -> list[tuple[str, slice]]:
+    def block_slices(self, target_speed: float | None) -> list[tuple[str, slice]]:
         """Each block's rows in the flat order (after c_T and speed; cached, as the
         layout)."""
         key = target_speed is not None
@@ -421,7 +421,7 @@ class GaitProgram:
 
     def _split(self, flat: np.ndarray, target_speed: float | None) -> ProgramValues:
         """Split (G, 2 + rows) into named parts."""
-        rows = {name: flat[:, part] for name, part in self._blocks(target_speed)}
+        rows = {name: flat[:, part] for name, part in self.block_slices(target_speed)}
         return ProgramValues(flat[:, 0], flat[:, 1], rows)
 
     # ------------------------------------------------------------- values
@@ -498,7 +498,7 @@ class GaitProgram:
             ``(values, jacobian)``; jacobian shapes (n,), (n,), {name: (m, n)}.
         """
         flat, jac = self.flat_jacobian(x, target_speed, wrt)
-        rows = {name: jac[part] for name, part in self._blocks(target_speed)}
+        rows = {name: jac[part] for name, part in self.block_slices(target_speed)}
         return self._split(flat[None], target_speed), ProgramJacobian(jac[0], jac[1], rows)
 
     def _finite_differences(

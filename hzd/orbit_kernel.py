@@ -30,6 +30,15 @@ import math
 import numpy as np
 
 from hzdwalk.hzd.compiled_cache import compiled
+from hzdwalk.hzd.kernel_layout import (
+    CONSUMED,
+    DELTA0,
+    FLOQUET,
+    SCALARS,
+    SPAN,
+    STEP_LENGTH,
+    V0_MINUS,
+)
 
 TINY = 1e-12
 MIN_SPAN = 1e-9
@@ -1302,11 +1311,11 @@ def orbit_duals(
         q_end[j] = q[j, :, N - 1]
         _mul(dq_end[j], sig[j, :, N - 1].copy(), rate_end)
     _, impulse = _impact(q_end, dq_end, rows, offsets, Dx, Dz, masses, rot, mass, swap)
-    scalars = np.empty((6, T))
-    scalars[0] = span
-    scalars[1] = floquet
-    scalars[2] = V0_minus
-    scalars[3] = delta0
-    scalars[4] = consumed
-    scalars[5] = step
+    scalars = np.empty((len(SCALARS), T))  # the order of hzd.kernel_layout
+    scalars[SPAN] = span
+    scalars[FLOQUET] = floquet
+    scalars[V0_MINUS] = V0_minus
+    scalars[DELTA0] = delta0
+    scalars[CONSUMED] = consumed
+    scalars[STEP_LENGTH] = step
     return q, time, ground_force, foot, swing_velocity, L1_squared, gain, impulse, scalars

@@ -193,14 +193,16 @@ class GaitProblem:
         if base is None:
             return None
         # the program's flat columns: c_T, speed, the speed block, then the map's rows
-        speed_column = 2
-        assert self.program.layout(self.target_speed)[0] == ("speed", 1)
-        eq_rows = np.where(self._eq_columns == speed_column, -1, self._eq_columns - 3)
+        blocks = dict(self.program.block_slices(self.target_speed))
+        speed_column = blocks["speed"].start
+        mapped_from = blocks["speed"].stop  # the map holds every block after the speed's
+        assert speed_column == 2 and next(iter(blocks)) == "speed", "the speed block leads"
+        eq_rows = np.where(self._eq_columns == speed_column, -1, self._eq_columns - mapped_from)
         n_samples = len(self.program.constants.s)
         parts = [
             base.select(eq_rows, self._eq_factor, np.zeros(len(eq_rows))),
-            base.select(self._in_columns - 3, self._in_factor, -self._in_margin),
-            AffineRows.picks([(8, 4, 0), (8, 5, 0), (1, 0, n_samples - 1)]),
+            base.select(self._in_columns - mapped_from, self._in_factor, -self._in_margin),
+            AffineRows.value_picks(n_samples),
         ]
         stand_in = np.concatenate(
             [

@@ -1,0 +1,53 @@
+"""The compiled kernel's outputs, named once: which array and which scalar is where.
+
+:func:`hzd.orbit_kernel.orbit_duals` returns :data:`ARRAYS` in this order, the last one the
+(6, T) block of :data:`SCALARS`; the rows' map (:mod:`hzd.affine_rows`) addresses an element
+as ``(array, component, sample)`` with ``array`` an index of :data:`ARRAYS` and, for a
+scalar, ``component`` its index in :data:`SCALARS`. Every reader takes positions from here
+(:func:`array_index`, :func:`scalar_pick`), none restates them.
+"""
+
+from __future__ import annotations
+
+#: The kernel's arrays in return order, with their shapes (T: 1 + seed directions, N:
+#: samples, n: stance coordinates): q (n, T, N), time (T, N), ground force (2, T, N),
+#: swing foot (2, T, N), its velocity (2, T, N), L1^2 (T, N), momentum gain (T, N),
+#: impulse (2, T), scalars (6, T).
+ARRAYS = (
+    "q",
+    "time",
+    "ground_force",
+    "swing_foot",
+    "swing_velocity",
+    "L1_squared",
+    "momentum_gain",
+    "impulse",
+    "scalars",
+)
+#: The rows of the ``scalars`` array.
+SCALARS = ("span", "floquet", "V0_minus", "delta0", "consumed", "step_length")
+
+#: Indices of the scalars (compile-time constants of the kernel).
+SPAN, FLOQUET, V0_MINUS, DELTA0, CONSUMED, STEP_LENGTH = range(len(SCALARS))
+#: Index of the scalars' array among :data:`ARRAYS`.
+SCALARS_ARRAY = ARRAYS.index("scalars")
+
+
+def array_index(name: str) -> int:
+    """Position of the array ``name`` among the kernel's outputs."""
+    return ARRAYS.index(name)
+
+
+def scalar_pick(name: str) -> tuple[int, int, int]:
+    """``(array, component, sample)`` of the scalar ``name`` for an affine map."""
+    return (SCALARS_ARRAY, SCALARS.index(name), 0)
+
+
+def value_picks(n_samples: int) -> list[tuple[int, int, int]]:
+    """The consumed energy, the step length and the step time (the time at theta-): the
+    three elements c_T and the speed row are finished from."""
+    return [
+        scalar_pick("consumed"),
+        scalar_pick("step_length"),
+        (array_index("time"), 0, n_samples - 1),
+    ]
