@@ -27,17 +27,20 @@ def number_between(low: float, high: float) -> Callable[[str], float]:
     """An argparse type: a finite number in the open interval (low, high)."""
 
     def parse(text: str) -> float:
-        try:
-            value = float(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+        value = _number(text)
         if not (math.isfinite(value) and low < value < high):
-            raise argparse.ArgumentTypeError(
-                f"{text!r} is not a finite number in ({low:g}, {high:g})"
-            )
+            allowed = f"a finite number in ({low:g}, {high:g})"
+            raise argparse.ArgumentTypeError(f"{text!r} is not {allowed}")
         return value
 
     return parse
+
+
+def _number(text: str) -> float:
+    try:
+        return float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
 
 
 def positive_number_up_to(high: float) -> Callable[[str], float]:
@@ -54,10 +57,7 @@ def positive_number_up_to(high: float) -> Callable[[str], float]:
 
 def positive_number(text: str) -> float:
     """An argparse type: a finite number > 0."""
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"{text!r} is not a number") from None
+    value = _number(text)
     if not (math.isfinite(value) and value > 0):
         raise argparse.ArgumentTypeError(f"{text!r} is not a finite number > 0")
     return value

@@ -70,11 +70,7 @@ def test_a_killed_worker_is_one_line(tmp_path):
         "--out", str(out),
     ]  # fmt: skip
     process = subprocess.Popen(command, stderr=subprocess.PIPE, stdout=subprocess.DEVNULL)
-    checkpoint = out / "lin-ll.checkpoint.jsonl"
-    deadline = time.monotonic() + 120
-    while not checkpoint.is_file() or len(checkpoint.read_bytes().splitlines()) < 3:
-        assert process.poll() is None and time.monotonic() < deadline, "no progress"
-        time.sleep(0.02)
+    _wait_for_lines(process, out / "lin-ll.checkpoint.jsonl", 3)
     workers = [
         int(p.name)
         for p in Path("/proc").iterdir()
@@ -90,6 +86,14 @@ def test_a_killed_worker_is_one_line(tmp_path):
     assert "--resume" in message[-1]
 
 
+def _wait_for_lines(process: subprocess.Popen, path: Path, count: int) -> None:
+    """Until ``path`` (a checkpoint) has ``count`` lines (failing if the run stops)."""
+    deadline = time.monotonic() + 120
+    while not path.is_file() or len(path.read_bytes().splitlines()) < count:
+        assert process.poll() is None and time.monotonic() < deadline, "no progress"
+        time.sleep(0.02)
+
+
 def _parent(proc: Path) -> int:
     try:
         return int((proc / "stat").read_text().rsplit(")", 1)[1].split()[1])
@@ -98,12 +102,12 @@ def _parent(proc: Path) -> int:
 
 
 # ------------------------------------------------------------------ output folders
-def _hold_lock_elsewhere(folder: Path) -> subprocess.Popen:
-    """Another process holding ``folder``'s run lock (as a live run does)."""
+def _hold_lock_elsewhere(folder: Path, name: str = LOCK_NAME) -> subprocess.Popen:
+    """Another process holding the lock file ``folder/name`` (as a live run does)."""
     folder.mkdir(parents=True, exist_ok=True)
     code = (
         "import fcntl, os, sys, time\n"
-        f"fd = os.open({str(folder / LOCK_NAME)!r}, os.O_RDWR | os.O_CREAT)\n"
+        f"fd = os.open({str(folder / name)!r}, os.O_RDWR | os.O_CREAT)\n"
         "fcntl.flock(fd, fcntl.LOCK_EX)\n"
         "os.write(fd, str(os.getpid()).encode())\n"
         "print('locked', flush=True)\n"
@@ -623,7 +627,7 @@ def test_two_optimize_runs_into_one_file_are_refused(tmp_path, capsys):
     from hzdwalk.optim.run_lock import output_lock
 
     out = tmp_path / "g.json"
-    holder = _hold_lock_elsewhere_file(tmp_path / f".{out.name}.lock")
+    holder = _hold_lock_elsewhere(tmp_path, f".{out.name}.lock")
     try:
         _expect_error(["optimize", "--speed", "1.0", "--out", str(out)], capsys, "in use")
     finally:
@@ -641,19 +645,6 @@ def test_an_output_file_inside_a_running_folder_is_refused(tmp_path, capsys):
     finally:
         holder.kill()
         holder.wait()
-
-
-def _hold_lock_elsewhere_file(lock: Path) -> subprocess.Popen:
-    code = (
-        "import fcntl, os, time\n"
-        f"fd = os.open({str(lock)!r}, os.O_RDWR | os.O_CREAT)\n"
-        "fcntl.flock(fd, fcntl.LOCK_EX)\n"
-        "print('locked', flush=True)\n"
-        "time.sleep(60)\n"
-    )
-    holder = subprocess.Popen([sys.executable, "-c", code], stdout=subprocess.PIPE, text=True)
-    assert holder.stdout and holder.stdout.readline().strip() == "locked"
-    return holder
 
 
 def test_a_rerun_at_other_speeds_leaves_no_stale_gait_files(tmp_path):
@@ -741,11 +732,7 @@ def test_an_interrupted_run_prints_its_resume_command(tmp_path):
                "--speeds", "0.8", "1.2", "--search", "pattern", "--workers", "1",
                "--no-verify", "--out", str(out)]  # fmt: skip
     process = subprocess.Popen(command, stderr=subprocess.PIPE, stdout=subprocess.DEVNULL)
-    checkpoint = out / "lin-ll.checkpoint.jsonl"
-    deadline = time.monotonic() + 120
-    while not checkpoint.is_file() or len(checkpoint.read_bytes().splitlines()) < 2:
-        assert process.poll() is None and time.monotonic() < deadline, "no progress"
-        time.sleep(0.02)
+    _wait_for_lines(process, out / "lin-ll.checkpoint.jsonl", 2)
     process.send_signal(signal.SIGINT)
     _, err = process.communicate(timeout=30)
     last = err.decode().strip().splitlines()[-1]

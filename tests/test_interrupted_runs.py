@@ -73,6 +73,14 @@ def _finished_solves(out: Path) -> list[str]:
     return keys
 
 
+def _wait_for_solves(process: subprocess.Popen[bytes], out: Path, count: int) -> None:
+    """Until the run has checkpointed ``count`` solves (failing if it stops or stalls)."""
+    deadline = time.monotonic() + 120
+    while len(_finished_solves(out)) < count:
+        assert process.poll() is None and time.monotonic() < deadline, "no progress"
+        time.sleep(0.02)
+
+
 def _result(out: Path) -> dict:
     data = json.loads((out / "springs_lin-ll.json").read_text())
     return {k: data[k] for k in ("beta", "mean_cost_of_transport", "history", "success")}
@@ -121,10 +129,7 @@ def test_ctrl_c_stops_within_two_seconds_and_resumes(tmp_path, reference):
     out = tmp_path / "out"
     command = _command(tmp_path, out, workers=2)
     process = _start(command)
-    deadline = time.monotonic() + 120
-    while len(_finished_solves(out)) < 3:
-        assert process.poll() is None and time.monotonic() < deadline, "no progress"
-        time.sleep(0.02)
+    _wait_for_solves(process, out, 3)
     sent = time.monotonic()
     os.killpg(process.pid, signal.SIGINT)  # what Ctrl-C sends to the terminal's group
     process.wait(timeout=10)
@@ -157,10 +162,7 @@ def _children(pid: int) -> list[int]:
 def test_sigterm_takes_the_workers_with_it(tmp_path):
     out = tmp_path / "out"
     process = _start(_command(tmp_path, out, workers=2))
-    deadline = time.monotonic() + 120
-    while len(_finished_solves(out)) < 2:
-        assert process.poll() is None and time.monotonic() < deadline, "no progress"
-        time.sleep(0.02)
+    _wait_for_solves(process, out, 2)
     workers = _children(process.pid)
     assert workers, "a two-worker run has worker processes"
     process.send_signal(signal.SIGTERM)
@@ -188,10 +190,7 @@ def test_sigkill_of_the_parent_takes_the_workers_and_frees_the_lock(tmp_path, re
     out = tmp_path / "out"
     command = _command(tmp_path, out, workers=2)
     process = _start(command)
-    deadline = time.monotonic() + 120
-    while len(_finished_solves(out)) < 2:
-        assert process.poll() is None and time.monotonic() < deadline, "no progress"
-        time.sleep(0.02)
+    _wait_for_solves(process, out, 2)
     workers = _children(process.pid)
     assert workers, "a two-worker run has worker processes"
     process.kill()  # the parent only, as the OOM killer would
