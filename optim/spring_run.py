@@ -13,8 +13,10 @@ from hzdwalk.hzd import write_json_atomic
 from hzdwalk.hzd.gait_file import gait_file_name
 from hzdwalk.hzd.gait_verification import VERIFICATION_STEPS, checks_passed
 from hzdwalk.optim.checkpoint import Checkpoint
+from hzdwalk.optim.exceptions import ConfigError
 from hzdwalk.optim.executors import as_completed, make_executor
 from hzdwalk.optim.inner_solve import verify_inner
+from hzdwalk.optim.result_files import read_spring_result
 from hzdwalk.optim.run_config import RunConfig
 from hzdwalk.optim.spring_optimizer import (
     ProgressReporter,
@@ -25,6 +27,31 @@ from hzdwalk.optim.spring_topologies import get_topology
 
 #: Checkpoint settings a resumed run may change: they steer the outer search, no solve.
 OUTER_SETTINGS = ("tol_mesh", "min_decrease")
+
+
+def _better_earlier_result(
+    path: Path, identity: dict[str, Any], result: SpringOptimizationResult
+) -> dict[str, Any] | None:
+    """The folder's earlier result when it is of the same run (settings that change a solve
+    alike) and better than ``result``; None otherwise (it is replaced)."""
+    if not path.is_file() or not result.success:
+        return None
+    try:
+        earlier = read_spring_result(path)
+    except ConfigError:
+        return None  # unreadable: replaced
+    recorded = earlier.get("settings")
+    if not isinstance(recorded, dict) or not earlier.get("success"):
+        return None
+    same = all(
+        recorded.get(k) == identity.get(k)
+        for k in set(recorded) | set(identity)
+        if k not in OUTER_SETTINGS
+    )
+    mean = earlier.get("mean_cost_of_transport")
+    if same and isinstance(mean, float) and mean < result.mean_cost_of_transport - 1e-12:
+        return earlier
+    return None
 
 
 def _remove_stale_gaits(folder: Path, name: str, gaits: dict[str, Any]) -> None:
@@ -120,6 +147,18 @@ def spring_run(
         progress.close()
     data = result.to_dict()
     data["settings"] = identity
+    better = _better_earlier_result(folder / f"springs_{topology.name}.json", identity, result)
+    if better is not None:  # a resume with a coarser TolMesh: keep the finer search's files
+        aside = folder / f"springs_{topology.name}.coarser.json"
+        write_json_atomic(aside, data)
+        print(
+            f"biped: warning: {topology.name}: the folder's earlier result is better (mean c_T "
+            f"{better['mean_cost_of_transport']:.6f} against "
+            f"{result.mean_cost_of_transport:.6f}); kept it and its gaits, this run's result "
+            f"is in {aside.name}",
+            file=sys.stderr,
+        )
+        return result, better
     gaits, unverified = {}, []
     for v, checks in checks_of.items():
         path = folder / "gaits" / gait_file_name(topology.name, v)

@@ -93,3 +93,18 @@ class InvalidParameterError(RobotError, ValueError):
         self.value = value
         self.allowed = allowed
         super().__init__(f"invalid {name} = {value!r}: allowed is {allowed}")
+
+
+def native_reason(error: BaseException) -> str:
+    """The reason in a C++ library's exception text, on one line.
+
+    Pinocchio and coal (assimp) prefix their messages with the source location
+    (``From file: ... in function: ... at line: ... message: REASON``); the first line alone
+    names only the file of their code.
+    """
+    lines = [line.strip() for line in str(error).strip().splitlines() if line.strip()]
+    located = ("From file:", "in function:", "at line:")
+    reason = [line for line in lines if not line.startswith(located)]
+    if reason and reason[0].startswith("message:"):
+        reason[0] = reason[0][len("message:") :].strip()
+    return " ".join(reason) or (lines[0] if lines else type(error).__name__)

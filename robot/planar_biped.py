@@ -43,6 +43,7 @@ from hzdwalk.robot.exceptions import (
     MissingFrameError,
     NotPlanarBipedError,
     UrdfParseError,
+    native_reason,
 )
 from hzdwalk.robot.input_file import read_input
 from hzdwalk.robot.urdf_normalization import NormalizedUrdf, normalize_urdf
@@ -233,7 +234,7 @@ def _build_model(path: Path, urdf: NormalizedUrdf) -> pin.Model:
         try:
             model = pin.buildModelFromXML(urdf.xml)
         except (RuntimeError, ValueError) as error:
-            message = str(error).strip().splitlines()[0]
+            message = native_reason(error)
             reason = _parser_reason(captured)
             message = message.replace("The XML stream", f"The file {path.name}")
             detail = f"{reason} ({message})" if reason else message

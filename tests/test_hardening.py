@@ -831,3 +831,40 @@ def test_debug_shows_the_traceback_and_keeps_the_exit_code(tmp_path, capsys):
     assert main(["--debug", "evaluate", str(bad)]) == 2  # was 1 (the raised exception)
     err = capsys.readouterr().err
     assert "Traceback" in err and err.strip().splitlines()[-1].startswith("biped: error:")
+
+
+def test_a_resume_with_a_coarser_tolmesh_keeps_the_better_result(tmp_path, capsys):
+    """The finer search's result and gaits stay; the coarser one goes beside them (it used
+    to replace a better result)."""
+    argv = ["springs", "--topology", "lin-ll", "--beta", "k_ll=600", "--speeds", "0.8", "1.2",
+            "--search", "pattern", "--mesh", "0.1", "--workers", "1", "--no-verify",
+            "--out", str(tmp_path / "o")]  # fmt: skip
+    assert main([*argv, "--tol-mesh", "0.001"]) == 0
+    result = tmp_path / "o" / "springs_lin-ll.json"
+    fine = json.loads(result.read_text())
+    gaits = {p.name: p.read_bytes() for p in (tmp_path / "o" / "gaits").iterdir()}
+    capsys.readouterr()
+    assert main([*argv, "--tol-mesh", "0.05", "--resume"]) == 0
+    coarse = json.loads((tmp_path / "o" / "springs_lin-ll.coarser.json").read_text())
+    assert coarse["mean_cost_of_transport"] > fine["mean_cost_of_transport"]
+    assert json.loads(result.read_text()) == fine
+    assert {p.name: p.read_bytes() for p in (tmp_path / "o" / "gaits").iterdir()} == gaits
+    assert "earlier result is better" in capsys.readouterr().err
+
+
+@pytest.mark.parametrize(
+    ("mesh", "fragment"),
+    [("missing_part.stl", "could not be found"), ("bad.stl", "Failed to determine STL")],
+)
+def test_mesh_failures_name_the_reason(mesh, fragment, tmp_path, capsys):
+    """Not assimp's C++ source location ("From file: .../assimp.cpp")."""
+    from hzdwalk.robot import bundled_urdf_path
+
+    text = bundled_urdf_path("bauer2015").read_text()
+    visual = f'<visual><geometry><mesh filename="{mesh}"/></geometry></visual>'
+    text = text.replace('<link name="trunk">', '<link name="trunk">' + visual, 1)
+    (tmp_path / "bad.stl").write_text("this is not a mesh")
+    (tmp_path / "r.urdf").write_text(text)
+    assert main(["show", str(tmp_path / "r.urdf"), "--html", str(tmp_path / "r.html")]) == 2
+    err = capsys.readouterr().err.strip()
+    assert len(err.splitlines()) == 1 and fragment in err and "From file" not in err, err

@@ -14,7 +14,7 @@ import numpy as np
 import pinocchio as pin
 
 from hzdwalk.robot.catalog import example_robot_data_dir, resolve_urdf
-from hzdwalk.robot.exceptions import UrdfParseError
+from hzdwalk.robot.exceptions import UrdfParseError, native_reason
 from hzdwalk.robot.planar_biped import read_urdf
 
 
@@ -70,7 +70,7 @@ class RobotScene:
                 self.model, urdf.xml, pin.GeometryType.VISUAL, package_dirs=package_dirs
             )
         except (RuntimeError, ValueError) as error:
-            raise UrdfParseError(str(self.path), str(error).strip().splitlines()[0]) from None
+            raise UrdfParseError(str(self.path), native_reason(error)) from None
         self.data = self.model.createData()
         self.visual_data = pin.GeometryData(self.visual)
         self.objects: list[SceneObject] = []
