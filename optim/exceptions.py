@@ -97,6 +97,23 @@ class RunStoppedError(OptimError):
         )
 
 
+class SchedulerLostError(OptimError):
+    """The Dask scheduler of a run went away (killed, its machine down) during the run.
+
+    Attributes:
+        scheduler: Its address.
+        reason: What distributed reported (its last line).
+    """
+
+    def __init__(self, scheduler: str, reason: str) -> None:
+        self.scheduler = scheduler
+        self.reason = reason
+        super().__init__(
+            f"the Dask scheduler {scheduler} was lost during the run ({reason}); finished "
+            "solves are checkpointed, rerun with --resume once it is back"
+        )
+
+
 class WorkerLostError(OptimError):
     """A local worker process ended in the middle of a solve (killed, out of memory).
 

@@ -11,7 +11,13 @@ from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from typing import Any
 
-from hzdwalk.optim.exceptions import ConfigError, RunStoppedError, StalledRunError, WorkerLostError
+from hzdwalk.optim.exceptions import (
+    ConfigError,
+    RunStoppedError,
+    SchedulerLostError,
+    StalledRunError,
+    WorkerLostError,
+)
 
 #: How often a wait for a local pool's solves looks whether the pool stopped [s].
 POLL_SECONDS = 0.2
@@ -152,6 +158,28 @@ def _connect(client_class: Any, scheduler: str, timeout: float) -> Any:
     )
 
 
+@contextmanager
+def _quiet_distributed() -> Iterator[None]:
+    """distributed's own log lines (a lost scheduler: "Failed to reconnect ...", a page of
+    them) are not shown while a run uses the client; the run reports one line itself."""
+    import logging
+
+    names = ["distributed", "tornado"] + [
+        name
+        for name in logging.Logger.manager.loggerDict
+        if name.split(".")[0] in ("distributed", "tornado")
+    ]
+    loggers = [logging.getLogger(name) for name in dict.fromkeys(names)]
+    levels = [logger.level for logger in loggers]
+    for logger in loggers:
+        logger.setLevel(logging.CRITICAL + 1)
+    try:
+        yield
+    finally:
+        for logger, level in zip(loggers, levels, strict=True):
+            logger.setLevel(level)
+
+
 def _check_address(scheduler: str) -> None:
     """``tcp://HOST:PORT`` (or ``tls://``, ``ucx://``, ``inproc://``), or ``HOST:PORT``."""
     import re
@@ -191,10 +219,21 @@ def make_executor(
                 "scheduler", scheduler, "needs Dask: pip install 'hzdwalk[dist]'"
             ) from None
         client = _connect(Client, scheduler, CONNECT_TIMEOUT if timeout is None else timeout)
-        try:
-            yield client
-        finally:
-            client.close()
+        with _quiet_distributed():
+            try:
+                yield client
+            except Exception as error:
+                if type(error).__module__.split(".")[0] != "distributed":
+                    raise
+                lines = str(error).strip().splitlines() or [type(error).__name__]
+                said = [
+                    line[len("Message:") :].strip()
+                    for line in lines
+                    if line.startswith("Message:")
+                ]
+                raise SchedulerLostError(scheduler, said[0] if said else lines[0]) from None
+            finally:
+                client.close()
         return
     count = workers if workers is not None else (os.cpu_count() or 1)
     if isinstance(count, bool) or not isinstance(count, int) or not 1 <= count <= max_workers():

@@ -83,3 +83,53 @@ def test_worker_killed_mid_sweep(tmp_path):
     assert result.mean_cost_of_transport == reference.mean_cost_of_transport
     assert result.history == reference.history
     assert _keys(path) == _keys(reference_path), "results lost or duplicated"
+
+
+def test_a_killed_scheduler_ends_the_run_in_one_line(tmp_path):
+    """kill -9 of the Dask scheduler mid-run: exit 2 with one line naming the scheduler and
+    the resume (was a FuturesCancelledError traceback after a page of distributed's log),
+    the finished solves checkpointed."""
+    import socket
+    import subprocess
+    import sys
+    import time
+    from pathlib import Path
+
+    pytest.importorskip("distributed")
+    with socket.socket() as probe:
+        probe.bind(("127.0.0.1", 0))
+        port = probe.getsockname()[1]
+    dask = str(Path(sys.executable).with_name("dask"))
+    address = f"tcp://127.0.0.1:{port}"
+    quiet = {"stdout": subprocess.DEVNULL, "stderr": subprocess.DEVNULL}
+    scheduler = subprocess.Popen(
+        [dask, "scheduler", "--host", "127.0.0.1", "--port", str(port), "--no-dashboard"], **quiet
+    )
+    worker = subprocess.Popen(
+        [dask, "worker", address, "--nworkers", "1", "--nthreads", "1", "--no-dashboard"], **quiet
+    )
+    out = tmp_path / "out"
+    try:
+        run = subprocess.Popen(
+            [sys.executable, "-m", "hzdwalk.biped", "springs", "--topology", "lin-ll",
+             "--beta", "k_ll=600", "--speeds", "0.8", "1.2", "--search", "pattern",
+             "--mesh", "0.1", "--tol-mesh", "0.001", "--no-verify", "--quiet",
+             "--scheduler", address, "--out", str(out)],
+            stderr=subprocess.PIPE, stdout=subprocess.DEVNULL,
+        )  # fmt: skip
+        checkpoint = out / "lin-ll.checkpoint.jsonl"
+        deadline = time.monotonic() + 120
+        while not checkpoint.is_file() or len(checkpoint.read_bytes().splitlines()) < 3:
+            assert run.poll() is None and time.monotonic() < deadline, "no progress"
+            time.sleep(0.05)
+        scheduler.kill()
+        _, err = run.communicate(timeout=90)
+    finally:
+        for process in (scheduler, worker):
+            process.kill()
+            process.wait(timeout=30)
+    lines = err.decode().strip().splitlines()
+    assert run.returncode == 2, lines
+    assert len(lines) == 1 and "Traceback" not in err.decode(), lines
+    assert lines[0].startswith(f"biped: error: the Dask scheduler {address} was lost")
+    assert len(checkpoint.read_bytes().splitlines()) >= 3  # nothing finished is lost
