@@ -217,6 +217,8 @@ def load_config(path: str | Path) -> RunConfig:
         raise ConfigError("config", str(path), f"malformed TOML ({error})") from None
     except RecursionError:
         raise ConfigError("config", str(path), "malformed TOML (nested too deeply)") from None
+    except ValueError as error:  # a number tomllib cannot convert (a 5001-digit integer)
+        raise ConfigError("config", str(path), f"malformed TOML ({error})") from None
     base = RunConfig()
     if "out" in data and isinstance(data["out"], str) and not Path(data["out"]).is_absolute():
         data["out"] = str(Path(path).parent / data["out"])

@@ -119,6 +119,8 @@ def load_description(path: str | Path) -> BipedDescription:
         raise UrdfParseError(str(path), f"robot description: {error}") from None
     except RecursionError:
         raise UrdfParseError(str(path), "robot description: nested too deeply") from None
+    except ValueError as error:  # a number tomllib cannot convert (a 5001-digit integer)
+        raise UrdfParseError(str(path), f"robot description: {error}") from None
     unknown = sorted(set(data) - KEYS)
     if unknown:
         raise NotPlanarBipedError(f"description key {unknown[0]!r}", "unknown key",

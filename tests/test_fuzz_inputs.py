@@ -180,8 +180,9 @@ def test_mutated_robot_descriptions(data, tmp_path, capsys):
     index = data.draw(st.integers(0, len(lines) - 1))
     key = lines[index].split("=", 1)[0].strip()
     action = data.draw(st.sampled_from(["replace", "drop"]))
-    if action == "replace":
-        lines[index] = f"{key} = {_toml_value(data.draw(VALUES))}"
+    if action == "replace":  # any value, or names with markup, huge or empty
+        value = data.draw(st.one_of(VALUES, NAMES, st.lists(NAMES, max_size=3)))
+        lines[index] = f"{key} = {_toml_value(value)}"
     else:
         del lines[index]
     (tmp_path / "rabbit5.toml").write_text("\n".join(lines) + "\n")

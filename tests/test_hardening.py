@@ -868,3 +868,17 @@ def test_mesh_failures_name_the_reason(mesh, fragment, tmp_path, capsys):
     assert main(["show", str(tmp_path / "r.urdf"), "--html", str(tmp_path / "r.html")]) == 2
     err = capsys.readouterr().err.strip()
     assert len(err.splitlines()) == 1 and fragment in err and "From file" not in err, err
+
+
+def test_a_5001_digit_integer_in_a_toml_is_one_line(tmp_path, capsys):
+    digits = "9" * 5001
+    config = tmp_path / "run.toml"
+    config.write_text(f'topology = "none"\nmax_polls = {digits}\n')
+    _expect_error(["springs", "--check", "--config", str(config)], capsys, "malformed TOML")
+    path = _robot_variant(
+        tmp_path,
+        "walker",
+        None,
+        lambda t: t.replace("foot_clearance = 0.03", f"foot_clearance = {digits}"),
+    )
+    _expect_error(["info", path], capsys, "robot description", "5001 digits")
