@@ -335,11 +335,9 @@ class GaitProgram:
         key = target_speed is not None
         if key not in self._layouts:
             c = self.constants
-            x = np.zeros(self.n_variables)
-            x[-1] = -0.2
+            shapes = ConstraintInputs.zeros(1, len(c.s), c.n)  # the rows depend on shapes only
             with np.errstate(all="ignore"):
-                arrays = self._numpy_arrays(x[None])
-                rows = constraint_rows(np, c, self.physics, arrays, 1.0 if key else None)
+                rows = constraint_rows(np, c, self.physics, shapes, 1.0 if key else None)
             self._layouts[key] = [(name, value.shape[1]) for name, value in rows.items()]
         return self._layouts[key]
 

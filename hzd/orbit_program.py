@@ -154,6 +154,28 @@ class ConstraintInputs:
     consumed: Any
     step_length: Any
 
+    @classmethod
+    def zeros(cls, G: int, N: int, n: int) -> ConstraintInputs:
+        """Zero arrays of the shapes above (for what depends on the shapes only, such as
+        the number of rows of each constraint block)."""
+        point, grid, planar = np.zeros(G), np.zeros((G, N)), np.zeros((G, N, 2))
+        return cls(
+            q=np.zeros((G, N, n)),
+            time=grid,
+            ground_force=planar,
+            swing_foot=planar,
+            swing_velocity=planar,
+            L1_squared=grid,
+            momentum_gain=grid,
+            impulse=np.zeros((G, 2)),
+            span=point,
+            floquet=point,
+            V0_minus=point,
+            delta0=point,
+            consumed=point,
+            step_length=point,
+        )
+
 
 def constraint_inputs(a: Arrays) -> ConstraintInputs:
     """The :class:`ConstraintInputs` part of the arrays of :func:`orbit`."""
