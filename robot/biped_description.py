@@ -35,7 +35,9 @@ class BipedDescription:
         actuated_joints: Names of the actuated joints, in URDF order.
         feet: Names of the stance-foot frame (leg 1) and swing-foot frame (leg 2).
         swap: Permutation of the stance coordinates at impact: ``q_plus = q_minus[swap]``.
-        theta: Coefficients c_theta with ``theta = theta @ q`` on stance coordinates.
+        theta: Coefficients c_theta with ``theta = theta @ q`` on stance coordinates; empty:
+            derived from the kinematics when the robot loads (the stance hip-foot line,
+            linearized about the zero pose: :meth:`robot.PlanarBiped.kinematic_theta`).
         hips: The trunk-to-leg joints of leg 1 and leg 2, where leg-leg and trunk-leg
             couplings act; the first actuated joint and its swap partner when empty.
         joint_limits: ``(joint, lower, upper)`` limits along the gait [rad] (e.g. knees).
@@ -69,11 +71,13 @@ class BipedDescription:
                 f"trunk angle moved to index {self.swap[-1]}",
                 "the trunk angle (last stance coordinate) mapped to itself",
             )
-        if len(self.theta) != n or not np.all(np.isfinite(self.theta)):
+        if self.theta == ():  # from the kinematics, once the robot is loaded
+            pass
+        elif len(self.theta) != n or not np.all(np.isfinite(self.theta)):
             raise NotPlanarBipedError(
                 "theta coefficients", f"{list(self.theta)}", f"{n} finite numbers"
             )
-        if self.theta[-1] == 0.0:
+        elif self.theta[-1] == 0.0:
             raise NotPlanarBipedError(
                 "theta coefficients",
                 "no trunk-angle component",
@@ -105,7 +109,7 @@ class BipedDescription:
         (:mod:`robot.urdf_normalization`).
         """
         coordinates = [*self.actuated_joints, self.base_joints[2]]
-        pairs = zip(coordinates, self.theta, strict=True)
+        pairs = zip(coordinates, self.theta, strict=True) if self.theta else ()
         theta = tuple(-c if name in joints else c for name, c in pairs)
         limits = tuple(
             (name, -hi, -lo) if name in joints else (name, lo, hi)

@@ -161,7 +161,7 @@ def load_description(path: str | Path) -> BipedDescription:
         if name not in coordinates or not _finite(value):
             raise NotPlanarBipedError(f"theta coefficient {name!r}", repr(value),
                                       f"finite numbers on {coordinates}")  # fmt: skip
-    theta = tuple(float(theta_map.get(name, 0.0)) for name in coordinates)
+    theta = tuple(float(theta_map.get(name, 0.0)) for name in coordinates) if theta_map else ()
     limit_map = data.get("joint_limits", {})
     if not isinstance(limit_map, dict):
         raise _bad("joint_limits", limit_map, "a table joint = [lower, upper] [rad]")

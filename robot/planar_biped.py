@@ -17,6 +17,7 @@ Forces are those of the ground on the robot, in world x (forward) and z (up) [N]
 
 from __future__ import annotations
 
+import dataclasses
 import os
 import sys
 import tempfile
@@ -288,6 +289,9 @@ class PlanarBiped:
         #: Full-coordinate index of each stance coordinate (q_J..., q_A).
         self.stance_index = np.append(self.actuated_index, self.pitch_index)
         self.foot_frame_ids = tuple(frame_id(model, f) for f in d.feet)
+        if not d.theta:  # the description leaves theta to the kinematics
+            self.description = d = dataclasses.replace(d, theta=self.kinematic_theta())
+            d.__post_init__()  # the derived theta passes the description's own checks
         self.total_mass = float(sum(inertia.mass for inertia in model.inertias))
         self.B = np.vstack([np.eye(d.n_actuated), np.zeros((1, d.n_actuated))])
         self._lower = np.tril_indices(model.nv, -1)
@@ -325,6 +329,31 @@ class PlanarBiped:
         biped = cls(_build_model(path, urdf), description, name=str(robot), urdf_path=path)
         biped.urdf_notes = urdf.notes
         return biped
+
+    def kinematic_theta(self) -> tuple[float, ...]:
+        """theta as the stance hip-foot line's angle from the vertical (Eq. 8), linearized
+        about the zero pose: the coefficients on the stance coordinates (q_J, pitch).
+
+        The angle is ``atan2(-(x_hip - x_foot), z_hip - z_foot)``, counterclockwise
+        positive like the joints; its gradient is taken by central differences of
+        Pinocchio's forward kinematics. For a kneeless leg it is ``pitch + hip``; for
+        equal thigh and shank ``pitch + hip + knee/2``.
+        """
+        model, data = self.model, pin.Model.createData(self.model)
+        hip = model.getJointId(self.description.hips[0])
+        foot = self.foot_frame_ids[0]
+
+        def angle(q: np.ndarray) -> float:
+            pin.framesForwardKinematics(model, data, q)
+            r = data.oMi[hip].translation - data.oMf[foot].translation
+            return float(np.arctan2(-r[0], r[2]))
+
+        step, coefficients = 1e-6, []
+        for index in self.stance_index:
+            e = np.zeros(model.nq)
+            e[index] = step
+            coefficients.append((angle(e) - angle(-e)) / (2 * step))
+        return tuple(round(c, 9) + 0.0 for c in coefficients)
 
     # --------------------------------------------------------------- validation
     def _validate_inertias(self) -> None:

@@ -133,3 +133,24 @@ def test_feet_as_points_on_links(tmp_path):
     biped = load_biped(path)
     assert biped.description.feet == ("foot_1", "foot_2")
     np.testing.assert_allclose(_cost(biped, case), case.evaluate().cost_of_transport, rtol=1e-9)
+
+
+@pytest.mark.parametrize("axes", [lambda t: t, plus_y], ids=["0 -1 0", "0 1 0"])
+def test_a_kneed_robot_without_theta_gets_it_from_the_kinematics(axes, tmp_path):
+    """RABBIT's TOML without `theta`: the stance hip-foot line linearized about the zero
+    pose is pitch + hip + knee/2 (equal thigh and shank), the TOML's own theta, in the
+    toolkit's angles whatever the URDF's axis signs; the robot optimizes to the same c_T."""
+    from hzdwalk.optim.gait_optimizer import optimize_gait
+
+    (tmp_path / "rabbit5.urdf").write_text(axes(RABBIT.read_text()))
+    toml = RABBIT.with_suffix(".toml").read_text()
+    toml = "\n".join(line for line in toml.splitlines() if not line.startswith("theta"))
+    toml = toml.replace("[-1.5, 0.0]", "[0.0, 1.5]") if axes is plus_y else toml
+    (tmp_path / "rabbit5.toml").write_text(toml)
+    variant, reference = load_biped(str(tmp_path / "rabbit5.urdf")), load_biped("rabbit5")
+    np.testing.assert_allclose(variant.description.theta, reference.description.theta, atol=1e-9)
+    evaluator = GaitEvaluator(variant, ModelSettings(), n_theta=101)
+    result = optimize_gait(evaluator, 0.8)
+    assert result.success, result.message
+    expected = optimize_gait(GaitEvaluator(reference, ModelSettings(), n_theta=101), 0.8)
+    np.testing.assert_allclose(result.cost_of_transport, expected.cost_of_transport, rtol=1e-6)
