@@ -5,7 +5,7 @@ Format (version 1), all angles URDF joint angles [rad]::
     {
       "format": "hzdwalk-gait", "version": 1,
       "robot": "bauer2015",                  # bundled name or URDF path (relative to the file)
-      "alpha": [[a0, ..., an], ...],         # one row per actuated joint, URDF order
+      "alpha": [[a0, ..., an], ...],         # one row per actuated joint, description order
       "theta_minus": -0.2,                   # URDF phase (paper: theta - pi)
       "theta_plus": 0.2,                     # derived from the impact (informative)
       "couplings": [{"kind": "leg_leg", "k_plus": 940, "k_minus": 940,

@@ -32,7 +32,8 @@ class BipedDescription:
 
     Attributes:
         base_joints: Names of the prismatic-x, prismatic-z and pitch joints of the base.
-        actuated_joints: Names of the actuated joints, in URDF order.
+        actuated_joints: Names of the actuated joints, in the order of the stance coordinates
+            (any order of the URDF's non-base joints; the conventions use the URDF's).
         feet: Names of the stance-foot frame (leg 1) and swing-foot frame (leg 2).
         swap: Permutation of the stance coordinates at impact: ``q_plus = q_minus[swap]``.
         theta: Coefficients c_theta with ``theta = theta @ q`` on stance coordinates; empty:

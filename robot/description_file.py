@@ -127,11 +127,17 @@ def load_description(path: str | Path) -> BipedDescription:
                                   f"one of {sorted(KEYS)}")  # fmt: skip
     if "actuated_joints" not in data:
         raise NotPlanarBipedError(
-            "actuated_joints", "missing", "the actuated joints in URDF order"
+            "actuated_joints",
+            "missing",
+            "the actuated joints (any order: the stance coordinates follow it)",
         )
     actuated = _names(data, "actuated_joints", ())
     if not actuated:
-        raise _bad("actuated_joints", [], "the actuated joints in URDF order")
+        raise _bad(
+            "actuated_joints",
+            [],
+            "the actuated joints (any order: the stance coordinates follow it)",
+        )
     base = _names(data, "base_joints", DEFAULT_BASE_JOINTS, 3)
     feet, foot_links = _feet(data.get("feet", list(DEFAULT_FEET)))
     hips = _names(data, "hips", ())

@@ -10,8 +10,8 @@ stance and impact phases:
   ground force on foot 1, and the angular momentum L1 about foot 1 (Eq. 11);
 * impact of foot 2 with foot 1 lifting (Eqs. 18-29) on the full 5-coordinate model.
 
-Stance coordinates are ``q = (q_J, q_A)`` (actuated joints in URDF order, then the trunk
-pitch), in URDF joint angles [rad]. Full coordinates ``q_full`` are Pinocchio's ``q``.
+Stance coordinates are ``q = (q_J, q_A)`` (actuated joints in the description's order, then
+the trunk pitch), in URDF joint angles [rad]. Full coordinates ``q_full`` are Pinocchio's ``q``.
 Forces are those of the ground on the robot, in world x (forward) and z (up) [N].
 """
 
@@ -509,13 +509,13 @@ class PlanarBiped:
         self.leg_joints = (tuple(chains[0]), tuple(chains[1]))
         if description is None:
             return description_from_conventions(actuated, chains[0], base, feet)
-        if tuple(description.actuated_joints) != actuated:
+        if sorted(description.actuated_joints) != sorted(actuated):  # any order is fine
             unknown = [j for j in description.actuated_joints if j not in names]
             raise NotPlanarBipedError(
                 "actuated joints",
                 f"{list(description.actuated_joints)}"
                 + (f" (unknown: {unknown})" if unknown else ""),
-                f"all non-base joints in URDF order: {list(actuated)}",
+                f"all non-base joints, in any order: {list(actuated)}",
             )
         return description
 

@@ -154,3 +154,33 @@ def test_a_kneed_robot_without_theta_gets_it_from_the_kinematics(axes, tmp_path)
     assert result.success, result.message
     expected = optimize_gait(GaitEvaluator(reference, ModelSettings(), n_theta=101), 0.8)
     np.testing.assert_allclose(result.cost_of_transport, expected.cost_of_transport, rtol=1e-6)
+
+
+def test_actuated_joints_in_any_order(tmp_path):
+    """A description may list the actuated joints in any order (a user thinks in the file's,
+    Pinocchio orders them its own way): the stance coordinates follow the description, and
+    the same gait with its rows in that order costs the same."""
+    from hzdwalk.hzd import GaitParameters
+    from hzdwalk.optim.initial_guess import initial_guess
+
+    order = ["hip_2", "knee_2", "hip_1", "knee_1"]
+    (tmp_path / "rabbit5.urdf").write_text(RABBIT.read_text())
+    toml = (
+        RABBIT.with_suffix(".toml")
+        .read_text()
+        .replace(
+            'actuated_joints = ["hip_1", "knee_1", "hip_2", "knee_2"]',
+            f"actuated_joints = {order}",
+        )
+        .replace("'", '"')
+    )
+    (tmp_path / "rabbit5.toml").write_text(toml)
+    variant, reference = load_biped(str(tmp_path / "rabbit5.urdf")), load_biped("rabbit5")
+    assert list(variant.description.actuated_joints) == order
+    evaluator = GaitEvaluator(reference, ModelSettings())
+    params = initial_guess(evaluator, 0.8)
+    rows = [list(reference.description.actuated_joints).index(name) for name in order]
+    permuted = GaitParameters(params.alpha[rows], params.theta_minus, params.theta_plus)
+    expected = evaluator.evaluate(params).cost_of_transport
+    got = GaitEvaluator(variant, ModelSettings()).evaluate(permuted).cost_of_transport
+    np.testing.assert_allclose(got, expected, rtol=1e-9)
