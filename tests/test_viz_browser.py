@@ -115,3 +115,32 @@ def test_simulation_playbacks_and_show_pages_have_a_caption(tmp_path, biped):
         box = pixels[16:40, 16:300].mean(axis=2)
         assert np.mean(box > 0.8) > 0.5, f"{label}: no caption box"
         assert np.mean(box < 0.35) > 0.02, f"{label}: no caption text"
+
+
+def _dom(url: str, profile) -> str:
+    """The page's DOM after its scripts ran (headless chromium, 2 s of virtual time)."""
+    command = [
+        CHROMIUM, "--headless", "--no-sandbox", "--disable-gpu", "--use-gl=swiftshader",
+        "--enable-unsafe-swiftshader", "--disable-quic", "--no-first-run",
+        "--disable-background-networking", "--disable-component-update", "--disable-sync",
+        f"--user-data-dir={profile}", "--window-size=900,600", "--virtual-time-budget=2000",
+        "--dump-dom", url,
+    ]  # fmt: skip
+    return subprocess.run(command, capture_output=True, text=True, timeout=120).stdout
+
+
+@NEEDS_CHROMIUM
+def test_playbacks_show_the_time_and_the_step(tmp_path, biped):
+    """A clock at the bottom left: the animator's time and the step it is in (issue 34),
+    read from the rendered page at a still frame."""
+    import re
+
+    assert CHROMIUM is not None, "the set-up (make test) installs Debian's chromium"
+    case = GaitCase("bauer2015", biped, symmetric_gait(biped, 0.2, -0.1), ModelSettings())
+    html = orbit_playback(case, case.evaluate(), steps=4, html=tmp_path / "walk.html")
+    meta = read_meta(html)
+    t = round(1.5 * meta["step_time"], 2)  # in the middle of the second step
+    dom = _dom(f"{html.as_uri()}#t={t}", tmp_path / "p")
+    clock = re.search(r'<div id="hzdwalk-clock">([^<]*)</div>', dom)
+    assert clock, dom[-500:]
+    assert clock.group(1) == f"t = {t:.2f} s, step 2 of 4", clock.group(1)

@@ -125,6 +125,24 @@ def write_html(
     return write_text_atomic(path, html_document(commands, meta, title))
 
 
+#: The time and step shown at the bottom left of an animation, from the animator's clock
+#: and the page's own description (step time, steps), ten times a second.
+CLOCK_SCRIPT = f"""
+var hzdwalkMeta = JSON.parse(document.getElementById("{META_ID}").textContent);
+function hzdwalkTick() {{
+  var actions = (viewer.animator && viewer.animator.actions) || [];
+  if (!actions.length) return;
+  var t = actions[0].time, text = "t = " + t.toFixed(2) + " s";
+  var stepTime = hzdwalkMeta.step_time, steps = hzdwalkMeta.steps;
+  if (stepTime > 0 && steps) {{
+    text += ", step " + Math.min(steps, Math.floor(t / stepTime) + 1) + " of " + steps;
+  }}
+  document.getElementById("hzdwalk-clock").textContent = text;
+}}
+hzdwalkTick();
+setInterval(hzdwalkTick, 100);"""
+
+
 def html_document(commands: Sequence[Any], meta: dict[str, Any], title: str) -> str:
     """The standalone HTML of :func:`write_html`, as a string."""
     import html as html_escape
@@ -133,6 +151,9 @@ def html_document(commands: Sequence[Any], meta: dict[str, Any], title: str) -> 
     overlay = (
         f'<div id="hzdwalk-caption">{html_escape.escape(str(caption))}</div>' if caption else ""
     )
+    animated = int(meta.get("frames", 0) or 0) > 1
+    if animated:
+        overlay += '<div id="hzdwalk-clock"></div>'
     calls = "\n".join(
         f'viewer.handle_command_bytearray(Uint8Array.from(atob("{_encode(cmd)}"), '
         "ch => ch.charCodeAt(0)));"
@@ -143,9 +164,11 @@ def html_document(commands: Sequence[Any], meta: dict[str, Any], title: str) -> 
 <head><meta charset="utf-8"><title>{html_escape.escape(title)}</title>
 <style>body {{ margin: 0; }}
 #meshcat-pane {{ width: 100vw; height: 100vh; overflow: hidden; }}
-#hzdwalk-caption {{ position: absolute; top: 12px; left: 12px; z-index: 10;
+#hzdwalk-caption, #hzdwalk-clock {{ position: absolute; left: 12px; z-index: 10;
   font: 15px/1.4 sans-serif; color: #111; background: rgba(255, 255, 255, 0.85);
-  padding: 6px 10px; border-radius: 4px; pointer-events: none; }}</style>
+  padding: 6px 10px; border-radius: 4px; pointer-events: none; }}
+#hzdwalk-caption {{ top: 12px; }}
+#hzdwalk-clock {{ bottom: 12px; font-variant-numeric: tabular-nums; }}</style>
 </head>
 <body>
 {overlay}
@@ -161,6 +184,7 @@ if (still !== null && viewer.animator) {{
   viewer.animator.pause();
   viewer.animator.seek(parseFloat(still));
 }}
+{CLOCK_SCRIPT if animated else ""}
 </script>
 </body>
 </html>
