@@ -144,3 +144,24 @@ def test_playbacks_show_the_time_and_the_step(tmp_path, biped):
     clock = re.search(r'<div id="hzdwalk-clock">([^<]*)</div>', dom)
     assert clock, dom[-500:]
     assert clock.group(1) == f"t = {t:.2f} s, step 2 of 4", clock.group(1)
+
+
+def _camera_distance(page) -> float:
+    """The side camera's distance set by a page (its position command)."""
+    from hzdwalk.viz.playback import read_commands
+
+    for command in read_commands(page):
+        if command.get("property") == "position" and "Cameras" in str(command.get("path")):
+            return float(command["value"][2])
+    raise AssertionError("no camera position in the page")
+
+
+def test_the_camera_fits_the_robot_size(tmp_path, biped):
+    """A small robot is shown as large on screen as the bundled one (solo12 was about 100 px
+    tall behind a 2.4 m floor on the camera distance); the bundled robot is framed as before."""
+    from hzdwalk.viz import show_html
+
+    bauer = _camera_distance(show_html("bauer2015", tmp_path / "bauer.html"))
+    solo = _camera_distance(show_html("solo12", tmp_path / "solo.html"))
+    assert abs(bauer - 2.4) < 0.05, bauer
+    assert solo < 0.4 * bauer, (solo, bauer)

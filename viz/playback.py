@@ -57,6 +57,17 @@ def _quaternion(matrix: np.ndarray) -> list[float]:
 CAMERA_DISTANCE = 2.4
 
 
+#: Camera distance per metre of the scene's size [m/m]: the bundled robot (1.13 m of
+#: visuals) at :data:`CAMERA_DISTANCE`, and every other robot at the same scale on screen.
+CAMERA_FIT = CAMERA_DISTANCE / 1.13
+
+
+def fitted_distance(width: float, height: float) -> float:
+    """The camera distance [m] that shows a scene of ``width`` x ``height`` [m] as the
+    bundled robot is shown (the canvas is 3:2), whatever the robot's size."""
+    return max(0.05, CAMERA_FIT * max(height, width / 1.5))
+
+
 def camera_commands(distance: float = CAMERA_DISTANCE) -> list[Any]:
     """A true side view: the camera on -y looking at the world origin, +x to the right.
 
@@ -201,7 +212,8 @@ def show_html(robot: str, path: str | Path, q: np.ndarray | None = None) -> Path
     low, high = scene.extent(q)
     centre = ((low[0] + high[0]) / 2, (low[1] + high[1]) / 2)
     commands.append(_shift_command(world_shift(centre)))
-    commands += camera_commands(max(CAMERA_DISTANCE, 1.4 * float(np.max(high - low))))
+    size = high - low
+    commands += camera_commands(fitted_distance(float(size[0]), float(size[1])))
     meta = {
         "robot": robot,
         "objects": [o.name for o in scene.objects],
@@ -299,7 +311,8 @@ def animation_document(
     height = max(float(high[1]) for _, (_, high) in placed)
     follow = [world_shift(((low[0] + high[0]) / 2, height / 2)) for _, (low, high) in placed]
     commands.append(_shift_command(follow[0]))
-    commands += camera_commands(max(CAMERA_DISTANCE, 1.3 * height))
+    width = max(float(high[0] - low[0]) for _, (low, high) in placed)
+    commands += camera_commands(fitted_distance(width, height))
     shift_clip = ma.AnimationClip(fps=fps)
     for frame, shift in enumerate(follow):
         shift_clip.set_property(frame, "position", "vector3", shift[:3, 3].tolist())
