@@ -165,3 +165,30 @@ def test_the_camera_fits_the_robot_size(tmp_path, biped):
     solo = _camera_distance(show_html("solo12", tmp_path / "solo.html"))
     assert abs(bauer - 2.4) < 0.05, bauer
     assert solo < 0.4 * bauer, (solo, bauer)
+
+
+def test_a_biped_without_materials_shows_its_legs_in_two_colours(tmp_path):
+    """Both legs were the default white when the URDF gives no materials; now the stance
+    leg is blue and the swing leg orange, the trunk keeps the default."""
+    import re
+
+    from hzdwalk.robot import bundled_urdf_path
+    from hzdwalk.viz import RobotScene
+    from hzdwalk.viz.robot_scene import LEG_COLORS
+
+    text = bundled_urdf_path("bauer2015").read_text()
+    plain = re.sub(r"<material.*?</material>|<material[^>]*/>", "", text, flags=re.S)
+    assert "<material" not in plain
+    (tmp_path / "plain.urdf").write_text(plain)
+    colours = {
+        o.name.split("_", 1)[1]: o.material.color
+        for o in RobotScene(str(tmp_path / "plain.urdf")).objects
+    }
+
+    def rgb(c):
+        return int(c[0] * 255) << 16 | int(c[1] * 255) << 8 | int(c[2] * 255)
+
+    assert colours["leg_1_0"] == rgb(LEG_COLORS[0]) and colours["leg_2_0"] == rgb(LEG_COLORS[1])
+    assert colours["trunk_0"] == rgb((0.9, 0.9, 0.9))
+    bundled = {o.name.split("_", 1)[1]: o.material.color for o in RobotScene("bauer2015").objects}
+    assert bundled["trunk_0"] != colours["trunk_0"]  # a file's own materials are kept

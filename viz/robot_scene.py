@@ -28,6 +28,11 @@ def _meshcat():
     return g
 
 
+#: Colours of the stance and the swing leg of a biped whose URDF gives no materials (RGB,
+#: those of the bundled robots' legs).
+LEG_COLORS = ((0.2, 0.4, 0.8), (0.9, 0.5, 0.1))
+
+
 @dataclass(frozen=True)
 class SceneObject:
     """One visual element: meshcat geometry and material, and how to place it.
@@ -74,8 +79,12 @@ class RobotScene:
         self.data = self.model.createData()
         self.visual_data = pin.GeometryData(self.visual)
         self.objects: list[SceneObject] = []
+        leg_of = self._legs_of_joints()
         for index, obj in enumerate(self.visual.geometryObjects):
             color = np.asarray(obj.meshColor, dtype=float)
+            leg = leg_of.get(self.model.names[obj.parentJoint])
+            if not obj.overrideMaterial and leg is not None:  # no material in the file
+                color = np.array([*LEG_COLORS[leg], 1.0])
             rgb = int(color[0] * 255) << 16 | int(color[1] * 255) << 8 | int(color[2] * 255)
             material = g.MeshLambertMaterial(color=rgb, opacity=float(color[3]))
             correction = np.eye(4)
@@ -104,6 +113,17 @@ class RobotScene:
             self.objects.append(
                 SceneObject(f"{index:03d}_{obj.name}", geometry, material, index, correction)
             )
+
+    def _legs_of_joints(self) -> dict[str, int]:
+        """Leg index (0: stance, 1: swing) of each actuated joint of a planar biped; empty
+        for any other robot (shown with its own or the default colours)."""
+        from hzdwalk.robot import load_biped
+
+        try:
+            legs = load_biped(self.robot).leg_joints
+        except Exception:  # not a planar biped: no leg colours
+            return {}
+        return {name: leg for leg, joints in enumerate(legs) for name in joints}
 
     def extent(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(lowest, highest) (x, z) [m] over the model's frames and visual objects at q."""
