@@ -11,7 +11,19 @@ import math
 import numbers
 from typing import Any
 
+import numpy as np
+
 from hzdwalk.hzd.exceptions import ArgumentTypeError
+
+
+def is_number(value: Any) -> bool:
+    """A real number that is neither a boolean (``True`` is not 1 m/s) nor a string."""
+    return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
+
+
+def is_finite_number(value: Any) -> bool:
+    """:func:`is_number` and finite."""
+    return is_number(value) and math.isfinite(value)
 
 
 def _shown(value: Any) -> str:
@@ -38,7 +50,7 @@ def require_number(name: str, value: Any, positive: bool = False) -> float:
     """
     from hzdwalk.hzd.exceptions import InvalidGaitError
 
-    if isinstance(value, bool) or not isinstance(value, numbers.Real):
+    if not is_number(value):
         raise ArgumentTypeError(name, _shown(value), "a number")
     number = float(value)
     if not math.isfinite(number) or (positive and number <= 0):

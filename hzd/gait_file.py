@@ -28,6 +28,7 @@ from typing import Any, TextIO
 
 import numpy as np
 
+from hzdwalk.hzd.argument_checks import is_number
 from hzdwalk.hzd.exceptions import GaitFileError, HzdError, OutputPathError
 from hzdwalk.hzd.gait_evaluator import MU0_BAUER2015, ModelSettings
 from hzdwalk.hzd.gait_parameters import GaitParameters
@@ -216,9 +217,7 @@ def load_gait(path: str | Path) -> GaitFile:
         robot = str(candidate)
     rows = data.get("alpha")
     numeric = isinstance(rows, list) and all(
-        isinstance(row, list)
-        and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in row)
-        for row in rows
+        isinstance(row, list) and all(is_number(v) for v in row) for row in rows
     )
     if not numeric:
         raise GaitFileError(text_path, "alpha", "must be a list of rows of numbers")

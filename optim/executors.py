@@ -93,8 +93,6 @@ def _die_with(parent: int) -> None:
         if libc.prctl(1, signal.SIGKILL, 0, 0, 0) != 0:  # PR_SET_PDEATHSIG
             raise OSError(ctypes.get_errno(), "prctl")
     except (OSError, AttributeError):
-        import threading
-        import time
 
         def watch() -> None:
             while os.getppid() == parent:
@@ -127,7 +125,6 @@ def _connect(client_class: Any, scheduler: str, timeout: float) -> Any:
     The client is created in a helper thread: an address that accepts the TCP connection
     but never answers (or a frozen scheduler) would otherwise block the handshake forever.
     """
-    import threading
 
     outcome: dict[str, Any] = {}
 

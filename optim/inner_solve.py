@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import math
 import time
 from dataclasses import dataclass, field
 from typing import Any
@@ -10,6 +9,7 @@ from typing import Any
 import numpy as np
 
 from hzdwalk.hzd import GaitCase, GaitParameters
+from hzdwalk.hzd.argument_checks import is_finite_number
 from hzdwalk.optim.executors import single_thread
 from hzdwalk.optim.gait_optimizer import optimize_gait
 from hzdwalk.optim.run_settings import RunSettings, cached_biped
@@ -155,11 +155,6 @@ _METRICS = (
 )
 
 
-def _finite_number(value: Any) -> bool:
-    """A finite int or float that is not a boolean."""
-    return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
-
-
 def invalid_solve_record(record: Any) -> str:
     """What is wrong with an :meth:`InnerResult.to_dict` record read back from a file
     (a checkpoint line, a result's speeds), '' when nothing: the types
@@ -170,12 +165,12 @@ def invalid_solve_record(record: Any) -> str:
         return "no key or success"
     speed: Any = record.get("speed")
     cost: Any = record.get("cost_of_transport")
-    if not (_finite_number(speed) and speed > 0):
+    if not (is_finite_number(speed) and speed > 0):
         return f"speed {speed!r}"
-    if record["success"] and not _finite_number(cost):
+    if record["success"] and not is_finite_number(cost):
         return f"a success with cost of transport {cost!r}"
     beta = record.get("beta")
-    if not (isinstance(beta, list) and all(_finite_number(b) for b in beta)):
+    if not (isinstance(beta, list) and all(is_finite_number(b) for b in beta)):
         return f"beta {beta!r}"
     if not isinstance(record.get("metrics", {}), dict):
         return "metrics not an object"

@@ -12,6 +12,7 @@ import math
 from pathlib import Path
 from typing import Any
 
+from hzdwalk.hzd.argument_checks import is_number
 from hzdwalk.optim.exceptions import ConfigError
 from hzdwalk.optim.inner_solve import invalid_solve_record
 from hzdwalk.robot.input_file import read_input_text
@@ -24,10 +25,8 @@ def _problem(data: Any) -> str:
     if not isinstance(data.get("topology"), str) or not isinstance(data.get("beta"), dict):
         return "no topology or beta"
     mean = data.get("mean_cost_of_transport")
-    if mean is not None and not (isinstance(mean, (int, float)) and not isinstance(mean, bool)):
+    if mean is not None and not (is_number(mean) and not math.isnan(mean)):
         return f"mean_cost_of_transport {mean!r}"
-    if isinstance(mean, float) and math.isnan(mean):
-        return "mean_cost_of_transport is NaN"
     speeds = data.get("speeds")
     if not isinstance(speeds, list):
         return "no list of speeds"
@@ -38,19 +37,24 @@ def _problem(data: Any) -> str:
     return ""
 
 
+def _read_json(path: str | Path, key: str, what: str) -> Any:
+    """The JSON content of ``path`` (bounded read), or a ConfigError naming ``what``."""
+    try:
+        return json.loads(read_input_text(path))
+    except OSError as error:
+        raise ConfigError(key, str(path), f"readable ({error.strerror})") from None
+    except (ValueError, RecursionError) as error:  # not JSON, not UTF-8, nested too deeply
+        reason = str(error).splitlines()[0] if str(error) else type(error).__name__
+        raise ConfigError(key, str(path), f"a JSON {what} ({reason})") from None
+
+
 def read_spring_result(path: str | Path) -> dict[str, Any]:
     """The content of a spring result file, checked.
 
     Raises:
         ConfigError: Unreadable, not JSON, or not a spring result.
     """
-    try:
-        data = json.loads(read_input_text(path))
-    except OSError as error:
-        raise ConfigError("result file", str(path), f"readable ({error.strerror})") from None
-    except (ValueError, RecursionError) as error:  # not JSON, not UTF-8, nested too deeply
-        reason = str(error).splitlines()[0] if str(error) else type(error).__name__
-        raise ConfigError("result file", str(path), f"a JSON spring result ({reason})") from None
+    data = _read_json(path, "result file", "spring result")
     problem = _problem(data)
     if problem:
         raise ConfigError("result file", str(path), f"a spring result ({problem})")
@@ -63,24 +67,16 @@ def read_table3_summary(path: str | Path) -> dict[str, Any]:
     Raises:
         ConfigError: Unreadable, not JSON, or not a Table 3 summary.
     """
-    try:
-        data = json.loads(read_input_text(path))
-    except OSError as error:
-        raise ConfigError("summary", str(path), f"readable ({error.strerror})") from None
-    except (ValueError, RecursionError) as error:
-        reason = str(error).splitlines()[0] if str(error) else type(error).__name__
-        raise ConfigError("summary", str(path), f"a JSON Table 3 summary ({reason})") from None
+    data = _read_json(path, "summary", "Table 3 summary")
     rows = data.get("rows") if isinstance(data, dict) else None
 
     def valid(row: Any) -> bool:
+        names = ("topology", "label")
+        means = ("mean_cost_of_transport", "paper_mean_cost_of_transport")
         return (
             isinstance(row, dict)
-            and all(isinstance(row.get(k), str) for k in ("topology", "label"))
-            and all(
-                row.get(k) is None
-                or (isinstance(row[k], (int, float)) and not isinstance(row[k], bool))
-                for k in ("mean_cost_of_transport", "paper_mean_cost_of_transport")
-            )
+            and all(isinstance(row.get(k), str) for k in names)
+            and all(row.get(k) is None or is_number(row[k]) for k in means)
         )
 
     if not isinstance(rows, list) or not all(valid(r) for r in rows):

@@ -3,13 +3,14 @@
 from __future__ import annotations
 
 import math
-import numbers
+from collections.abc import Iterable
 from dataclasses import asdict, dataclass, field, replace
 from typing import Any
 
 import numpy as np
 
 from hzdwalk.hzd import GaitEvaluator, ModelSettings
+from hzdwalk.hzd.argument_checks import is_number
 from hzdwalk.hzd.limits import MAX_DEGREE, MAX_N_THETA
 from hzdwalk.optim.config_types import check_integer, check_text
 from hzdwalk.optim.exceptions import ConfigError
@@ -123,25 +124,15 @@ def comparable_with_paper(speeds: Any) -> bool:
     return len(speeds) == len(PAPER_SPEEDS) and bool(np.allclose(speeds, PAPER_SPEEDS))
 
 
-def _is_number(value: Any) -> bool:
-    """A real number that is not a boolean (``True`` is not 1 m/s) nor a string."""
-    return isinstance(value, numbers.Real) and not isinstance(value, (bool, np.bool_))
-
-
-def _iterate(values: Any) -> list[Any]:
-    try:
-        return list(values)
-    except TypeError:
-        return [values, None]  # not a list: fails the number check
-
-
 def validate_speeds(speeds: Any) -> tuple[float, ...]:
     """Speeds as a tuple of floats in (0, 5) m/s, non-empty (clear error otherwise)."""
-    if _is_number(speeds):
+    if is_number(speeds):
         speeds = [speeds]
-    if isinstance(speeds, (str, bytes)) or not all(_is_number(v) for v in _iterate(speeds)):
+    text = isinstance(speeds, (str, bytes))
+    listed = list(speeds) if isinstance(speeds, Iterable) and not text else None
+    if listed is None or not all(is_number(v) for v in listed):
         raise ConfigError("speeds", speeds, "a list of numbers [m/s] (not booleans or strings)")
-    values = tuple(float(v) for v in speeds)
+    values = tuple(float(v) for v in listed)
     if not values:
         raise ConfigError("speeds", [], "at least one speed [m/s]")
     for v in values:

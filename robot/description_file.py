@@ -125,19 +125,12 @@ def load_description(path: str | Path) -> BipedDescription:
     if unknown:
         raise NotPlanarBipedError(f"description key {unknown[0]!r}", "unknown key",
                                   f"one of {sorted(KEYS)}")  # fmt: skip
+    wanted = "the actuated joints (any order: the stance coordinates follow it)"
     if "actuated_joints" not in data:
-        raise NotPlanarBipedError(
-            "actuated_joints",
-            "missing",
-            "the actuated joints (any order: the stance coordinates follow it)",
-        )
+        raise NotPlanarBipedError("actuated_joints", "missing", wanted)
     actuated = _names(data, "actuated_joints", ())
     if not actuated:
-        raise _bad(
-            "actuated_joints",
-            [],
-            "the actuated joints (any order: the stance coordinates follow it)",
-        )
+        raise _bad("actuated_joints", [], wanted)
     base = _names(data, "base_joints", DEFAULT_BASE_JOINTS, 3)
     feet, foot_links = _feet(data.get("feet", list(DEFAULT_FEET)))
     hips = _names(data, "hips", ())

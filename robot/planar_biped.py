@@ -290,8 +290,8 @@ class PlanarBiped:
         self.stance_index = np.append(self.actuated_index, self.pitch_index)
         self.foot_frame_ids = tuple(frame_id(model, f) for f in d.feet)
         if not d.theta:  # the description leaves theta to the kinematics
+            # replace() runs the description's own checks on the derived theta
             self.description = d = dataclasses.replace(d, theta=self.kinematic_theta())
-            d.__post_init__()  # the derived theta passes the description's own checks
         self.total_mass = float(sum(inertia.mass for inertia in model.inertias))
         self.B = np.vstack([np.eye(d.n_actuated), np.zeros((1, d.n_actuated))])
         self._lower = np.tril_indices(model.nv, -1)

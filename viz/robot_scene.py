@@ -79,8 +79,11 @@ class RobotScene:
         self.data = self.model.createData()
         self.visual_data = pin.GeometryData(self.visual)
         self.objects: list[SceneObject] = []
-        leg_of = self._legs_of_joints()
-        for index, obj in enumerate(self.visual.geometryObjects):
+        # the legs are looked up (loading the robot as a biped) only for a file that leaves
+        # some material out
+        objects = self.visual.geometryObjects
+        leg_of = {} if all(o.overrideMaterial for o in objects) else self._legs_of_joints()
+        for index, obj in enumerate(objects):
             color = np.asarray(obj.meshColor, dtype=float)
             leg = leg_of.get(self.model.names[obj.parentJoint])
             if not obj.overrideMaterial and leg is not None:  # no material in the file
