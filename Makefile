@@ -9,12 +9,16 @@ PACKAGES := biped robot hzd optim viz urdf
 .PHONY: demo test lint bench clean browser
 
 $(STAMP): pyproject.toml
+	@echo "make: creating the Python environment $(VENV) (once per clone) ..."
 	$(PYTHON) -m venv $(VENV)
 	$(BIN)/python -m pip install --quiet --upgrade pip
+	@echo "make: installing hzdwalk and its dependencies into $(VENV) (about a minute) ..."
 	$(BIN)/python -m pip install --quiet -e '.[viz,dist,dev]'
 	touch $(STAMP)
+	@echo "make: environment ready"
 
 demo: $(STAMP)
+	@echo "make: running the demo (biped demo): the bundled robot, 20 gaits, figures ..."
 	$(BIN)/biped demo
 
 # The browser test renders the playback HTML in Debian's chromium: install it when absent.

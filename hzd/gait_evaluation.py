@@ -82,6 +82,7 @@ class GaitEvaluation:
         tol = self.tolerance if tolerance is None else tolerance
         return violations(self.constraints, self.scales, tol)
 
+    @property
     def max_violation(self) -> float:
         """Largest scaled constraint violation (0 when all hold)."""
         return float(max((self.scaled_violation(k) for k in self.constraints), default=0.0))
@@ -102,5 +103,5 @@ class GaitEvaluation:
             if name not in ORBIT_CONSTRAINTS
         ]
         out["constraints"] = dict(self.constraints)
-        out["max_scaled_violation"] = self.max_violation()
+        out["max_scaled_violation"] = self.max_violation
         return out

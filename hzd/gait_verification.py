@@ -76,7 +76,7 @@ def verification_record(
     checks: dict[str, Any] = {
         "reevaluation": {
             "feasible": evaluation.feasible,
-            "max_scaled_violation": evaluation.max_violation(),
+            "max_scaled_violation": evaluation.max_violation,
             "tolerance": evaluation.tolerance,
         }
     }

@@ -137,7 +137,7 @@ class GaitOptimizationResult:
         verdict = "verified" if self.success else f"failed: {self.message[:60]}"
         return (
             f"GaitOptimizationResult({verdict}, speed {self.speed:g} m/s, "
-            f"c_T {self.cost_of_transport:.5f}, max violation {self.max_violation():.1e}, "
+            f"c_T {self.cost_of_transport:.5f}, max violation {self.max_violation:.1e}, "
             f"{self.iterations} iterations, {self.wall_time:.2f} s)"
         )
 
@@ -157,9 +157,10 @@ class GaitOptimizationResult:
         """c_T of the returned gait [-]."""
         return float(self.evaluation.cost_of_transport)
 
+    @property
     def max_violation(self) -> float:
         """Largest scaled constraint violation of the returned gait."""
-        return self.evaluation.max_violation()
+        return self.evaluation.max_violation
 
     def summary(self) -> dict[str, Any]:
         """JSON-ready summary."""
@@ -168,7 +169,7 @@ class GaitOptimizationResult:
             "message": self.message,
             "speed": self.speed,
             "cost_of_transport": self.cost_of_transport,
-            "max_scaled_violation": self.max_violation(),
+            "max_scaled_violation": self.max_violation,
             "iterations": self.iterations,
             "evaluations": self.evaluations,
             "wall_time": self.wall_time,
@@ -284,7 +285,7 @@ def optimize_gait(
     def verdict(result: Any) -> tuple[GaitParameters, GaitEvaluation, bool]:
         candidate = problem.parameters(result.x)
         evaluation = evaluator.evaluate(candidate, speed)
-        feasible = evaluation.feasible and evaluation.max_violation() <= options.tol_con
+        feasible = evaluation.feasible and evaluation.max_violation <= options.tol_con
         return candidate, evaluation, feasible
 
     def attempt(params: GaitParameters, warm: bool = True) -> bool:
@@ -298,7 +299,7 @@ def optimize_gait(
         if not feasible and last.left_out_violated(result.x):  # again with every row
             result, _ = solve(problem, result.x, np.inf)
             candidate, evaluation, feasible = verdict(result)
-        value = evaluation.cost_of_transport if feasible else evaluation.max_violation()
+        value = evaluation.cost_of_transport if feasible else evaluation.max_violation
         score = (not feasible, value)
         if best is None or score < best[0]:
             gradient = problem.physics_gradient(candidate.free_vector()) if feasible else None

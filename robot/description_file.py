@@ -17,6 +17,7 @@ from __future__ import annotations
 
 import math
 import tomllib
+from collections.abc import Sequence
 from pathlib import Path
 from typing import Any
 
@@ -103,8 +104,13 @@ def _finite(value: Any) -> bool:
     return isinstance(value, (int, float)) and not isinstance(value, bool) and math.isfinite(value)
 
 
-def load_description(path: str | Path) -> BipedDescription:
+def load_description(path: str | Path, urdf_joints: Sequence[str] = ()) -> BipedDescription:
     """Read and validate a TOML robot description (types, then the names it refers to).
+
+    Args:
+        path: The TOML file.
+        urdf_joints: The URDF's joints that are not fixed, in the file's order: without
+            ``actuated_joints`` every one of them but the base joints is actuated.
 
     Raises:
         UrdfParseError: The file is not readable UTF-8 TOML.
@@ -126,12 +132,13 @@ def load_description(path: str | Path) -> BipedDescription:
         raise NotPlanarBipedError(f"description key {unknown[0]!r}", "unknown key",
                                   f"one of {sorted(KEYS)}")  # fmt: skip
     wanted = "the actuated joints (any order: the stance coordinates follow it)"
-    if "actuated_joints" not in data:
+    base = _names(data, "base_joints", DEFAULT_BASE_JOINTS, 3)
+    default = [j for j in urdf_joints if j not in base]  # all other joints, the file's order
+    if "actuated_joints" not in data and not default:
         raise NotPlanarBipedError("actuated_joints", "missing", wanted)
-    actuated = _names(data, "actuated_joints", ())
+    actuated = _names(data, "actuated_joints", default)
     if not actuated:
         raise _bad("actuated_joints", [], wanted)
-    base = _names(data, "base_joints", DEFAULT_BASE_JOINTS, 3)
     feet, foot_links = _feet(data.get("feet", list(DEFAULT_FEET)))
     hips = _names(data, "hips", ())
     couplings = _names(data, "couplings", COUPLING_KINDS, what="coupling kinds")

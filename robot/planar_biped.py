@@ -139,6 +139,8 @@ MAX_BODY_MASS = 1e6
 MAX_BODY_SIZE = 1e6
 #: Deepest element nesting of a URDF (a real one has 3-4 levels).
 MAX_URDF_DEPTH = 64
+#: A joint limit this wide or wider cannot bind a step: it adds no rows [rad].
+FULL_TURN = 2.0 * np.pi
 
 
 def frame_id(model: pin.Model, name: str) -> int:
@@ -281,7 +283,7 @@ class PlanarBiped:
         self._validate_inertias()
         self.description = self._validate_structure(description)
         self._validate_bodies()
-        d = self.description
+        self.description = d = self._with_urdf_limits(self.description)
         self.n = d.n_actuated + 1
         idx = {model.names[j]: model.joints[j].idx_v for j in range(1, model.njoints)}
         self.base_x_index, self.base_z_index, self.pitch_index = (idx[j] for j in d.base_joints)
@@ -319,16 +321,39 @@ class PlanarBiped:
         """
         path = resolve_urdf(robot)
         beside = path.with_suffix(".toml")
+        urdf = read_urdf(path)
         if description is None and os.path.lexists(beside):  # a FIFO or folder is refused
             from hzdwalk.robot.description_file import load_description
 
-            description = load_description(beside)
-        urdf = read_urdf(path, description.foot_links if description else ())
+            description = load_description(beside, urdf.movable_joints)
+        if description is not None and description.foot_links:
+            urdf = read_urdf(path, description.foot_links)
         if description is not None and urdf.folded:
             description = description.folded(urdf.folded)
         biped = cls(_build_model(path, urdf), description, name=str(robot), urdf_path=path)
         biped.urdf_notes = urdf.notes
         return biped
+
+    def _with_urdf_limits(self, description: BipedDescription) -> BipedDescription:
+        """The description with the URDF's ``<limit>`` of every actuated joint it gives none.
+
+        A limit spanning a full turn or more (``upper - lower >= 2 pi``: the bundled robots'
+        hips, a continuous joint, a limit the file left out) cannot bind a step and adds no
+        rows; the description's own ``joint_limits`` take precedence joint by joint.
+        """
+        given = {name for name, _, _ in description.joint_limits}
+        added = []
+        for name in description.actuated_joints:
+            index = self.model.joints[self.model.getJointId(name)].idx_q
+            lower = float(self.model.lowerPositionLimit[index])
+            upper = float(self.model.upperPositionLimit[index])
+            if name not in given and lower < upper and upper - lower < FULL_TURN:
+                added.append((name, lower, upper))
+        if not added:
+            return description
+        return dataclasses.replace(
+            description, joint_limits=description.joint_limits + tuple(added)
+        )
 
     def kinematic_theta(self) -> tuple[float, ...]:
         """theta as the stance hip-foot line's angle from the vertical (Eq. 8), linearized

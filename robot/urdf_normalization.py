@@ -40,11 +40,13 @@ class NormalizedUrdf:
         xml: URDF text for Pinocchio.
         folded: Joints whose axis was folded from ``0 1 0`` (toolkit angle = -URDF angle).
         notes: One line per change, for ``biped info``.
+        movable_joints: The joints that are not fixed, in the file's order.
     """
 
     xml: str
     folded: tuple[str, ...]
     notes: tuple[str, ...]
+    movable_joints: tuple[str, ...] = ()
 
 
 def _axis(joint: ET.Element) -> np.ndarray:
@@ -217,4 +219,7 @@ def normalize_urdf(
         top = str(roots[0])
         _add_planar_base(root, top)
         notes.append(f"root link {top!r} without base joints: planar base x, z, pitch added")
-    return NormalizedUrdf(ET.tostring(root, encoding="unicode"), tuple(folded), tuple(notes))
+    movable = tuple(str(j.get("name")) for j in root.iter("joint") if j.get("type") != "fixed")
+    return NormalizedUrdf(
+        ET.tostring(root, encoding="unicode"), tuple(folded), tuple(notes), movable
+    )

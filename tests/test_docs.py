@@ -76,3 +76,27 @@ def test_one_namespace_and_one_way_layering():
                 if upward:
                     problems.append(f"{path.relative_to(ROOT)} imports upward: {sorted(upward)}")
     assert not problems, problems
+
+
+def test_make_demo_on_a_fresh_clone_says_what_it_does_before_each_silent_phase(tmp_path):
+    """`make demo` without an environment: every quiet install step and the demo itself
+    are announced (make -n lists the recipe without running it)."""
+    import subprocess
+
+    venv = tmp_path / "venv"
+    listed = subprocess.run(
+        ["make", "-n", "-C", str(ROOT), "demo", f"VENV={venv}"],
+        capture_output=True, text=True, check=True, timeout=60,
+    ).stdout.splitlines()  # fmt: skip
+    commands = [line for line in listed if not line.startswith("make[")]
+    silent = [
+        i
+        for i, line in enumerate(commands)
+        if not line.startswith("echo") and ("--quiet" in line or line.endswith("biped demo"))
+    ]
+    assert len(silent) == 3, commands
+    previous = -1
+    for index in silent:
+        said = [line for line in commands[previous + 1 : index] if line.startswith("echo")]
+        assert any("make:" in line for line in said), (commands[index], said)
+        previous = index

@@ -25,7 +25,7 @@ def test_optimization_converges_to_feasible_gait(evaluator):
     result = optimize_gait(evaluator, 1.0)
     assert result.success, result.message
     e = result.evaluation
-    assert e.feasible and result.max_violation() <= 1e-5
+    assert e.feasible and result.max_violation <= 1e-5
     assert abs(e.speed - 1.0) < 1e-6, f"speed constraint: {e.speed}"
     assert abs(e.constraints["contact_closing"]) < 1e-6
     # better than the built-in starting gait, and plausible (paper Fig. 18: c_T ~ 0.06)

@@ -184,3 +184,40 @@ def test_actuated_joints_in_any_order(tmp_path):
     expected = evaluator.evaluate(params).cost_of_transport
     got = GaitEvaluator(variant, ModelSettings()).evaluate(permuted).cost_of_transport
     np.testing.assert_allclose(got, expected, rtol=1e-9)
+
+
+def test_a_description_without_actuated_joints_actuates_all_others(tmp_path):
+    """Without `actuated_joints` every joint that is neither fixed nor a base joint is
+    actuated, in the file's order: RABBIT's TOML without it is RABBIT's description."""
+    (tmp_path / "rabbit5.urdf").write_text(RABBIT.read_text())
+    toml = RABBIT.with_suffix(".toml").read_text()
+    toml = "\n".join(line for line in toml.splitlines() if not line.startswith("actuated"))
+    (tmp_path / "rabbit5.toml").write_text(toml)
+    variant, reference = load_biped(str(tmp_path / "rabbit5.urdf")), load_biped("rabbit5")
+    assert variant.description.actuated_joints == ("hip_1", "knee_1", "hip_2", "knee_2")
+    assert dataclasses.asdict(variant.description) == dataclasses.asdict(reference.description)
+
+
+def test_urdf_limits_are_read_unless_the_description_gives_its_own(tmp_path):
+    """A URDF `<limit>` narrower than a full turn becomes a joint limit of the gait (in the
+    toolkit's angles when the axis is folded); the TOML's entry replaces it; a limit of a
+    full turn or more (the bundled hips' +-2 pi) adds none."""
+    text = RABBIT.read_text()
+    hip = re.search(r'<joint name="hip_1".*?</joint>', text, flags=re.S)
+    assert hip is not None
+    narrowed = hip.group(0).replace(
+        'lower="-6.283185307179586" upper="6.283185307179586"', 'lower="-0.5" upper="3.5"'
+    )
+    (tmp_path / "rabbit5.urdf").write_text(text.replace(hip.group(0), narrowed))
+    (tmp_path / "rabbit5.toml").write_text(RABBIT.with_suffix(".toml").read_text())
+    limits = {name: (lo, hi) for name, lo, hi in load_biped(str(tmp_path / "rabbit5.urdf"))
+              .description.joint_limits}  # fmt: skip
+    assert limits == {"knee_1": (-1.5, 0.0), "knee_2": (-1.5, 0.0), "hip_1": (-0.5, 3.5)}
+    (tmp_path / "rabbit5.urdf").write_text(plus_y(text.replace(hip.group(0), narrowed)))
+    toml = RABBIT.with_suffix(".toml").read_text().replace("[-1.5, 0.0]", "[0.0, 1.5]")
+    toml = toml.replace("theta = { base_pitch = 1.0, hip_1 = 1.0, knee_1 = 0.5 }",
+                        "theta = { base_pitch = -1.0, hip_1 = -1.0, knee_1 = -0.5 }")  # fmt: skip
+    (tmp_path / "rabbit5.toml").write_text(toml)
+    folded = load_biped(str(tmp_path / "rabbit5.urdf")).description.joint_limits
+    assert dict((n, (lo, hi)) for n, lo, hi in folded)["hip_1"] == (-3.5, 0.5)
+    assert load_biped("bauer2015").description.joint_limits == ()

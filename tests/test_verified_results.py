@@ -110,7 +110,7 @@ def test_evaluation_never_nan_and_flags_infeasible(
         assert math.isfinite(value), f"constraint {name} = {value}"
     assert evaluation.feasible == (evaluation.orbit_exists and not evaluation.violations())
     if evaluation.feasible:
-        assert evaluation.max_violation() <= evaluation.tolerance
+        assert evaluation.max_violation <= evaluation.tolerance
         if target_speed is not None:
             assert abs(evaluation.speed - target_speed) <= 1e-5
     if abs(_swing_foot_height(biped, params)) > 1e-3:

@@ -158,13 +158,46 @@ def _camera_distance(page) -> float:
 
 def test_the_camera_fits_the_robot_size(tmp_path, biped):
     """A small robot is shown as large on screen as the bundled one (solo12 was about 100 px
-    tall behind a 2.4 m floor on the camera distance); the bundled robot is framed as before."""
+    tall behind a 2.4 m floor on the camera distance): half the canvas height, so the
+    camera distance scales with the robot's height (1.13 m of visuals: 1.47 m)."""
     from hzdwalk.viz import show_html
 
     bauer = _camera_distance(show_html("bauer2015", tmp_path / "bauer.html"))
     solo = _camera_distance(show_html("solo12", tmp_path / "solo.html"))
-    assert abs(bauer - 2.4) < 0.05, bauer
+    assert abs(bauer - 1.13 / 0.5 / (2 * np.tan(np.radians(37.5)))) < 0.01, bauer
     assert solo < 0.4 * bauer, (solo, bauer)
+
+
+def _ground_rows(pixels: np.ndarray) -> np.ndarray:
+    """Image rows where the ground plane (grey-blue 0xB0B8C0, lit) fills most of the row."""
+    red, green, blue = pixels[..., 0], pixels[..., 1], pixels[..., 2]
+    grey = (blue > red + 0.01) & (np.abs(red - green) < 0.06) & (red > 0.25) & (red < 0.85)
+    return np.nonzero(grey.mean(axis=1) > 0.6)[0]
+
+
+@NEEDS_CHROMIUM
+def test_the_ground_is_a_strip_at_the_bottom(tmp_path, biped):
+    """A quarter of the frame was below ground (the camera looked at half the robot's
+    height); now the feet touch the ground about 12 % of the canvas above its bottom, on a
+    playback and on a show page, and the ground's strip ends below a fifth of the height."""
+    from hzdwalk.viz import show_html
+
+    case = GaitCase("bauer2015", biped, symmetric_gait(biped, 0.2, -0.1), ModelSettings())
+    pages = {
+        "walk": orbit_playback(case, case.evaluate(), steps=2, html=tmp_path / "walk.html"),
+        "show": show_html("bauer2015", tmp_path / "show.html"),
+    }
+    for label, page in pages.items():
+        pixels = _screenshot(page.as_uri(), tmp_path / f"{label}.png", tmp_path / f"p{label}")
+        height = pixels.shape[0]
+        ground = _ground_rows(pixels)
+        assert len(ground), f"{label}: no ground in the picture"
+        assert 1.0 - ground.min() / height < 0.22, f"{label}: ground from row {ground.min()}"
+        rows, _ = _legs(pixels)
+        assert len(rows) > 200, f"{label}: only {len(rows)} leg pixels"
+        feet = 1.0 - rows.max() / height
+        assert 0.08 < feet < 0.16, f"{label}: the feet {feet:.2f} of the height above the bottom"
+        assert rows.min() / height > 0.25, f"{label}: legs reach {rows.min() / height:.2f}"
 
 
 def test_a_biped_without_materials_shows_its_legs_in_two_colours(tmp_path):

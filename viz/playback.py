@@ -52,20 +52,35 @@ def _quaternion(matrix: np.ndarray) -> list[float]:
     return [float(x), float(y), float(z), float(w)]
 
 
-#: Distance of the side-view camera from the walking plane [m]: a 1.8 m robot fills about
-#: half the canvas height (vertical field of view 75 degrees).
-CAMERA_DISTANCE = 2.4
-
-
-#: Camera distance per metre of the scene's size [m/m]: the bundled robot (1.13 m of
-#: visuals) at :data:`CAMERA_DISTANCE`, and every other robot at the same scale on screen.
-CAMERA_FIT = CAMERA_DISTANCE / 1.13
+#: Vertical field of view of meshcat's default camera [rad]; the canvas is 3:2.
+FIELD_OF_VIEW = np.radians(75.0)
+#: Part of the canvas height the robot fills, and the strip below the ground line.
+ROBOT_FRACTION = 0.5
+GROUND_MARGIN = 0.12
+#: The ground plane reaches this far behind the walking plane [m] (seen from above in
+#: perspective, a deeper plane would fill more of the canvas) and 100 m towards the camera
+#: (its near edge out of view).
+GROUND_BEHIND = 0.3
+GROUND_FRONT = 100.0
 
 
 def fitted_distance(width: float, height: float) -> float:
-    """The camera distance [m] that shows a scene of ``width`` x ``height`` [m] as the
-    bundled robot is shown (the canvas is 3:2), whatever the robot's size."""
-    return max(0.05, CAMERA_FIT * max(height, width / 1.5))
+    """The camera distance [m] at which a robot of ``width`` x ``height`` [m] fills
+    :data:`ROBOT_FRACTION` of the canvas height (or of its width, if wider), whatever its
+    size."""
+    frame_height = max(height, width / 1.5) / ROBOT_FRACTION
+    return max(0.05, frame_height / (2.0 * np.tan(FIELD_OF_VIEW / 2)))
+
+
+def look_at_height(distance: float) -> float:
+    """Height of the look-at point [m] above the ground that puts the ground line
+    :data:`GROUND_MARGIN` of the canvas above its bottom, seen from ``distance`` [m]."""
+    half_frame = distance * np.tan(FIELD_OF_VIEW / 2)
+    return float(half_frame * (1.0 - 2.0 * GROUND_MARGIN))
+
+
+#: Camera distance of the bundled robot (1.13 m of visuals) [m].
+CAMERA_DISTANCE = fitted_distance(0.0, 1.13)
 
 
 def camera_commands(distance: float = CAMERA_DISTANCE) -> list[Any]:
@@ -104,14 +119,14 @@ def scene_commands(scene: RobotScene, q: np.ndarray, ground: bool = True) -> lis
 
     commands: list[Any] = []
     if ground:
-        plane = g.Box([200.0, 2.0, 0.01])
+        plane = g.Box([200.0, GROUND_FRONT + GROUND_BEHIND, 0.01])
         commands.append(
             c.SetObject(
                 plane, g.MeshLambertMaterial(color=0xB0B8C0), MeshcatPath(("meshcat", "ground"))
             )
         )
         lowered = np.eye(4)
-        lowered[:3, 3] = [0.0, 0.0, -0.005]
+        lowered[:3, 3] = [0.0, (GROUND_BEHIND - GROUND_FRONT) / 2, -0.005]  # camera on -y
         commands.append(c.SetTransform(lowered, MeshcatPath(("meshcat", "ground"))))
     placements = scene.placements(q)
     for obj in scene.objects:
@@ -210,10 +225,11 @@ def show_html(robot: str, path: str | Path, q: np.ndarray | None = None) -> Path
     q = on_ground(scene, q)
     commands = scene_commands(scene, q)
     low, high = scene.extent(q)
-    centre = ((low[0] + high[0]) / 2, (low[1] + high[1]) / 2)
-    commands.append(_shift_command(world_shift(centre)))
-    size = high - low
-    commands += camera_commands(fitted_distance(float(size[0]), float(size[1])))
+    distance = fitted_distance(float(high[0] - low[0]), float(high[1]))  # the ground at z = 0
+    commands.append(
+        _shift_command(world_shift(((low[0] + high[0]) / 2, look_at_height(distance))))
+    )
+    commands += camera_commands(distance)
     meta = {
         "robot": robot,
         "objects": [o.name for o in scene.objects],
@@ -306,13 +322,15 @@ def animation_document(
     commands = scene_commands(scene, configurations[0])
     clips: dict[Any, ma.AnimationClip] = {}
     # the camera follows the walk: each frame the scene is shifted to put the robot's
-    # middle (x of its visual extent, half its height) at the look-at origin
+    # middle (x of its visual extent) at the look-at origin, the ground near the bottom
     placed = [scene.placements_and_extent(q) for q in configurations]
     height = max(float(high[1]) for _, (_, high) in placed)
-    follow = [world_shift(((low[0] + high[0]) / 2, height / 2)) for _, (low, high) in placed]
-    commands.append(_shift_command(follow[0]))
     width = max(float(high[0] - low[0]) for _, (low, high) in placed)
-    commands += camera_commands(fitted_distance(width, height))
+    distance = fitted_distance(width, height)
+    above = look_at_height(distance)
+    follow = [world_shift(((low[0] + high[0]) / 2, above)) for _, (low, high) in placed]
+    commands.append(_shift_command(follow[0]))
+    commands += camera_commands(distance)
     shift_clip = ma.AnimationClip(fps=fps)
     for frame, shift in enumerate(follow):
         shift_clip.set_property(frame, "position", "vector3", shift[:3, 3].tolist())
