@@ -249,10 +249,8 @@ class GaitEvaluator:
 
     @property
     def leg_length(self) -> float:
-        """Hip-to-foot distance l of leg 1 at the zero pose [m] (floored at 0.1 m)."""
-        zero = np.zeros(self.biped.model.nq)
-        foot = self.biped.frame_position(zero, self.biped.foot_frame_ids[0])
-        return float(max(np.hypot(*foot), 0.1))
+        """Hip-to-foot distance l of leg 1 standing [m] (floored at 0.1 m)."""
+        return max(self.biped.leg_length, 0.1)
 
     # --------------------------------------------------------------- evaluation
     def evaluate(

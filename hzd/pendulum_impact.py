@@ -19,7 +19,7 @@ def pendulum_impact_loss(biped: PlanarBiped, q_minus: np.ndarray, dq_minus: np.n
     """Eq. 88 at the pre-impact stance state of a gait [-].
 
     Args:
-        biped: The robot (leg length l from the zero pose, gravity).
+        biped: The robot (leg length l standing, gravity).
         q_minus: Stance coordinates just before impact [rad].
         dq_minus: Stance velocities just before impact [rad/s].
     """
@@ -28,6 +28,5 @@ def pendulum_impact_loss(biped: PlanarBiped, q_minus: np.ndarray, dq_minus: np.n
     d = biped.description
     theta = np.asarray(d.theta, dtype=float)
     psi = abs(float(theta @ q_minus) - float(theta @ np.asarray(q_minus)[list(d.swap)]))
-    foot = biped.frame_position(np.zeros(biped.model.nq), biped.foot_frame_ids[0])
-    leg = math.hypot(*foot)
-    return hip_speed**2 / (2 * biped.gravity * leg) * math.sin(psi) * math.cos(psi / 2)
+    pendulum = hip_speed**2 / (2 * biped.gravity * biped.leg_length)
+    return pendulum * math.sin(psi) * math.cos(psi / 2)

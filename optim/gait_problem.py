@@ -321,12 +321,18 @@ class GaitProblem:
         return GaitParameters(alpha[0], float(theta_minus[0]), float(theta_plus[0]))
 
     def bounds(self) -> list[tuple[float, float]]:
-        """Box bounds that keep the search physical: joint angles within +-pi, theta- < 0.
+        """Box bounds that keep the search physical, about the standing pose
+        (:meth:`robot.PlanarBiped.standing_pose`, whatever the URDF's zero pose): joint
+        angles within +-pi of it, theta- below its theta.
 
         theta- is the URDF phase at impact: the stance leg must end behind the hip, by at
         least :data:`THETA_MINUS_BOUNDS`.
         """
-        return [(-np.pi, np.pi)] * (self.n_variables - 1) + [THETA_MINUS_BOUNDS]
+        standing = self.biped.standing_pose()
+        joints = np.repeat(standing[:-1], self.degree - 1)  # free_vector: row-major alpha
+        theta = float(np.asarray(self.biped.description.theta) @ standing)
+        low, high = THETA_MINUS_BOUNDS
+        return [(q - np.pi, q + np.pi) for q in joints] + [(theta + low, theta + high)]
 
     # ---------------------------------------------------------------- values
     def values(self, X: np.ndarray) -> ProblemValues:

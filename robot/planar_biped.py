@@ -291,6 +291,7 @@ class PlanarBiped:
         #: Full-coordinate index of each stance coordinate (q_J..., q_A).
         self.stance_index = np.append(self.actuated_index, self.pitch_index)
         self.foot_frame_ids = tuple(frame_id(model, f) for f in d.feet)
+        self._standing: np.ndarray | None = None
         if not d.theta:  # the description leaves theta to the kinematics
             # replace() runs the description's own checks on the derived theta
             self.description = d = dataclasses.replace(d, theta=self.kinematic_theta())
@@ -355,9 +356,28 @@ class PlanarBiped:
             description, joint_limits=description.joint_limits + tuple(added)
         )
 
+    def standing_pose(self) -> np.ndarray:
+        """Stance coordinates (q_J, pitch) of the standing pose: each foot straight below
+        its hip, the other joints at zero (:mod:`robot.standing_pose`) [rad]."""
+        if self._standing is None:
+            from hzdwalk.robot.standing_pose import standing_configuration
+
+            self._standing = standing_configuration(self)[self.stance_index]
+        return self._standing.copy()
+
+    @property
+    def leg_length(self) -> float:
+        """Hip-to-foot distance l of leg 1 in the standing pose [m]."""
+        q = np.zeros(self.model.nq)
+        q[self.stance_index] = self.standing_pose()
+        data = pin.Model.createData(self.model)
+        pin.framesForwardKinematics(self.model, data, q)
+        hip = data.oMi[self.model.getJointId(self.description.hips[0])].translation
+        return float(np.linalg.norm((data.oMf[self.foot_frame_ids[0]].translation - hip)[_XZ]))
+
     def kinematic_theta(self) -> tuple[float, ...]:
         """theta as the stance hip-foot line's angle from the vertical (Eq. 8), linearized
-        about the zero pose: the coefficients on the stance coordinates (q_J, pitch).
+        about the standing pose: the coefficients on the stance coordinates (q_J, pitch).
 
         The angle is ``atan2(-(x_hip - x_foot), z_hip - z_foot)``, counterclockwise
         positive like the joints; its gradient is taken by central differences of
@@ -373,11 +393,13 @@ class PlanarBiped:
             r = data.oMi[hip].translation - data.oMf[foot].translation
             return float(np.arctan2(-r[0], r[2]))
 
+        standing = np.zeros(model.nq)
+        standing[self.stance_index] = self.standing_pose()
         step, coefficients = 1e-6, []
         for index in self.stance_index:
             e = np.zeros(model.nq)
             e[index] = step
-            coefficients.append((angle(e) - angle(-e)) / (2 * step))
+            coefficients.append((angle(standing + e) - angle(standing - e)) / (2 * step))
         return tuple(round(c, 9) + 0.0 for c in coefficients)
 
     # --------------------------------------------------------------- validation

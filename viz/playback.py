@@ -267,14 +267,23 @@ def _shift_command(matrix: np.ndarray) -> Any:
 
 
 def standing_pose(scene: RobotScene, spread: float = 0.25) -> np.ndarray:
-    """The neutral pose, with a planar biped's hips spread +-``spread`` rad (legs apart)."""
+    """A planar biped's standing pose (:meth:`robot.PlanarBiped.standing_pose`, whatever its
+    zero pose) with the hips spread +-``spread`` rad (legs apart); any other robot's
+    neutral pose."""
     import pinocchio as pin
 
+    from hzdwalk.robot import load_biped
+
     q = pin.neutral(scene.model)
-    model = scene.model
-    for name, sign in (("hip_1", 1.0), ("hip_2", -1.0)):
-        if model.existJointName(name) and model.joints[model.getJointId(name)].nq == 1:
-            q[model.joints[model.getJointId(name)].idx_q] = sign * spread
+    try:
+        biped = load_biped(scene.robot)
+    except Exception:  # not a planar biped: its neutral pose
+        return q
+    if biped.model.nq != scene.model.nq:  # pragma: no cover - feet added as frames only
+        return q
+    q[biped.stance_index] = biped.standing_pose()
+    for hip, sign in zip(biped.description.hips, (1.0, -1.0), strict=True):
+        q[biped.model.joints[biped.model.getJointId(hip)].idx_q] += sign * spread
     return q
 
 
