@@ -161,10 +161,10 @@ def description_from_conventions(
 ) -> BipedDescription:
     """Derive a description from naming conventions.
 
-    Leg indices are the digits 1 and 2 in joint names (``hip_1``/``hip_2``); theta is the
-    absolute angle of the stance leg: the trunk angle plus the actuated joint between
-    trunk and foot 1. A leg with more than one actuated joint (a knee) needs an explicit
-    theta, since its hip-foot line is not a single joint angle.
+    Leg indices are the digits 1 and 2 in joint names (``hip_1``/``hip_2``); the hips are
+    the first joints from the trunk to each foot; theta is left to the kinematics (the
+    stance hip-foot line, :meth:`robot.PlanarBiped.kinematic_theta`: for a kneeless leg
+    the trunk angle plus the hip), so legs with knees need no explicit theta either.
 
     Args:
         actuated_joints: Actuated joint names in URDF order.
@@ -176,7 +176,7 @@ def description_from_conventions(
         The derived description.
 
     Raises:
-        NotPlanarBipedError: When a joint has no leg-2 partner or leg 1 has several joints.
+        NotPlanarBipedError: When a joint has no leg-2 partner.
     """
     names = list(actuated_joints)
     swap = []
@@ -190,19 +190,11 @@ def description_from_conventions(
             )
         swap.append(names.index(partner))
     swap.append(len(names))
-    if len(leg_1_joints) != 1:
-        raise NotPlanarBipedError(
-            "leg 1",
-            f"{len(leg_1_joints)} actuated joints ({', '.join(leg_1_joints)})",
-            "one hip joint per leg for the automatic theta (give theta explicitly otherwise)",
-        )
-    theta = [0.0] * (len(names) + 1)
-    theta[names.index(leg_1_joints[0])] = 1.0
-    theta[-1] = 1.0
     return BipedDescription(
         base_joints=base_joints,
         actuated_joints=tuple(names),
         feet=feet,
         swap=tuple(swap),
-        theta=tuple(theta),
+        theta=(),  # from the kinematics (the stance hip-foot line) when the robot loads
+        hips=(leg_1_joints[0], names[swap[names.index(leg_1_joints[0])]]),
     )

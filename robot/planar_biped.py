@@ -271,8 +271,11 @@ class PlanarBiped:
         name: str = "",
         urdf_path: Path | None = None,
         gravity: float = STANDARD_GRAVITY,
+        folded: Sequence[str] = (),
     ) -> None:
         self.model = model
+        #: Joints whose URDF axis was 0 1 0 (toolkit angle = -URDF angle).
+        self.folded_joints = tuple(folded)
         self.name = name or model.name
         #: What :mod:`robot.urdf_normalization` changed in the URDF (for ``biped info``).
         self.urdf_notes: tuple[str, ...] = ()
@@ -292,9 +295,11 @@ class PlanarBiped:
         self.stance_index = np.append(self.actuated_index, self.pitch_index)
         self.foot_frame_ids = tuple(frame_id(model, f) for f in d.feet)
         self._standing: np.ndarray | None = None
+        self._validate_geometry()  # before theta is read off the kinematics
         if not d.theta:  # the description leaves theta to the kinematics
             # replace() runs the description's own checks on the derived theta
             self.description = d = dataclasses.replace(d, theta=self.kinematic_theta())
+        theta_given = bool(description is not None and description.theta)
         self.total_mass = float(sum(inertia.mass for inertia in model.inertias))
         self.B = np.vstack([np.eye(d.n_actuated), np.zeros((1, d.n_actuated))])
         self._lower = np.tril_indices(model.nv, -1)
@@ -303,8 +308,9 @@ class PlanarBiped:
         self._embedding = np.zeros((model.nv, self.n))
         self._embedding[self.stance_index, np.arange(self.n)] = 1.0
         self._check_mass_matrix()
-        self._validate_geometry()
         self._validate_swap()
+        if theta_given:
+            self._check_theta()
 
     # ------------------------------------------------------------------ loading
     @classmethod
@@ -331,7 +337,8 @@ class PlanarBiped:
             urdf = read_urdf(path, description.foot_links)
         if description is not None and urdf.folded:
             description = description.folded(urdf.folded)
-        biped = cls(_build_model(path, urdf), description, name=str(robot), urdf_path=path)
+        model = _build_model(path, urdf)
+        biped = cls(model, description, name=str(robot), urdf_path=path, folded=urdf.folded)
         biped.urdf_notes = urdf.notes
         return biped
 
@@ -364,6 +371,36 @@ class PlanarBiped:
 
             self._standing = standing_configuration(self)[self.stance_index]
         return self._standing.copy()
+
+    def _check_theta(self) -> None:
+        """A given theta must decrease over a step as the stance hip-foot line does: rise
+        with the trunk's pitch and with the stance hip, with the signs of
+        :meth:`kinematic_theta`'s coefficients on them (else theta+ < theta- is impossible
+        and every optimization fails). The error suggests the kinematic coefficients."""
+        d = self.description
+        expected = self.kinematic_theta()
+        stance_hip = d.hip_indices[0]
+        wrong = [
+            name
+            for index, name in ((stance_hip, d.hips[0]), (self.n - 1, d.base_joints[2]))
+            if not d.theta[index] * expected[index] > 0.0
+        ]
+        if not wrong:
+            return
+        coordinates = [*d.actuated_joints, d.base_joints[2]]
+        urdf_sign = [-1.0 if name in self.folded_joints else 1.0 for name in coordinates]
+
+        def table(values: Sequence[float]) -> str:
+            pairs = zip(coordinates, urdf_sign, values, strict=True)
+            terms = [f"{name} = {sign * value:g}" for name, sign, value in pairs if value]
+            return "{ " + ", ".join(terms) + " }"
+
+        raise NotPlanarBipedError(
+            f"theta {table(d.theta)} (URDF angles)",
+            f"rising over a step (its {wrong[0]!r} coefficient has the wrong sign)",
+            "a phase that falls over a step like the stance hip-foot line, suggested "
+            f"theta = {table(expected)}",
+        )
 
     @property
     def leg_length(self) -> float:

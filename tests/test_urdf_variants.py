@@ -221,3 +221,46 @@ def test_urdf_limits_are_read_unless_the_description_gives_its_own(tmp_path):
     folded = load_biped(str(tmp_path / "rabbit5.urdf")).description.joint_limits
     assert dict((n, (lo, hi)) for n, lo, hi in folded)["hip_1"] == (-3.5, 0.5)
     assert load_biped("bauer2015").description.joint_limits == ()
+
+
+def test_a_theta_of_the_wrong_sign_is_one_line_with_the_suggested_coefficients(tmp_path):
+    """The natural pitch + hip + knee/2 written for axes 0 1 0 is a phase that rises over a
+    step (the optimizer failed silently): refused, with the coefficients in the URDF's own
+    angles that work (those of the stance hip-foot line)."""
+    from hzdwalk.robot import NotPlanarBipedError
+
+    (tmp_path / "rabbit5.urdf").write_text(plus_y(RABBIT.read_text()))
+    toml = RABBIT.with_suffix(".toml").read_text().replace("[-1.5, 0.0]", "[0.0, 1.5]")
+    (tmp_path / "rabbit5.toml").write_text(toml)
+    with pytest.raises(NotPlanarBipedError) as error:
+        load_biped(str(tmp_path / "rabbit5.urdf"))
+    message = str(error.value)
+    assert "\n" not in message and "rising over a step" in message, message
+    assert "theta = { hip_1 = -1, knee_1 = -0.5, base_pitch = -1 }" in message, message
+    suggested = "theta = { base_pitch = -1.0, hip_1 = -1.0, knee_1 = -0.5 }"
+    (tmp_path / "rabbit5.toml").write_text(
+        toml.replace("theta = { base_pitch = 1.0, hip_1 = 1.0, knee_1 = 0.5 }", suggested)
+    )
+    assert load_biped(str(tmp_path / "rabbit5.urdf")).description.theta == (
+        load_biped("rabbit5").description.theta
+    )
+
+
+def test_a_kneed_robot_without_a_description_follows_the_conventions(tmp_path):
+    """RABBIT's URDF alone (no TOML): legs by the joints' leg index, theta from the
+    kinematics (was refused: 'one hip joint per leg for the automatic theta'), the knees'
+    URDF limits as joint limits; a gait costs what it costs on the bundled robot."""
+    (tmp_path / "walker.urdf").write_text(RABBIT.read_text())
+    variant, reference = load_biped(str(tmp_path / "walker.urdf")), load_biped("rabbit5")
+    d = variant.description
+    assert d.actuated_joints == reference.description.actuated_joints
+    assert d.swap == reference.description.swap and d.hips == ("hip_1", "hip_2")
+    np.testing.assert_allclose(d.theta, reference.description.theta, atol=1e-9)
+    assert {name: (lo, hi) for name, lo, hi in d.joint_limits} == {
+        "knee_1": (-3.14159, 0.0),
+        "knee_2": (-3.14159, 0.0),
+    }
+    params = initial_guess(GaitEvaluator(reference, ModelSettings()), 0.8)
+    expected = GaitEvaluator(reference, ModelSettings()).evaluate(params).cost_of_transport
+    got = GaitEvaluator(variant, ModelSettings()).evaluate(params).cost_of_transport
+    np.testing.assert_allclose(got, expected, rtol=1e-9)
