@@ -12,6 +12,9 @@ on request; here the planar base is added the same way), each reported in a note
   velocity (which Drake and yourdfpy accept), gets them: unbounded, no effort or velocity
   limit;
 * a child element repeated identically (an ``<axis>`` twice) is read once;
+* a ``planar`` joint of the x-z plane (Drake's planar base) becomes the three base joints;
+* a link with mass welded to another by a fixed joint is reported: Pinocchio merges its
+  inertia into the body it is fixed to, as it does for massless links between joints;
 * a root link without base joints (the trunk, as most robot URDFs have it) gets the planar
   base of :data:`robot.biped_description.DEFAULT_BASE_JOINTS` added above it: prismatic x,
   prismatic z, then pitch about ``0 -1 0`` at the root link's origin.
@@ -142,6 +145,67 @@ def _add_planar_base(root: ET.Element, top: str) -> str:
     return world
 
 
+def _split_planar(root: ET.Element, joint: ET.Element) -> None:
+    """A ``planar`` joint of the x-z plane (normal ``0 +-1 0``, as Drake writes a planar
+    base) replaced by the three base joints: prismatic x, prismatic z, pitch (0 -1 0)."""
+    name = joint.get("name", "?")
+    axis = _axis(joint) if joint.find("axis") is not None else np.array([1.0, 0.0, 0.0])
+    if not np.allclose(np.abs(axis), [0.0, 1.0, 0.0], atol=1e-9):
+        raise NotPlanarBipedError(
+            f"planar joint {name!r}",
+            f"normal {np.round(axis, 3).tolist()}",
+            "the x-z plane (axis 0 1 0 or 0 -1 0)",
+        )
+    parent, child = joint.find("parent"), joint.find("child")
+    if parent is None or child is None:
+        raise NotPlanarBipedError(f"planar joint {name!r}", "no parent or child", "both")
+    origin = joint.find("origin")
+    x_name, z_name, pitch_name = DEFAULT_BASE_JOINTS
+    chain = [
+        (x_name, "prismatic", "1 0 0", parent.get("link"), f"{x_name}_link"),
+        (z_name, "prismatic", "0 0 1", f"{x_name}_link", f"{z_name}_link"),
+        (pitch_name, "revolute", "0 -1 0", f"{z_name}_link", child.get("link")),
+    ]
+    root.remove(joint)
+    for link in (f"{x_name}_link", f"{z_name}_link"):
+        root.append(ET.Element("link", name=link))
+    for index, (joint_name, kind, joint_axis, parent_link, child_link) in enumerate(chain):
+        base = ET.SubElement(root, "joint", name=joint_name, type=kind)
+        ET.SubElement(base, "parent", link=str(parent_link))
+        ET.SubElement(base, "child", link=str(child_link))
+        if index == 0 and origin is not None:
+            base.append(origin)
+        else:
+            ET.SubElement(base, "origin", xyz="0 0 0", rpy="0 0 0")
+        ET.SubElement(base, "axis", xyz=joint_axis)
+        bound = repr(CONTINUOUS_LIMIT)
+        ET.SubElement(base, "limit", effort="0", velocity="0", lower="-" + bound, upper=bound)
+
+
+def _welded_masses(root: ET.Element, joints: list[ET.Element]) -> list[str]:
+    """Notes on links with mass welded to another by a fixed joint: Pinocchio merges their
+    inertia into the moving body they are fixed to (as Drake welds them)."""
+    massive = set()
+    for link in root.findall("link"):
+        mass = link.find("inertial/mass")
+        try:
+            if mass is not None and float(mass.get("value", "0")) > 0.0:
+                massive.add(link.get("name"))
+        except ValueError:  # reported by the parser
+            continue
+    notes = []
+    for joint in joints:
+        child, parent = joint.find("child"), joint.find("parent")
+        if joint.get("type") != "fixed" or child is None or parent is None:
+            continue
+        if child.get("link") in massive:
+            notes.append(
+                f"link {child.get('link')!r}: welded to {parent.get('link')!r} by fixed "
+                f"joint {joint.get('name', '?')!r}, its mass merged into that body"
+            )
+    return notes
+
+
 def _add_foot(root: ET.Element, name: str, link: str, offset: tuple[float, ...]) -> None:
     """A foot frame as a massless link fixed to ``link`` at ``offset`` [m]."""
     links = {element.get("name") for element in root.iter("link")}
@@ -183,6 +247,12 @@ def normalize_urdf(
             notes.append(
                 f"{element.tag} {element.get('name', '?')!r}: a repeated identical <{tag}> ignored"
             )
+    for joint in [j for j in root.findall("joint") if j.get("type") == "planar"]:
+        _split_planar(root, joint)
+        notes.append(
+            f"joint {joint.get('name', '?')!r}: planar (x-z), read as "
+            f"{', '.join(DEFAULT_BASE_JOINTS)}"
+        )
     joints = list(root.iter("joint"))
     for joint in joints:
         name, kind = joint.get("name", "?"), joint.get("type", "")
@@ -211,6 +281,7 @@ def normalize_urdf(
             _fold_axis(joint)
             folded.append(name)
             notes.append(f"joint {name!r}: axis 0 1 0 folded to 0 -1 0 (its angle is -URDF's)")
+    notes += _welded_masses(root, joints)
     names = {joint.get("name") for joint in joints}
     children = {c.get("link") for joint in joints for c in joint.findall("child")}
     roots = [link.get("name") for link in root.findall("link") if link.get("name") not in children]

@@ -55,6 +55,46 @@ def repeated_and_same_named(text: str) -> str:
     return re.sub(r'<joint name="(foot_\d)_joint"', r'<joint name="\1"', text)
 
 
+def welded_masses(text: str) -> str:
+    """Each leg's mass on a link welded to it by a fixed joint (as CAD exports write parts)."""
+    for leg in ("leg_1", "leg_2"):
+        match = re.search(rf'(<link name="{leg}">)\s*(<inertial>.*?</inertial>)', text, re.S)
+        assert match is not None
+        text = text.replace(match.group(0), match.group(1))
+        text = text.replace(
+            "</robot>",
+            f'<link name="{leg}_mass">{match.group(2)}</link>'
+            f'<joint name="{leg}_weld" type="fixed"><parent link="{leg}"/>'
+            f'<child link="{leg}_mass"/><origin xyz="0 0 0"/></joint></robot>',
+        )
+    return text
+
+
+def massless_flanges(text: str) -> str:
+    """A massless link between each hip joint and its leg, fixed to the leg."""
+    for leg in ("leg_1", "leg_2"):
+        text = text.replace(f'<child link="{leg}"/>', f'<child link="{leg}_flange"/>', 1)
+        text = text.replace(
+            "</robot>",
+            f'<link name="{leg}_flange"/><joint name="{leg}_flange_joint" type="fixed">'
+            f'<parent link="{leg}_flange"/><child link="{leg}"/><origin xyz="0 0 0"/>'
+            "</joint></robot>",
+        )
+    return text
+
+
+def drake_planar(text: str) -> str:
+    """The base as one Drake `planar` joint of the x-z plane (normal 0 1 0)."""
+    text = re.sub(r'\s*<joint name="base_[xz]".*?</joint>', "", text, flags=re.S)
+    text = re.sub(r'\s*<joint name="base_pitch".*?</joint>', "", text, flags=re.S)
+    text = re.sub(r'\s*<link name="(base_x_link|base_z_link)"/>', "", text)
+    return text.replace(
+        "</robot>",
+        '<joint name="planar_base" type="planar"><parent link="world"/>'
+        '<child link="trunk"/><origin xyz="0 0 0"/><axis xyz="0 1 0"/></joint></robot>',
+    )
+
+
 def _write(tmp_path: Path, name: str, text: str) -> str:
     path = tmp_path / f"{name}.urdf"
     path.write_text(text)
@@ -77,8 +117,21 @@ def _cost(biped, case: GaitCase) -> float:
         lambda t: without_base(continuous(plus_y(t))),
         lenient_limits,
         repeated_and_same_named,
+        welded_masses,
+        drake_planar,
+        lambda t: drake_planar(welded_masses(plus_y(t))),
     ],
-    ids=["plus_y", "continuous", "without_base", "all three", "lenient limits", "repeated"],
+    ids=[
+        "plus_y",
+        "continuous",
+        "without_base",
+        "all three",
+        "lenient limits",
+        "repeated",
+        "welded masses",
+        "drake planar",
+        "planar welded plus_y",
+    ],
 )
 def test_bauer2015_variants_reproduce_the_gait(variant, tmp_path):
     text = variant(BAUER)
@@ -88,6 +141,23 @@ def test_bauer2015_variants_reproduce_the_gait(variant, tmp_path):
     assert biped.model.nq == case.biped.model.nq == 5
     assert biped.urdf_notes, "the changes are reported"
     np.testing.assert_allclose(_cost(biped, case), case.evaluate().cost_of_transport, rtol=1e-9)
+
+
+def test_massless_links_between_joints_are_merged(tmp_path):
+    """A massless link moved by a hip and fixed to the leg: Pinocchio's body of the hip is
+    the leg (nothing to report), the gait costs the same."""
+    case = GaitCase.from_file(GAIT)
+    biped = load_biped(_write(tmp_path, "flanges", massless_flanges(BAUER)))
+    np.testing.assert_allclose(_cost(biped, case), case.evaluate().cost_of_transport, rtol=1e-9)
+
+
+def test_a_planar_joint_out_of_the_walking_plane_is_one_line(tmp_path):
+    from hzdwalk.robot import NotPlanarBipedError
+
+    text = drake_planar(BAUER).replace('<axis xyz="0 1 0"/></joint></robot>',
+                                       '<axis xyz="0 0 1"/></joint></robot>')  # fmt: skip
+    with pytest.raises(NotPlanarBipedError, match="the x-z plane"):
+        load_biped(_write(tmp_path, "planar_z", text))
 
 
 def test_folded_axes_are_reported_and_angles_keep_their_physical_meaning(tmp_path):
