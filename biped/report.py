@@ -41,6 +41,14 @@ def robot_summary(robot: str) -> dict[str, Any]:
         "stance_coordinates": [*d.actuated_joints, d.base_joints[2]],
         "leg_swap": list(d.swap),
         "theta_coefficients": list(d.theta),
+        "transmissions": {
+            joint: {
+                "gear_ratio": ratio,
+                "rotor_inertia": inertia,
+                "reflected_inertia": ratio**2 * inertia,
+            }
+            for joint, (ratio, inertia) in biped.transmissions.items()
+        },
         "bodies": bodies,
         "consistency": {
             "min_mass_eigenvalue": report.min_mass_eigenvalue,
@@ -73,6 +81,12 @@ def format_summary(summary: dict[str, Any]) -> str:
         f"  theta (URDF)          {theta}   (paper: theta + pi)",
         f"  leg swap at impact    q+ = q-[{summary['leg_swap']}]",
         *(f"  URDF read as          {note}" for note in summary["urdf_changes"]),
+        *(
+            f"  transmission          {joint}: N = {t['gear_ratio']:g}, rotor "
+            f"{t['rotor_inertia']:g} kg m^2 -> reflected N^2 J_m = "
+            f"{t['reflected_inertia']:.4g} kg m^2"
+            for joint, t in summary["transmissions"].items()
+        ),
         "  bodies:",
     ]
     for body in summary["bodies"]:

@@ -47,6 +47,9 @@ class BipedDescription:
         couplings: Coupling topologies that make sense for this robot.
         foot_links: Feet given as a point on a link: ``(frame name, link, offset)``, the
             offset [m] in the link's frame; the frames are added to the model on loading.
+        transmissions: ``(joint, gear ratio N, rotor inertia J_m [kg m^2])`` per driven
+            joint, replacing the URDF's ``<transmission>`` of that joint; the reflected
+            inertia N^2 J_m enters the mass matrix.
     """
 
     base_joints: tuple[str, str, str]
@@ -59,6 +62,7 @@ class BipedDescription:
     foot_clearance: float = 0.0
     couplings: tuple[str, ...] = ("leg_leg", "trunk_leg")
     foot_links: tuple[tuple[str, str, tuple[float, float, float]], ...] = ()
+    transmissions: tuple[tuple[str, float, float], ...] = ()
 
     def __post_init__(self) -> None:
         n = len(self.actuated_joints) + 1

@@ -32,7 +32,7 @@ from hzdwalk.robot.exceptions import NotPlanarBipedError, UrdfParseError
 from hzdwalk.robot.input_file import read_input_text
 
 KEYS = {"base_joints", "actuated_joints", "feet", "hips", "swap", "theta", "joint_limits",
-        "foot_clearance", "couplings"}  # fmt: skip
+        "foot_clearance", "couplings", "transmissions"}  # fmt: skip
 
 
 def _bad(key: str, value: Any, allowed: str) -> NotPlanarBipedError:
@@ -176,6 +176,7 @@ def load_description(path: str | Path, urdf_joints: Sequence[str] = ()) -> Biped
             raise NotPlanarBipedError(f"joint limit of {name!r}", repr(bounds),
                                       "[lower, upper], two finite angles [rad]")  # fmt: skip
     limits = tuple((name, float(lo), float(hi)) for name, (lo, hi) in limit_map.items())
+    transmissions = _transmissions(data.get("transmissions", {}))
     clearance = data.get("foot_clearance", 0.0)
     if not _finite(clearance) or clearance < 0.0:
         raise _bad("foot_clearance", clearance, "a finite height >= 0 [m]")
@@ -190,4 +191,23 @@ def load_description(path: str | Path, urdf_joints: Sequence[str] = ()) -> Biped
         foot_clearance=float(clearance),
         couplings=couplings,
         foot_links=foot_links,
+        transmissions=transmissions,
     )
+
+
+def _transmissions(table: Any) -> tuple[tuple[str, float, float], ...]:
+    """``joint = { gear_ratio = N, rotor_inertia = J_m }`` entries (either key optional:
+    ratio 1, inertia 0)."""
+    wanted = "a table joint = { gear_ratio = N, rotor_inertia = J_m [kg m^2] }"
+    if not isinstance(table, dict):
+        raise _bad("transmissions", table, wanted)
+    out = []
+    for joint, entry in table.items():
+        if not isinstance(entry, dict) or set(entry) - {"gear_ratio", "rotor_inertia"}:
+            raise NotPlanarBipedError(f"transmission of {joint!r}", repr(entry), wanted)
+        ratio, inertia = entry.get("gear_ratio", 1.0), entry.get("rotor_inertia", 0.0)
+        if not (_finite(ratio) and _finite(inertia)):
+            raise NotPlanarBipedError(f"transmission of {joint!r}", repr(entry),
+                                      "finite numbers")  # fmt: skip
+        out.append((joint, float(ratio), float(inertia)))
+    return tuple(out)

@@ -18,6 +18,7 @@ Forces are those of the ground on the robot, in world x (forward) and z (up) [N]
 from __future__ import annotations
 
 import dataclasses
+import math
 import os
 import sys
 import tempfile
@@ -141,6 +142,8 @@ MAX_BODY_SIZE = 1e6
 MAX_URDF_DEPTH = 64
 #: A joint limit this wide or wider cannot bind a step: it adds no rows [rad].
 FULL_TURN = 2.0 * np.pi
+#: Largest gear ratio of a transmission [-].
+MAX_GEAR_RATIO = 1e4
 
 
 def frame_id(model: pin.Model, name: str) -> int:
@@ -272,6 +275,7 @@ class PlanarBiped:
         urdf_path: Path | None = None,
         gravity: float = STANDARD_GRAVITY,
         folded: Sequence[str] = (),
+        transmissions: Sequence[tuple[str, float, float]] = (),
     ) -> None:
         self.model = model
         #: Joints whose URDF axis was 0 1 0 (toolkit angle = -URDF angle).
@@ -287,6 +291,9 @@ class PlanarBiped:
         self.description = self._validate_structure(description)
         self._validate_bodies()
         self.description = d = self._with_urdf_limits(self.description)
+        #: Per driven joint ``(gear ratio N, rotor inertia J_m [kg m^2])``: the reflected
+        #: inertia N^2 J_m is Pinocchio's armature of the joint (on M's diagonal).
+        self.transmissions = self._apply_transmissions(transmissions)
         self.n = d.n_actuated + 1
         idx = {model.names[j]: model.joints[j].idx_v for j in range(1, model.njoints)}
         self.base_x_index, self.base_z_index, self.pitch_index = (idx[j] for j in d.base_joints)
@@ -338,9 +345,42 @@ class PlanarBiped:
         if description is not None and urdf.folded:
             description = description.folded(urdf.folded)
         model = _build_model(path, urdf)
-        biped = cls(model, description, name=str(robot), urdf_path=path, folded=urdf.folded)
+        biped = cls(
+            model,
+            description,
+            name=str(robot),
+            urdf_path=path,
+            folded=urdf.folded,
+            transmissions=urdf.transmissions,
+        )
         biped.urdf_notes = urdf.notes
         return biped
+
+    def _apply_transmissions(
+        self, from_urdf: Sequence[tuple[str, float, float]]
+    ) -> dict[str, tuple[float, float]]:
+        """The URDF's transmissions, replaced joint by joint by the description's, checked
+        and entered as Pinocchio's armature ``N^2 J_m`` of each joint."""
+        d = self.description
+        merged = {joint: (ratio, inertia) for joint, ratio, inertia in from_urdf}
+        merged.update({joint: (ratio, inertia) for joint, ratio, inertia in d.transmissions})
+        for joint, (ratio, inertia) in merged.items():
+            where = f"transmission of joint {joint!r}"
+            if joint not in d.actuated_joints:
+                raise NotPlanarBipedError(where, "not an actuated joint",
+                                          f"one of {list(d.actuated_joints)}")  # fmt: skip
+            if not (math.isfinite(ratio) and 0.0 < abs(ratio) <= MAX_GEAR_RATIO):
+                raise InvalidParameterError(
+                    f"gear ratio of the {where}", ratio, f"0 < |N| <= {MAX_GEAR_RATIO:g}"
+                )
+            if not (math.isfinite(inertia) and 0.0 <= inertia <= MAX_BODY_SIZE):
+                raise InvalidParameterError(
+                    f"rotor inertia of the {where}", inertia, f"in [0, {MAX_BODY_SIZE:g}] kg m^2"
+                )
+            self.model.armature[self.model.joints[self.model.getJointId(joint)].idx_v] = (
+                ratio**2 * inertia
+            )
+        return merged
 
     def _with_urdf_limits(self, description: BipedDescription) -> BipedDescription:
         """The description with the URDF's ``<limit>`` of every actuated joint it gives none.

@@ -153,6 +153,9 @@ class PlanarChain:
         self.rotational_mass = np.einsum(
             "b,bi,bj->ij", self.body_inertias, self.angle_rows, self.angle_rows
         )
+        # reflected rotor inertias N^2 J_m (Pinocchio's armature) of the actuated joints
+        joints = np.arange(n - 1)
+        self.rotational_mass[joints, joints] += model.armature[biped.actuated_index]
         self._sqrt_masses = np.sqrt(self.masses)
         self._mass_fractions = self.masses / self.total_mass
         if check:

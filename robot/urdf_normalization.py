@@ -44,12 +44,16 @@ class NormalizedUrdf:
         folded: Joints whose axis was folded from ``0 1 0`` (toolkit angle = -URDF angle).
         notes: One line per change, for ``biped info``.
         movable_joints: The joints that are not fixed, in the file's order.
+        transmissions: ``(joint, gear ratio, rotor inertia [kg m^2])`` of each joint a
+            ``<transmission>`` drives (ROS ``mechanicalReduction``, Drake
+            ``drake:gear_ratio`` and ``drake:rotor_inertia``; ratio 1, inertia 0 if absent).
     """
 
     xml: str
     folded: tuple[str, ...]
     notes: tuple[str, ...]
     movable_joints: tuple[str, ...] = ()
+    transmissions: tuple[tuple[str, float, float], ...] = ()
 
 
 def _axis(joint: ET.Element) -> np.ndarray:
@@ -124,7 +128,7 @@ def _drop_identical_duplicates(element: ET.Element) -> list[str]:
 
 def _add_planar_base(root: ET.Element, top: str) -> str:
     """world -> prismatic x -> prismatic z -> pitch (0 -1 0) -> ``top``; the new root's name."""
-    links = {link.get("name") for link in root.iter("link")}
+    links = {link.get("name") for link in root.findall("link")}
     world = next(n for n in ("world", "hzd_world", "hzd_base_world") if n not in links)
     x_name, z_name, pitch_name = DEFAULT_BASE_JOINTS
     chain = [
@@ -206,9 +210,48 @@ def _welded_masses(root: ET.Element, joints: list[ET.Element]) -> list[str]:
     return notes
 
 
+def _local(tag: str) -> str:
+    """An element's name without its XML namespace (``{http://drake.mit.edu}gear_ratio``)."""
+    return tag.rsplit("}", 1)[-1].split(":")[-1]
+
+
+def _transmission_value(element: ET.Element, names: tuple[str, ...]) -> str | None:
+    """The value of the first descendant named one of ``names`` (text or ``value``)."""
+    for child in element.iter():
+        if _local(child.tag) in names:
+            return child.get("value", (child.text or "").strip())
+    return None
+
+
+def _transmissions(root: ET.Element) -> list[tuple[str, float, float]]:
+    """``(joint, gear ratio, rotor inertia)`` of each ``<transmission>`` of one joint."""
+    out = []
+    for element in root.findall("transmission"):
+        joints = [j.get("name") for j in element.findall("joint")]
+        name = element.get("name", "?")
+        if len(joints) != 1 or not joints[0]:
+            raise NotPlanarBipedError(
+                f"transmission {name!r}", f"joints {joints}", "one named joint (simple)"
+            )
+        values = []
+        for key, names, default in (
+            ("gear ratio", ("mechanicalReduction", "mechanical_reduction", "gear_ratio"), 1.0),
+            ("rotor inertia", ("rotor_inertia",), 0.0),
+        ):
+            text = _transmission_value(element, names)
+            try:
+                values.append(default if text is None else float(text))
+            except ValueError:
+                raise NotPlanarBipedError(
+                    f"{key} of transmission {name!r}", repr(text), "a number"
+                ) from None
+        out.append((str(joints[0]), values[0], values[1]))
+    return out
+
+
 def _add_foot(root: ET.Element, name: str, link: str, offset: tuple[float, ...]) -> None:
     """A foot frame as a massless link fixed to ``link`` at ``offset`` [m]."""
-    links = {element.get("name") for element in root.iter("link")}
+    links = {element.get("name") for element in root.findall("link")}
     if link not in links:
         raise NotPlanarBipedError(
             f"foot {name!r}", f"link {link!r} not in the URDF", "a link of the model"
@@ -238,6 +281,9 @@ def normalize_urdf(
             mimics another.
     """
     notes: list[str] = []
+    transmissions = _transmissions(root)
+    for element in root.findall("transmission"):  # Pinocchio reads none of it
+        root.remove(element)
     for name, link, offset in foot_links:
         _add_foot(root, name, link, offset)
         notes.append(f"foot {name!r}: point {list(offset)} m on link {link!r}")
@@ -253,7 +299,7 @@ def normalize_urdf(
             f"joint {joint.get('name', '?')!r}: planar (x-z), read as "
             f"{', '.join(DEFAULT_BASE_JOINTS)}"
         )
-    joints = list(root.iter("joint"))
+    joints = list(root.findall("joint"))
     for joint in joints:
         name, kind = joint.get("name", "?"), joint.get("type", "")
         mimic = joint.find("mimic")
@@ -290,7 +336,11 @@ def normalize_urdf(
         top = str(roots[0])
         _add_planar_base(root, top)
         notes.append(f"root link {top!r} without base joints: planar base x, z, pitch added")
-    movable = tuple(str(j.get("name")) for j in root.iter("joint") if j.get("type") != "fixed")
+    movable = tuple(str(j.get("name")) for j in root.findall("joint") if j.get("type") != "fixed")
     return NormalizedUrdf(
-        ET.tostring(root, encoding="unicode"), tuple(folded), tuple(notes), movable
+        ET.tostring(root, encoding="unicode"),
+        tuple(folded),
+        tuple(notes),
+        movable,
+        tuple(transmissions),
     )
