@@ -140,8 +140,9 @@ MAX_BODY_MASS = 1e6
 MAX_BODY_SIZE = 1e6
 #: Deepest element nesting of a URDF (a real one has 3-4 levels).
 MAX_URDF_DEPTH = 64
-#: A joint limit this wide or wider cannot bind a step: it adds no rows [rad].
-FULL_TURN = 2.0 * np.pi
+#: A joint limit this wide or wider cannot bind a step: it adds no rows [rad] (a full
+#: turn, less a margin for +-pi written with five digits, +-3.14159).
+FULL_TURN = 2.0 * np.pi - 1e-3
 #: Largest gear ratio of a transmission [-].
 MAX_GEAR_RATIO = 1e4
 
