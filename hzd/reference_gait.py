@@ -52,6 +52,6 @@ def symmetric_gait(
         if name not in d.hips:
             sign = knee_bend_sign(biped, name, full)
             alpha[d.actuated_joints.index(name)] += sign * swing_knee_bend * bump
-    q_minus = np.append(alpha[:, -1], trunk_lean)
-    theta_minus = float(np.asarray(d.theta) @ q_minus)
-    return impact_invariant(biped, alpha[:, 2:], theta_minus)
+    # theta is the stance leg's angle (the hip-foot line): standing, less half the opening
+    theta_standing = float(np.asarray(d.theta) @ standing)
+    return impact_invariant(biped, alpha[:, 2:], theta_standing - half_angle)
