@@ -15,7 +15,7 @@ from hzdwalk.hzd.gait_evaluator import GaitEvaluator, ModelSettings
 from hzdwalk.hzd.gait_file import load_gait, save_gait
 from hzdwalk.hzd.gait_parameters import GaitParameters, impact_invariant
 from hzdwalk.hzd.gait_verification import verification_record
-from hzdwalk.robot import PlanarBiped, load_biped
+from hzdwalk.robot import PlanarBiped, RobotError, load_biped
 
 
 def hip_ahead_at_touchdown(biped: PlanarBiped, params: GaitParameters) -> float:
@@ -56,6 +56,10 @@ class GaitCase:
         """Load a gait file; alpha_0, alpha_1, theta+ are recomputed from impact invariance."""
         gait = load_gait(path)
         biped = load_biped(gait.robot)
+        try:  # a coupling's rows must fit this robot (knee kinds need knees)
+            biped.passive_elements(gait.settings.couplings).spring_torque(np.zeros(biped.n - 1))
+        except RobotError as error:
+            raise GaitFileError(str(path), "couplings", str(error)) from None
         params = impact_invariant(biped, gait.alpha[:, 2:], gait.theta_minus)
         ahead = hip_ahead_at_touchdown(biped, params)
         if ahead <= 0:

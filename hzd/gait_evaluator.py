@@ -214,7 +214,8 @@ class GaitEvaluator:
             B2=self.basis.B2,
             s=self.s,
             spring_weights=tuple(
-                c.angle_weights(d.hip_indices, self.n_J) for c in self.settings.couplings
+                c.angle_weights(d.hip_indices, self.n_J, self.biped.leg_indices)
+                for c in self.settings.couplings
             ),
             swing_window=np.nonzero(self._swing_window)[0],
             mid_index=self.n_theta // 2,

@@ -91,7 +91,7 @@ class GaitFile:
 def coupling_to_dict(coupling: ElasticCoupling) -> dict[str, Any]:
     """JSON form of a coupling."""
     s = coupling.spring
-    return {
+    out: dict[str, Any] = {
         "kind": coupling.kind,
         "k_plus": s.k_plus,
         "k_minus": s.k_minus,
@@ -99,9 +99,12 @@ def coupling_to_dict(coupling: ElasticCoupling) -> dict[str, Any]:
         "nu_minus": s.nu_minus,
         "rest_angle": s.rest_angle,
     }
+    if coupling.weights:
+        out["weights"] = [list(row) for row in coupling.weights]
+    return out
 
 
-_COUPLING_FIELDS = ("kind", "k_plus", "k_minus", "nu_plus", "nu_minus", "rest_angle")
+_COUPLING_FIELDS = ("kind", "k_plus", "k_minus", "nu_plus", "nu_minus", "rest_angle", "weights")
 
 
 def coupling_from_dict(data: dict[str, Any], path: str = "<config>") -> ElasticCoupling:
@@ -110,11 +113,15 @@ def coupling_from_dict(data: dict[str, Any], path: str = "<config>") -> ElasticC
     if not isinstance(data, dict):
         raise GaitFileError(path, where, f"each coupling must be an object, got {data!r}")
     kind = data.get("kind")
-    if kind not in COUPLING_KINDS:
+    weights = _weights(data.get("weights", []), path, where)
+    if not isinstance(kind, str) or (kind not in COUPLING_KINDS and not weights):
         raise GaitFileError(
-            path, where, f"unknown coupling kind {kind!r}; known: {COUPLING_KINDS}"
+            path,
+            where,
+            f"unknown coupling kind {kind!r}; known: {COUPLING_KINDS} (or any name with "
+            "its weights)",
         )
-    short, full = {"kind", "k", "nu", "rest_angle"}, set(_COUPLING_FIELDS)
+    short, full = {"kind", "k", "nu", "rest_angle", "weights"}, set(_COUPLING_FIELDS)
     known = short if "k" in data else full
     unknown = sorted(set(data) - known)
     if unknown:
@@ -126,7 +133,9 @@ def coupling_from_dict(data: dict[str, Any], path: str = "<config>") -> ElasticC
             f"{sorted(known)} (other form: {sorted((short | full) - known)})",
         )
     for name, value in data.items():
-        if name != "kind" and (isinstance(value, bool) or not isinstance(value, (int, float))):
+        if name in ("kind", "weights"):
+            continue
+        if isinstance(value, bool) or not isinstance(value, (int, float)):
             raise GaitFileError(path, where, f"coupling {name} = {value!r}: must be a number")
     try:
         if "k" in data:
@@ -141,11 +150,23 @@ def coupling_from_dict(data: dict[str, Any], path: str = "<config>") -> ElasticC
                 float(data.get("nu_minus", data.get("nu_plus", 1.0))),
                 float(data.get("rest_angle", 0.0)),
             )
+        return ElasticCoupling(kind, spring, weights)
     except KeyError as error:
         raise GaitFileError(path, where, f"coupling {kind!r} lacks {error}") from None
     except (TypeError, ValueError, RobotError) as error:
         raise GaitFileError(path, where, str(error)) from None
-    return ElasticCoupling(kind, spring)
+
+
+def _weights(rows: Any, path: str, where: str) -> tuple[tuple[float, ...], ...]:
+    """A coupling's own rows of ``phi = w @ q_J`` (lists of numbers), or none."""
+    if not isinstance(rows, list) or not all(
+        isinstance(row, list)
+        and row
+        and all(isinstance(v, (int, float)) and not isinstance(v, bool) for v in row)
+        for row in rows
+    ):
+        raise GaitFileError(path, where, f"coupling weights {rows!r}: lists of numbers")
+    return tuple(tuple(float(v) for v in row) for row in rows)
 
 
 def _number(data: dict[str, Any], key: str, path: str, default: float | None = None) -> float:

@@ -1,11 +1,21 @@
 """Elastic couplings (mechanical springs) between the bodies of the biped (Sec. 2.1.3).
 
 A coupling acts on a relative angle phi that is a linear function of the actuated joint
-angles, ``phi = w @ q_J`` (URDF joint angles [rad]):
+angles, ``phi = w @ q_J`` (URDF joint angles [rad]). The named kinds, by the joints of each
+leg from the trunk (hip, then knee):
 
-* leg-leg (l_l): ``phi = hip_2 - hip_1`` (the paper's q2 - q1), rest angle 0, symmetric;
-* trunk-leg (t_l): two identical springs on ``phi = hip_1`` and ``phi = hip_2``; the paper's
-  rest angle phi_0 on q_i = hip_i + pi becomes ``phi_0 - pi`` here (3.42 rad -> 0.2784).
+* leg-leg (l_l; thigh-thigh on a kneed robot): ``phi = hip_2 - hip_1`` (the paper's
+  q2 - q1), one spring between the legs, rest angle 0, symmetric;
+* trunk-leg (t_l; trunk-thigh): two identical springs on ``phi = hip_1`` and
+  ``phi = hip_2``; the paper's rest angle phi_0 on q_i = hip_i + pi becomes ``phi_0 - pi``
+  here (3.42 rad -> 0.2784);
+* knee (thigh-shank): two identical springs on ``phi = knee_1``, ``phi = knee_2``;
+* trunk-shank (biarticular, spanning hip and knee): two identical springs on
+  ``phi = hip_i + knee_i``;
+* shank-shank: one spring between the shanks, ``phi = (hip_2 + knee_2) - (hip_1 + knee_1)``.
+
+A coupling may also carry its own rows ``w`` (a description's coupling defined by joint
+weights); gait files store the rows, so any coupling replays.
 
 Each spring follows the piecewise power law of Eq. 37; its joint torque is
 ``T_ec(phi) * grad phi`` (Eq. 38) and its potential energy ``V = k |d|^(nu+1) / (nu+1)``.
@@ -21,7 +31,35 @@ import numpy as np
 
 from hzdwalk.robot.exceptions import InvalidParameterError
 
-COUPLING_KINDS = ("leg_leg", "trunk_leg")
+COUPLING_KINDS = ("leg_leg", "trunk_leg", "knee", "trunk_shank", "shank_shank")
+#: Kinds with one spring between the legs (its angle changes sign with the leg relabeling,
+#: so a periodic step needs a symmetric law with rest angle 0).
+BETWEEN_LEGS = ("leg_leg", "shank_shank")
+#: Kinds that need a knee on each leg.
+KNEE_KINDS = ("knee", "trunk_shank", "shank_shank")
+
+
+def kind_weights(kind: str, legs: Sequence[Sequence[int]], n_actuated: int) -> np.ndarray:
+    """Rows w of ``phi = w @ q_J`` of a named kind, shape (n_springs, n_actuated).
+
+    Args:
+        kind: One of :data:`COUPLING_KINDS`.
+        legs: Per leg, the positions within q_J of its joints from the trunk (hip first).
+        n_actuated: Number of actuated joints.
+    """
+    if kind in KNEE_KINDS and min(len(leg) for leg in legs) < 2:
+        raise InvalidParameterError("coupling kind", kind, "a robot with a knee on each leg")
+    if kind not in COUPLING_KINDS:
+        raise InvalidParameterError("coupling kind", kind, f"one of {COUPLING_KINDS}")
+    # the joints whose angles sum to the coupled segment's angle relative to the trunk
+    span = {"leg_leg": (0,), "trunk_leg": (0,), "knee": (1,)}.get(kind, (0, 1))
+    segment = [[leg[j] for j in span] for leg in legs]
+    rows = np.zeros((2, n_actuated))
+    for row, joints in zip(rows, segment, strict=True):
+        row[joints] = 1.0
+    if kind in BETWEEN_LEGS:
+        return (rows[1] - rows[0])[None, :]
+    return rows
 
 
 #: Largest spring stiffness [N m/rad^nu] and exponent: far above the paper's end stops
@@ -92,35 +130,54 @@ class PowerLawSpring:
 
 @dataclass(frozen=True)
 class ElasticCoupling:
-    """One coupling topology with its spring law.
+    """One coupling with its spring law.
 
     Attributes:
-        kind: ``"leg_leg"`` or ``"trunk_leg"``.
-        spring: The torque-angle law (for trunk_leg: of each of the two springs).
+        kind: One of :data:`COUPLING_KINDS`, or the name of a coupling given by ``weights``.
+        spring: The torque-angle law (of each spring of a pair).
+        weights: Its own rows w of ``phi = w @ q_J`` (one per spring); empty for a named
+            kind (the rows follow from the robot's legs).
     """
 
     kind: str
     spring: PowerLawSpring
+    weights: tuple[tuple[float, ...], ...] = ()
 
     def __post_init__(self) -> None:
-        if self.kind not in COUPLING_KINDS:
-            raise InvalidParameterError("coupling kind", self.kind, f"one of {COUPLING_KINDS}")
+        if not self.weights and self.kind not in COUPLING_KINDS:
+            raise InvalidParameterError(
+                "coupling kind", self.kind, f"one of {COUPLING_KINDS} (or rows given as weights)"
+            )
+        rows = np.asarray(self.weights, dtype=float)
+        if self.weights and (rows.ndim != 2 or not np.all(np.isfinite(rows)) or not rows.any()):
+            raise InvalidParameterError(
+                f"weights of coupling {self.kind!r}", self.weights, "rows of finite numbers"
+            )
 
-    def angle_weights(self, hip_indices: tuple[int, int], n_actuated: int) -> np.ndarray:
+    def angle_weights(
+        self,
+        hip_indices: tuple[int, int],
+        n_actuated: int,
+        legs: Sequence[Sequence[int]] = (),
+    ) -> np.ndarray:
         """Rows w with ``phi = w @ q_J``, shape (n_springs, n_actuated).
 
         Args:
             hip_indices: Positions of the two hip joints within q_J.
             n_actuated: Number of actuated joints.
+            legs: Per leg, its joints' positions from the trunk (needed by the knee kinds;
+                the hips alone otherwise).
         """
-        i1, i2 = hip_indices
-        if self.kind == "leg_leg":
-            w = np.zeros((1, n_actuated))
-            w[0, i2], w[0, i1] = 1.0, -1.0
-            return w
-        w = np.zeros((2, n_actuated))
-        w[0, i1] = w[1, i2] = 1.0
-        return w
+        if self.weights:
+            rows = np.asarray(self.weights, dtype=float)
+            if rows.shape[1] != n_actuated:
+                raise InvalidParameterError(
+                    f"weights of coupling {self.kind!r}",
+                    self.weights,
+                    f"rows of {n_actuated} values (one per actuated joint)",
+                )
+            return rows
+        return kind_weights(self.kind, legs or [[hip_indices[0]], [hip_indices[1]]], n_actuated)
 
 
 @dataclass(frozen=True)
@@ -132,12 +189,14 @@ class PassiveElements:
         damping: Viscous joint damping d_J on every actuated joint [N m s/rad].
         hip_indices: Positions of hip 1 and hip 2 within q_J.
         n_actuated: Number of actuated joints.
+        legs: Per leg, its joints' positions within q_J from the trunk (knee kinds).
     """
 
     couplings: tuple[ElasticCoupling, ...] = ()
     damping: float = 0.0
     hip_indices: tuple[int, int] = (0, 1)
     n_actuated: int = 2
+    legs: tuple[tuple[int, ...], ...] = ()
 
     def __post_init__(self) -> None:
         if not (math.isfinite(self.damping) and 0 <= self.damping <= MAX_DAMPING):
@@ -146,7 +205,8 @@ class PassiveElements:
 
     def _weights(self) -> Sequence[tuple[np.ndarray, PowerLawSpring]]:
         return [
-            (c.angle_weights(self.hip_indices, self.n_actuated), c.spring) for c in self.couplings
+            (c.angle_weights(self.hip_indices, self.n_actuated, self.legs), c.spring)
+            for c in self.couplings
         ]
 
     def spring_torque(self, q_J: np.ndarray) -> np.ndarray:

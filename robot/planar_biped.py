@@ -444,6 +444,14 @@ class PlanarBiped:
         )
 
     @property
+    def leg_indices(self) -> tuple[tuple[int, ...], tuple[int, ...]]:
+        """Per leg (1, 2), the positions within q_J of its joints from the trunk (the hip,
+        then the knee, ...)."""
+        names = self.description.actuated_joints
+        first, second = (tuple(names.index(j) for j in leg) for leg in self.leg_joints)
+        return first, second
+
+    @property
     def leg_length(self) -> float:
         """Hip-to-foot distance l of leg 1 in the standing pose [m]."""
         q = np.zeros(self.model.nq)
@@ -887,6 +895,7 @@ class PlanarBiped:
             damping=damping,
             hip_indices=self.description.hip_indices,
             n_actuated=self.description.n_actuated,
+            legs=self.leg_indices,
         )
 
     def __repr__(self) -> str:

@@ -80,3 +80,51 @@ def test_actuator_power_positive_part():
     assert_allclose(actuator.consumed_power(u, dq), [10.181, 0.0, 0.0])
     with pytest.raises(InvalidParameterError, match="c_stat"):
         ActuatorModel(c_stat=-1.0)
+
+
+KNEED = [
+    ("knee", PowerLawSpring(40.0, 90.0, 1.0, 1.5, -0.4)),
+    ("trunk_shank", PowerLawSpring(60.0, 30.0, 2.0, 1.0, -0.2)),
+    ("shank_shank", PowerLawSpring.symmetric(25.0, nu=1.3)),
+    ("leg_leg", PowerLawSpring.symmetric(65.6)),
+]
+
+
+@pytest.mark.parametrize("kind,spring", KNEED)
+def test_kneed_kinds_torque_is_minus_energy_gradient(kind, spring, rng):
+    """The knee couplings of rabbit5 (Sec. 5's outlook): each joint torque is minus the
+    central difference of the springs' energy, and the angle is the kind's relative angle
+    (thigh-shank: the knee; trunk-shank: hip + knee; shank-shank: the shanks' difference)."""
+    from hzdwalk.robot import load_biped
+
+    rabbit = load_biped("rabbit5")
+    passive = rabbit.passive_elements([ElasticCoupling(kind, spring)])
+    for _ in range(10):
+        q_J = rng.uniform(-0.9, 0.3, 4)
+        gradient = np.zeros(4)
+        for i in range(4):
+            e = np.zeros(4)
+            e[i] = 1e-6
+            gradient[i] = (passive.spring_energy(q_J + e) - passive.spring_energy(q_J - e)) / 2e-6
+        assert_allclose(passive.spring_torque(q_J), -gradient, rtol=1e-6, atol=1e-6)
+    q_J = np.array([0.1, -0.5, -0.2, -0.3])  # hip_1, knee_1, hip_2, knee_2
+    angle = {
+        "knee": [-0.5, -0.3],
+        "trunk_shank": [-0.4, -0.5],
+        "shank_shank": [-0.5 - -0.4],
+        "leg_leg": [-0.3],
+    }[kind]
+    expected = sum(spring.energy(np.array(angle)))
+    assert_allclose(passive.spring_energy(q_J), expected, rtol=1e-12)
+
+
+def test_knee_kinds_need_knees_and_custom_rows_replay(biped):
+    with pytest.raises(InvalidParameterError, match="knee on each leg"):
+        biped.passive_elements([ElasticCoupling("knee", PowerLawSpring.symmetric(1.0))])\
+            .spring_torque(np.zeros(2))  # fmt: skip
+    custom = ElasticCoupling("hip_pair", PowerLawSpring.symmetric(100.0), ((1.0, 1.0),))
+    assert_allclose(biped.passive_elements([custom]).spring_torque(np.array([0.1, 0.2])),
+                    [-30.0, -30.0])  # fmt: skip
+    from hzdwalk.hzd.gait_file import coupling_from_dict, coupling_to_dict
+
+    assert coupling_from_dict(coupling_to_dict(custom)) == custom

@@ -81,7 +81,7 @@ def _broken(path, **changes):
         ({"format": "other"}, "format"),
         ({"alpha": [[0.1, 0.2]]}, "alpha"),
         ({"theta_minus": "x"}, "theta_minus"),
-        ({"couplings": [{"kind": "knee", "k": 1}]}, "couplings"),
+        ({"couplings": [{"kind": "elbow", "k": 1}]}, "couplings"),
         ({"couplings": [{"kind": "leg_leg", "k": -5}]}, "couplings"),
         ({"couplings": [{"kind": "leg_leg", "k": 5, "nu": 0}]}, "couplings"),
         ({"extra_field": 1}, "extra_field"),
@@ -119,3 +119,12 @@ def test_cli_simulate_json(gait_path, capsys):
     assert report["success"] and len(report["steps"]) == 2
     assert_allclose(report["steps"][1]["L1_minus"], report["hzd"]["L1_minus"], rtol=1e-4)
     assert np.isfinite(report["steps"][0]["cost_of_transport"])
+
+
+def test_a_knee_coupling_on_a_kneeless_robot_is_a_file_error(gait_path):
+    """A knee kind is known, but bauer2015 has no knees: one error naming the couplings."""
+    from hzdwalk.hzd import GaitCase
+
+    with pytest.raises(GaitFileError, match="knee on each leg") as info:
+        GaitCase.from_file(_broken(gait_path, couplings=[{"kind": "knee", "k": 1}]))
+    assert info.value.field == "couplings"

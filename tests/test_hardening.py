@@ -579,8 +579,8 @@ ROBOT_VARIANTS = {
     "deep nesting": (
         lambda u: u.replace("</robot>", "<a>" * 100_000 + "</a>" * 100_000 + "</robot>"),
         None, "nested deeper"),
-    "unknown coupling": (None, lambda t: t.replace('couplings = ["leg_leg", "trunk_leg"]',
-                                                   'couplings = ["elbow"]'), "elbow"),
+    "unknown coupling": (None, lambda t: t.replace('couplings = ["leg_leg", "trunk_leg",',
+                                                   'couplings = ["elbow",'), "elbow"),
     "a hip twice": (None, lambda t: t.replace('hips = ["hip_1", "hip_2"]',
                                               'hips = ["hip_1", "hip_1"]'), "appears twice"),
     "an actuated joint twice": (
