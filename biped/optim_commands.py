@@ -11,8 +11,9 @@ from hzdwalk.hzd.gait_file import check_output_path
 from hzdwalk.optim.exceptions import ConfigError
 from hzdwalk.optim.gait_run import gait_run
 from hzdwalk.optim.run_lock import output_lock, run_lock
+from hzdwalk.optim.run_settings import cached_biped
 from hzdwalk.optim.spring_run import spring_run
-from hzdwalk.optim.spring_topologies import TOPOLOGIES, get_topology
+from hzdwalk.optim.spring_topologies import TOPOLOGIES, robot_rows, robot_topology
 from hzdwalk.optim.table3 import reproduce_table3
 
 
@@ -52,7 +53,7 @@ def run_springs(args: argparse.Namespace) -> int:
     if args.check:  # validated (config, robot, speeds, beta, folder): say what would run
         config.settings().evaluator()
         check_output_path(folder / f"springs_{config.topology}.json")
-        names = get_topology(config.topology).parameters
+        names = config.spring_topology().parameters
         beta = {n: round(float(v), 6) for n, v in zip(names, config.beta_vector(), strict=True)}
         print(
             f"ok: {config.topology} on {config.robot}, speeds {list(config.speeds)}, "
@@ -72,15 +73,23 @@ def run_springs(args: argparse.Namespace) -> int:
     return 0 if result.success and not written["unverified_gaits"] else 1
 
 
+#: The topologies in the help: the paper's rows, and the pattern of any other.
+TOPOLOGY_HELP = (
+    f"{', '.join(TOPOLOGIES)}, or LAW-TAG[+TAG...] for a robot's other couplings "
+    "(LAW lin, nlin, 2lin, 2nlin; TAG ll, tl, kn knee, ts trunk-shank, ss shank-shank)"
+)
+
+
 def run_table3(args: argparse.Namespace) -> int:
     """All (or selected) rows of Table 3, printed beside the paper's values and saved."""
     base = config_from_args(args)
     folder = Path(base.out or "out/table3")
-    names = list(TOPOLOGIES) if args.rows is None else [n.strip() for n in args.rows.split(",")]
+    offered = robot_rows(cached_biped(base.robot).description.couplings)
+    names = offered if args.rows is None else [n.strip() for n in args.rows.split(",")]
     if not all(names):
-        raise ConfigError("rows", args.rows, f"a comma-separated list of {list(TOPOLOGIES)}")
+        raise ConfigError("rows", args.rows, f"a comma-separated list of {offered}")
     for name in names:
-        get_topology(name)
+        robot_topology(name, base.robot)
     with run_lock(folder):
         outcome = reproduce_table3(base, folder, names, args.no_verify)
     print(outcome.table)
@@ -95,9 +104,8 @@ def add_commands(subparsers: argparse._SubParsersAction) -> None:
     opt.add_argument("--out", help="gait file to write (default gait.json)")
     opt.add_argument(
         "--topology",
-        choices=list(TOPOLOGIES),
         metavar="TOPOLOGY",
-        help=f"spring topology: {', '.join(TOPOLOGIES)} (default none; without --beta its "
+        help=f"spring topology: {TOPOLOGY_HELP} (default none; without --beta its "
         "generic start values, printed)",
     )
     opt.add_argument(
@@ -113,9 +121,8 @@ def add_commands(subparsers: argparse._SubParsersAction) -> None:
     springs = subparsers.add_parser("springs", help="optimize the springs of one topology")
     springs.add_argument(
         "--topology",
-        choices=list(TOPOLOGIES),
         metavar="TOPOLOGY",
-        help=f"spring topology: {', '.join(TOPOLOGIES)} (default none)",
+        help=f"spring topology: {TOPOLOGY_HELP} (default none)",
     )
     springs.add_argument(
         "--beta",

@@ -12,7 +12,6 @@ from hzdwalk.hzd.gait_verification import VERIFICATION_STEPS, checks_passed
 from hzdwalk.optim.exceptions import ConfigError
 from hzdwalk.optim.gait_optimizer import GaitOptimizationResult, optimize_gait
 from hzdwalk.optim.run_config import RunConfig
-from hzdwalk.optim.spring_topologies import get_topology
 
 
 @dataclass(frozen=True)
@@ -51,7 +50,7 @@ def gait_run(config: RunConfig, out: str | Path, no_verify: bool = False) -> Gai
     if config.speed is None:
         raise ConfigError("speed", None, "give --speed V [m/s] (or speed = V in the config)")
     path = check_output_path(out)
-    topology = get_topology(config.topology)
+    topology = config.spring_topology()
     values = config.beta_vector()
     beta = dict(zip(topology.parameters, values.tolist(), strict=True))
     settings = config.settings()

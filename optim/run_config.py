@@ -39,7 +39,7 @@ from hzdwalk.optim.run_settings import (
     validate_speeds,
 )
 from hzdwalk.optim.spring_optimizer import MIN_DECREASE, SEARCHES
-from hzdwalk.optim.spring_topologies import get_topology
+from hzdwalk.optim.spring_topologies import Topology, robot_topology
 from hzdwalk.robot.input_file import read_input_text
 
 _OPTIMIZER_KEYS = {f.name for f in fields(OptimizerOptions)}
@@ -106,7 +106,7 @@ class RunConfig:
         check_number("min_decrease", self.min_decrease, 0.0)
         if self.speed is not None:
             check_number("speed", self.speed, 0.0, strict=True)
-        topology = get_topology(self.topology)
+        topology = self.spring_topology()
         if self.search not in SEARCHES:
             raise ConfigError("search", self.search, f"one of {SEARCHES}", SEARCHES)
         unknown = sorted(set(self.beta) - set(topology.parameters))
@@ -151,9 +151,14 @@ class RunConfig:
         """The picklable settings of the inner solves (:attr:`inner`)."""
         return self.inner
 
+    def spring_topology(self) -> Topology:
+        """The topology for this config's robot: its stiffness bounds scaled to the robot
+        (:func:`optim.spring_topologies.stiffness_scale`), its kinds offered by it."""
+        return robot_topology(self.topology, self.robot)
+
     def beta_vector(self) -> np.ndarray:
         """Starting beta: given values, generic defaults for the rest."""
-        topology = get_topology(self.topology)
+        topology = self.spring_topology()
         start = dict(zip(topology.parameters, topology.start().tolist(), strict=True))
         start.update(self.beta)
         return np.array([start[p] for p in topology.parameters])

@@ -23,7 +23,6 @@ from hzdwalk.optim.spring_optimizer import (
     SpringOptimizationResult,
     optimize_springs,
 )
-from hzdwalk.optim.spring_topologies import get_topology
 
 #: Checkpoint settings a resumed run may change: they steer the outer search, no solve.
 OUTER_SETTINGS = ("tol_mesh", "min_decrease")
@@ -81,7 +80,7 @@ def spring_run(
     Returns:
         The result and the record written to ``springs_<topology>.json``.
     """
-    topology = get_topology(config.topology)
+    topology = config.spring_topology()
     folder.mkdir(parents=True, exist_ok=True)
     identity = {
         "settings": config.settings().to_dict(),

@@ -7,14 +7,38 @@ paper's trunk-leg rest angle phi_0 is ``phi0_tl + pi``). Stiffnesses are N m / r
 from __future__ import annotations
 
 import math
-from dataclasses import dataclass, field
+import re
+from dataclasses import dataclass, field, replace
 
 import numpy as np
 
 from hzdwalk.optim.exceptions import ConfigError
 from hzdwalk.robot import ElasticCoupling, PowerLawSpring
+from hzdwalk.robot.elastic_coupling import BETWEEN_LEGS, COUPLING_KINDS
 
-#: Bounds that keep springs physical: stiffness >= 0, exponent > 0, rest angle near straight.
+#: Coupling kind of each parameter tag, and its label in tables.
+KIND_OF_TAG: dict[str, str] = {
+    "ll": "leg_leg",
+    "tl": "trunk_leg",
+    "kn": "knee",
+    "ts": "trunk_shank",
+    "ss": "shank_shank",
+}
+TAG_LABELS = {"ll": "l_l", "tl": "t_l", "kn": "kn", "ts": "t_sh", "ss": "sh_sh"}
+#: Spring laws (Eq. 37): linear, power law, and their one-sided (two-sided) versions.
+LAWS = ("lin", "nlin", "2lin", "2nlin")
+#: Rest-angle bounds of the pair kinds [rad] (URDF angles: hip 0 = leg straight down,
+#: knee 0 = straight, bending negative).
+REST_BOUNDS = {"tl": (-1.0, 1.0), "kn": (-1.5, 0.5), "ts": (-1.5, 1.0)}
+REST_START = {"tl": 0.2, "kn": -0.3, "ts": -0.1}
+#: The robot whose stiffness bounds these are: bauer2015's m l [kg m]; another robot's
+#: bounds and starts scale with its m l (RABBIT's thigh spring is 68 N m/rad against 915).
+REFERENCE_MASS_LENGTH = 80.0 * 0.892
+_NAME = re.compile(r"^(k|nu|phi0)_(ll|tl|kn|ts|ss)(?:_(plus|minus))?$")
+
+#: Bounds that keep springs physical (bauer2015's scale): stiffness >= 0, exponent > 0,
+#: rest angle near straight. Every name of the pattern ``(k|nu|phi0)_TAG[_plus|_minus]``
+#: has bounds (:func:`parameter_bounds`); these are the paper's rows' parameters.
 PARAMETER_BOUNDS: dict[str, tuple[float, float]] = {
     "k_ll": (0.0, 5000.0),
     "nu_ll": (0.5, 3.0),
@@ -44,6 +68,47 @@ PARAMETER_START: dict[str, float] = {
 }
 
 
+def _parts(name: str) -> tuple[str, str, str]:
+    """(quantity, tag, side) of a parameter name, e.g. ``k_tl_minus`` -> (k, tl, minus)."""
+    match = _NAME.match(name)
+    if match is None:
+        raise ConfigError("spring parameter", name, "(k|nu|phi0)_TAG[_plus|_minus]")
+    return match.group(1), match.group(2), match.group(3) or ""
+
+
+def parameter_bounds(name: str, stiffness_scale: float = 1.0) -> tuple[float, float]:
+    """Bounds of a spring parameter; stiffnesses scaled by ``stiffness_scale``."""
+    quantity, tag, side = _parts(name)
+    if name in PARAMETER_BOUNDS:
+        lo, hi = PARAMETER_BOUNDS[name]
+    elif quantity == "phi0":
+        lo, hi = REST_BOUNDS[tag]
+    elif quantity == "nu":
+        lo, hi = (0.5, 3.0) if KIND_OF_TAG[tag] in BETWEEN_LEGS else (0.5, 12.0)
+    else:
+        lo, hi = 0.0, 50000.0 if side == "minus" else 5000.0
+    return (lo * stiffness_scale, hi * stiffness_scale) if quantity == "k" else (lo, hi)
+
+
+def parameter_start(name: str, stiffness_scale: float = 1.0) -> float:
+    """Generic start of a spring parameter (not an optimum); stiffness scaled."""
+    quantity, tag, _ = _parts(name)
+    if name in PARAMETER_START:
+        value = PARAMETER_START[name]
+    elif quantity == "phi0":
+        value = REST_START[tag]
+    elif quantity == "nu":
+        value = 1.0
+    else:
+        value = 500.0 if KIND_OF_TAG[tag] in BETWEEN_LEGS else 100.0
+    return value * stiffness_scale if quantity == "k" else value
+
+
+def stiffness_scale(mass: float, leg_length: float) -> float:
+    """A robot's stiffness scale: its m l over bauer2015's, to three digits (1 for it)."""
+    return float(f"{mass * leg_length / REFERENCE_MASS_LENGTH:.3g}")
+
+
 @dataclass(frozen=True)
 class Topology:
     """One row of Table 3.
@@ -61,25 +126,31 @@ class Topology:
     parameters: tuple[str, ...]
     paper_beta: dict[str, float] = field(default_factory=dict)
     paper_cost: float = math.nan
+    stiffness_scale: float = 1.0
 
     @property
     def lower(self) -> np.ndarray:
         """Lower bounds of beta."""
-        return np.array([PARAMETER_BOUNDS[p][0] for p in self.parameters])
+        return np.array([parameter_bounds(p, self.stiffness_scale)[0] for p in self.parameters])
 
     @property
     def upper(self) -> np.ndarray:
         """Upper bounds of beta."""
-        return np.array([PARAMETER_BOUNDS[p][1] for p in self.parameters])
+        return np.array([parameter_bounds(p, self.stiffness_scale)[1] for p in self.parameters])
 
     @property
     def coupling_tags(self) -> list[str]:
-        """The coupling each parameter belongs to: ``ll`` (leg-leg) or ``tl`` (trunk-leg)."""
-        return [name.split("_", 1)[1].split("_")[0] for name in self.parameters]
+        """The coupling each parameter belongs to (``ll``, ``tl``, ``kn``, ``ts``, ``ss``)."""
+        return [_parts(name)[1] for name in self.parameters]
+
+    @property
+    def kinds(self) -> tuple[str, ...]:
+        """The coupling kinds of this topology, in parameter order."""
+        return tuple(dict.fromkeys(KIND_OF_TAG[tag] for tag in self.coupling_tags))
 
     def start(self) -> np.ndarray:
         """Generic starting beta."""
-        return np.array([PARAMETER_START[p] for p in self.parameters])
+        return np.array([parameter_start(p, self.stiffness_scale) for p in self.parameters])
 
     def validate(self, beta: np.ndarray) -> np.ndarray:
         """Check a beta vector against the bounds (clear error otherwise)."""
@@ -113,18 +184,20 @@ class Topology:
             )
         b = dict(zip(self.parameters, np.asarray(beta, dtype=float).tolist(), strict=True))
         out: list[ElasticCoupling] = []
-        if "k_ll" in b:
-            nu = b.get("nu_ll", 1.0)
-            out.append(ElasticCoupling("leg_leg", PowerLawSpring.symmetric(b["k_ll"], nu)))
-        if "phi0_tl" in b:
-            k_plus = b.get("k_tl_plus", b.get("k_tl", 0.0))
-            k_minus = b.get("k_tl_minus", b.get("k_tl", 0.0))
-            nu_plus = b.get("nu_tl_plus", b.get("nu_tl", 1.0))
-            nu_minus = b.get("nu_tl_minus", b.get("nu_tl", 1.0))
-            if trunk_leg_sides == "swapped":
+        for tag in dict.fromkeys(self.coupling_tags):
+            kind = KIND_OF_TAG[tag]
+            if kind in BETWEEN_LEGS:
+                spring = PowerLawSpring.symmetric(b[f"k_{tag}"], b.get(f"nu_{tag}", 1.0))
+                out.append(ElasticCoupling(kind, spring))
+                continue
+            k_plus = b.get(f"k_{tag}_plus", b.get(f"k_{tag}", 0.0))
+            k_minus = b.get(f"k_{tag}_minus", b.get(f"k_{tag}", 0.0))
+            nu_plus = b.get(f"nu_{tag}_plus", b.get(f"nu_{tag}", 1.0))
+            nu_minus = b.get(f"nu_{tag}_minus", b.get(f"nu_{tag}", 1.0))
+            if tag == "tl" and trunk_leg_sides == "swapped":
                 k_plus, k_minus, nu_plus, nu_minus = k_minus, k_plus, nu_minus, nu_plus
-            spring = PowerLawSpring(k_plus, k_minus, nu_plus, nu_minus, b["phi0_tl"])
-            out.append(ElasticCoupling("trunk_leg", spring))
+            spring = PowerLawSpring(k_plus, k_minus, nu_plus, nu_minus, b[f"phi0_{tag}"])
+            out.append(ElasticCoupling(kind, spring))
         return tuple(out)
 
     def physics_jacobian(self, beta: np.ndarray, trunk_leg_sides: str = "swapped") -> np.ndarray:
@@ -249,7 +322,7 @@ TOPOLOGIES: dict[str, Topology] = {
 
 def _torques(topology: Topology, beta: np.ndarray, phi: np.ndarray) -> dict[str, np.ndarray]:
     """Torque of each coupling kind at the angles phi (absent kinds give zero)."""
-    out = {"leg_leg": np.zeros_like(phi), "trunk_leg": np.zeros_like(phi)}
+    out = {kind: np.zeros_like(phi) for kind in COUPLING_KINDS}
     for coupling in topology.couplings(beta):
         out[coupling.kind] = coupling.spring.torque(phi)
     return out
@@ -275,17 +348,21 @@ def embed(parent: Topology, parent_beta: dict[str, float], child: Topology) -> n
     for name in child.parameters:
         if name in b:
             value = b[name]
-        elif name in ("k_tl_plus", "k_tl_minus") and "k_tl" in b:
-            value = b["k_tl"]
-        elif name in ("nu_tl_plus", "nu_tl_minus"):
-            value = b.get("nu_tl", 1.0)
+        elif (
+            name.startswith("k_")
+            and name.endswith(("_plus", "_minus"))
+            and (name.rsplit("_", 1)[0] in b)
+        ):
+            value = b[name.rsplit("_", 1)[0]]
+        elif name.startswith("nu_") and name.endswith(("_plus", "_minus")):
+            value = b.get(name.rsplit("_", 1)[0], 1.0)
         elif name.startswith("nu_"):
             value = 1.0
         elif name.startswith("k_"):
             value = 0.0
         else:
-            value = PARAMETER_START[name]
-        lo, hi = PARAMETER_BOUNDS[name]
+            value = parameter_start(name, child.stiffness_scale)
+        lo, hi = parameter_bounds(name, child.stiffness_scale)
         if not lo <= value <= hi:
             return None
         values.append(float(value))
@@ -297,8 +374,78 @@ def embed(parent: Topology, parent_beta: dict[str, float], child: Topology) -> n
     return beta if same else None
 
 
-def get_topology(name: str) -> Topology:
-    """Look up a topology by CLI name (clear error with a suggestion otherwise)."""
-    if name not in TOPOLOGIES:
-        raise ConfigError("topology", name, f"one of {list(TOPOLOGIES)}", TOPOLOGIES)
-    return TOPOLOGIES[name]
+def topology_from_name(name: str) -> Topology:
+    """The topology ``LAW-TAG[+TAG...]`` (``2nlin-kn``, ``lin-ll+ts``): the law applies to
+    each pair kind; a kind between the legs takes its symmetric part (lin for lin/2lin,
+    nlin for nlin/2nlin), and a row of such kinds only allows lin and nlin."""
+    law, _, tags_text = name.partition("-")
+    tags = tags_text.split("+") if tags_text else []
+    allowed = f"none, or LAW-TAG[+TAG...] with LAW in {LAWS} and TAG in {list(KIND_OF_TAG)}"
+    if law not in LAWS or not tags or any(t not in KIND_OF_TAG for t in tags):
+        raise ConfigError("topology", name, allowed, TOPOLOGIES)
+    if len(set(tags)) != len(tags) or (
+        law.startswith("2") and all(KIND_OF_TAG[t] in BETWEEN_LEGS for t in tags)
+    ):
+        raise ConfigError("topology", name, allowed + " (one-sided laws need a pair kind)")
+    parameters: list[str] = []
+    for tag in tags:
+        if KIND_OF_TAG[tag] in BETWEEN_LEGS:
+            parameters += [f"k_{tag}"] + ([f"nu_{tag}"] if "nlin" in law else [])
+        elif law == "lin":
+            parameters += [f"phi0_{tag}", f"k_{tag}"]
+        elif law == "nlin":
+            parameters += [f"phi0_{tag}", f"k_{tag}", f"nu_{tag}"]
+        elif law == "2lin":
+            parameters += [f"phi0_{tag}", f"k_{tag}_plus", f"k_{tag}_minus"]
+        else:
+            parameters += [f"phi0_{tag}", f"k_{tag}_plus", f"k_{tag}_minus"]
+            parameters += [f"nu_{tag}_plus", f"nu_{tag}_minus"]
+    label = f"{law}. " + " + ".join(TAG_LABELS[t] for t in tags)
+    return Topology(name, label, tuple(parameters))
+
+
+def robot_rows(kinds: tuple[str, ...]) -> list[str]:
+    """The rows of a Table 3 for a robot offering coupling ``kinds``: w/o, every single
+    kind in each of its laws, and the paper's l_l + t_l combinations when both are there
+    (for bauer2015: exactly the paper's rows)."""
+    rows = ["none"]
+    for tag, kind in KIND_OF_TAG.items():
+        if kind in kinds:
+            laws = LAWS[:2] if kind in BETWEEN_LEGS else LAWS
+            rows += [f"{law}-{tag}" for law in laws]
+    if "leg_leg" in kinds and "trunk_leg" in kinds:
+        rows += [f"{law}-ll+tl" for law in LAWS]
+    return rows
+
+
+def get_topology(name: str, scale: float = 1.0) -> Topology:
+    """Look up a topology by CLI name: the paper's rows (with their optima) or any
+    ``LAW-TAG[+TAG...]`` (clear error with a suggestion otherwise).
+
+    Args:
+        name: The topology's name.
+        scale: The robot's :func:`stiffness_scale` (1: bauer2015's bounds).
+    """
+    topology = TOPOLOGIES[name] if name in TOPOLOGIES else topology_from_name(name)
+    return topology if scale == 1.0 else replace(topology, stiffness_scale=scale)
+
+
+def robot_topology(name: str, robot: str) -> Topology:
+    """:func:`get_topology` for a robot: stiffnesses scaled to it, and its coupling kinds
+    among those the robot offers (its description's ``couplings``)."""
+    from hzdwalk.optim.run_settings import cached_biped
+
+    biped = cached_biped(robot)
+    scale = stiffness_scale(biped.total_mass, biped.leg_length)
+    topology = get_topology(name, scale)
+    offered = biped.description.couplings
+    missing = [kind for kind in topology.kinds if kind not in offered]
+    if missing:
+        raise ConfigError(
+            "topology",
+            name,
+            f"a topology of the couplings {robot} offers ({list(offered)}; it lacks "
+            f"{missing}): one of {robot_rows(offered)}",
+            robot_rows(offered),
+        )
+    return topology

@@ -89,10 +89,11 @@ def test_choices_are_listed_and_defaults_the_user_did_not_choose_are_printed(cap
     with pytest.raises(SystemExit):
         main(["optimize", "--help"])
     assert "lin-ll, nlin-ll" in capsys.readouterr().out
-    with pytest.raises(SystemExit) as exit_info:
-        main(["optimize", "--topology", "spring", "--speed", "1"])
-    assert exit_info.value.code == 2
-    assert "invalid choice: 'spring'" in capsys.readouterr().err
+    assert main(["optimize", "--topology", "spring", "--speed", "1"]) == 2
+    assert "invalid topology = 'spring'" in capsys.readouterr().err
+    assert main(["optimize", "--topology", "lin-kn", "--speed", "1"]) == 2
+    err = capsys.readouterr().err
+    assert "lacks ['knee']" in err and "lin-ll" in err and len(err.splitlines()) == 1, err
 
 
 def test_run_flags_and_config_keys_are_one_set():
