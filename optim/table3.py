@@ -37,9 +37,9 @@ def _paper_beta(name: str) -> dict[str, float]:
     return beta
 
 
-def table3_rows(results: dict[str, dict[str, Any]]) -> list[dict[str, Any]]:
-    """Rows of the comparison with the paper (ours beside theirs, with deviations; rows
-    the paper has not: NaN)."""
+def table3_rows(results: dict[str, dict[str, Any]], paper: bool = True) -> list[dict[str, Any]]:
+    """Rows of the comparison with the paper (ours beside theirs, with deviations); without
+    ``paper`` (another robot) or for a row the paper has not, the paper's fields are None."""
     reference = results.get("none", {}).get("mean_cost_of_transport")
     rows = []
     for name, data in results.items():
@@ -48,17 +48,20 @@ def table3_rows(results: dict[str, dict[str, Any]]) -> list[dict[str, Any]]:
         beta = dict(data.get("beta", {}))
         if "phi0_tl" in beta:
             beta["phi0_tl"] += math.pi
+        theirs = t.paper_cost if paper and math.isfinite(t.paper_cost) else None
         rows.append(
             {
                 "topology": name,
                 "label": t.label,
                 "beta": beta,
-                "paper_beta": _paper_beta(name),
+                "paper_beta": _paper_beta(name) if theirs is not None else {},
                 "mean_cost_of_transport": ours,
-                "paper_mean_cost_of_transport": t.paper_cost,
-                "deviation": (ours / t.paper_cost - 1) if ours else None,
+                "paper_mean_cost_of_transport": theirs,
+                "deviation": (ours / theirs - 1) if ours and theirs else None,
                 "saving": (1 - ours / reference) if ours and reference else None,
-                "paper_saving": 1 - t.paper_cost / TOPOLOGIES["none"].paper_cost,
+                "paper_saving": (
+                    1 - theirs / TOPOLOGIES["none"].paper_cost if theirs is not None else None
+                ),
                 "success": data.get("success"),
                 "wall_time": data.get("wall_time"),
             }
@@ -297,9 +300,17 @@ def reproduce_table3(
                 results[name] = future.result()
                 for before in waiting.values():
                     before.discard(name)
-                rows = table3_rows({n: results[n] for n in every if n in results})
+                rows = table3_rows({n: results[n] for n in every if n in results}, paper)
                 elapsed = time.perf_counter() - started
-                write_json_atomic(summary_path, {"rows": rows, "wall_time": elapsed})
+                write_json_atomic(
+                    summary_path,
+                    {
+                        "rows": rows,
+                        "wall_time": elapsed,
+                        "robot": base.robot,
+                        "speeds": list(base.speeds),
+                    },
+                )
     table = (
         format_table3(rows, base.speeds)
         if paper

@@ -186,6 +186,32 @@ def table3_figure(table: dict[str, Any]):
     return fig
 
 
+#: Bar colours of the coupling families in the savings figure (by the row's first tag).
+FAMILY_COLORS = {"ll": "#3a6fc4", "tl": "#e08a1e", "kn": "#3b9a4a", "ts": "#9b4fc0",
+                 "ss": "#c4403a", "none": "#888888"}  # fmt: skip
+
+
+def savings_figure(table: dict[str, Any], robot: str):
+    """A robot's Table 3 at a glance: the saving of each topology against no spring
+    (sorted, best on top; colour by coupling kind)."""
+    rows = [r for r in table["rows"] if r.get("saving") is not None and r["topology"] != "none"]
+    rows.sort(key=lambda r: r["saving"])
+    fig, ax = new_figure((7, 0.28 * len(rows) + 1.4))
+    y = np.arange(len(rows))
+    tags = [r["topology"].split("-", 1)[1].split("+")[0] for r in rows]
+    ax.barh(y, [100 * r["saving"] for r in rows], color=[FAMILY_COLORS[t] for t in tags])
+    for i, r in enumerate(rows):
+        ax.text(100 * r["saving"] + 0.5, i, f"{100 * r['saving']:.1f} %", va="center", fontsize=7)
+    ax.set_yticks(y, [r["label"] for r in rows], fontsize=7)
+    values = [100 * r["saving"] for r in rows] or [0.0]
+    ax.set_xlim(min(0.0, min(values)) * 1.1, max(1.0, max(values)) * 1.18)
+    ax.set_xlabel("saving of mean c_T against no spring [%]")
+    ax.set_title(f"{robot}: which spring saves how much")
+    ax.axvline(0.0, color="black", linewidth=0.6)
+    fig.tight_layout()
+    return fig
+
+
 FIGURES: dict[str, tuple[Callable[..., Any], tuple]] = {
     "fig07_motion_without_spring": (stick_figure, ("none", "Fig. 7: motion w/o spring")),
     "fig14_motion_with_spring": (stick_figure, ("lin-ll", "Fig. 14: motion with lin. l_l")),
@@ -293,8 +319,11 @@ def make_figures(
         written.append(path)
     table = Path(source) / "table3.json" if Path(source).is_dir() else None
     if table is not None and table.is_file():
-        fig = table3_figure(read_table3_summary(table))
-        path = out / "table3_comparison.png"
+        summary = read_table3_summary(table)
+        paper = all(r.get("paper_mean_cost_of_transport") is not None for r in summary["rows"])
+        robot = summary.get("robot", Path(source).name)
+        fig = table3_figure(summary) if paper else savings_figure(summary, robot)
+        path = out / ("table3_comparison.png" if paper else "table3_savings.png")
         fig.savefig(path, dpi=110)
         written.append(path)
     return written

@@ -1,0 +1,83 @@
+"""Topologies of any coupling kinds (LAW-TAG[+TAG...]), scaled to the robot."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from hzdwalk.optim.exceptions import ConfigError
+from hzdwalk.optim.spring_topologies import (
+    TOPOLOGIES,
+    get_topology,
+    robot_rows,
+    robot_topology,
+    stiffness_scale,
+    topology_from_name,
+)
+from hzdwalk.optim.table3 import contained_rows
+
+
+def test_the_papers_rows_regenerate_from_their_names():
+    """Each of Table 3's rows built from its name alone has the paper row's parameters,
+    bounds and starts (so bauer2015's runs are unchanged)."""
+    for name, row in TOPOLOGIES.items():
+        if name == "none":
+            continue
+        built = topology_from_name(name)
+        assert built.parameters == row.parameters, name
+        for attribute in ("lower", "upper"):
+            np.testing.assert_array_equal(getattr(built, attribute), getattr(row, attribute))
+        np.testing.assert_array_equal(built.start(), row.start())
+    assert robot_rows(("leg_leg", "trunk_leg")) == list(TOPOLOGIES)
+
+
+def test_kneed_topologies_and_their_springs():
+    t = get_topology("2nlin-kn+ss", scale=0.359)
+    assert t.parameters == ("phi0_kn", "k_kn_plus", "k_kn_minus", "nu_kn_plus", "nu_kn_minus",
+                            "k_ss", "nu_ss")  # fmt: skip
+    assert t.kinds == ("knee", "shank_shank") and t.label == "2nlin. kn + sh_sh"
+    np.testing.assert_allclose(t.upper[[1, 2, 5]], [1795.0, 17950.0, 1795.0])
+    knee, shanks = t.couplings(np.array([-0.3, 10.0, 20.0, 1.5, 2.0, 30.0, 1.2]))
+    assert (knee.kind, knee.spring.k_plus, knee.spring.k_minus) == ("knee", 10.0, 20.0)
+    assert (knee.spring.nu_plus, knee.spring.nu_minus, knee.spring.rest_angle) == (1.5, 2.0, -0.3)
+    assert shanks.spring.rest_angle == 0.0 and shanks.spring.k_plus == shanks.spring.k_minus
+    for bad in ("2lin-ll", "lin-xx", "lin-kn+kn", "cubic-kn", "lin-"):
+        with pytest.raises(ConfigError):
+            topology_from_name(bad)
+    rows = robot_rows(("leg_leg", "trunk_leg", "knee", "trunk_shank", "shank_shank"))
+    assert len(rows) == 21 and "2nlin-ts" in rows and "nlin-ss" in rows
+    assert "lin-kn" in contained_rows("2nlin-kn", rows)
+
+
+def test_a_robots_topology_is_scaled_and_must_use_its_couplings():
+    assert stiffness_scale(80.0, 0.892) == 1.0
+    rabbit = robot_topology("lin-ll", "rabbit5")
+    assert rabbit.stiffness_scale == pytest.approx(32.0 * 0.8 / (80.0 * 0.892), abs=1e-3)
+    assert robot_topology("lin-ll", "bauer2015") is TOPOLOGIES["lin-ll"]
+    with pytest.raises(ConfigError, match="lacks"):
+        robot_topology("lin-ts", "bauer2015")
+
+
+def test_a_robots_table_has_no_paper_columns_and_writes_as_strict_json():
+    """rabbit5's rows carry no paper values (None, not NaN: the summary is strict JSON),
+    and its table shows beta in URDF angles, mean c_T and the saving against no spring."""
+    import json
+
+    from hzdwalk.optim.table3 import format_robot_table, table3_rows
+
+    results = {
+        "none": {"mean_cost_of_transport": 0.05, "beta": {}, "success": True, "wall_time": 1.0},
+        "lin-kn": {
+            "mean_cost_of_transport": 0.04,
+            "beta": {"phi0_kn": -0.1, "k_kn": 72.5},
+            "success": True,
+            "wall_time": 30.0,
+        },
+    }
+    rows = table3_rows(results, paper=False)
+    json.dumps(rows, allow_nan=False)
+    assert all(r["paper_mean_cost_of_transport"] is None for r in rows)
+    table = format_robot_table(rows, "rabbit5", [0.5, 0.8])
+    assert "| lin. kn | phi0_kn -0.1, k_kn 72.5 | 0.0400 | 20.0 % | 30 s |" in table, table
+    paper_rows = table3_rows({"lin-ll": {**results["none"], "beta": {"k_ll": 900.0}}})
+    assert paper_rows[0]["paper_mean_cost_of_transport"] == 0.0509
