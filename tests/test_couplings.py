@@ -18,12 +18,17 @@ SPRINGS = [
 
 @pytest.mark.parametrize("kind,spring", SPRINGS)
 def test_torque_is_minus_energy_gradient(biped, kind, spring, rng):
-    passive = biped.passive_elements([ElasticCoupling(kind, spring)])
-    for _ in range(10):
-        q_J = rng.uniform(-0.9, 0.9, 2)
-        gradient = np.zeros(2)
-        for i in range(2):
-            e = np.zeros(2)
+    _torque_is_minus_energy_gradient(biped.passive_elements([ElasticCoupling(kind, spring)]),
+                                     rng.uniform(-0.9, 0.9, (10, 2)))  # fmt: skip
+
+
+def _torque_is_minus_energy_gradient(passive, samples: np.ndarray) -> None:
+    """At each q_J of ``samples``, the springs' joint torques are minus the central
+    differences of their energy."""
+    for q_J in samples:
+        gradient = np.zeros(len(q_J))
+        for i in range(len(q_J)):
+            e = np.zeros(len(q_J))
             e[i] = 1e-6
             gradient[i] = (passive.spring_energy(q_J + e) - passive.spring_energy(q_J - e)) / 2e-6
         assert_allclose(passive.spring_torque(q_J), -gradient, rtol=1e-6, atol=1e-6)
@@ -99,14 +104,7 @@ def test_kneed_kinds_torque_is_minus_energy_gradient(kind, spring, rng):
 
     rabbit = load_biped("rabbit5")
     passive = rabbit.passive_elements([ElasticCoupling(kind, spring)])
-    for _ in range(10):
-        q_J = rng.uniform(-0.9, 0.3, 4)
-        gradient = np.zeros(4)
-        for i in range(4):
-            e = np.zeros(4)
-            e[i] = 1e-6
-            gradient[i] = (passive.spring_energy(q_J + e) - passive.spring_energy(q_J - e)) / 2e-6
-        assert_allclose(passive.spring_torque(q_J), -gradient, rtol=1e-6, atol=1e-6)
+    _torque_is_minus_energy_gradient(passive, rng.uniform(-0.9, 0.3, (10, 4)))
     q_J = np.array([0.1, -0.5, -0.2, -0.3])  # hip_1, knee_1, hip_2, knee_2
     angle = {
         "knee": [-0.5, -0.3],
