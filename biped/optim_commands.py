@@ -93,7 +93,15 @@ def run_table3(args: argparse.Namespace) -> int:
     with run_lock(folder):
         outcome = reproduce_table3(base, folder, names, args.no_verify)
     print(outcome.table)
-    print(f"total wall time {outcome.wall_time:.0f} s; wrote {folder / 'table3.json'}")
+    wrote = [folder / "table3.json"]
+    if any(r["paper_mean_cost_of_transport"] is None for r in outcome.rows):
+        from hzdwalk.optim.result_files import read_table3_summary
+        from hzdwalk.viz.figures import savings_figure  # matplotlib: the viz extra
+
+        figure = folder / "table3_savings.png"
+        savings_figure(read_table3_summary(wrote[0]), base.robot).savefig(figure, dpi=110)
+        wrote.append(figure)
+    print(f"total wall time {outcome.wall_time:.0f} s; wrote {', '.join(map(str, wrote))}")
     return 0 if outcome.success else 1
 
 
