@@ -84,7 +84,8 @@ def run_table3(args: argparse.Namespace) -> int:
     """All (or selected) rows of Table 3, printed beside the paper's values and saved."""
     base = config_from_args(args)
     folder = Path(base.out or "out/table3")
-    offered = robot_rows(cached_biped(base.robot).description.couplings)
+    description = cached_biped(base.robot).description
+    offered = robot_rows(description.couplings, description.custom_couplings)
     names = offered if args.rows is None else [n.strip() for n in args.rows.split(",")]
     if not all(names):
         raise ConfigError("rows", args.rows, f"a comma-separated list of {offered}")

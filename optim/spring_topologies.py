@@ -34,7 +34,9 @@ REST_START = {"tl": 0.2, "kn": -0.3, "ts": -0.1}
 #: The robot whose stiffness bounds these are: bauer2015's m l [kg m]; another robot's
 #: bounds and starts scale with its m l (RABBIT's thigh spring is 68 N m/rad against 915).
 REFERENCE_MASS_LENGTH = 80.0 * 0.892
-_NAME = re.compile(r"^(k|nu|phi0)_(ll|tl|kn|ts|ss)(?:_(plus|minus))?$")
+_NAME = re.compile(r"^(k|nu|phi0)_([a-z][a-z0-9]*?)(?:_(plus|minus))?$")
+#: Rows of a robot's own couplings by tag (one row: a spring between the legs; two: a pair).
+CustomRows = tuple[tuple[str, tuple[tuple[float, ...], ...]], ...]
 
 #: Bounds that keep springs physical (bauer2015's scale): stiffness >= 0, exponent > 0,
 #: rest angle near straight. Every name of the pattern ``(k|nu|phi0)_TAG[_plus|_minus]``
@@ -76,31 +78,40 @@ def _parts(name: str) -> tuple[str, str, str]:
     return match.group(1), match.group(2), match.group(3) or ""
 
 
-def parameter_bounds(name: str, stiffness_scale: float = 1.0) -> tuple[float, float]:
-    """Bounds of a spring parameter; stiffnesses scaled by ``stiffness_scale``."""
+def _between_legs(tag: str, custom: CustomRows = ()) -> bool:
+    """Whether the coupling of ``tag`` is one spring between the legs."""
+    rows = dict(custom).get(tag)
+    return len(rows) == 1 if rows is not None else KIND_OF_TAG.get(tag) in BETWEEN_LEGS
+
+
+def parameter_bounds(
+    name: str, stiffness_scale: float = 1.0, custom: CustomRows = ()
+) -> tuple[float, float]:
+    """Bounds of a spring parameter; stiffnesses scaled by ``stiffness_scale`` (``custom``:
+    the robot's own couplings, whose rest angles may lie within +-1.5 rad)."""
     quantity, tag, side = _parts(name)
     if name in PARAMETER_BOUNDS:
         lo, hi = PARAMETER_BOUNDS[name]
     elif quantity == "phi0":
-        lo, hi = REST_BOUNDS[tag]
+        lo, hi = REST_BOUNDS.get(tag, (-1.5, 1.5))
     elif quantity == "nu":
-        lo, hi = (0.5, 3.0) if KIND_OF_TAG[tag] in BETWEEN_LEGS else (0.5, 12.0)
+        lo, hi = (0.5, 3.0) if _between_legs(tag, custom) else (0.5, 12.0)
     else:
         lo, hi = 0.0, 50000.0 if side == "minus" else 5000.0
     return (lo * stiffness_scale, hi * stiffness_scale) if quantity == "k" else (lo, hi)
 
 
-def parameter_start(name: str, stiffness_scale: float = 1.0) -> float:
+def parameter_start(name: str, stiffness_scale: float = 1.0, custom: CustomRows = ()) -> float:
     """Generic start of a spring parameter (not an optimum); stiffness scaled."""
     quantity, tag, _ = _parts(name)
     if name in PARAMETER_START:
         value = PARAMETER_START[name]
     elif quantity == "phi0":
-        value = REST_START[tag]
+        value = REST_START.get(tag, 0.0)
     elif quantity == "nu":
         value = 1.0
     else:
-        value = 500.0 if KIND_OF_TAG[tag] in BETWEEN_LEGS else 100.0
+        value = 500.0 if _between_legs(tag, custom) else 100.0
     return value * stiffness_scale if quantity == "k" else value
 
 
@@ -127,16 +138,21 @@ class Topology:
     paper_beta: dict[str, float] = field(default_factory=dict)
     paper_cost: float = math.nan
     stiffness_scale: float = 1.0
+    custom: CustomRows = ()
 
     @property
     def lower(self) -> np.ndarray:
         """Lower bounds of beta."""
-        return np.array([parameter_bounds(p, self.stiffness_scale)[0] for p in self.parameters])
+        return np.array([self.bounds(p)[0] for p in self.parameters])
 
     @property
     def upper(self) -> np.ndarray:
         """Upper bounds of beta."""
-        return np.array([parameter_bounds(p, self.stiffness_scale)[1] for p in self.parameters])
+        return np.array([self.bounds(p)[1] for p in self.parameters])
+
+    def bounds(self, name: str) -> tuple[float, float]:
+        """Bounds of one of its parameters (:func:`parameter_bounds`)."""
+        return parameter_bounds(name, self.stiffness_scale, self.custom)
 
     @property
     def coupling_tags(self) -> list[str]:
@@ -146,11 +162,13 @@ class Topology:
     @property
     def kinds(self) -> tuple[str, ...]:
         """The coupling kinds of this topology, in parameter order."""
-        return tuple(dict.fromkeys(KIND_OF_TAG[tag] for tag in self.coupling_tags))
+        return tuple(dict.fromkeys(KIND_OF_TAG.get(tag, tag) for tag in self.coupling_tags))
 
     def start(self) -> np.ndarray:
         """Generic starting beta."""
-        return np.array([parameter_start(p, self.stiffness_scale) for p in self.parameters])
+        return np.array(
+            [parameter_start(p, self.stiffness_scale, self.custom) for p in self.parameters]
+        )
 
     def validate(self, beta: np.ndarray) -> np.ndarray:
         """Check a beta vector against the bounds (clear error otherwise)."""
@@ -184,11 +202,12 @@ class Topology:
             )
         b = dict(zip(self.parameters, np.asarray(beta, dtype=float).tolist(), strict=True))
         out: list[ElasticCoupling] = []
+        own = dict(self.custom)
         for tag in dict.fromkeys(self.coupling_tags):
-            kind = KIND_OF_TAG[tag]
-            if kind in BETWEEN_LEGS:
+            kind, rows = KIND_OF_TAG.get(tag, tag), own.get(tag, ())
+            if _between_legs(tag, self.custom):
                 spring = PowerLawSpring.symmetric(b[f"k_{tag}"], b.get(f"nu_{tag}", 1.0))
-                out.append(ElasticCoupling(kind, spring))
+                out.append(ElasticCoupling(kind, spring, rows))
                 continue
             k_plus = b.get(f"k_{tag}_plus", b.get(f"k_{tag}", 0.0))
             k_minus = b.get(f"k_{tag}_minus", b.get(f"k_{tag}", 0.0))
@@ -197,7 +216,7 @@ class Topology:
             if tag == "tl" and trunk_leg_sides == "swapped":
                 k_plus, k_minus, nu_plus, nu_minus = k_minus, k_plus, nu_minus, nu_plus
             spring = PowerLawSpring(k_plus, k_minus, nu_plus, nu_minus, b[f"phi0_{tag}"])
-            out.append(ElasticCoupling(kind, spring))
+            out.append(ElasticCoupling(kind, spring, rows))
         return tuple(out)
 
     def physics_jacobian(self, beta: np.ndarray, trunk_leg_sides: str = "swapped") -> np.ndarray:
@@ -322,7 +341,7 @@ TOPOLOGIES: dict[str, Topology] = {
 
 def _torques(topology: Topology, beta: np.ndarray, phi: np.ndarray) -> dict[str, np.ndarray]:
     """Torque of each coupling kind at the angles phi (absent kinds give zero)."""
-    out = {kind: np.zeros_like(phi) for kind in COUPLING_KINDS}
+    out = {kind: np.zeros_like(phi) for kind in (*COUPLING_KINDS, *dict(topology.custom))}
     for coupling in topology.couplings(beta):
         out[coupling.kind] = coupling.spring.torque(phi)
     return out
@@ -361,8 +380,8 @@ def embed(parent: Topology, parent_beta: dict[str, float], child: Topology) -> n
         elif name.startswith("k_"):
             value = 0.0
         else:
-            value = parameter_start(name, child.stiffness_scale)
-        lo, hi = parameter_bounds(name, child.stiffness_scale)
+            value = parameter_start(name, child.stiffness_scale, child.custom)
+        lo, hi = child.bounds(name)
         if not lo <= value <= hi:
             return None
         values.append(float(value))
@@ -370,26 +389,32 @@ def embed(parent: Topology, parent_beta: dict[str, float], child: Topology) -> n
     phi = np.linspace(-1.5, 1.5, 61)
     before = _torques(parent, np.array([b[p] for p in parent.parameters]), phi)
     after = _torques(child, beta, phi)
-    same = all(np.allclose(before[k], after[k], rtol=1e-12, atol=1e-12) for k in before)
+    kinds = set(before) | set(after)
+    zero = np.zeros_like(phi)
+    same = all(
+        np.allclose(before.get(k, zero), after.get(k, zero), rtol=1e-12, atol=1e-12) for k in kinds
+    )
     return beta if same else None
 
 
-def topology_from_name(name: str) -> Topology:
+def topology_from_name(name: str, custom: CustomRows = ()) -> Topology:
     """The topology ``LAW-TAG[+TAG...]`` (``2nlin-kn``, ``lin-ll+ts``): the law applies to
     each pair kind; a kind between the legs takes its symmetric part (lin for lin/2lin,
-    nlin for nlin/2nlin), and a row of such kinds only allows lin and nlin."""
+    nlin for nlin/2nlin), and a row of such kinds only allows lin and nlin. ``custom``: a
+    robot's own couplings, whose names are tags too."""
     law, _, tags_text = name.partition("-")
     tags = tags_text.split("+") if tags_text else []
-    allowed = f"none, or LAW-TAG[+TAG...] with LAW in {LAWS} and TAG in {list(KIND_OF_TAG)}"
-    if law not in LAWS or not tags or any(t not in KIND_OF_TAG for t in tags):
+    known = [*KIND_OF_TAG, *dict(custom)]
+    allowed = f"none, or LAW-TAG[+TAG...] with LAW in {LAWS} and TAG in {known}"
+    if law not in LAWS or not tags or any(t not in known for t in tags):
         raise ConfigError("topology", name, allowed, TOPOLOGIES)
     if len(set(tags)) != len(tags) or (
-        law.startswith("2") and all(KIND_OF_TAG[t] in BETWEEN_LEGS for t in tags)
+        law.startswith("2") and all(_between_legs(t, custom) for t in tags)
     ):
         raise ConfigError("topology", name, allowed + " (one-sided laws need a pair kind)")
     parameters: list[str] = []
     for tag in tags:
-        if KIND_OF_TAG[tag] in BETWEEN_LEGS:
+        if _between_legs(tag, custom):
             parameters += [f"k_{tag}"] + ([f"nu_{tag}"] if "nlin" in law else [])
         elif law == "lin":
             parameters += [f"phi0_{tag}", f"k_{tag}"]
@@ -400,33 +425,36 @@ def topology_from_name(name: str) -> Topology:
         else:
             parameters += [f"phi0_{tag}", f"k_{tag}_plus", f"k_{tag}_minus"]
             parameters += [f"nu_{tag}_plus", f"nu_{tag}_minus"]
-    label = f"{law}. " + " + ".join(TAG_LABELS[t] for t in tags)
-    return Topology(name, label, tuple(parameters))
+    label = f"{law}. " + " + ".join(TAG_LABELS.get(t, t) for t in tags)
+    own = tuple((tag, rows) for tag, rows in custom if tag in tags)
+    return Topology(name, label, tuple(parameters), custom=own)
 
 
-def robot_rows(kinds: tuple[str, ...]) -> list[str]:
-    """The rows of a Table 3 for a robot offering coupling ``kinds``: w/o, every single
-    kind in each of its laws, and the paper's l_l + t_l combinations when both are there
-    (for bauer2015: exactly the paper's rows)."""
+def robot_rows(kinds: tuple[str, ...], custom: CustomRows = ()) -> list[str]:
+    """The rows of a Table 3 for a robot offering coupling ``kinds`` (and its own
+    ``custom`` ones): w/o, every single kind in each of its laws, and the paper's
+    l_l + t_l combinations when both are there (for bauer2015: exactly the paper's rows)."""
     rows = ["none"]
-    for tag, kind in KIND_OF_TAG.items():
+    tags = {**{kind: tag for tag, kind in KIND_OF_TAG.items()}, **{t: t for t, _ in custom}}
+    for kind, tag in tags.items():
         if kind in kinds:
-            laws = LAWS[:2] if kind in BETWEEN_LEGS else LAWS
+            laws = LAWS[:2] if _between_legs(tag, custom) else LAWS
             rows += [f"{law}-{tag}" for law in laws]
     if "leg_leg" in kinds and "trunk_leg" in kinds:
         rows += [f"{law}-ll+tl" for law in LAWS]
     return rows
 
 
-def get_topology(name: str, scale: float = 1.0) -> Topology:
+def get_topology(name: str, scale: float = 1.0, custom: CustomRows = ()) -> Topology:
     """Look up a topology by CLI name: the paper's rows (with their optima) or any
     ``LAW-TAG[+TAG...]`` (clear error with a suggestion otherwise).
 
     Args:
         name: The topology's name.
         scale: The robot's :func:`stiffness_scale` (1: bauer2015's bounds).
+        custom: The robot's own couplings (tag, rows of phi = w @ q_J).
     """
-    topology = TOPOLOGIES[name] if name in TOPOLOGIES else topology_from_name(name)
+    topology = TOPOLOGIES[name] if name in TOPOLOGIES else topology_from_name(name, custom)
     return topology if scale == 1.0 else replace(topology, stiffness_scale=scale)
 
 
@@ -437,15 +465,17 @@ def robot_topology(name: str, robot: str) -> Topology:
 
     biped = cached_biped(robot)
     scale = stiffness_scale(biped.total_mass, biped.leg_length)
-    topology = get_topology(name, scale)
+    custom = biped.description.custom_couplings
+    topology = get_topology(name, scale, custom)
     offered = biped.description.couplings
     missing = [kind for kind in topology.kinds if kind not in offered]
     if missing:
+        rows = robot_rows(offered, custom)
         raise ConfigError(
             "topology",
             name,
             f"a topology of the couplings {robot} offers ({list(offered)}; it lacks "
-            f"{missing}): one of {robot_rows(offered)}",
-            robot_rows(offered),
+            f"{missing}): one of {rows}",
+            rows,
         )
     return topology

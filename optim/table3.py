@@ -37,13 +37,15 @@ def _paper_beta(name: str) -> dict[str, float]:
     return beta
 
 
-def table3_rows(results: dict[str, dict[str, Any]], paper: bool = True) -> list[dict[str, Any]]:
+def table3_rows(
+    results: dict[str, dict[str, Any]], paper: bool = True, catalog: Catalog = get_topology
+) -> list[dict[str, Any]]:
     """Rows of the comparison with the paper (ours beside theirs, with deviations); without
     ``paper`` (another robot) or for a row the paper has not, the paper's fields are None."""
     reference = results.get("none", {}).get("mean_cost_of_transport")
     rows = []
     for name, data in results.items():
-        t = get_topology(name)
+        t = catalog(name)
         ours = data.get("mean_cost_of_transport")
         beta = dict(data.get("beta", {}))
         if "phi0_tl" in beta:
@@ -253,7 +255,8 @@ def reproduce_table3(
     after every row, ``table3.md`` at the end. The caller holds the folder's run lock
     (:func:`optim.run_lock.run_lock`).
     """
-    every = robot_rows(cached_biped(base.robot).description.couplings)
+    description = cached_biped(base.robot).description
+    every = robot_rows(description.couplings, description.custom_couplings)
     names = every if names is None else names
     every += [name for name in names if name not in every]
 
@@ -300,7 +303,8 @@ def reproduce_table3(
                 results[name] = future.result()
                 for before in waiting.values():
                     before.discard(name)
-                rows = table3_rows({n: results[n] for n in every if n in results}, paper)
+                finished = {n: results[n] for n in every if n in results}
+                rows = table3_rows(finished, paper, catalog)
                 elapsed = time.perf_counter() - started
                 write_json_atomic(
                     summary_path,

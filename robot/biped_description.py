@@ -50,6 +50,9 @@ class BipedDescription:
         transmissions: ``(joint, gear ratio N, rotor inertia J_m [kg m^2])`` per driven
             joint, replacing the URDF's ``<transmission>`` of that joint; the reflected
             inertia N^2 J_m enters the mass matrix.
+        custom_couplings: The robot's own couplings ``(name, rows)``: the rows w of
+            ``phi = w @ q_J`` (toolkit angles), one (a spring between the legs) or two (a
+            mirrored pair); each name is also its tag in topology names (``lin-NAME``).
     """
 
     base_joints: tuple[str, str, str]
@@ -63,6 +66,7 @@ class BipedDescription:
     couplings: tuple[str, ...] = ("leg_leg", "trunk_leg")
     foot_links: tuple[tuple[str, str, tuple[float, float, float]], ...] = ()
     transmissions: tuple[tuple[str, float, float], ...] = ()
+    custom_couplings: tuple[tuple[str, tuple[tuple[float, ...], ...]], ...] = ()
 
     def __post_init__(self) -> None:
         n = len(self.actuated_joints) + 1
@@ -120,7 +124,12 @@ class BipedDescription:
             (name, -hi, -lo) if name in joints else (name, lo, hi)
             for name, lo, hi in self.joint_limits
         )
-        return replace(self, theta=theta, joint_limits=limits)
+        signs = [-1.0 if name in joints else 1.0 for name in self.actuated_joints]
+        custom = tuple(
+            (name, tuple(tuple(s * w for s, w in zip(signs, row, strict=True)) for row in rows))
+            for name, rows in self.custom_couplings
+        )
+        return replace(self, theta=theta, joint_limits=limits, custom_couplings=custom)
 
     @property
     def hip_indices(self) -> tuple[int, int]:

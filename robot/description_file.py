@@ -16,6 +16,7 @@ Example (the bundled five-link robot, ``urdf/rabbit5.toml``)::
 from __future__ import annotations
 
 import math
+import re
 import tomllib
 from collections.abc import Sequence
 from pathlib import Path
@@ -32,7 +33,7 @@ from hzdwalk.robot.exceptions import NotPlanarBipedError, UrdfParseError
 from hzdwalk.robot.input_file import read_input_text
 
 KEYS = {"base_joints", "actuated_joints", "feet", "hips", "swap", "theta", "joint_limits",
-        "foot_clearance", "couplings", "transmissions"}  # fmt: skip
+        "foot_clearance", "couplings", "transmissions", "custom_couplings"}  # fmt: skip
 
 
 def _bad(key: str, value: Any, allowed: str) -> NotPlanarBipedError:
@@ -141,10 +142,14 @@ def load_description(path: str | Path, urdf_joints: Sequence[str] = ()) -> Biped
         raise _bad("actuated_joints", [], wanted)
     feet, foot_links = _feet(data.get("feet", list(DEFAULT_FEET)))
     hips = _names(data, "hips", ())
+    custom = _custom_couplings(data.get("custom_couplings", {}), actuated, data.get("swap"))
+    kinds = [*COUPLING_KINDS, *(name for name, _ in custom)]
     couplings = _names(data, "couplings", COUPLING_KINDS, what="coupling kinds")
-    unknown_kinds = [c for c in couplings if c not in COUPLING_KINDS]
+    if "couplings" not in data:  # the default offers the robot's own couplings too
+        couplings = (*couplings, *(name for name, _ in custom))
+    unknown_kinds = [c for c in couplings if c not in kinds]
     if unknown_kinds:
-        raise _bad("couplings", list(couplings), f"coupling kinds out of {list(COUPLING_KINDS)}")
+        raise _bad("couplings", list(couplings), f"coupling kinds out of {kinds}")
     overlap = sorted(set(base) & set(actuated))
     if overlap:
         allowed = f"joints other than the base joints ({overlap[0]!r} is a base joint)"
@@ -192,7 +197,48 @@ def load_description(path: str | Path, urdf_joints: Sequence[str] = ()) -> Biped
         couplings=couplings,
         foot_links=foot_links,
         transmissions=transmissions,
+        custom_couplings=custom,
     )
+
+
+#: A custom coupling's name: its tag in topology names (``lin-NAME``), not a built-in tag.
+_TAG = re.compile(r"^[a-z][a-z0-9]{1,7}$")
+_BUILT_IN_TAGS = ("ll", "tl", "kn", "ts", "ss")
+
+
+def _custom_couplings(
+    table: Any, actuated: tuple[str, ...], swap_pairs: Any
+) -> tuple[tuple[str, tuple[tuple[float, ...], ...]], ...]:
+    """``NAME = { weights = { joint = w, ... }, between_legs = false }``: phi = sum w q of
+    the joints named (leg 1's; a pair mirrored onto leg 2 by the leg swap), or with
+    ``between_legs = true`` one spring on phi as given."""
+    wanted = ("a table NAME = { weights = { joint = w }, between_legs = false } (NAME 2-8 "
+              "lowercase letters or digits, not ll, tl, kn, ts, ss)")  # fmt: skip
+    if not isinstance(table, dict):
+        raise _bad("custom_couplings", table, wanted)
+    partner = {j: j for j in actuated}
+    for pair in swap_pairs if isinstance(swap_pairs, list) else _conventional_pairs(actuated):
+        if isinstance(pair, list) and len(pair) == 2 and all(j in actuated for j in pair):
+            partner[pair[0]], partner[pair[1]] = pair[1], pair[0]
+    out = []
+    for name, entry in table.items():
+        where = f"custom coupling {name!r}"
+        if not _TAG.match(name) or name in _BUILT_IN_TAGS or not isinstance(entry, dict):
+            raise NotPlanarBipedError(where, repr(entry), wanted)
+        weights, between = entry.get("weights"), entry.get("between_legs", False)
+        if (
+            set(entry) - {"weights", "between_legs"}
+            or not isinstance(weights, dict)
+            or not weights
+            or not isinstance(between, bool)
+            or any(j not in actuated or not _finite(w) for j, w in weights.items())
+        ):
+            allowed = f"weights on the actuated joints {list(actuated)}"
+            raise NotPlanarBipedError(where, repr(entry), allowed)
+        row = tuple(float(weights.get(j, 0.0)) for j in actuated)
+        mirrored = tuple(float(weights.get(partner[j], 0.0)) for j in actuated)
+        out.append((name, (row,) if between else (row, mirrored)))
+    return tuple(out)
 
 
 def _transmissions(table: Any) -> tuple[tuple[str, float, float], ...]:

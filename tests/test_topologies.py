@@ -81,3 +81,56 @@ def test_a_robots_table_has_no_paper_columns_and_writes_as_strict_json():
     assert "| lin. kn | phi0_kn -0.1, k_kn 72.5 | 0.0400 | 20.0 % | 30 s |" in table, table
     paper_rows = table3_rows({"lin-ll": {**results["none"], "beta": {"k_ll": 900.0}}})
     assert paper_rows[0]["paper_mean_cost_of_transport"] == 0.0509
+
+
+def test_a_description_defines_its_own_couplings_by_joint_weights(tmp_path):
+    """rabbit5's TOML with two couplings of its own, written in the URDF's angles: 'bi'
+    (hip + knee, mirrored onto leg 2: the built-in trunk-shank pair) and 'shanks' (one
+    spring between the legs: the built-in shank-shank). Their topologies, springs and the
+    cost of a gait equal the built-in kinds'; gait files keep their rows."""
+    from hzdwalk.hzd import GaitEvaluator, ModelSettings, symmetric_gait
+    from hzdwalk.hzd.gait_file import coupling_from_dict, coupling_to_dict
+    from hzdwalk.robot import bundled_urdf_path, load_biped
+
+    source = bundled_urdf_path("rabbit5")
+    (tmp_path / "walker.urdf").write_text(source.read_text())
+    toml = (
+        source.with_suffix(".toml")
+        .read_text()
+        .replace(
+            'couplings = ["leg_leg", "trunk_leg", "knee", "trunk_shank", "shank_shank"]',
+            'couplings = ["leg_leg", "bi", "shanks"]\n'
+            "[custom_couplings]\n"
+            "bi = { weights = { hip_1 = 1.0, knee_1 = 1.0 } }\n"
+            "shanks = { weights = { hip_1 = -1.0, knee_1 = -1.0, hip_2 = 1.0, knee_2 = 1.0 },"
+            " between_legs = true }",
+        )
+    )
+    (tmp_path / "walker.toml").write_text(toml)
+    path = str(tmp_path / "walker.urdf")
+    walker, rabbit = load_biped(path), load_biped("rabbit5")
+    assert walker.description.custom_couplings == (
+        ("bi", ((1.0, 1.0, 0.0, 0.0), (0.0, 0.0, 1.0, 1.0))),
+        ("shanks", ((-1.0, -1.0, 1.0, 1.0),)),
+    )
+    rows = robot_rows(walker.description.couplings, walker.description.custom_couplings)
+    assert rows == ["none", "lin-ll", "nlin-ll", "lin-bi", "nlin-bi", "2lin-bi", "2nlin-bi",
+                    "lin-shanks", "nlin-shanks"]  # fmt: skip
+    with pytest.raises(ConfigError, match="lacks"):
+        robot_topology("lin-ts", path)
+    gait = symmetric_gait(rabbit)
+    for own, built_in, beta in (
+        ("lin-bi", "lin-ts", [-0.2, 30.0]),
+        ("nlin-shanks", "nlin-ss", [40.0, 1.3]),
+    ):
+        mine, theirs = robot_topology(own, path), robot_topology(built_in, "rabbit5")
+        assert mine.parameters == tuple(p.replace(built_in[-2:], own.split("-")[1])
+                                        for p in theirs.parameters)  # fmt: skip
+        coupling = mine.couplings(np.array(beta))[0]
+        assert coupling_from_dict(coupling_to_dict(coupling)) == coupling
+        costs = [
+            GaitEvaluator(biped, ModelSettings(couplings=t.couplings(np.array(beta))))
+            .evaluate(gait).cost_of_transport
+            for biped, t in ((walker, mine), (rabbit, theirs))
+        ]  # fmt: skip
+        np.testing.assert_allclose(costs[0], costs[1], rtol=1e-12)
