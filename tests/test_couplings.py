@@ -126,3 +126,34 @@ def test_knee_kinds_need_knees_and_custom_rows_replay(biped):
     from hzdwalk.hzd.gait_file import coupling_from_dict, coupling_to_dict
 
     assert coupling_from_dict(coupling_to_dict(custom)) == custom
+
+
+@pytest.mark.parametrize("kind,spring", KNEED[:3])
+def test_passive_motion_with_a_knee_spring_conserves_energy(kind, spring):
+    """rabbit5 in stance, unactuated but for the spring of each knee kind (Pinocchio's
+    dynamics): kinetic + gravity + spring energy stays constant over 0.5 s (1e-8), and it
+    would not without the spring's energy (the spring does work)."""
+    from scipy.integrate import solve_ivp
+
+    from hzdwalk.robot import load_biped
+
+    rabbit = load_biped("rabbit5")
+    passive = rabbit.passive_elements([ElasticCoupling(kind, spring)])
+    n, weight = rabbit.n, rabbit.total_mass * rabbit.gravity
+    rng = np.random.default_rng(3)
+    x0 = np.concatenate([rng.uniform(-0.3, 0.1, n), rng.uniform(-1.0, 1.0, n)])
+
+    def rhs(_t, x):
+        torque = passive.spring_torque(x[: n - 1])
+        return np.concatenate([x[n:], rabbit.stance_accelerations(x[:n], x[n:], torque)])
+
+    def energies(x):
+        terms = rabbit.stance_terms(x[:n], x[n:])
+        mechanical = 0.5 * x[n:] @ terms.M @ x[n:] + weight * terms.com[1]
+        return mechanical, float(passive.spring_energy(x[: n - 1]))
+
+    sol = solve_ivp(rhs, (0.0, 0.5), x0, method="DOP853", rtol=1e-11, atol=1e-11)
+    assert sol.success
+    (m0, s0), (m1, s1) = energies(sol.y[:, 0]), energies(sol.y[:, -1])
+    assert abs((m1 + s1) - (m0 + s0)) < 1e-8 * abs(m0 + s0)
+    assert abs(s1 - s0) > 1e-4, "the spring did no work: the check would not see it"
