@@ -141,4 +141,5 @@ class GaitCase:
             evaluation.metrics(),
             self.target_speed,
             record,
+            self.n_theta,
         )

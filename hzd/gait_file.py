@@ -299,8 +299,10 @@ def gait_to_dict(
     metrics: dict[str, Any] | None = None,
     target_speed: float | None = None,
     checks: dict[str, Any] | None = None,
+    n_theta: int = 401,
 ) -> dict[str, Any]:
-    """JSON form of a gait (see the module docstring)."""
+    """JSON form of a gait (see the module docstring); ``n_theta``, the quadrature samples
+    it was evaluated on, is stored when it is not the default 401."""
     data: dict[str, Any] = {
         "format": FORMAT,
         "version": VERSION,
@@ -315,6 +317,8 @@ def gait_to_dict(
     }
     if target_speed is not None:
         data["target_speed"] = target_speed
+    if n_theta != 401:
+        data["n_theta"] = n_theta
     if metrics is not None:
         data["metrics"] = metrics
     if checks:
@@ -413,12 +417,14 @@ def save_gait(
     metrics: dict[str, Any] | None = None,
     target_speed: float | None = None,
     checks: dict[str, Any] | None = None,
+    n_theta: int = 401,
 ) -> Path:
     """Write a gait file atomically; a robot given as a file path is stored relative to the
-    gait file's folder, so the file loads from any working directory."""
+    gait file's folder, so the file loads from any working directory; ``n_theta`` as in
+    :func:`gait_to_dict`."""
     stored = robot_reference(robot, Path(path).parent)
     return write_json_atomic(
-        path, gait_to_dict(stored, params, settings, metrics, target_speed, checks)
+        path, gait_to_dict(stored, params, settings, metrics, target_speed, checks, n_theta)
     )
 
 

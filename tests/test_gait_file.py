@@ -128,3 +128,19 @@ def test_a_knee_coupling_on_a_kneeless_robot_is_a_file_error(gait_path):
     with pytest.raises(GaitFileError, match="knee on each leg") as info:
         GaitCase.from_file(_broken(gait_path, couplings=[{"kind": "knee", "k": 1}]))
     assert info.value.field == "couplings"
+
+
+def test_a_gait_keeps_the_grid_it_was_optimized_on(tmp_path, capsys):
+    """`optimize --n-theta 101` wrote no n_theta, so `evaluate` re-evaluated the gait on
+    401 samples and called it infeasible (speed off by 9e-5); now the grid is stored."""
+    import json
+
+    from hzdwalk.biped.cli import main
+
+    gait = tmp_path / "g.json"
+    assert main(["optimize", "--speed", "0.8", "--n-theta", "101", "--out", str(gait)]) == 0
+    assert json.loads(gait.read_text())["n_theta"] == 101
+    capsys.readouterr()
+    assert main(["evaluate", str(gait), "--json"]) == 0
+    written = json.loads(gait.read_text())["metrics"]["cost_of_transport"]
+    assert abs(json.loads(capsys.readouterr().out)["cost_of_transport"] - written) < 1e-15

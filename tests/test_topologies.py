@@ -134,3 +134,35 @@ def test_a_description_defines_its_own_couplings_by_joint_weights(tmp_path):
             for biped, t in ((walker, mine), (rabbit, theirs))
         ]  # fmt: skip
         np.testing.assert_allclose(costs[0], costs[1], rtol=1e-12)
+
+
+def test_a_coupling_defined_only_in_the_toml_optimizes_replays_and_re_evaluates(tmp_path, capsys):
+    """`biped optimize` with a coupling of the description's own (trunk to hip + knee),
+    then `evaluate` and `replay` of the gait file (which stores the coupling's rows)."""
+    import json
+
+    from hzdwalk.biped.cli import main
+    from hzdwalk.robot import bundled_urdf_path
+
+    source = bundled_urdf_path("rabbit5")
+    (tmp_path / "walker.urdf").write_text(source.read_text())
+    toml = source.with_suffix(".toml").read_text()
+    toml = toml.replace(
+        'couplings = ["leg_leg", "trunk_leg", "knee", "trunk_shank", "shank_shank"]',
+        'couplings = ["bi"]\n[custom_couplings]\nbi = { weights = { hip_1 = 1.0, knee_1 = 1.0 } }',
+    )
+    (tmp_path / "walker.toml").write_text(toml)
+    gait = tmp_path / "g.json"
+    argv = ["optimize", "--robot", str(tmp_path / "walker.urdf"), "--topology", "lin-bi",
+            "--beta", "phi0_bi=-0.2", "--beta", "k_bi=20", "--speed", "0.8",
+            "--out", str(gait)]  # fmt: skip
+    assert main(argv) == 0, capsys.readouterr().err
+    stored = json.loads(gait.read_text())["couplings"][0]
+    assert stored["kind"] == "bi" and stored["weights"] == [[1, 1, 0, 0], [0, 0, 1, 1]]
+    written = float(json.loads(gait.read_text())["metrics"]["cost_of_transport"])
+    capsys.readouterr()
+    assert main(["evaluate", str(gait), "--json"]) == 0
+    again = json.loads(capsys.readouterr().out)["cost_of_transport"]
+    assert abs(again - written) < 1e-12 * written
+    assert main(["replay", str(gait), "--html", str(tmp_path / "g.html")]) == 0
+    assert (tmp_path / "g.html").stat().st_size > 10_000
