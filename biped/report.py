@@ -41,6 +41,7 @@ def robot_summary(robot: str) -> dict[str, Any]:
         "stance_coordinates": [*d.actuated_joints, d.base_joints[2]],
         "leg_swap": list(d.swap),
         "theta_coefficients": list(d.theta),
+        "folded_joints": list(biped.folded_joints),
         "transmissions": {
             joint: {
                 "gear_ratio": ratio,
@@ -64,13 +65,14 @@ def robot_summary(robot: str) -> dict[str, Any]:
 def format_summary(summary: dict[str, Any]) -> str:
     """Text rendering of :func:`robot_summary`."""
     c = summary["consistency"]
+    folded = set(summary.get("folded_joints", ()))  # toolkit angle = -URDF angle
     theta = " + ".join(
-        f"{coef:g}*{name}"
+        f"{-coef if name in folded else coef:g}*{name}"
         for coef, name in zip(
             summary["theta_coefficients"], summary["stance_coordinates"], strict=True
         )
         if coef
-    )
+    ).replace("+ -", "- ")
     lines = [
         f"robot {summary['robot']}  ({summary['urdf']})",
         f"  total mass            {summary['total_mass']:.4f} kg",

@@ -42,3 +42,14 @@ def test_a_zoo_robot_walks_like_its_bundled_twin(robot, twins):
     result = _optimum(path)
     assert verified(result.case.verification(2)), f"{robot}: full-order simulation"
     np.testing.assert_allclose(result.cost_of_transport, twins[TWINS[robot]], rtol=1e-6)
+
+
+def test_info_shows_theta_in_the_files_own_angles(capsys):
+    """frost_rabbit's axes are 0 1 0 (toolkit angle = -URDF angle): `biped info` prints its
+    theta as the coefficients a user would write in its TOML (was the toolkit's, signs
+    flipped, under the heading 'URDF')."""
+    from hzdwalk.biped.cli import main
+
+    assert main(["info", str(ZOO / "frost_rabbit.urdf")]) == 0
+    line = next(x for x in capsys.readouterr().out.splitlines() if "theta (URDF)" in x)
+    assert "-1*LeftHip - 0.5*LeftKnee - 1*BaseRotY" in line, line
