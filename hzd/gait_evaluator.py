@@ -22,6 +22,7 @@ from __future__ import annotations
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 import pinocchio as pin
@@ -129,6 +130,9 @@ class GaitEvaluator:
         self._constants: OrbitConstants | None = None
         self._physics: PhysicsParameters | None = None
         self._programs: dict[tuple[str, float], GaitProgram] = {}
+        #: What the layers above build from this evaluator (the optimizer's problems), kept
+        #: here so that it is dropped with the evaluator.
+        self.derived: dict[Any, Any] = {}
         self._grids: dict[int, GaitEvaluator] = {}
         self.s = np.linspace(0.0, 1.0, n_theta)
         self._swing_window = (self.s >= 0.05) & (self.s <= 0.95)  # mid-swing samples

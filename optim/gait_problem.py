@@ -14,7 +14,6 @@ from __future__ import annotations
 
 import copy
 import math
-import weakref
 from dataclasses import dataclass
 from typing import Any
 
@@ -49,11 +48,6 @@ class ProblemValues:
     equality: np.ndarray
     inequality: np.ndarray
 
-
-#: The problems :meth:`GaitProblem.at_speed` copies, by evaluator (dropped with it).
-_BUILT: weakref.WeakKeyDictionary[GaitEvaluator, dict[tuple[float, str], GaitProblem]] = (
-    weakref.WeakKeyDictionary()
-)
 
 #: Range of theta- [rad]: behind the hip (< 0) by at least 1 mrad, and above -1.3 rad
 #: (the stance leg 75 degrees from the vertical, far beyond any walking step).
@@ -135,7 +129,9 @@ class GaitProblem:
         """The problem at ``target_speed`` [m/s], copied from one built per evaluator and
         derivative setting (its rows, scales and kernel map do not depend on the speed),
         with its own caches and evaluation count."""
-        built = _BUILT.setdefault(evaluator, {})
+        # kept on the evaluator: a global map by evaluator (weak keys) never let one go,
+        # since its problems refer to it (a worker's memory grew ~1.5 MB per solve)
+        built = evaluator.derived.setdefault("problems_by_setting", {})
         key = (float(fd_step), derivatives)
         if key not in built:
             built[key] = cls(evaluator, target_speed, fd_step, derivatives)

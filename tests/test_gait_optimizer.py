@@ -133,3 +133,23 @@ def test_row_screening_gives_the_solve_with_every_row(biped):
     # the faster speeds, less than the differences between springs that decide Table 3
     assert_allclose(screened, every_row, rtol=2e-2)
     assert sum(screened) <= 1.003 * sum(every_row), (screened, every_row)
+
+
+def test_a_dropped_evaluator_and_its_problems_are_freed(biped):
+    """GaitProblem.at_speed kept its problems in a global map by evaluator with weak keys;
+    the problems refer to their evaluator, so no entry ever died and a spring-search worker
+    grew by ~1.5 MB per inner solve (a rabbit5 Table 3 worker was killed out of memory at
+    12 GB). The problems now live on the evaluator and go with it."""
+    import gc
+    import weakref
+
+    from hzdwalk.hzd import GaitEvaluator, ModelSettings
+    from hzdwalk.optim.gait_problem import GaitProblem
+
+    evaluator = GaitEvaluator(biped, ModelSettings(), n_theta=101)
+    problem = GaitProblem.at_speed(evaluator, 0.8)
+    assert GaitProblem.at_speed(evaluator, 1.0).program is problem.program  # still shared
+    gone = weakref.ref(evaluator)
+    del evaluator, problem
+    gc.collect()
+    assert gone() is None
