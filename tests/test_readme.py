@@ -123,3 +123,28 @@ def test_study_findings_are_the_committed_reports():
     text = " ".join(OPTIMIZATION_DOC.read_text().split())  # line breaks as spaces
     for number in quoted:
         assert number in text, f"docs/optimization.md lacks the committed value {number}"
+
+
+def test_results_rabbit5_table3_is_the_committed_run():
+    """RABBIT's Table 3 (beyond the paper) in docs/results.md is the committed run's
+    table3.md, line by line, and each row's mean c_T is the mean of its verified gaits."""
+    import json
+
+    folder = README.parent / "results" / "rabbit5_table3"
+    text = RESULTS_DOC.read_text()
+    for line in (folder / "table3.md").read_text().strip().splitlines():
+        assert line in text, f"results.md lacks the committed RABBIT line: {line}"
+    summary = json.loads((folder / "table3.json").read_text())
+    assert summary["robot"] == "rabbit5" and len(summary["speeds"]) == 10
+    for row in summary["rows"]:
+        data = json.loads(
+            (folder / row["topology"] / f"springs_{row['topology']}.json").read_text()
+        )
+        assert data["success"], row["topology"]
+        costs = [g["cost_of_transport"] for g in data["speeds"]]
+        assert abs(sum(costs) / len(costs) - row["mean_cost_of_transport"]) < 1e-12
+    assert (README.parent / "docs" / "rabbit5_savings.png").is_file()
+    saving = {row["topology"]: row["saving"] for row in summary["rows"]}
+    readme = README.read_text()
+    assert f"({saving['lin-tl'] * 100:.0f} %\nlinear, {saving['nlin-tl'] * 100:.0f} %" in readme
+    assert max(saving[f"{law}-kn"] for law in ("lin", "nlin", "2lin", "2nlin")) < 0.02
