@@ -365,19 +365,15 @@ def embed(parent: Topology, parent_beta: dict[str, float], child: Topology) -> n
     b = dict(parent_beta)
     values = []
     for name in child.parameters:
+        quantity, tag, side = _parts(name)
+        both_sides = f"{quantity}_{tag}"  # the symmetric parameter a one-sided one extends
         if name in b:
             value = b[name]
-        elif (
-            name.startswith("k_")
-            and name.endswith(("_plus", "_minus"))
-            and (name.rsplit("_", 1)[0] in b)
-        ):
-            value = b[name.rsplit("_", 1)[0]]
-        elif name.startswith("nu_") and name.endswith(("_plus", "_minus")):
-            value = b.get(name.rsplit("_", 1)[0], 1.0)
-        elif name.startswith("nu_"):
-            value = 1.0
-        elif name.startswith("k_"):
+        elif quantity == "k" and side and both_sides in b:
+            value = b[both_sides]
+        elif quantity == "nu":
+            value = b.get(both_sides, 1.0) if side else 1.0
+        elif quantity == "k":
             value = 0.0
         else:
             value = parameter_start(name, child.stiffness_scale, child.custom)
