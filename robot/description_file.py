@@ -142,14 +142,6 @@ def load_description(path: str | Path, urdf_joints: Sequence[str] = ()) -> Biped
         raise _bad("actuated_joints", [], wanted)
     feet, foot_links = _feet(data.get("feet", list(DEFAULT_FEET)))
     hips = _names(data, "hips", ())
-    custom = _custom_couplings(data.get("custom_couplings", {}), actuated, data.get("swap"))
-    kinds = [*COUPLING_KINDS, *(name for name, _ in custom)]
-    couplings = _names(data, "couplings", COUPLING_KINDS, what="coupling kinds")
-    if "couplings" not in data:  # the default offers the robot's own couplings too
-        couplings = (*couplings, *(name for name, _ in custom))
-    unknown_kinds = [c for c in couplings if c not in kinds]
-    if unknown_kinds:
-        raise _bad("couplings", list(couplings), f"coupling kinds out of {kinds}")
     overlap = sorted(set(base) & set(actuated))
     if overlap:
         allowed = f"joints other than the base joints ({overlap[0]!r} is a base joint)"
@@ -165,6 +157,14 @@ def load_description(path: str | Path, urdf_joints: Sequence[str] = ()) -> Biped
                                       f"pairs of actuated joints {list(actuated)}")  # fmt: skip
         a, b = (actuated.index(j) for j in pair)
         swap[a], swap[b] = b, a
+    custom = _custom_couplings(data.get("custom_couplings", {}), actuated, swap)
+    kinds = [*COUPLING_KINDS, *(name for name, _ in custom)]
+    couplings = _names(data, "couplings", COUPLING_KINDS, what="coupling kinds")
+    if "couplings" not in data:  # the default offers the robot's own couplings too
+        couplings = (*couplings, *(name for name, _ in custom))
+    unknown_kinds = [c for c in couplings if c not in kinds]
+    if unknown_kinds:
+        raise _bad("couplings", list(couplings), f"coupling kinds out of {kinds}")
     theta_map = data.get("theta", {})
     if not isinstance(theta_map, dict):
         raise _bad("theta", theta_map, f"a table of coefficients on {coordinates}")
@@ -207,19 +207,16 @@ _BUILT_IN_TAGS = ("ll", "tl", "kn", "ts", "ss")
 
 
 def _custom_couplings(
-    table: Any, actuated: tuple[str, ...], swap_pairs: Any
+    table: Any, actuated: tuple[str, ...], swap: list[int]
 ) -> tuple[tuple[str, tuple[tuple[float, ...], ...]], ...]:
     """``NAME = { weights = { joint = w, ... }, between_legs = false }``: phi = sum w q of
-    the joints named (leg 1's; a pair mirrored onto leg 2 by the leg swap), or with
-    ``between_legs = true`` one spring on phi as given."""
+    the joints named (leg 1's; a pair mirrored onto leg 2 by the leg swap ``swap``, the
+    permutation of the stance coordinates), or with ``between_legs = true`` one spring on
+    phi as given."""
     wanted = ("a table NAME = { weights = { joint = w }, between_legs = false } (NAME 2-8 "
               "lowercase letters or digits, not ll, tl, kn, ts, ss)")  # fmt: skip
     if not isinstance(table, dict):
         raise _bad("custom_couplings", table, wanted)
-    partner = {j: j for j in actuated}
-    for pair in swap_pairs if isinstance(swap_pairs, list) else _conventional_pairs(actuated):
-        if isinstance(pair, list) and len(pair) == 2 and all(j in actuated for j in pair):
-            partner[pair[0]], partner[pair[1]] = pair[1], pair[0]
     out = []
     for name, entry in table.items():
         where = f"custom coupling {name!r}"
@@ -236,7 +233,7 @@ def _custom_couplings(
             allowed = f"weights on the actuated joints {list(actuated)}"
             raise NotPlanarBipedError(where, repr(entry), allowed)
         row = tuple(float(weights.get(j, 0.0)) for j in actuated)
-        mirrored = tuple(float(weights.get(partner[j], 0.0)) for j in actuated)
+        mirrored = tuple(row[swap[i]] for i in range(len(actuated)))
         out.append((name, (row,) if between else (row, mirrored)))
     return tuple(out)
 
