@@ -199,12 +199,12 @@ def savings_figure(table: dict[str, Any], robot: str):
     fig, ax = new_figure((7, 0.28 * len(rows) + 1.4))
     y = np.arange(len(rows))
     tags = [r["topology"].split("-", 1)[1].split("+")[0] for r in rows]
-    ax.barh(y, [100 * r["saving"] for r in rows], color=[FAMILY_COLORS[t] for t in tags])
-    for i, r in enumerate(rows):
-        ax.text(100 * r["saving"] + 0.5, i, f"{100 * r['saving']:.1f} %", va="center", fontsize=7)
+    percent = [100 * r["saving"] for r in rows]
+    ax.barh(y, percent, color=[FAMILY_COLORS[t] for t in tags])
+    for i, value in enumerate(percent):
+        ax.text(value + 0.5, i, f"{value:.1f} %", va="center", fontsize=7)
     ax.set_yticks(y, [r["label"] for r in rows], fontsize=7)
-    values = [100 * r["saving"] for r in rows] or [0.0]
-    ax.set_xlim(min(0.0, min(values)) * 1.1, max(1.0, max(values)) * 1.18)
+    ax.set_xlim(min([0.0, *percent]) * 1.1, max([1.0, *percent]) * 1.18)
     ax.set_xlabel("saving of mean c_T against no spring [%]")
     ax.set_title(f"{robot}: which spring saves how much")
     ax.axvline(0.0, color="black", linewidth=0.6)

@@ -272,14 +272,9 @@ def standing_pose(scene: RobotScene, spread: float = 0.25) -> np.ndarray:
     neutral pose."""
     import pinocchio as pin
 
-    from hzdwalk.robot import load_biped
-
     q = pin.neutral(scene.model)
-    try:
-        biped = load_biped(scene.robot)
-    except Exception:  # not a planar biped: its neutral pose
-        return q
-    if biped.model.nq != scene.model.nq:  # pragma: no cover - feet added as frames only
+    biped = scene.biped
+    if biped is None or biped.model.nq != scene.model.nq:  # not a planar biped: neutral
         return q
     q[biped.stance_index] = biped.standing_pose()
     for hip, sign in zip(biped.description.hips, (1.0, -1.0), strict=True):

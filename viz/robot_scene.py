@@ -7,6 +7,7 @@ forward kinematics.
 
 from __future__ import annotations
 
+import functools
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -15,7 +16,7 @@ import pinocchio as pin
 
 from hzdwalk.robot.catalog import example_robot_data_dir, resolve_urdf
 from hzdwalk.robot.exceptions import UrdfParseError, native_reason
-from hzdwalk.robot.planar_biped import read_urdf
+from hzdwalk.robot.planar_biped import PlanarBiped, read_urdf
 
 
 def _meshcat():
@@ -117,16 +118,23 @@ class RobotScene:
                 SceneObject(f"{index:03d}_{obj.name}", geometry, material, index, correction)
             )
 
-    def _legs_of_joints(self) -> dict[str, int]:
-        """Leg index (0: stance, 1: swing) of each actuated joint of a planar biped; empty
-        for any other robot (shown with its own or the default colours)."""
+    @functools.cached_property
+    def biped(self) -> PlanarBiped | None:
+        """The robot loaded as a planar biped, or None for any other robot (loaded once,
+        on first use: leg colours, the standing pose of a show page)."""
         from hzdwalk.robot import load_biped
 
         try:
-            legs = load_biped(self.robot).leg_joints
-        except Exception:  # not a planar biped: no leg colours
+            return load_biped(self.robot)
+        except Exception:  # not a planar biped
+            return None
+
+    def _legs_of_joints(self) -> dict[str, int]:
+        """Leg index (0: stance, 1: swing) of each actuated joint of a planar biped; empty
+        for any other robot (shown with its own or the default colours)."""
+        if self.biped is None:
             return {}
-        return {name: leg for leg, joints in enumerate(legs) for name in joints}
+        return {name: leg for leg, joints in enumerate(self.biped.leg_joints) for name in joints}
 
     def extent(self, q: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """(lowest, highest) (x, z) [m] over the model's frames and visual objects at q."""
