@@ -66,12 +66,22 @@ def main() -> None:
     kernel, kernel_jacobian = alternating(
         lambda: exact.values(x, 1.0), lambda: exact.jacobian(x, 1.0)
     )
-    problem = GaitProblem(evaluator, 1.0)
+    generated = evaluator.program("generated")
+    generated.jacobian(x, 1.0)  # generate and compile (or load) outside the timing
+    gen, gen_jacobian = alternating(
+        lambda: generated.values(x, 1.0), lambda: generated.jacobian(x, 1.0)
+    )
     points = [x + 1e-12 * k for k in range(1000)]  # distinct points: no cached value
     counter = iter(range(10**9))
+    problem = GaitProblem(evaluator, 1.0)
     fused, fused_jacobian = alternating(
         lambda: problem.value(points[next(counter) % 1000]),
         lambda: problem.derivatives(points[next(counter) % 1000]),
+    )
+    generated_problem = GaitProblem(evaluator, 1.0, derivatives="generated")
+    gen_fused, gen_fused_jacobian = alternating(
+        lambda: generated_problem.value(points[next(counter) % 1000]),
+        lambda: generated_problem.derivatives(points[next(counter) % 1000]),
     )
     program = per_call(lambda: numpy_program.values(x, 1.0))
     fd_jacobian = per_call(lambda: numpy_program.jacobian(x, 1.0), number=20)
@@ -100,6 +110,18 @@ def main() -> None:
     print(
         f"  optimizer rows (fused), + Jacobian    {fused_jacobian * ms:8.3f} ms"
         f"  ({fused_jacobian / fused:.1f} x values)"
+    )
+    print(
+        f"  generated program, values             {gen * ms:8.3f} ms"
+        f"  ({gen / kernel:.2f} x kernel)"
+    )
+    print(
+        f"  generated program, values + Jacobian  {gen_jacobian * ms:8.3f} ms"
+        f"  ({gen_jacobian / kernel_jacobian:.2f} x kernel)"
+    )
+    print(
+        f"  optimizer rows (generated), values    {gen_fused * ms:8.3f} ms,"
+        f" + Jacobian {gen_fused_jacobian * ms:.3f} ms"
     )
     print(f"  numpy program, values                 {program * ms:8.3f} ms")
     print(

@@ -8,6 +8,8 @@ block of :mod:`hzd.constraint_set`. Two backends:
 * ``"exact"``: the compiled kernel :mod:`hzd.orbit_kernel` (numba) returns the orbit
   arrays with their forward-mode derivatives, exact up to rounding (at the kinks: the
   derivative of the branch taken); checked against the numpy program on construction;
+* ``"generated"``: the program generated from the one definition :mod:`hzd.orbit_model`
+  by CasADi, compiled C (:mod:`hzd.generated_orbit`), values and derivatives alike;
 * ``"fd"``: the numpy program :mod:`hzd.orbit_program` with one-sided finite differences
   from one batched evaluation (the comparison path).
 
@@ -23,7 +25,7 @@ from typing import Any
 
 import numpy as np
 
-from hzdwalk.hzd.affine_rows import AffineRows, derive_affine_rows, kernel_inputs
+from hzdwalk.hzd.affine_rows import AffineRows, _kernel_layout, derive_affine_rows, kernel_inputs
 from hzdwalk.hzd.constraint_set import (
     BLOCKS_BY_NAME,
     block_values,
@@ -42,7 +44,7 @@ from hzdwalk.hzd.orbit_program import (
     orbit,
 )
 
-DERIVATIVES = ("exact", "fd")
+DERIVATIVES = ("exact", "generated", "fd")
 #: :meth:`GaitProgram.mapped_rows` without guarded rows (the values keep NaN and inf).
 _NO_GUARDS = np.zeros(0)
 
@@ -238,14 +240,21 @@ class GaitProgram:
         self._block_slices: dict[bool, list[tuple[str, slice]]] = {}
         self._offsets: dict[float | None, dict[str, np.ndarray]] = {}
         self._affine: dict[str, AffineRows | None] = {}
-        if derivatives == "exact" and check_at is not None:
+        self._compiled: dict[str | None, Any] = {}
+        self._sparse: dict[tuple[int, str | None], Any] = {}
+        self.slope = 0.0
+        if derivatives in ("exact", "generated") and check_at is not None:
             self._check_kernel(np.asarray(check_at, dtype=float))
 
     def _check_kernel(self, x: np.ndarray) -> None:
         """Compare the kernel's orbit arrays with the numpy program's at x."""
         with np.errstate(all="ignore"):
             reference = self._numpy_arrays(x[None])
-        compiled, _ = _kernel_orbit(self.constants, self._kernel, self.physics, x, None)
+        if self.derivatives == "generated":
+            values, _ = self._generated_call(x, None)
+            compiled = self._generated_inputs(values, None)[0]
+        else:
+            compiled, _ = _kernel_orbit(self.constants, self._kernel, self.physics, x, None)
         for field in fields(compiled):
             name, value = field.name, getattr(compiled, field.name)
             expected = np.asarray(getattr(reference, name))
@@ -293,7 +302,7 @@ class GaitProgram:
             c = self.constants
             self._affine["rows"] = (
                 derive_affine_rows(c, self.physics, c.n_J + 1, len(c.s))
-                if self.derivatives == "exact"
+                if self.derivatives in ("exact", "generated")
                 else None
             )
         return self._affine["rows"]
@@ -310,6 +319,10 @@ class GaitProgram:
         """``rows`` of one candidate from one compiled call, shape (m, 1 + directions):
         the values, then the derivatives along ``wrt`` (:func:`hzd.row_kernel.orbit_rows`;
         the first ``n_guarded`` rows get its guards against non-finite values)."""
+        if self.derivatives == "generated":
+            return self._generated_rows(
+                np.asarray(x, dtype=float), rows, wrt, n_guarded, nan_value, bound
+            )
         from hzdwalk.hzd.row_kernel import orbit_rows
 
         kernel: Any = orbit_rows  # a numba dispatcher
@@ -329,6 +342,53 @@ class GaitProgram:
             float(bound),
         )
 
+    def _generated(self, wrt: str | None) -> Any:
+        """The compiled generated program of a variant (shared by copies of this program)."""
+        from hzdwalk.hzd.generated_orbit import CompiledOrbit
+
+        if wrt not in self._compiled:
+            self._compiled[wrt] = CompiledOrbit(self.constants, wrt)
+        return self._compiled[wrt]
+
+    def _generated_call(self, x: np.ndarray, wrt: str | None) -> tuple[np.ndarray, np.ndarray]:
+        from hzdwalk.hzd.orbit_model import gravity_vector
+
+        p = self.physics
+        gravity = gravity_vector(self.constants.gravity, self.slope)
+        return self._generated(wrt)(x, p.springs, p.damping, p.c_stat, gravity)
+
+    def _generated_rows(
+        self,
+        x: np.ndarray,
+        rows: AffineRows,
+        wrt: str | None,
+        n_guarded: int,
+        nan_value: np.ndarray,
+        bound: float,
+    ) -> np.ndarray:
+        from hzdwalk.hzd.generated_orbit import sparse_rows
+
+        orbit = self._generated(wrt)
+        key = (id(rows), wrt)
+        if key not in self._sparse:
+            self._sparse[key] = (rows, *sparse_rows(rows, orbit))
+        _, on_values, on_tangents = self._sparse[key]
+        values, tangents = self._generated_call(x, wrt)
+        out = np.empty((rows.n_rows, 1 + orbit.T))
+        out[:, 0] = on_values @ values + rows.offset
+        if orbit.T:
+            out[:, 1:] = on_tangents @ tangents
+        if n_guarded:
+            head = out[:n_guarded]
+            v = head[:, 0]
+            bad = np.isnan(v)
+            v[bad] = nan_value[bad]
+            v[np.isinf(v)] = np.sign(v[np.isinf(v)]) * bound
+            d = head[:, 1:]
+            d[np.isnan(d)] = 0.0
+            np.clip(d, -1.7976931348623157e308, 1.7976931348623157e308, out=d)
+        return out
+
     # ------------------------------------------------------------- layout
     def layout(self, target_speed: float | None) -> list[tuple[str, int]]:
         """``(block name, number of rows)`` in output order (fixed by the shapes)."""
@@ -340,6 +400,28 @@ class GaitProgram:
                 rows = constraint_rows(np, c, self.physics, shapes, 1.0 if key else None)
             self._layouts[key] = [(name, value.shape[1]) for name, value in rows.items()]
         return self._layouts[key]
+
+    def _generated_inputs(
+        self, values: np.ndarray, tangents: np.ndarray | None, wrt: str | None = None
+    ) -> tuple[ConstraintInputs, ConstraintInputs | None]:
+        """:class:`ConstraintInputs` of the generated program's flat output (tangents NaN
+        where the program does not compute them: nothing the rows read)."""
+        orbit = self._generated(wrt if tangents is not None else None)
+        layout = orbit.layout
+        full = values[:, None]
+        if wrt is not None and tangents is not None:
+            every = np.full((layout.n_elements, orbit.T), np.nan)
+            every[orbit.tangent_elements] = tangents
+            full = np.hstack([full, every])
+        arrays = [
+            full[start : start + A * B].reshape(A, B, -1).transpose(0, 2, 1)
+            for (A, B), start in zip(layout.shapes, layout.starts, strict=True)
+        ]
+        duals = kernel_inputs(_kernel_layout(arrays))
+        parts = {f.name: getattr(duals, f.name) for f in fields(duals)}
+        head = ConstraintInputs(**{k: v[:1] for k, v in parts.items()})
+        rest = ConstraintInputs(**{k: v[1:] for k, v in parts.items()}) if wrt else None
+        return head, rest
 
     def _numpy_arrays(self, X: np.ndarray) -> ConstraintInputs:
         c = self.constants
@@ -433,13 +515,18 @@ class GaitProgram:
         """
         X = np.atleast_2d(np.asarray(X, dtype=float))
         with np.errstate(all="ignore"):
-            fused = self.derivatives == "exact" and not assembled
+            fused = self.derivatives in ("exact", "generated") and not assembled
             rows = self.value_rows() if fused else None
             if rows is not None:  # one compiled call per candidate, no numpy assembly
                 if len(X) == 1:
                     return self._fused(X[0], rows, target_speed, None).T
                 return np.stack([self._fused(x, rows, target_speed, None)[:, 0] for x in X])
-            if self.derivatives == "exact":
+            if self.derivatives == "generated":
+                parts = [
+                    self._generated_inputs(self._generated_call(x, None)[0], None)[0] for x in X
+                ]
+                arrays = parts[0] if len(parts) == 1 else _stacked(parts)
+            elif self.derivatives == "exact":
                 parts = [
                     _kernel_orbit(self.constants, self._kernel, self.physics, x, None)[0]
                     for x in X
@@ -466,14 +553,18 @@ class GaitProgram:
             raise InvalidGaitError("wrt", wrt, "'x' or 'physics'")
         x = np.asarray(x, dtype=float)
         with np.errstate(all="ignore"):
-            rows = self.value_rows() if self.derivatives == "exact" and not assembled else None
+            compiled = self.derivatives in ("exact", "generated")
+            rows = self.value_rows() if compiled and not assembled else None
             if rows is not None:
                 out = self._fused(x, rows, target_speed, wrt)
                 return out[:, 0], out[:, 1:]
-            if self.derivatives == "exact":
-                values, tangents = _kernel_orbit(
-                    self.constants, self._kernel, self.physics, x, wrt
-                )
+            if compiled:
+                if self.derivatives == "generated":
+                    values, tangents = self._generated_inputs(*self._generated_call(x, wrt), wrt)
+                else:
+                    values, tangents = _kernel_orbit(
+                        self.constants, self._kernel, self.physics, x, wrt
+                    )
                 assert tangents is not None
                 flat = self._flat(values, target_speed)
                 jac = np.ascontiguousarray(self._flat_tangents(values, tangents, target_speed).T)
