@@ -45,6 +45,8 @@ from hzdwalk.hzd.orbit_program import (
 )
 
 DERIVATIVES = ("exact", "generated", "fd")
+#: The largest float: what a guarded infinite derivative becomes.
+LARGEST = 1.7976931348623157e308
 #: :meth:`GaitProgram.mapped_rows` without guarded rows (the values keep NaN and inf).
 _NO_GUARDS = np.zeros(0)
 
@@ -243,6 +245,7 @@ class GaitProgram:
         self._compiled: dict[str | None, Any] = {}
         self._sparse: dict[tuple[int, str | None], Any] = {}
         self.slope = 0.0
+        self._gravity: np.ndarray | None = None
         if derivatives in ("exact", "generated") and check_at is not None:
             self._check_kernel(np.asarray(check_at, dtype=float))
 
@@ -354,8 +357,9 @@ class GaitProgram:
         from hzdwalk.hzd.orbit_model import gravity_vector
 
         p = self.physics
-        gravity = gravity_vector(self.constants.gravity, self.slope)
-        return self._generated(wrt)(x, p.springs, p.damping, p.c_stat, gravity)
+        if self._gravity is None:
+            self._gravity = gravity_vector(self.constants.gravity, self.slope)
+        return self._generated(wrt)(x, p.springs, p.damping, p.c_stat, self._gravity)
 
     def _generated_rows(
         self,
@@ -378,7 +382,9 @@ class GaitProgram:
         out[:, 0] = on_values @ values + rows.offset
         if orbit.T:
             out[:, 1:] = on_tangents @ tangents
-        if n_guarded:
+        with np.errstate(invalid="ignore", over="ignore"):
+            finite = not n_guarded or np.isfinite(out[:n_guarded].sum())
+        if not finite:  # rare: mend the guarded rows
             head = out[:n_guarded]
             v = head[:, 0]
             bad = np.isnan(v)
@@ -386,7 +392,7 @@ class GaitProgram:
             v[np.isinf(v)] = np.sign(v[np.isinf(v)]) * bound
             d = head[:, 1:]
             d[np.isnan(d)] = 0.0
-            np.clip(d, -1.7976931348623157e308, 1.7976931348623157e308, out=d)
+            np.clip(d, -LARGEST, LARGEST, out=d)
         return out
 
     # ------------------------------------------------------------- layout

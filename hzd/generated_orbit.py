@@ -136,14 +136,19 @@ class _Builder:
             rows = [ca.SX(1, T) for _ in rows]
         return ca.vertcat(*rows)
 
-    def _local_function(self, name: str, outputs: Any) -> ca.Function:
+    def _local_function(
+        self, name: str, outputs: Any, theta_dot_partials: bool = False
+    ) -> ca.Function:
         """A function of one sample: its values and the tangents of some of them.
 
         ``outputs(q, sigma, sigma_prime, theta_dot, physics)`` returns ``(values,
         differentiated)``, lists of SX scalars; the tangents of ``differentiated`` follow
         from their local Jacobian in the sample's inputs u = (theta, h, h', h''), in
         dtheta/dt and (variant ``"physics"``) in the springs and damping, times the seeds.
-        Every such function has the same inputs (unused ones are ignored).
+        Every such function has the same inputs (unused ones are ignored). With
+        ``theta_dot_partials`` the tangents leave out dtheta/dt, whose partial derivatives
+        are a third output instead (for a sample evaluated before dtheta/dt's tangents are
+        known).
         """
         c, model, T, n_J = self.c, self.model, self.T, self.c.n_J
         n_b = c.degree + 1
@@ -184,33 +189,40 @@ class _Builder:
         values, differentiated = outputs(q, sigma, sigma_prime, theta_dot, physics)
         values, differentiated = ca.vertcat(*values), ca.vertcat(*differentiated)
         tangent = ca.mtimes(ca.jacobian(differentiated, local), u_tangent)
-        tangent = tangent + ca.mtimes(ca.jacobian(differentiated, theta_dot), d_theta_dot)
+        by_theta_dot = ca.jacobian(differentiated, theta_dot)
+        if not theta_dot_partials:
+            tangent = tangent + ca.mtimes(by_theta_dot, d_theta_dot)
         if self.wrt == "physics":
             tangent = tangent + ca.jacobian(differentiated, ca.vertcat(springs, damping))
-        out = ca.substitute([values, tangent], [local], [u_expr])
-        return ca.Function(name, inputs, [ca.densify(v) for v in out])
+        results = [values, tangent] + ([by_theta_dot] if theta_dot_partials else [])
+        out = ca.substitute(results, [local], [u_expr])
+        return ca.Function(name, inputs, [ca.densify(v) for v in out], {"cse": True})
 
     def _stance(self, q: Any, sigma: Any, sigma_prime: Any, _: Any, physics: dict) -> tuple:
+        """Pass 1, values only: q, the swing foot, the gain and dV0/dtheta."""
         st = self.model.stance(q, sigma, sigma_prime, physics["gravity"])
         gain, rate = st["momentum_gain"], st["gravity_moment"] * st["momentum_gain"]
-        values = [*ca.vertsplit(q), *st["swing_foot"], gain, rate]
+        return [*ca.vertsplit(q), *st["swing_foot"], gain, rate], []
+
+    def _sample(
+        self, q: Any, sigma: Any, sigma_prime: Any, theta_dot: Any, physics: dict
+    ) -> tuple:
+        """Pass 2: the forces and power, and the tangents of everything the rows read."""
+        st = self.model.stance(q, sigma, sigma_prime, physics["gravity"])
+        f = self.model.sample_forces(q, sigma, sigma_prime, theta_dot, physics)
+        gain, rate = st["momentum_gain"], st["gravity_moment"] * st["momentum_gain"]
+        ground, electric = ca.vertsplit(f["ground_force"]), ca.vertsplit(f["electric"])
+        values = [*ground, *ca.vertsplit(f["swing_velocity"]), *electric]
         differentiated = [gain, rate]
         if self.c.foot_clearance > 0:
             differentiated.append(st["swing_foot"][1])
         differentiated += [q[int(i)] for i in np.unique(self.c.limit_columns)]
-        return values, differentiated
+        return values, [*differentiated, *ground, *electric]
 
     def _theta_minus(self, q: Any, sigma: Any, sigma_prime: Any, _: Any, physics: dict) -> tuple:
         st = self.model.stance(q, sigma, sigma_prime, physics["gravity"])
         ends = [*st["swing_foot"], st["com_rate"][1]]
         return ends, ends
-
-    def _forces(
-        self, q: Any, sigma: Any, sigma_prime: Any, theta_dot: Any, physics: dict
-    ) -> tuple:
-        f = self.model.sample_forces(q, sigma, sigma_prime, theta_dot, physics)
-        ground, electric = ca.vertsplit(f["ground_force"]), ca.vertsplit(f["electric"])
-        return [*ground, *ca.vertsplit(f["swing_velocity"]), *electric], [*ground, *electric]
 
     def _swing_start(
         self, q: Any, sigma: Any, sigma_prime: Any, theta_dot: Any, physics: dict
@@ -284,80 +296,92 @@ class _Builder:
                 ca.DM(c.s[k]), bases[:, k], alpha_vec, ends, dense, gravity, td, d_td, *physics
             )
 
-        def tangents(matrix: Any, r: int) -> Any:  # (N, T) of one output row, sample-major
-            return ca.reshape(matrix[r, :], T, N).T
+        def tangents(matrix: Any, r: int) -> Any:  # (T, N) of one output row
+            return ca.reshape(matrix[r, :], T, N)
 
-        # 2. per sample: the stance quantities; at theta-: the swing foot and the CoM rate
+        # 2. pass 1 per sample, values: q, the swing foot, the gain and dV0/dtheta;
+        #    at theta-: the swing foot and the CoM rate with their tangents
         stance = _mapped(self._local_function("stance", self._stance), N, per_sample=2)
-        V1, D1 = stance(s_row, bases, alpha_vec, ends, dense, gravity, zero, zeros, *physics)
+        V1, _ = stance(s_row, bases, alpha_vec, ends, dense, gravity, zero, zeros, *physics)
         end, d_end = at("theta_minus", self._theta_minus, N - 1, zero, zeros)
-        # 3. the zero dynamics over the grid
-        z = ca.MX.sym("z", 2 * N + 3)
-        scan = self.model.orbit_scan(z[:N], z[N : 2 * N], z[2 * N], z[2 * N + 1], z[2 * N + 2])
-        scan_out = ca.vertcat(
-            scan["L1_squared"],
-            scan["theta_dot"],
-            scan["time"],
-            scan["delta0"],
-            scan["V0_minus"],
-            scan["floquet"],
-        )
         gain_value, rate_value = V1[n + 2, :].T, V1[n + 3, :].T
-        z_value = ca.vertcat(gain_value, rate_value, span, end[0], end[2])
+        # 3. the zero dynamics over the grid, values
+        ds = ca.DM(np.diff(c.s)).T  # (1, N - 1)
+        model = self.model
+        V0 = self._running(model.trapezoid_step, rate_value.T, None, ds, span, None)
+        closure = model.orbit_closure(V0[N - 1], gain_value[N - 1], end[0], end[2])
+        rate_of_phase = model.phase_rate(gain_value.T, V0, closure["L1_plus"])
+        theta_dot = rate_of_phase["theta_dot"].T
+        time = self._running(model.time_step, theta_dot.T, None, ds, span, None).T
+        # 4. pass 2 per sample: forces and power, the tangents of what the rows read (without
+        #    dtheta/dt's part, whose partials come out on their own)
+        sample = _mapped(
+            self._local_function("sample", self._sample, theta_dot_partials=True),
+            N,
+            per_sample=4,
+        )
+        V2, D2, P2 = sample(
+            s_row, bases, alpha_vec, ends, dense, gravity, theta_dot.T, ca.MX(1, T), *physics
+        )
+        # 5. the zero dynamics' tangents, each stage's local derivatives times its inputs'
+        #    tangents, in (T, N) layout (a column per sample)
+        k = 2 + (1 if c.foot_clearance > 0 else 0) + len(np.unique(c.limit_columns))
         if T:
-            seeds = ca.MX.sym("seeds", 2 * N + 3, T)
-            scan_fn = ca.Function(
-                "scan", [z, seeds], [scan_out, ca.densify(ca.jtimes(scan_out, z, seeds))]
+            d_gain, d_rate = tangents(D2, 0), tangents(D2, 1)
+            d_V0 = self._running(model.trapezoid_step, rate_value.T, d_rate, ds, span, d_span)
+            closure_fn = self._closure_function()
+            d_closure = closure_fn(
+                V0[N - 1],
+                gain_value[N - 1],
+                end[0],
+                end[2],
+                ca.horzcat(d_V0[:, N - 1], d_gain[:, N - 1], d_end[0, :].T, d_end[2, :].T).T,
             )
-            z_tangent = ca.vertcat(
-                tangents(D1, 0), tangents(D1, 1), d_span, d_end[0, :], d_end[2, :]
+            phase_fn = self._phase_function().map(
+                N, [False, False, True, False, False, True], [False]
             )
-            Z, dZ = scan_fn(z_value, z_tangent)
+            d_phase = phase_fn(
+                gain_value.T,
+                V0,
+                closure["L1_plus"],
+                ca.reshape(d_gain, 1, T * N),
+                ca.reshape(d_V0, 1, T * N),
+                d_closure[2, :],
+            )
+            d_L1_squared = ca.reshape(d_phase[0, :], T, N)
+            d_theta_dot = ca.reshape(d_phase[1, :], T, N)
+            d_time = self._running(model.time_step, theta_dot.T, d_theta_dot, ds, span, d_span)
         else:
-            Z, dZ = ca.Function("scan", [z], [scan_out])(z_value), ca.MX(3 * N + 3, 0)
-        theta_dot, d_theta_dot = Z[N : 2 * N], dZ[N : 2 * N, :]
-        time, d_time = Z[2 * N : 3 * N], dZ[2 * N : 3 * N, :]
-        # 4. per sample: forces and power; the swing velocity at theta+, the impulse at theta-
-        forces = _mapped(self._local_function("forces", self._forces), N, per_sample=4)
-        V2, D2 = forces(
-            s_row,
-            bases,
-            alpha_vec,
-            ends,
-            dense,
-            gravity,
-            theta_dot.T,
-            ca.reshape(d_theta_dot.T, 1, T * N),
-            *physics,
-        )
-        _, d_start = at("swing_start", self._swing_start, 0, theta_dot[0], d_theta_dot[0, :])
+            d_theta_dot = d_time = d_L1_squared = ca.MX(0, N)
+
+        def full(r: int) -> Any:  # tangents (T, N) of pass 2's row r with dtheta/dt's part
+            return tangents(D2, r) + ca.repmat(P2[r, :], T, 1) * d_theta_dot
+
+        _, d_start = at("swing_start", self._swing_start, 0, theta_dot[0], d_theta_dot[:, 0].T)
         impulse, d_impulse = at(
-            "impulse", self._impulse, N - 1, theta_dot[N - 1], d_theta_dot[N - 1, :]
+            "impulse", self._impulse, N - 1, theta_dot[N - 1], d_theta_dot[:, N - 1].T
         )
-        # 5. the energy of the step
+        # 6. the energy of the step
         w = ca.MX.sym("w", n_J * N + N)
         consumed_expr = self.model.step_energy(ca.reshape(w[: n_J * N], N, n_J).T, w[n_J * N :])
         w_value = ca.vertcat(*[V2[4 + j, :].T for j in range(n_J)], time)
-        if T:
-            w_seeds = ca.MX.sym("w_seeds", n_J * N + N, T)
-            energy_fn = ca.Function(
-                "energy",
-                [w, w_seeds],
-                [consumed_expr, ca.densify(ca.jtimes(consumed_expr, w, w_seeds))],
-            )
-            w_tangent = ca.vertcat(*[tangents(D2, 2 + j) for j in range(n_J)], d_time)
-            consumed, d_consumed = energy_fn(w_value, w_tangent)
-        else:
-            consumed = ca.Function("energy", [w], [consumed_expr])(w_value)
+        consumed = ca.Function("energy", [w], [consumed_expr])(w_value)
+        if T:  # a scalar: its gradient (reverse mode) times the tangents of its inputs
+            gradient = ca.Function(
+                "energy_gradient", [w], [ca.densify(ca.gradient(consumed_expr, w))]
+            )(w_value)
+            w_tangent = ca.horzcat(*[full(k + 2 + j) for j in range(n_J)], d_time)
+            d_consumed = ca.mtimes(w_tangent, gradient).T
+        Z_L1 = rate_of_phase["L1_squared"].T
         # the arrays of kernel_layout, flattened
-        scalars = [span, Z[3 * N + 2], Z[3 * N + 1], Z[3 * N], consumed, end[0]]
+        scalars = [span, closure["floquet"], V0[N - 1], closure["delta0"], consumed, end[0]]
         column = ca.vertcat(
             ca.vec(V1[:n, :].T),
             time,
             ca.vec(V2[0:2, :].T),
             ca.vec(V1[n : n + 2, :].T),
             ca.vec(V2[2:4, :].T),
-            Z[:N],
+            Z_L1,
             gain_value,
             impulse,
             *scalars,
@@ -365,22 +389,84 @@ class _Builder:
         arguments = [x, springs, damping, c_stat, gravity]
         if not T:
             return ca.Function(self.name, arguments, [ca.densify(column)])
-        # tangents in the order of tangent_elements (sorted element rows)
-        k = 3 if c.foot_clearance > 0 else 2
-        parts = [tangents(D1, k + i) for i in range(len(np.unique(c.limit_columns)))]
-        parts += [d_time, tangents(D2, 0), tangents(D2, 1), d_end[0, :]]
-        parts += [tangents(D1, 2) if c.foot_clearance > 0 else d_end[1, :]]
-        parts += [d_start[0, :], d_start[1, :], dZ[:N, :], tangents(D1, 0), d_impulse]
+        # tangents in the order of tangent_elements (sorted element rows), (T, elements)
+        limits = 3 if c.foot_clearance > 0 else 2
+        parts = [tangents(D2, limits + i) for i in range(len(np.unique(c.limit_columns)))]
+        parts += [d_time, full(k), full(k + 1), d_end[0, :].T]
+        parts += [tangents(D2, 2) if c.foot_clearance > 0 else d_end[1, :].T]
+        parts += [d_start[0, :].T, d_start[1, :].T, d_L1_squared, d_gain, d_impulse.T]
         parts += [
-            d_span,
-            dZ[3 * N + 2, :],
-            dZ[3 * N + 1, :],
-            dZ[3 * N, :],
-            d_consumed,
-            d_end[0, :],
+            d_span.T,
+            d_closure[1, :].T,
+            d_V0[:, N - 1],
+            d_closure[0, :].T,
+            d_consumed.T,
+            d_end[0, :].T,
         ]
         return ca.Function(
-            self.name, arguments, [ca.densify(column), ca.densify(ca.vertcat(*parts))]
+            self.name, arguments, [ca.densify(column), ca.densify(ca.horzcat(*parts))]
+        )
+
+    def _running(
+        self, step_rule: Any, values: Any, d_values: Any, ds: Any, span: Any, d_span: Any
+    ) -> Any:
+        """A running integral over the grid by ``step_rule(total, left, right, step)``
+        (:meth:`hzd.orbit_model.OrbitModel.trapezoid_step` or ``time_step``) of ``values``
+        (1, N) with steps ``ds * span``: its values (1, N) when ``d_values`` is None, else
+        its tangents (T, N) from the rule's generated local derivatives."""
+        T, N = self.T, values.shape[1]
+        total, left, right, step_s, width = (ca.SX.sym(n) for n in ("V", "a", "b", "s", "w"))
+        out = step_rule(total, left, right, step_s * width)
+        if d_values is None:
+            step = ca.Function("running_step", [total, left, right, step_s, width], [out])
+            run = step.mapaccum("running", N - 1, 1)
+            totals = run(0.0, values[:, : N - 1], values[:, 1:], ds, ca.repmat(span, 1, N - 1))
+            return ca.horzcat(ca.MX(1, 1), totals)
+        d_total, d_left, d_right, d_width = (ca.SX.sym(n, 1, T) for n in ("dV", "da", "db", "dw"))
+        tangent = sum(
+            ca.mtimes(ca.jacobian(out, v), dv)
+            for v, dv in ((total, d_total), (left, d_left), (right, d_right), (width, d_width))
+        )
+        step = ca.Function(
+            "running_tangent",
+            [total, d_total, left, right, d_left, d_right, step_s, width, d_width],
+            [out, ca.densify(tangent)],
+        )
+        run = step.mapaccum("running_tangents", N - 1, 2)
+        _, d_run = run(
+            0.0,
+            ca.MX(1, T),
+            values[:, : N - 1],
+            values[:, 1:],
+            ca.reshape(d_values[:, : N - 1], 1, T * (N - 1)),
+            ca.reshape(d_values[:, 1:], 1, T * (N - 1)),
+            ds,
+            ca.repmat(span, 1, N - 1),
+            ca.repmat(d_span, 1, N - 1),
+        )
+        return ca.horzcat(ca.MX(T, 1), ca.reshape(d_run, T, N - 1))
+
+    def _closure_function(self) -> ca.Function:
+        """delta0, floquet, L1+ with their tangents from (V0-, gain-, step, com rate)'s."""
+        inputs = [ca.SX.sym(n) for n in ("V0", "gain", "step", "rate")]
+        seeds = ca.SX.sym("seeds", 4, self.T)
+        out = self.model.orbit_closure(*inputs)
+        values = ca.vertcat(out["delta0"], out["floquet"], out["L1_plus"])
+        tangent = ca.mtimes(ca.jacobian(values, ca.vertcat(*inputs)), seeds)
+        return ca.Function("closure", [*inputs, seeds], [ca.densify(tangent)])
+
+    def _phase_function(self) -> ca.Function:
+        """L1^2 and dtheta/dt's tangents on one sample from (gain, V0, L1+)'s."""
+        gain, V0, L1_plus = (ca.SX.sym(n) for n in ("gain", "V0", "L1p"))
+        d_gain, d_V0, d_L1_plus = (ca.SX.sym(n, 1, self.T) for n in ("dg", "dV", "dL"))
+        out = self.model.phase_rate(gain, V0, L1_plus)
+        values = ca.vertcat(out["L1_squared"], out["theta_dot"])
+        tangent = sum(
+            ca.mtimes(ca.jacobian(values, v), dv)
+            for v, dv in ((gain, d_gain), (V0, d_V0), (L1_plus, d_L1_plus))
+        )
+        return ca.Function(
+            "phase", [gain, V0, L1_plus, d_gain, d_V0, d_L1_plus], [ca.densify(tangent)]
         )
 
     @property
@@ -467,7 +553,7 @@ class CompiledOrbit:
         self.n_springs = 5 * len(c.spring_weights)
         self.tangent_elements = _Builder(c, wrt).tangent_elements() if wrt else np.zeros(0, int)
         self._values = np.zeros(self.layout.n_elements)
-        self._tangents = np.zeros((self.T, len(self.tangent_elements)))
+        self._tangents = np.zeros((len(self.tangent_elements), self.T))
         self._inputs = [np.zeros(k) for k in (c.n_J * (c.degree - 1) + 1, self.n_springs, 1, 1, 2)]
         library = self._library(c)
         if library is None:
@@ -532,9 +618,9 @@ class CompiledOrbit:
             assert self._function is not None
             out = self._function(*[np.ravel(np.asarray(v, dtype=float)) for v in values])
             parts = out if isinstance(out, (list, tuple)) else [out]
-            tangents = np.asarray(parts[1]) if len(parts) > 1 else self._tangents.T
+            tangents = np.asarray(parts[1]).T if len(parts) > 1 else self._tangents
             return np.asarray(parts[0], dtype=float).ravel(), tangents
         for buffer, value in zip(self._inputs, values, strict=True):
             buffer[:] = np.ravel(np.asarray(value, dtype=float))
         self._call()
-        return self._values, self._tangents.T
+        return self._values, self._tangents

@@ -12,8 +12,9 @@ derivatives are both generated from these expressions (:mod:`hzd.generated_orbit
 * the impact-invariance completion of alpha_0, alpha_1, theta+ (:meth:`OrbitModel.completion`,
   Eqs. 49-50);
 * the virtual constraints on one sample (:meth:`OrbitModel.sample_input`, Eqs. 45-47, 9);
-* the zero dynamics over the grid and its periodic orbit (:meth:`OrbitModel.orbit_scan`,
-  Eqs. 63-70);
+* the zero dynamics: its running integrals (:meth:`OrbitModel.trapezoid_step`), its
+  periodic orbit (:meth:`OrbitModel.orbit_closure`) and the phase rate on a sample
+  (:meth:`OrbitModel.phase_rate`, Eqs. 63-70);
 * torques, springs and damping, ground force, swing velocity and the electric power
   (:meth:`OrbitModel.sample_forces`, Eqs. 17, 24, 37-38, 75) and the energy of a step
   (:meth:`OrbitModel.step_energy`).
@@ -264,38 +265,42 @@ class OrbitModel:
         return theta, q, sigma, sigma_prime
 
     # ------------------------------------------------------------ the zero dynamics
-    def orbit_scan(
-        self, gain: Any, potential_rate: Any, span: Any, step_length: Any, com_rate_z: Any
+    @staticmethod
+    def trapezoid_step(total: Any, left: Any, right: Any, step: Any) -> Any:
+        """One trapezoid of a running integral: ``total + (left + right) step / 2``
+        (V0 with dV0/dtheta over dtheta, Eq. 64; t with 1 / (dtheta/dt), Eq. 65)."""
+        return total + 0.5 * (left + right) * step
+
+    @classmethod
+    def time_step(cls, total: Any, left: Any, right: Any, step: Any) -> Any:
+        """One trapezoid of t(theta) = integral of dtheta / (dtheta/dt) (Eq. 65), from the
+        phase rates ``left`` and ``right`` at the ends of a step of theta."""
+        return cls.trapezoid_step(total, 1.0 / left, 1.0 / right, step)
+
+    def orbit_closure(
+        self, V0_minus: Any, gain_minus: Any, step_length: Any, com_rate_z: Any
     ) -> dict[str, Any]:
-        """The zero dynamics on the grid and its periodic orbit (Eqs. 63-70).
+        """The periodic orbit of the zero dynamics (Eqs. 66-70).
 
         Args:
-            gain: (M sigma)_theta on the grid (N,) [kg m^2].
-            potential_rate: ``f_L1 (M sigma)_theta`` on the grid, dV0/dtheta (N,).
-            span: theta- - theta+ [rad].
-            step_length: r_2x at theta- [m]; com_rate_z: d com_z / dtheta at theta- [m].
+            V0_minus: V0(theta-) [kg^2 m^4/s^2]; gain_minus: (M sigma)_theta at theta-
+                [kg m^2]; step_length: r_2x(theta-) [m]; com_rate_z: d com_z / dtheta at
+                theta- [m].
+
+        Returns:
+            ``delta0`` (Eq. 67), ``floquet`` = delta0^2 (Eq. 70), ``L1_plus`` (Eq. 69).
         """
-        c = self.c
-        N = gain.shape[0]
-        dtheta = ca.DM(np.diff(c.s)) * span
-        V0 = _cumulative_trapezoid(potential_rate, dtheta)
-        f_theta = 1.0 / guarded(gain, TINY)
-        delta0 = 1.0 - step_length * c.mass * com_rate_z * f_theta[N - 1]
-        V0_minus = V0[N - 1]
+        delta0 = 1.0 - step_length * self.c.mass * com_rate_z / guarded(gain_minus, TINY)
         floquet = delta0**2
         L1_minus = -ca.sqrt(ca.fmax(2.0 * V0_minus, TINY) / ca.fmax(1.0 - floquet, TINY))
-        L1_plus = delta0 * L1_minus
+        return {"delta0": delta0, "floquet": floquet, "L1_plus": delta0 * L1_minus}
+
+    @staticmethod
+    def phase_rate(gain: Any, V0: Any, L1_plus: Any) -> dict[str, Any]:
+        """L1^2 (Eq. 63) and dtheta/dt = L1 / (M sigma)_theta on one sample."""
         L1_squared = L1_plus**2 + 2.0 * V0
-        theta_dot = f_theta * -ca.sqrt(ca.fmax(L1_squared, TINY))
-        time = _cumulative_trapezoid(1.0 / theta_dot, dtheta)
-        return {
-            "L1_squared": L1_squared,
-            "theta_dot": theta_dot,
-            "time": time,
-            "delta0": delta0,
-            "V0_minus": V0_minus,
-            "floquet": floquet,
-        }
+        theta_dot = -ca.sqrt(ca.fmax(L1_squared, TINY)) / guarded(gain, TINY)
+        return {"L1_squared": L1_squared, "theta_dot": theta_dot}
 
     # ------------------------------------------------------------ forces and power
     def spring_torque(self, springs: Any, q_J: Any) -> Any:
@@ -381,10 +386,3 @@ class OrbitModel:
             )
             total = total + ca.dot(dt, part)
         return total
-
-
-def _cumulative_trapezoid(values: Any, dx: Any) -> Any:
-    """Running trapezoidal integrals from 0 of a column (N,) with steps dx (N - 1,)."""
-    N = values.shape[0]
-    steps = 0.5 * (values[1:N] + values[: N - 1]) * dx
-    return ca.vertcat(ca.DM.zeros(1), ca.cumsum(steps))

@@ -230,7 +230,8 @@ def test_affine_map_refuses_a_row_it_cannot_hold(monkeypatch):
     assert affine_rows.derive_affine_rows(c, physics, c.n_J + 1, 41) is None
 
 
-def test_fused_guards_replace_non_finite_rows():
+@pytest.mark.parametrize("backend", ["exact", "generated"])
+def test_fused_guards_replace_non_finite_rows(backend):
     """The compiled call's guards: a NaN value becomes the row's stand-in, an infinite one
     +-bound, as numpy.nan_to_num does for the numpy assembly; unguarded rows stay as they
     are."""
@@ -238,7 +239,7 @@ def test_fused_guards_replace_non_finite_rows():
     from hzdwalk.hzd.affine_rows import AffineRows
 
     evaluator = GaitEvaluator(load_biped("bauer2015"), ModelSettings(), n_theta=41)
-    program = evaluator.program("exact")
+    program = evaluator.program(backend)
     x = symmetric_gait(evaluator.biped, 0.2, -0.1).free_vector()
     step = AffineRows.picks([(8, 5, 0)])  # the step length
     rows = AffineRows.stacked([step] * 5)
