@@ -84,7 +84,8 @@ def add_model_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--derivatives",
         choices=DERIVATIVES,
-        help="exact (compiled forward mode, default) or fd (finite differences, to compare)",
+        help="generated (from the one definition, default), exact (the numba kernel) or fd "
+        "(finite differences, to compare)",
     )
 
 

@@ -27,12 +27,13 @@ virtual machine (slower, same numbers).
 from __future__ import annotations
 
 import ctypes
+import fcntl
 import hashlib
 import os
 import shutil
 import subprocess
 import tempfile
-from dataclasses import dataclass
+from dataclasses import dataclass, fields
 from pathlib import Path
 from typing import Any
 
@@ -94,6 +95,21 @@ class ElementLayout:
         return starts + component * samples + sample
 
 
+def spring_rows(c: OrbitConstants) -> int:
+    """S: the most rows w of any coupling (the weights input is (C, S n_J), zero-padded)."""
+    return max((np.atleast_2d(w).shape[0] for w in c.spring_weights), default=1)
+
+
+def padded_weights(c: OrbitConstants) -> np.ndarray:
+    """The couplings' rows as the program's weights input, (C, S n_J) row-major."""
+    S, n_J = spring_rows(c), c.n_J
+    weights = np.zeros((len(c.spring_weights), S * n_J))
+    for j, w in enumerate(c.spring_weights):
+        rows = np.atleast_2d(w)
+        weights[j, : rows.size] = rows.reshape(-1)
+    return weights
+
+
 def n_directions(c: OrbitConstants, wrt: str | None) -> int:
     """Seed directions of a variant."""
     n_x = c.n_J * (c.degree - 1) + 1
@@ -108,7 +124,9 @@ class _Builder:
         self.model = OrbitModel(c)
         self.T = n_directions(c, wrt)
         self.n_x = c.n_J * (c.degree - 1) + 1
-        self.n_springs = 5 * len(c.spring_weights)
+        self.n_couplings = len(c.spring_weights)
+        self.n_springs = 5 * self.n_couplings
+        self.n_weights = self.n_couplings * spring_rows(c) * c.n_J
         self.n_alpha = c.n_J * (c.degree + 1)
 
     # ------------------------------------------------------------ seeds
@@ -158,9 +176,10 @@ class _Builder:
         gravity = ca.SX.sym("g", 2)
         theta_dot, d_theta_dot = ca.SX.sym("td"), ca.SX.sym("dtd", 1, T)
         springs = ca.SX.sym("springs", self.n_springs)
+        weights = ca.SX.sym("weights", self.n_weights)
         damping, c_stat = ca.SX.sym("d"), ca.SX.sym("c_stat")
         inputs = [s, bases, alpha_vec, ends, dense, gravity, theta_dot, d_theta_dot]
-        inputs += [springs, damping, c_stat]
+        inputs += [springs, weights, damping, c_stat]
         alpha = ca.reshape(alpha_vec, n_J, n_b)
         split = (bases[:n_b], bases[n_b : 2 * n_b], bases[2 * n_b :])
         theta, _, _, _ = model.sample_input(s, split, alpha, ends[0], ends[1])
@@ -182,6 +201,9 @@ class _Builder:
         sigma_prime = ca.mtimes(H_inv, ca.vertcat(h_ss, 0.0))
         physics = {
             "springs": ca.reshape(springs, 5, -1).T,
+            "weights": (
+                ca.reshape(weights, -1, self.n_couplings).T if self.n_couplings else ca.SX(0, 0)
+            ),
             "damping": damping,
             "c_stat": c_stat,
             "gravity": gravity,
@@ -263,6 +285,7 @@ class _Builder:
         n_J, n = c.n_J, c.n
         x = ca.MX.sym("x", self.n_x)
         springs = ca.MX.sym("springs", self.n_springs)
+        weights = ca.MX.sym("weights", self.n_weights)
         damping, c_stat = ca.MX.sym("damping"), ca.MX.sym("c_stat")
         gravity = ca.MX.sym("gravity", 2)
         # 1. completion and its Jacobian
@@ -287,7 +310,7 @@ class _Builder:
             if self.wrt == "x"
             else ca.MX(1, T)
         )
-        physics = [springs, damping, c_stat]
+        physics = [springs, weights, damping, c_stat]
         zero, zeros = ca.MX(0.0), ca.MX(1, T)
 
         def at(name: str, outputs: Any, k: int, td: Any, d_td: Any) -> Any:
@@ -386,7 +409,7 @@ class _Builder:
             impulse,
             *scalars,
         )
-        arguments = [x, springs, damping, c_stat, gravity]
+        arguments = [x, springs, weights, damping, c_stat, gravity]
         if not T:
             return ca.Function(self.name, arguments, [ca.densify(column)])
         # tangents in the order of tangent_elements (sorted element rows), (T, elements)
@@ -505,31 +528,24 @@ def sparse_rows(rows: Any, orbit: CompiledOrbit) -> tuple[Any, Any]:
 
 # ---------------------------------------------------------------- compiling and loading
 def _digest(c: OrbitConstants, wrt: str | None) -> str:
+    """The cache key of a program: both modules' source, CasADi's version, the compiler's
+    flags and every constant the program is built from (each field of ``c``; of the
+    couplings' rows, an input, only their count and shape)."""
     h = hashlib.sha256()
     for file in (orbit_model.__file__, __file__):
         h.update(Path(str(file)).read_bytes())
-    version = getattr(ca, "__version__", "")
-    h.update(str((wrt, version, COMPILER_FLAGS, c.n, c.n_J, c.mass, c.gravity)).encode())
-    for a in (
-        c.H,
-        c.H_inv,
-        c.swap,
-        c.theta_row,
-        c.momentum_row,
-        c.angle_rows,
-        c.angle_offsets,
-        c.Dx,
-        c.Dz,
-        c.masses,
-        c.rotational_mass,
-        c.B0,
-        c.B1,
-        c.B2,
-        c.s,
-    ):
-        h.update(np.ascontiguousarray(a, dtype=float).tobytes())
-    for w in c.spring_weights:
-        h.update(b"w" + np.ascontiguousarray(w, dtype=float).tobytes())
+    h.update(str((wrt, getattr(ca, "__version__", ""), COMPILER_FLAGS)).encode())
+    for field in fields(c):
+        value = getattr(c, field.name)
+        h.update(field.name.encode())
+        if field.name == "spring_weights":
+            h.update(str((len(value), spring_rows(c))).encode())
+        elif isinstance(value, np.ndarray):
+            h.update(
+                str((value.dtype, value.shape)).encode() + np.ascontiguousarray(value).tobytes()
+            )
+        else:
+            h.update(repr(value).encode())
     return h.hexdigest()[:24]
 
 
@@ -554,7 +570,10 @@ class CompiledOrbit:
         self.tangent_elements = _Builder(c, wrt).tangent_elements() if wrt else np.zeros(0, int)
         self._values = np.zeros(self.layout.n_elements)
         self._tangents = np.zeros((len(self.tangent_elements), self.T))
-        self._inputs = [np.zeros(k) for k in (c.n_J * (c.degree - 1) + 1, self.n_springs, 1, 1, 2)]
+        self._weights = padded_weights(c).reshape(-1)
+        sizes = (c.n_J * (c.degree - 1) + 1, self.n_springs, len(self._weights), 1, 1, 2)
+        self._inputs = [np.zeros(k) for k in sizes]
+        self._inputs[2][:] = self._weights
         library = self._library(c)
         if library is None:
             self._function: ca.Function | None = _Builder(c, wrt).build()
@@ -570,8 +589,16 @@ class CompiledOrbit:
         path = CACHE_FOLDER / f"{self.name}-{_digest(c, self.wrt)}.so"
         if path.exists():
             return path
-        function = _Builder(c, self.wrt).build()
         CACHE_FOLDER.mkdir(parents=True, exist_ok=True)
+        with open(path.with_suffix(".lock"), "w") as lock:  # one process builds, others wait
+            fcntl.flock(lock, fcntl.LOCK_EX)
+            if not path.exists():
+                self._build(c, compiler, path)
+        return path
+
+    def _build(self, c: OrbitConstants, compiler: str, path: Path) -> None:
+        """Generate the C source of the program and compile it to ``path`` (atomically)."""
+        function = _Builder(c, self.wrt).build()
         with tempfile.TemporaryDirectory(dir=CACHE_FOLDER) as folder:
             source = Path(folder) / f"{self.name}.c"
             generator = ca.CodeGenerator(source.name, {"with_header": False})
@@ -583,8 +610,7 @@ class CompiledOrbit:
                 check=True,
                 capture_output=True,
             )
-            os.replace(built, path)  # atomic: a concurrent process sees all or nothing
-        return path
+            os.replace(built, path)  # atomic: a concurrent reader sees all or nothing
 
     def _bind(self, path: Path) -> None:
         library = ctypes.CDLL(str(path))
@@ -595,7 +621,7 @@ class CompiledOrbit:
         n_arg, n_res, n_iw, n_w = (max(int(v.value), 1) for v in sizes)
         self._iw = np.zeros(n_iw, dtype=np.int64)
         self._w = np.zeros(n_w)
-        self._arg = (ctypes.c_void_p * max(n_arg, 5))(*[a.ctypes.data for a in self._inputs])
+        self._arg = (ctypes.c_void_p * max(n_arg, 6))(*[a.ctypes.data for a in self._inputs])
         outputs = [self._values.ctypes.data, self._tangents.ctypes.data]
         self._res = (ctypes.c_void_p * max(n_res, 2))(*outputs)
         function.restype = ctypes.c_int
@@ -613,7 +639,7 @@ class CompiledOrbit:
     ) -> tuple[np.ndarray, np.ndarray]:
         """The flat arrays (elements,) and the tangents of :attr:`tangent_elements`
         (elements, T): views, overwritten by the next call."""
-        values = (x, np.ravel(springs), damping, c_stat, gravity)
+        values = (x, np.ravel(springs), self._weights, damping, c_stat, gravity)
         if self._call is None:
             assert self._function is not None
             out = self._function(*[np.ravel(np.asarray(v, dtype=float)) for v in values])

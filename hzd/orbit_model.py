@@ -303,21 +303,31 @@ class OrbitModel:
         return {"L1_squared": L1_squared, "theta_dot": theta_dot}
 
     # ------------------------------------------------------------ forces and power
-    def spring_torque(self, springs: Any, q_J: Any) -> Any:
-        """Joint torques of the couplings (Eqs. 37-38) [N m]; ``springs`` (C, 5) rows
-        ``(k+, k-, nu+, nu-, phi_0)``; ``|d|^nu`` with finite derivatives at ``d = 0``."""
-        torque = ca.SX.zeros(self.n_J)
-        for j, w in enumerate(self.c.spring_weights):
+    def spring_torque(self, springs: Any, weights: Any, q_J: Any) -> Any:
+        """Joint torques of the couplings (Eqs. 37-38) [N m].
+
+        Args:
+            springs: (C, 5) rows ``(k+, k-, nu+, nu-, phi_0)``.
+            weights: (C, S * n_J): each coupling's S rows w of ``phi = w q_J`` (zero rows
+                add nothing).
+            q_J: Actuated joint angles (n_J,) [rad].
+
+        ``|d|^nu`` is written so that its derivatives stay finite where ``d = 0``.
+        """
+        n_J = self.n_J
+        torque = ca.SX.zeros(n_J)
+        for j in range(springs.shape[0]):
             k_plus, k_minus, nu_plus, nu_minus, rest = (springs[j, i] for i in range(5))
-            for row in np.atleast_2d(w):
-                d = ca.dot(ca.DM(row), q_J) - rest
+            for r in range(weights.shape[1] // n_J):
+                row = weights[j, r * n_J : (r + 1) * n_J].T
+                d = ca.dot(row, q_J) - rest
                 magnitude = ca.fabs(d)
                 nonzero = magnitude > 0.0
                 safe = ca.if_else(nonzero, magnitude, 1.0)
                 power_plus = ca.if_else(nonzero, safe**nu_plus, 0.0)
                 power_minus = ca.if_else(nonzero, safe**nu_minus, 0.0)
                 law = ca.if_else(d >= 0.0, -k_plus * power_plus, k_minus * power_minus)
-                torque = torque + law * ca.DM(row)
+                torque = torque + law * row
         return torque
 
     def sample_forces(
@@ -333,8 +343,9 @@ class OrbitModel:
         Args:
             q, sigma, sigma_prime: As :meth:`stance`.
             theta_dot: dtheta/dt [rad/s].
-            physics: ``springs`` (C, 5), ``damping`` [N m s/rad], ``c_stat``
-                [W/(N m)^2], ``gravity`` (g_x, g_z) [m/s^2].
+            physics: ``springs`` (C, 5), ``weights`` (C, S n_J) (:meth:`spring_torque`),
+                ``damping`` [N m s/rad], ``c_stat`` [W/(N m)^2], ``gravity`` (g_x, g_z)
+                [m/s^2].
 
         Returns:
             ``ground_force`` F1 ground-on-robot (x, z) [N], ``swing_velocity`` (x, z)
@@ -347,7 +358,8 @@ class OrbitModel:
         theta_ddot = -(theta_dot**2 * K[A] + G_force[A]) / M_sigma[A]
         dq = sigma * theta_dot
         tau = M_sigma * theta_ddot + K * theta_dot**2 + G_force
-        passive = self.spring_torque(physics["springs"], q[:A]) - physics["damping"] * dq[:A]
+        springs = self.spring_torque(physics["springs"], physics["weights"], q[:A])
+        passive = springs - physics["damping"] * dq[:A]
         u = tau[:A] - passive
         mechanical = u * dq[:A]
         weight = [-self.c.mass * g for g in (physics["gravity"][0], physics["gravity"][1])]

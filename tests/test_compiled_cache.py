@@ -79,10 +79,11 @@ def test_damaged_cache_files_count_as_absent(probe):
 
 def test_prepared_code_covers_every_inner_solve():
     """After the parent's preparation, inner solves of another robot and a coupling with
-    more parameters compile nothing new: workers that inherit it never compile."""
+    more parameters compile no numba code anew (workers that inherit it never compile),
+    and a generated program is built once: solving again builds no library."""
     from numba.core.registry import CPUDispatcher
 
-    from hzdwalk.hzd import orbit_kernel, row_kernel
+    from hzdwalk.hzd import generated_orbit
     from hzdwalk.optim import objective_rows
     from hzdwalk.optim.compiled_code import prepare_compiled_code
     from hzdwalk.optim.inner_solve import InnerTask, solve_inner
@@ -92,22 +93,23 @@ def test_prepared_code_covers_every_inner_solve():
 
     def signatures() -> dict[str, int]:
         return {
-            f"{module.__name__}.{name}": len(value.signatures)
-            for module in (orbit_kernel, row_kernel, objective_rows)
-            for name, value in vars(module).items()
+            f"{objective_rows.__name__}.{name}": len(value.signatures)
+            for name, value in vars(objective_rows).items()
             if isinstance(value, CPUDispatcher)
         }
 
-    before = signatures()  # callees loaded from the cache come inside their callers
-    for entry in ("orbit_kernel.orbit_duals", "row_kernel.orbit_rows", "finish_rows"):
-        assert any(k.endswith(entry) and v for k, v in before.items()), (entry, before)
-    rabbit = solve_inner(InnerTask(RunSettings(robot="rabbit5", n_theta=101), "none", (), 0.8))
-    sprung = solve_inner(
-        InnerTask(RunSettings(n_theta=101), "2nlin-tl", (-2.8, 60.0, 1800.0, 1.0, 1.0), 1.2)
+    before = signatures()
+    assert any(k.endswith("finish_rows") and v for k, v in before.items()), before
+    tasks = (
+        InnerTask(RunSettings(robot="rabbit5", n_theta=101), "none", (), 0.8),
+        InnerTask(RunSettings(n_theta=101), "2nlin-tl", (-2.8, 60.0, 1800.0, 1.0, 1.0), 1.2),
     )
-    assert rabbit.key and sprung.key
+    assert all(solve_inner(task).key for task in tasks)
     after = signatures()
     assert after == before, {k: (before[k], after[k]) for k in before if before[k] != after[k]}
+    libraries = sorted(generated_orbit.CACHE_FOLDER.glob("*.so"))
+    assert all(solve_inner(task).key for task in tasks)
+    assert sorted(generated_orbit.CACHE_FOLDER.glob("*.so")) == libraries
 
 
 def test_local_pool_prepares_before_its_workers_start(monkeypatch):

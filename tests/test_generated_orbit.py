@@ -4,6 +4,8 @@ of bauer2015 and rabbit5 with every coupling kind and damping; and an optimizati
 
 from __future__ import annotations
 
+from pathlib import Path
+
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
@@ -98,3 +100,19 @@ def test_an_optimization_on_the_generated_program_is_verified():
     kernel = optimize_gait(evaluator, 1.3)
     assert generated.success, generated.message
     assert generated.cost_of_transport == pytest.approx(kernel.cost_of_transport, rel=2e-3)
+
+
+def test_robots_with_the_same_physics_and_other_rows_get_their_own_program():
+    """ros_walker is bauer2015 written as a ROS export, with joint limits: its program
+    differs (the rows' tangents), and its derivatives match the kernel's (a shared cache
+    entry once gave it bauer2015's program)."""
+    from hzdwalk.hzd.generated_orbit import _digest
+
+    zoo = Path(__file__).resolve().parent / "zoo"
+    walker = GaitEvaluator(load_biped(str(zoo / "ros_walker.urdf")), ModelSettings(), n_theta=41)
+    paper = GaitEvaluator(load_biped("bauer2015"), ModelSettings(), n_theta=41)
+    assert _digest(walker.constants(), "x") != _digest(paper.constants(), "x")
+    x = symmetric_gait(walker.biped, degree=walker.degree).free_vector()
+    _, generated = walker.program("generated").flat_jacobian(x, 0.8)
+    _, kernel = walker.program("exact").flat_jacobian(x, 0.8)
+    assert np.abs(generated - kernel).max() <= 1e-8 * (1.0 + np.abs(kernel).max())
