@@ -71,6 +71,9 @@ def add_model_options(parser: argparse.ArgumentParser) -> None:
         "--c-stat", dest="c_stat", type=float, help=f"W/(N m)^2 ({C_STAT_BAUER2015:g})"
     )
     parser.add_argument("--damping", type=float, help="joint damping d_J [N m s/rad] (0)")
+    parser.add_argument(
+        "--slope", type=float, help="ground slope [rad], uphill > 0, speed along it (0)"
+    )
     parser.add_argument("--n-theta", dest="n_theta", type=int, help="quadrature samples (401)")
     parser.add_argument("--method", help="scipy method: SLSQP (default) or trust-constr")
     parser.add_argument("--multistart", type=int, help="extra perturbed starts per speed")

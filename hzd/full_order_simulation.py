@@ -18,6 +18,7 @@ from hzdwalk.hzd.exceptions import InvalidGaitError
 from hzdwalk.hzd.gait_evaluator import ModelSettings
 from hzdwalk.hzd.gait_parameters import GaitParameters
 from hzdwalk.hzd.limits import MAX_KD, MAX_KP, MAX_RHS_EVALUATIONS
+from hzdwalk.hzd.orbit_program import gravity_components
 from hzdwalk.hzd.quadrature import cumulative_trapezoid, positive_part_integral
 from hzdwalk.robot import ActuatorModel, PlanarBiped
 
@@ -253,7 +254,38 @@ def simulate(
 
     Returns:
         Per-step records and dense trajectories.
+
+    On a slope (``settings.slope``) Pinocchio's gravity is turned into the ground frame
+    for the simulation (the ground is z = 0 of that frame) and restored after.
     """
+    g_x, g_z = gravity_components(biped.gravity, float(getattr(settings, "slope", 0.0)))
+    level = biped.model.gravity.linear.copy()
+    biped.model.gravity.linear = np.array([g_x, 0.0, g_z])
+    try:
+        return _simulate(
+            biped, params, settings, q0, dq0, steps, kp, kd, samples_per_step,
+            max_step_time, rtol, atol, contact_tolerance,
+        )  # fmt: skip
+    finally:
+        biped.model.gravity.linear = level
+
+
+def _simulate(
+    biped: PlanarBiped,
+    params: GaitParameters,
+    settings: ModelSettings,
+    q0: np.ndarray,
+    dq0: np.ndarray,
+    steps: int,
+    kp: float,
+    kd: float,
+    samples_per_step: int,
+    max_step_time: float,
+    rtol: float,
+    atol: float,
+    contact_tolerance: float,
+) -> SimulationResult:
+    """:func:`simulate` under the gravity set by it."""
     from scipy.integrate import solve_ivp  # about 0.3 s: only when a simulation runs
 
     for name, value, high in (("kp", kp, MAX_KP), ("kd", kd, MAX_KD)):

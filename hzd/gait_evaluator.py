@@ -34,7 +34,14 @@ from hzdwalk.hzd.exceptions import InvalidGaitError
 from hzdwalk.hzd.gait_evaluation import ORBIT_CONSTRAINTS, GaitEvaluation
 from hzdwalk.hzd.gait_parameters import GaitParameters
 from hzdwalk.hzd.gait_program import GaitProgram
-from hzdwalk.hzd.limits import MAX_C_STAT, MAX_DAMPING, MAX_DEGREE, MAX_MU0, MAX_N_THETA
+from hzdwalk.hzd.limits import (
+    MAX_C_STAT,
+    MAX_DAMPING,
+    MAX_DEGREE,
+    MAX_MU0,
+    MAX_N_THETA,
+    MAX_SLOPE,
+)
 from hzdwalk.hzd.orbit_program import OrbitConstants, PhysicsParameters, constraint_inputs, orbit
 from hzdwalk.hzd.reference_gait import symmetric_gait
 from hzdwalk.robot import C_STAT_BAUER2015, ElasticCoupling, PlanarBiped
@@ -62,12 +69,14 @@ class ModelSettings:
             except in Sec. 4.2 where Table 1's 8.0 is used).
         c_stat: Coefficient of static electric power [W/(N m)^2].
         mu0: Coefficient of static friction [-].
+        slope: Ground slope gamma [rad], uphill > 0; the speed is along the ground.
     """
 
     couplings: tuple[ElasticCoupling, ...] = ()
     damping: float = 0.0
     c_stat: float = C_STAT_BAUER2015
     mu0: float = MU0_BAUER2015
+    slope: float = 0.0
 
     def __post_init__(self) -> None:
         object.__setattr__(self, "couplings", tuple(self.couplings))
@@ -80,6 +89,12 @@ class ModelSettings:
             if not valid or value > high:
                 low = "> 0" if strict else ">= 0"
                 raise InvalidGaitError(name, repr(value), f"a finite number {low} and <= {high:g}")
+        slope = self.slope
+        number = isinstance(slope, (int, float)) and not isinstance(slope, bool)
+        if not number or not math.isfinite(slope) or abs(slope) > MAX_SLOPE:
+            raise InvalidGaitError(
+                "slope", repr(slope), f"a finite angle within +-{MAX_SLOPE} rad"
+            )
 
 
 def _swing_leg_pendulum(biped: PlanarBiped) -> tuple[float, float, float]:
@@ -244,7 +259,9 @@ class GaitEvaluator:
             ],
             dtype=float,
         ).reshape(len(s.couplings), 5)
-        return PhysicsParameters(springs, float(s.damping), float(s.c_stat), float(s.mu0))
+        return PhysicsParameters(
+            springs, float(s.damping), float(s.c_stat), float(s.mu0), float(s.slope)
+        )
 
     @property
     def walking_speed_limit(self) -> float:

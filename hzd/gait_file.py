@@ -55,6 +55,7 @@ _KNOWN = {
     "damping",
     "c_stat",
     "mu0",
+    "slope",
     "target_speed",
     "metrics",
     "n_theta",
@@ -265,6 +266,7 @@ def load_gait(path: str | Path) -> GaitFile:
             damping=_number(data, "damping", text_path, 0.0),
             c_stat=_number(data, "c_stat", text_path, C_STAT_BAUER2015),
             mu0=_number(data, "mu0", text_path, MU0_BAUER2015),
+            slope=_number(data, "slope", text_path, 0.0),
         )
     except (HzdError, RobotError) as error:
         if isinstance(error, GaitFileError):
@@ -315,6 +317,8 @@ def gait_to_dict(
         "c_stat": settings.c_stat,
         "mu0": settings.mu0,
     }
+    if settings.slope:
+        data["slope"] = settings.slope
     if target_speed is not None:
         data["target_speed"] = target_speed
     if n_theta != 401:

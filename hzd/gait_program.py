@@ -244,8 +244,11 @@ class GaitProgram:
         self._affine: dict[str, AffineRows | None] = {}
         self._compiled: dict[str | None, Any] = {}
         self._sparse: dict[tuple[int, str | None], Any] = {}
-        self.slope = 0.0
         self._gravity: np.ndarray | None = None
+        if derivatives == "exact" and physics.slope != 0.0:
+            raise InvalidGaitError(
+                "derivatives", derivatives, "'generated' or 'fd' on a slope (the kernel is level)"
+            )
         if derivatives in ("exact", "generated") and check_at is not None:
             self._check_kernel(np.asarray(check_at, dtype=float))
 
@@ -275,8 +278,9 @@ class GaitProgram:
         """The same program at another :func:`physics_vector` (springs, then damping)."""
         vector = np.asarray(vector, dtype=float)
         other = copy.copy(self)
+        p = self.physics
         other.physics = PhysicsParameters(
-            vector[:-1].reshape(-1, 5), float(vector[-1]), self.physics.c_stat, self.physics.mu0
+            vector[:-1].reshape(-1, 5), float(vector[-1]), p.c_stat, p.mu0, p.slope
         )
         other.physics_vec = physics_vector(other.physics)
         return other
@@ -358,7 +362,7 @@ class GaitProgram:
 
         p = self.physics
         if self._gravity is None:
-            self._gravity = gravity_vector(self.constants.gravity, self.slope)
+            self._gravity = gravity_vector(self.constants.gravity, float(p.slope))
         return self._generated(wrt)(x, p.springs, p.damping, p.c_stat, self._gravity)
 
     def _generated_rows(

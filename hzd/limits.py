@@ -38,6 +38,9 @@ MAX_KD = 1e5
 #: orbit's numbers overflow.
 MAX_C_STAT = 10.0
 MAX_MU0 = 100.0
+#: Steepest ground slope [rad] (0.5 rad = 29 degrees, steeper than any walking study; the
+#: friction cone of mu0 = 0.6 holds the stance foot to 31 degrees only).
+MAX_SLOPE = 0.5
 #: Right-hand-side evaluations one simulated step may take before it is reported as
 #: stopped (a normal step takes 1,000-5,000).
 MAX_RHS_EVALUATIONS = 200_000

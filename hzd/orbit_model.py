@@ -32,7 +32,7 @@ from typing import Any
 import casadi as ca
 import numpy as np
 
-from hzdwalk.hzd.orbit_program import MIN_SPAN, TINY, OrbitConstants
+from hzdwalk.hzd.orbit_program import MIN_SPAN, TINY, OrbitConstants, gravity_components
 
 
 def guarded(value: Any, floor: float) -> Any:
@@ -42,8 +42,9 @@ def guarded(value: Any, floor: float) -> Any:
 
 
 def gravity_vector(gravity: float, slope: float) -> np.ndarray:
-    """``(g_x, g_z)`` in the ground frame for a slope of ``slope`` rad (uphill > 0) [m/s^2]."""
-    return gravity * np.array([-np.sin(slope), -np.cos(slope)])
+    """``(g_x, g_z)`` in the ground frame for a slope of ``slope`` rad (uphill > 0) [m/s^2]
+    (:func:`hzd.orbit_program.gravity_components`)."""
+    return np.array(gravity_components(gravity, slope))
 
 
 class OrbitModel:

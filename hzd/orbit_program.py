@@ -26,6 +26,7 @@ the link rates ``A sigma``.
 
 from __future__ import annotations
 
+import math
 from dataclasses import dataclass, fields
 from typing import Any
 
@@ -109,12 +110,21 @@ class PhysicsParameters:
         damping: Viscous joint damping d_J [N m s/rad].
         c_stat: Coefficient of static electric power [W/(N m)^2].
         mu0: Coefficient of static friction [-].
+        slope: Ground slope gamma [rad], uphill > 0 (gravity turned by gamma in the ground
+            frame, :func:`gravity_components`).
     """
 
     springs: Any
     damping: Any
     c_stat: Any
     mu0: Any
+    slope: Any = 0.0
+
+
+def gravity_components(gravity: float, slope: float) -> tuple[float, float]:
+    """``(g_x, g_z)`` in the ground frame (x along the ground, walking direction) for a
+    slope of ``slope`` rad, uphill > 0 [m/s^2]; level ground is ``(0, -g)``."""
+    return -gravity * math.sin(slope), -gravity * math.cos(slope)
 
 
 @dataclass(frozen=True)
@@ -340,8 +350,10 @@ def positive_part_integral(xp: Any, values: Any, dt: Any) -> Any:
     return xp.einsum("gn,gnk->gk", dt, part)
 
 
-def zero_dynamics(xp: Any, c: OrbitConstants, a: Arrays) -> Arrays:
-    """The zero dynamics on the grid and its periodic orbit (Eqs. 58-70)."""
+def zero_dynamics(xp: Any, c: OrbitConstants, a: Arrays, slope: Any = 0.0) -> Arrays:
+    """The zero dynamics on the grid and its periodic orbit (Eqs. 58-70), on ground of
+    ``slope`` rad."""
+    g_x, g_z = gravity_components(c.gravity, slope)
     q, sigma, sigma_prime, theta = a["q"], a["sigma"], a["sigma_prime"], a["theta"]
     cos, sin = _link_trig(xp, c, q)
     rates = sigma @ c.angle_rows.T  # (G, N, U) link rates per unit dtheta/dt
@@ -361,7 +373,7 @@ def zero_dynamics(xp: Any, c: OrbitConstants, a: Arrays) -> Arrays:
         + sigma_prime @ c.rotational_mass
     )
     G_force = _generalized_force(
-        cos, sin, xp.zeros_like(vx[..., :-1]), xp.zeros_like(vx[..., :-1]) + m * c.gravity, c
+        cos, sin, xp.zeros_like(vx[..., :-1]) - m * g_x, xp.zeros_like(vx[..., :-1]) - m * g_z, c
     )
     fractions = m / c.mass
     com = xp.stack([px[..., :-1] @ fractions, pz[..., :-1] @ fractions], axis=-1)
@@ -369,7 +381,7 @@ def zero_dynamics(xp: Any, c: OrbitConstants, a: Arrays) -> Arrays:
     foot_2 = xp.stack([px[..., -1], pz[..., -1]], axis=-1)
     momentum_gain = M_sigma @ c.momentum_row  # (G, N): L1 = gain * dtheta/dt
     f_theta = 1.0 / xp.where(xp.abs(momentum_gain) > TINY, momentum_gain, TINY)
-    f_L1 = -c.weight * com[..., 0]
+    f_L1 = c.mass * (com[..., 0] * g_z - com[..., 1] * g_x)
     dtheta = theta[:, 1:] - theta[:, :-1]
     V0 = cumulative_trapezoid(xp, f_L1 * momentum_gain, dtheta)
     step_length = foot_2[:, -1, 0]
@@ -441,7 +453,10 @@ def state_and_forces(xp: Any, c: OrbitConstants, physics: PhysicsParameters, a: 
     q_J, dq_J = a["q"][..., :A], dq[..., :A]
     passive = spring_torque(xp, c, physics.springs, q_J) - physics.damping * dq_J
     u = tau[..., :A] - passive
-    lift = xp.stack([xp.zeros_like(theta_dot), xp.zeros_like(theta_dot) + c.weight], axis=-1)
+    g_x, g_z = gravity_components(c.gravity, physics.slope)
+    lift = xp.stack(
+        [xp.zeros_like(theta_dot) - c.mass * g_x, xp.zeros_like(theta_dot) - c.mass * g_z], axis=-1
+    )
     ground_force = (
         a["body_velocity"] * theta_ddot[..., None]
         + a["body_curvature"] * theta_dot[..., None] ** 2
@@ -492,7 +507,7 @@ def orbit(
 ) -> Arrays:
     """All stages for G gaits: the named arrays of the orbit (see the stage functions)."""
     a = virtual_constraints(xp, c, alpha, theta_minus, theta_plus)
-    a.update(zero_dynamics(xp, c, a))
+    a.update(zero_dynamics(xp, c, a, physics.slope))
     a.update(state_and_forces(xp, c, physics, a))
     a.update(energies(xp, c, physics, a))
     return a

@@ -24,7 +24,7 @@ MAX_SPEED = 5.0
 
 
 #: The physics of a run, held by :class:`hzd.ModelSettings` (validated there): set flat.
-PHYSICS_KEYS = ("damping", "c_stat", "mu0")
+PHYSICS_KEYS = ("damping", "c_stat", "mu0", "slope")
 
 
 @dataclass(frozen=True)
@@ -69,6 +69,7 @@ class RunSettings:
     damping = property(lambda self: self.physics.damping, doc="Joint damping [N m s/rad].")
     c_stat = property(lambda self: self.physics.c_stat, doc="Static power [W/(N m)^2].")
     mu0 = property(lambda self: self.physics.mu0, doc="Coefficient of static friction [-].")
+    slope = property(lambda self: self.physics.slope, doc="Ground slope [rad], uphill > 0.")
 
     def with_values(self, **values: Any) -> RunSettings:
         """These settings with flat keys changed (``damping=8.0``, ``n_theta=101``, ...)."""
@@ -87,9 +88,12 @@ class RunSettings:
 
     def to_dict(self) -> dict[str, Any]:
         """JSON form (recorded in results and checkpoints), with the flat names."""
+        physics = {k: getattr(self.physics, k) for k in PHYSICS_KEYS}
+        if not physics["slope"]:  # level ground: the form of results before slopes
+            del physics["slope"]
         return {
             "robot": self.robot,
-            **{k: getattr(self.physics, k) for k in PHYSICS_KEYS},
+            **physics,
             "n_theta": self.n_theta,
             "degree": self.degree,
             "optimizer": asdict(self.optimizer),
@@ -106,7 +110,7 @@ class RunSettings:
 
 
 #: The flat keys of :meth:`RunSettings.to_dict` (TOML keys of the inner settings).
-SETTINGS_KEYS = tuple(RunSettings().to_dict())
+SETTINGS_KEYS = (*RunSettings().to_dict(), "slope")
 
 
 _BIPEDS: dict[str, Any] = {}
