@@ -2,12 +2,13 @@
 
 Prints, measured in this one run on bauer2015 with a leg-leg spring at a symmetric gait:
 
-* the compiled kernel (``hzd.orbit_kernel``, the optimizer's default): values, and values
-  plus the full Jacobian with respect to the 21 free gait parameters (forward mode), the
-  two timed in turn (this machine's speed drifts: a ratio of two separate timings
-  compared different moments);
-* the optimizer's scaled rows from the kernel's own call (``GaitProblem.value`` and
-  ``derivatives``, the fused affine map of ``hzd.affine_rows``);
+* the program generated from the one definition (``hzd.generated_orbit``, the optimizer's
+  path): values, and values plus the full Jacobian with respect to the 21 free gait
+  parameters, the two timed in turn (this machine's speed drifts: a ratio of two separate
+  timings compared different moments), through ``GaitProgram`` and as the raw compiled
+  call;
+* the optimizer's scaled rows from the program's call (``GaitProblem.value`` and
+  ``derivatives``, the affine map of ``hzd.affine_rows``);
 * the numpy program (``hzd.orbit_program``): values, and values plus the forward-difference
   Jacobian from one batched call of 22 gaits (``--derivatives fd``);
 * ``hzd.GaitEvaluator.evaluate`` (the verdict: the whole orbit, energies, basin);
@@ -62,14 +63,15 @@ def main() -> None:
     params = symmetric_gait(biped, 0.2, -0.1)
     x = params.free_vector()
     exact, numpy_program = evaluator.program("exact"), evaluator.program("fd")
-    exact.jacobian(x, 1.0)  # compile (or load the cache) outside the timing
+    exact.jacobian(x, 1.0)  # generate and compile (or load the cache) outside the timing
     kernel, kernel_jacobian = alternating(
         lambda: exact.values(x, 1.0), lambda: exact.jacobian(x, 1.0)
     )
-    generated = evaluator.program("generated")
-    generated.jacobian(x, 1.0)  # generate and compile (or load) outside the timing
-    gen, gen_jacobian = alternating(
-        lambda: generated.values(x, 1.0), lambda: generated.jacobian(x, 1.0)
+    p, gravity = exact.physics, exact._gravity
+    raw_values, raw_jacobian = exact._generated(None), exact._generated("x")
+    raw, raw_with_jacobian = alternating(
+        lambda: raw_values(x, p.springs, p.damping, p.c_stat, gravity),
+        lambda: raw_jacobian(x, p.springs, p.damping, p.c_stat, gravity),
     )
     points = [x + 1e-12 * k for k in range(1000)]  # distinct points: no cached value
     counter = iter(range(10**9))
@@ -77,11 +79,6 @@ def main() -> None:
     fused, fused_jacobian = alternating(
         lambda: problem.value(points[next(counter) % 1000]),
         lambda: problem.derivatives(points[next(counter) % 1000]),
-    )
-    generated_problem = GaitProblem(evaluator, 1.0, derivatives="generated")
-    gen_fused, gen_fused_jacobian = alternating(
-        lambda: generated_problem.value(points[next(counter) % 1000]),
-        lambda: generated_problem.derivatives(points[next(counter) % 1000]),
     )
     program = per_call(lambda: numpy_program.values(x, 1.0))
     fd_jacobian = per_call(lambda: numpy_program.jacobian(x, 1.0), number=20)
@@ -101,27 +98,19 @@ def main() -> None:
     ms = 1e3
     print("gait evaluation, bauer2015, n_theta = 401, 21 free parameters (medians, this run;")
     print("  values and + Jacobian timed in turn)")
-    print(f"  compiled kernel, values               {kernel * ms:8.3f} ms")
+    print(f"  generated program, values             {kernel * ms:8.3f} ms")
     print(
-        f"  compiled kernel, values + Jacobian    {kernel_jacobian * ms:8.3f} ms"
+        f"  generated program, values + Jacobian  {kernel_jacobian * ms:8.3f} ms"
         f"  ({kernel_jacobian / kernel:.1f} x values)"
     )
-    print(f"  optimizer rows (fused), values        {fused * ms:8.3f} ms")
     print(
-        f"  optimizer rows (fused), + Jacobian    {fused_jacobian * ms:8.3f} ms"
+        f"  compiled call alone, values           {raw * ms:8.3f} ms,"
+        f" + Jacobian {raw_with_jacobian * ms:.3f} ms"
+    )
+    print(f"  optimizer rows, values                {fused * ms:8.3f} ms")
+    print(
+        f"  optimizer rows, + Jacobian            {fused_jacobian * ms:8.3f} ms"
         f"  ({fused_jacobian / fused:.1f} x values)"
-    )
-    print(
-        f"  generated program, values             {gen * ms:8.3f} ms"
-        f"  ({gen / kernel:.2f} x kernel)"
-    )
-    print(
-        f"  generated program, values + Jacobian  {gen_jacobian * ms:8.3f} ms"
-        f"  ({gen_jacobian / kernel_jacobian:.2f} x kernel)"
-    )
-    print(
-        f"  optimizer rows (generated), values    {gen_fused * ms:8.3f} ms,"
-        f" + Jacobian {gen_fused_jacobian * ms:.3f} ms"
     )
     print(f"  numpy program, values                 {program * ms:8.3f} ms")
     print(
@@ -131,7 +120,7 @@ def main() -> None:
     print(f"  GaitEvaluator.evaluate (the verdict)  {full * ms:8.3f} ms")
     print(
         f"  closed-form numpy reference           {closed * ms:8.3f} ms"
-        f"  (kernel values {kernel / closed:.2f} x)"
+        f"  (generated values {kernel / closed:.2f} x)"
     )
     print(f"  Pinocchio stance_terms x 401          {pinocchio_loop * ms:8.3f} ms")
     print(f"full-order simulation, two steps (Pinocchio, DOP853)  {simulation:.3f} s")

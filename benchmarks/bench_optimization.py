@@ -32,7 +32,6 @@ from hzdwalk.optim.spring_optimizer import SpeedGrid, optimize_springs
 from hzdwalk.optim.spring_topologies import get_topology
 
 EXACT = OptimizerOptions()
-GENERATED = OptimizerOptions(derivatives="generated")
 FINITE_DIFFERENCES = OptimizerOptions(derivatives="fd", search_n_theta=0)
 
 
@@ -48,11 +47,7 @@ def timed(function, repeats: int = 5):
 
 def single_speed(robot: str, speed: float, warm_speed: float) -> None:
     evaluator = RunSettings(robot=robot).evaluator()
-    for label, options in (
-        ("exact", EXACT),
-        ("generated", GENERATED),
-        ("fd", FINITE_DIFFERENCES),
-    ):
+    for label, options in (("exact", EXACT), ("fd", FINITE_DIFFERENCES)):
         optimize_gait(evaluator, speed, options=options)  # compile / warm caches
         cold, result = timed(lambda o=options: optimize_gait(evaluator, speed, options=o))
         assert result.success, result.message
@@ -70,11 +65,7 @@ def single_speed(robot: str, speed: float, warm_speed: float) -> None:
 
 def ten_speeds() -> None:
     evaluator = RunSettings().evaluator()
-    for label, options in (
-        ("exact", EXACT),
-        ("generated", GENERATED),
-        ("fd", FINITE_DIFFERENCES),
-    ):
+    for label, options in (("exact", EXACT), ("fd", FINITE_DIFFERENCES)):
         times, iterations = [], []
         for v in PAPER_SPEEDS:
             start = time.perf_counter()

@@ -87,8 +87,8 @@ def add_model_options(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--derivatives",
         choices=DERIVATIVES,
-        help="generated (from the one definition, default), exact (the numba kernel) or fd "
-        "(finite differences, to compare)",
+        help="exact (generated from the one definition, default) or fd (finite "
+        "differences, to compare)",
     )
 
 

@@ -185,7 +185,7 @@ class GaitEvaluator:
             self._physics = self._build_physics()
         return self._physics
 
-    def program(self, derivatives: str = "generated", fd_step: float = 1e-7) -> GaitProgram:
+    def program(self, derivatives: str = "exact", fd_step: float = 1e-7) -> GaitProgram:
         """The c_T and constraint rows of free parameters with derivatives (cached).
 
         The compiled kernel is checked against the numpy program at a symmetric gait.

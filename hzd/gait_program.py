@@ -5,11 +5,10 @@ theta-]`` (through the impact-invariance completion of alpha_0, alpha_1, theta+)
 physical parameters (springs, damping) to c_T (Eq. 75), the speed and the rows of every
 block of :mod:`hzd.constraint_set`. Two backends:
 
-* ``"exact"``: the compiled kernel :mod:`hzd.orbit_kernel` (numba) returns the orbit
-  arrays with their forward-mode derivatives, exact up to rounding (at the kinks: the
-  derivative of the branch taken); checked against the numpy program on construction;
-* ``"generated"``: the program generated from the one definition :mod:`hzd.orbit_model`
-  by CasADi, compiled C (:mod:`hzd.generated_orbit`), values and derivatives alike;
+* ``"exact"``: the program generated from the one definition :mod:`hzd.orbit_model` by
+  CasADi and compiled (:mod:`hzd.generated_orbit`): values and derivatives alike, exact
+  up to rounding (at the kinks: the derivative of the branch taken); checked against the
+  numpy program on construction;
 * ``"fd"``: the numpy program :mod:`hzd.orbit_program` with one-sided finite differences
   from one batched evaluation (the comparison path).
 
@@ -19,7 +18,6 @@ Both assemble the rows with the same :func:`hzd.constraint_set.constraint_rows`.
 from __future__ import annotations
 
 import copy
-import functools
 from dataclasses import dataclass, fields
 from typing import Any
 
@@ -44,7 +42,7 @@ from hzdwalk.hzd.orbit_program import (
     orbit,
 )
 
-DERIVATIVES = ("exact", "generated", "fd")
+DERIVATIVES = ("exact", "fd")
 #: The largest float: what a guarded infinite derivative becomes.
 LARGEST = 1.7976931348623157e308
 #: :meth:`GaitProgram.mapped_rows` without guarded rows (the values keep NaN and inf).
@@ -98,102 +96,6 @@ def physics_vector(physics: PhysicsParameters) -> np.ndarray:
     return np.concatenate([springs, [physics.damping]])
 
 
-# ------------------------------------------------------------------ the kernel
-KernelArrays = tuple[tuple[np.ndarray, ...], tuple[np.ndarray, ...]]
-
-
-def _kernel_constants(c: OrbitConstants) -> KernelArrays:
-    """The constant arrays in the order of :func:`hzd.orbit_kernel.orbit_duals`."""
-    S = max((w.shape[0] for w in c.spring_weights), default=1)
-    weights = np.zeros((len(c.spring_weights), S, c.n_J))
-    for j, w in enumerate(c.spring_weights):
-        weights[j, : w.shape[0]] = w
-    arrays = (
-        c.H,
-        c.H_inv,
-        c.swap,
-        c.theta_row,
-        c.momentum_row,
-        c.angle_rows,
-        c.angle_offsets,
-        c.Dx,
-        c.Dz,
-        c.masses,
-        c.rotational_mass,
-    )
-    tail = (c.B0.T, c.B1.T, c.B2.T, c.s, weights)  # Bernstein matrices (n_alpha + 1, N)
-    contiguous = tuple(np.ascontiguousarray(a) for a in arrays)
-    return contiguous, tuple(np.ascontiguousarray(a) for a in tail)
-
-
-def _kernel_arguments(
-    c: OrbitConstants,
-    constants: KernelArrays,
-    physics: PhysicsParameters,
-    x: np.ndarray,
-    wrt: str | None,
-) -> tuple[Any, ...]:
-    """The arguments of :func:`hzd.orbit_kernel.orbit_duals` for one gait: its duals
-    seeded along ``wrt`` (None: values only; ``"x"``; ``"physics"``), then the constants."""
-    springs = np.asarray(physics.springs, dtype=float).reshape(-1, 5)
-    free, theta_minus, spring_duals, damping = (
-        a.copy() for a in _seeds(c.n_J, c.degree - 1, springs.shape[0], wrt)
-    )
-    free[..., 0] = x[:-1].reshape(c.n_J, c.degree - 1)
-    theta_minus[0] = x[-1]
-    spring_duals[..., 0] = springs
-    damping[0] = physics.damping
-    head, tail = constants
-    scalars = (float(c.gravity), float(c.mass))
-    return (
-        free,
-        theta_minus,
-        spring_duals,
-        damping,
-        float(physics.c_stat),
-        *head,
-        *scalars,
-        *tail,
-    )
-
-
-@functools.lru_cache(maxsize=64)
-def _seeds(
-    n_J: int, n_free: int, C: int, wrt: str | None
-) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:
-    """The seed directions of the duals (free, theta-, springs, damping), values zero."""
-    n_var = n_J * n_free + 1
-    T = 1 + {None: 0, "x": n_var, "physics": 5 * C + 1}[wrt]
-    free, theta_minus = np.zeros((n_J, n_free, T)), np.zeros(T)
-    spring_duals, damping = np.zeros((C, 5, T)), np.zeros(T)
-    if wrt == "x":
-        free[..., 1:n_var] = np.eye(n_var - 1).reshape(n_J, n_free, n_var - 1)
-        theta_minus[n_var] = 1.0
-    elif wrt == "physics":
-        spring_duals[..., 1 : 5 * C + 1] = np.eye(5 * C).reshape(C, 5, 5 * C)
-        damping[5 * C + 1] = 1.0
-    return free, theta_minus, spring_duals, damping
-
-
-def _kernel_orbit(
-    c: OrbitConstants,
-    constants: KernelArrays,
-    physics: PhysicsParameters,
-    x: np.ndarray,
-    wrt: str | None,
-) -> tuple[ConstraintInputs, ConstraintInputs | None]:
-    """Orbit arrays of one gait from the compiled kernel: values (leading axis 1) and,
-    with ``wrt``, their derivatives (leading axis: the seed directions)."""
-    from hzdwalk.hzd.orbit_kernel import orbit_duals
-
-    kernel: Any = orbit_duals  # a numba dispatcher
-    duals = kernel_inputs(kernel(*_kernel_arguments(c, constants, physics, x, wrt)))
-    parts = {f.name: getattr(duals, f.name) for f in fields(duals)}
-    values = ConstraintInputs(**{k: v[:1] for k, v in parts.items()})
-    tangents = ConstraintInputs(**{k: v[1:] for k, v in parts.items()}) if wrt else None
-    return values, tangents
-
-
 def _stacked(parts: list[ConstraintInputs]) -> ConstraintInputs:
     """One :class:`ConstraintInputs` of several candidates (leading axes concatenated)."""
     return ConstraintInputs(
@@ -237,7 +139,6 @@ class GaitProgram:
         self.derivatives = derivatives
         self.fd_step = fd_step
         self.n_variables = constants.n_J * (constants.degree - 1) + 1
-        self._kernel = _kernel_constants(constants)
         self._layouts: dict[bool, list[tuple[str, int]]] = {}
         self._block_slices: dict[bool, list[tuple[str, slice]]] = {}
         self._offsets: dict[float | None, dict[str, np.ndarray]] = {}
@@ -245,22 +146,15 @@ class GaitProgram:
         self._compiled: dict[str | None, Any] = {}
         self._sparse: dict[tuple[int, str | None], Any] = {}
         self._gravity: np.ndarray | None = None
-        if derivatives == "exact" and physics.slope != 0.0:
-            raise InvalidGaitError(
-                "derivatives", derivatives, "'generated' or 'fd' on a slope (the kernel is level)"
-            )
-        if derivatives in ("exact", "generated") and check_at is not None:
+        if derivatives == "exact" and check_at is not None:
             self._check_kernel(np.asarray(check_at, dtype=float))
 
     def _check_kernel(self, x: np.ndarray) -> None:
-        """Compare the kernel's orbit arrays with the numpy program's at x."""
+        """Compare the generated program's orbit arrays with the numpy program's at x."""
         with np.errstate(all="ignore"):
             reference = self._numpy_arrays(x[None])
-        if self.derivatives == "generated":
-            values, _ = self._generated_call(x, None)
-            compiled = self._generated_inputs(values, None)[0]
-        else:
-            compiled, _ = _kernel_orbit(self.constants, self._kernel, self.physics, x, None)
+        values, _ = self._generated_call(x, None)
+        compiled = self._generated_inputs(values, None)[0]
         for field in fields(compiled):
             name, value = field.name, getattr(compiled, field.name)
             expected = np.asarray(getattr(reference, name))
@@ -309,7 +203,7 @@ class GaitProgram:
             c = self.constants
             self._affine["rows"] = (
                 derive_affine_rows(c, self.physics, c.n_J + 1, len(c.s))
-                if self.derivatives in ("exact", "generated")
+                if self.derivatives == "exact"
                 else None
             )
         return self._affine["rows"]
@@ -324,29 +218,11 @@ class GaitProgram:
         wrt: str | None = None,
     ) -> np.ndarray:
         """``rows`` of one candidate from one compiled call, shape (m, 1 + directions):
-        the values, then the derivatives along ``wrt`` (:func:`hzd.row_kernel.orbit_rows`;
-        the first ``n_guarded`` rows get its guards against non-finite values)."""
-        if self.derivatives == "generated":
-            return self._generated_rows(
-                np.asarray(x, dtype=float), rows, wrt, n_guarded, nan_value, bound
-            )
-        from hzdwalk.hzd.row_kernel import orbit_rows
-
-        kernel: Any = orbit_rows  # a numba dispatcher
-        arguments = _kernel_arguments(
-            self.constants, self._kernel, self.physics, np.asarray(x, dtype=float), wrt
-        )
-        return kernel(
-            arguments,
-            rows.pointer,
-            rows.source,
-            rows.component,
-            rows.sample,
-            rows.coefficient,
-            rows.offset,
-            n_guarded,
-            nan_value,
-            float(bound),
+        the values, then the derivatives along ``wrt`` (the first ``n_guarded`` rows get
+        guards: a NaN value becomes ``nan_value[r]``, an infinite one ``+-bound``; a NaN
+        derivative 0, an infinite one +-the largest float)."""
+        return self._generated_rows(
+            np.asarray(x, dtype=float), rows, wrt, n_guarded, nan_value, bound
         )
 
     def _generated(self, wrt: str | None) -> Any:
@@ -418,7 +294,7 @@ class GaitProgram:
         where the program does not compute them: nothing the rows read)."""
         orbit = self._generated(wrt if tangents is not None else None)
         layout = orbit.layout
-        full = values[:, None]
+        full = np.array(values)[:, None]  # a copy: the program's buffer is reused
         if wrt is not None and tangents is not None:
             every = np.full((layout.n_elements, orbit.T), np.nan)
             every[orbit.tangent_elements] = tangents
@@ -525,21 +401,15 @@ class GaitProgram:
         """
         X = np.atleast_2d(np.asarray(X, dtype=float))
         with np.errstate(all="ignore"):
-            fused = self.derivatives in ("exact", "generated") and not assembled
+            fused = self.derivatives == "exact" and not assembled
             rows = self.value_rows() if fused else None
             if rows is not None:  # one compiled call per candidate, no numpy assembly
                 if len(X) == 1:
                     return self._fused(X[0], rows, target_speed, None).T
                 return np.stack([self._fused(x, rows, target_speed, None)[:, 0] for x in X])
-            if self.derivatives == "generated":
+            if self.derivatives == "exact":
                 parts = [
                     self._generated_inputs(self._generated_call(x, None)[0], None)[0] for x in X
-                ]
-                arrays = parts[0] if len(parts) == 1 else _stacked(parts)
-            elif self.derivatives == "exact":
-                parts = [
-                    _kernel_orbit(self.constants, self._kernel, self.physics, x, None)[0]
-                    for x in X
                 ]
                 arrays = parts[0] if len(parts) == 1 else _stacked(parts)
             else:
@@ -563,18 +433,13 @@ class GaitProgram:
             raise InvalidGaitError("wrt", wrt, "'x' or 'physics'")
         x = np.asarray(x, dtype=float)
         with np.errstate(all="ignore"):
-            compiled = self.derivatives in ("exact", "generated")
+            compiled = self.derivatives == "exact"
             rows = self.value_rows() if compiled and not assembled else None
             if rows is not None:
                 out = self._fused(x, rows, target_speed, wrt)
                 return out[:, 0], out[:, 1:]
             if compiled:
-                if self.derivatives == "generated":
-                    values, tangents = self._generated_inputs(*self._generated_call(x, wrt), wrt)
-                else:
-                    values, tangents = _kernel_orbit(
-                        self.constants, self._kernel, self.physics, x, wrt
-                    )
+                values, tangents = self._generated_inputs(*self._generated_call(x, wrt), wrt)
                 assert tangents is not None
                 flat = self._flat(values, target_speed)
                 jac = np.ascontiguousarray(self._flat_tangents(values, tangents, target_speed).T)

@@ -53,8 +53,8 @@ class OptimizerOptions:
             measure, not this quantity.)
         tol_con: Constraint tolerance on scaled constraints (Table 2: TolCon = 1e-5).
         fd_step: Forward-difference step on the parameters [rad] (``derivatives="fd"``).
-        derivatives: ``"generated"`` (values and derivatives generated from the one
-            definition :mod:`hzd.orbit_model`), ``"exact"`` (the hand-written numba kernel) or
+        derivatives: ``"exact"`` (values and derivatives generated from the one
+            definition :mod:`hzd.orbit_model`) or
             ``"fd"`` (numpy forward differences, for comparison).
         search_n_theta: Phase samples of the search grid: a start is optimized on this
             coarser grid, then polished and verified on the evaluator's grid (0: search on
@@ -69,7 +69,7 @@ class OptimizerOptions:
     ftol: float = 1e-5
     tol_con: float = 1e-5
     fd_step: float = 1e-7
-    derivatives: str = "generated"
+    derivatives: str = "exact"
     search_n_theta: int = 101
     multistart: int = 0
     seed: int = 0
@@ -260,7 +260,7 @@ def optimize_gait(
     )
     rng = np.random.default_rng(options.seed)
     iterations, best = 0, None
-    exact = options.derivatives != "fd"  # exact derivatives: the kernel or generated
+    exact = options.derivatives == "exact"
     search_scale = SEARCH_OBJECTIVE_SCALE if exact else POLISH_OBJECTIVE_SCALE
 
     def solve(

@@ -66,8 +66,8 @@ class GaitProblem:
         evaluator: The gait evaluator (robot, settings, grid, Bezier degree).
         target_speed: Desired average speed v (Eq. 76) [m/s].
         fd_step: Finite-difference step on the variables [rad] (``derivatives="fd"``).
-        derivatives: ``"generated"`` (:mod:`hzd.generated_orbit`), ``"exact"`` (the numba
-            kernel) or ``"fd"`` (numpy differences).
+        derivatives: ``"exact"`` (:mod:`hzd.generated_orbit`) or ``"fd"`` (numpy
+            differences).
         fused_rows: With ``"exact"``, one candidate's rows come from the kernel's own call
             (:meth:`hzd.GaitProgram.mapped_rows`); False assembles them in numpy (the
             reference the tests compare with).
@@ -78,7 +78,7 @@ class GaitProblem:
         evaluator: GaitEvaluator,
         target_speed: float,
         fd_step: float = 1e-7,
-        derivatives: str = "generated",
+        derivatives: str = "exact",
         fused_rows: bool = True,
     ) -> None:
         self.evaluator = evaluator
@@ -125,7 +125,7 @@ class GaitProblem:
         evaluator: GaitEvaluator,
         target_speed: float,
         fd_step: float = 1e-7,
-        derivatives: str = "generated",
+        derivatives: str = "exact",
     ) -> GaitProblem:
         """The problem at ``target_speed`` [m/s], copied from one built per evaluator and
         derivative setting (its rows, scales and kernel map do not depend on the speed),

@@ -12,7 +12,7 @@ from __future__ import annotations
 import math
 
 from hzdwalk.hzd.compiled_cache import compiled
-from hzdwalk.hzd.row_kernel import LARGEST  # what numpy.nan_to_num puts for an infinity
+from hzdwalk.hzd.gait_program import LARGEST  # what numpy.nan_to_num puts for an infinity
 
 
 @compiled

@@ -1,4 +1,4 @@
-"""The compiled kernel and its exact derivatives, against the numpy program and central
+"""The generated program and its exact derivatives, against the numpy program and central
 differences, at random feasible gaits of bauer2015 and rabbit5 with every coupling kind
 and damping."""
 
@@ -230,8 +230,7 @@ def test_affine_map_refuses_a_row_it_cannot_hold(monkeypatch):
     assert affine_rows.derive_affine_rows(c, physics, c.n_J + 1, 41) is None
 
 
-@pytest.mark.parametrize("backend", ["exact", "generated"])
-def test_fused_guards_replace_non_finite_rows(backend):
+def test_fused_guards_replace_non_finite_rows():
     """The compiled call's guards: a NaN value becomes the row's stand-in, an infinite one
     +-bound, as numpy.nan_to_num does for the numpy assembly; unguarded rows stay as they
     are."""
@@ -239,7 +238,7 @@ def test_fused_guards_replace_non_finite_rows(backend):
     from hzdwalk.hzd.affine_rows import AffineRows
 
     evaluator = GaitEvaluator(load_biped("bauer2015"), ModelSettings(), n_theta=41)
-    program = evaluator.program(backend)
+    program = evaluator.program("exact")
     x = symmetric_gait(evaluator.biped, 0.2, -0.1).free_vector()
     step = AffineRows.picks([(8, 5, 0)])  # the step length
     rows = AffineRows.stacked([step] * 5)
@@ -272,7 +271,7 @@ def test_compiled_functions_use_strict_ieee_arithmetic():
             if "numba" in path.read_text():
                 parts = path.relative_to(folder).with_suffix("").parts
                 names.append(".".join(("hzdwalk", package, *parts)))
-    assert "hzdwalk.hzd.orbit_kernel" in names, names
+    assert "hzdwalk.optim.objective_rows" in names, names
     compiled = 0
     for name in names:
         for attribute, value in vars(importlib.import_module(name)).items():
@@ -280,31 +279,4 @@ def test_compiled_functions_use_strict_ieee_arithmetic():
                 compiled += 1
                 fastmath = value.targetoptions.get("fastmath")
                 assert not fastmath, f"{name}.{attribute} compiles with fastmath={fastmath}"
-    assert compiled >= 20, f"only {compiled} compiled functions found"
-
-
-def test_mixed_seeds_give_the_derivatives_of_separate_seeds(feasible):
-    """Seeds on the gait and on the physics in one call take the kernel's direct route
-    through the dynamics (the local route needs fixed springs and damping); its tangents
-    equal those of the two separate calls, each of which takes the local route or none."""
-    from hzdwalk.hzd.gait_program import _kernel_arguments
-    from hzdwalk.hzd.orbit_kernel import orbit_duals
-
-    evaluator, _, gaits = feasible
-    program = evaluator.program("exact")
-    constants, arrays = program.constants, program._kernel
-    along_x = _kernel_arguments(constants, arrays, program.physics, gaits[1], "x")
-    along_physics = _kernel_arguments(constants, arrays, program.physics, gaits[1], "physics")
-    mixed = list(along_x)
-    for a in range(4):  # free, theta-, springs, damping: the x seeds, then the physics seeds
-        mixed[a] = np.concatenate([along_x[a], along_physics[a][..., 1:]], axis=-1)
-    separate_x, separate_physics = orbit_duals(*along_x), orbit_duals(*along_physics)
-    names = ("q", "time", "force", "foot", "velocity", "L1^2", "gain", "impulse", "scalars")
-    for name, both, x_only, physics_only in zip(
-        names, orbit_duals(*mixed), separate_x, separate_physics, strict=True
-    ):
-        axis = -1 if name in ("impulse", "scalars") else -2  # the directions' axis
-        seeds = np.arange(1, physics_only.shape[axis])
-        expected = np.concatenate([x_only, np.take(physics_only, seeds, axis=axis)], axis=axis)
-        atol = 1e-10 * (1.0 + np.abs(expected).max())
-        assert_allclose(both, expected, rtol=0, atol=atol, err_msg=f"{name}: mixed seeds")
+    assert compiled >= 3, f"only {compiled} compiled functions found"

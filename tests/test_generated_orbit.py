@@ -1,6 +1,7 @@
 """The orbit generated from its one definition (hzd/orbit_model.py, CasADi, compiled C)
-against the numpy program, the hand-written kernel and central differences, at random gaits
-of bauer2015 and rabbit5 with every coupling kind and damping; and an optimization on it."""
+against the numpy program and central differences, at random gaits of bauer2015 and
+rabbit5 with every coupling kind and damping (the derivatives against the removed
+hand-written kernel: 1e-13, docs/results.md); and an optimization on it."""
 
 from __future__ import annotations
 
@@ -34,7 +35,7 @@ def case(request):
 
 def test_values_match_the_numpy_program(case):
     evaluator, gaits = case
-    program = evaluator.program("generated")
+    program = evaluator.program("exact")
     for x in gaits:
         generated = program.flat_values(x[None], 1.0)
         reference = program._flat(program._numpy_arrays(x[None]), 1.0)
@@ -43,32 +44,36 @@ def test_values_match_the_numpy_program(case):
 
 
 @pytest.mark.parametrize("wrt", ["x", "physics"])
-def test_derivatives_match_the_kernel_and_central_differences(case, wrt):
+def test_derivatives_match_central_differences(case, wrt):
+    """c_T's and the speed's derivatives (smooth rows) against central differences of the
+    numpy program, within 1e-6 plus ten times their change from h to 2 h; every row's in
+    tests/test_exact_derivatives.py."""
     evaluator, gaits = case
-    generated, kernel = evaluator.program("generated"), evaluator.program("exact")
-    for x in gaits:
-        value, jacobian = generated.flat_jacobian(x, 1.0, wrt)
-        kernel_value, kernel_jacobian = kernel.flat_jacobian(x, 1.0, wrt)
-        assert_allclose(value, kernel_value, rtol=1e-9, atol=1e-9 * np.abs(kernel_value).max())
-        scale = np.abs(kernel_jacobian).max(axis=1, keepdims=True) + 1e-12
-        assert np.abs(jacobian - kernel_jacobian).max() <= 1e-8 * (1.0 + scale.max())
-        assert np.all(np.abs(jacobian - kernel_jacobian) <= 1e-8 * scale + 1e-12)
-    # central differences of the numpy program on the smooth rows (c_T, speed), within
-    # 1e-6 plus ten times their change from h to 2 h (their truncation error)
-    x = gaits[0]
-    _, jacobian = generated.flat_jacobian(x, 1.0, "x")
+    generated = evaluator.program("exact")
+    for x in gaits[:2]:
+        _, jacobian = generated.flat_jacobian(x, 1.0, wrt)
+        base = generated.physics_vec
 
-    def central(k: int, h: float) -> np.ndarray:
-        e = np.zeros_like(x)
-        e[k] = h
-        plus = generated._flat(generated._numpy_arrays((x + e)[None]), 1.0)[0]
-        minus = generated._flat(generated._numpy_arrays((x - e)[None]), 1.0)[0]
-        return (plus[:2] - minus[:2]) / (2 * h)
+        def central(k: int, h: float, x=x, base=base) -> np.ndarray:
+            if wrt == "x":
+                e = np.zeros_like(x)
+                e[k] = h
+                plus = generated._flat(generated._numpy_arrays((x + e)[None]), 1.0)[0]
+                minus = generated._flat(generated._numpy_arrays((x - e)[None]), 1.0)[0]
+            else:
+                e = np.zeros_like(base)
+                e[k] = h
+                up, down = generated.with_physics(base + e), generated.with_physics(base - e)
+                plus = up._flat(up._numpy_arrays(x[None]), 1.0)[0]
+                minus = down._flat(down._numpy_arrays(x[None]), 1.0)[0]
+            return (plus[:2] - minus[:2]) / (2 * h)
 
-    for k in (0, 3, len(x) - 1):
-        fine, coarse = central(k, 1e-6), central(k, 2e-6)
-        bound = 1e-6 * np.abs(fine) + 10 * np.abs(fine - coarse) + 1e-9
-        assert np.all(np.abs(jacobian[:2, k] - fine) <= bound)
+        n = jacobian.shape[1]
+        for k in sorted({0, n // 2, n - 1}):
+            scale = 1.0 if wrt == "x" else max(1.0, abs(base[k]))
+            fine, coarse = central(k, 1e-6 * scale), central(k, 2e-6 * scale)
+            bound = 1e-6 * np.abs(fine) + 10 * np.abs(fine - coarse) + 1e-9
+            assert np.all(np.abs(jacobian[:2, k] - fine) <= bound), (k, jacobian[:2, k], fine)
 
 
 def test_level_gravity_is_the_robots_and_a_slope_turns_it():
@@ -95,24 +100,31 @@ def test_the_program_returns_what_the_rows_read(case):
 
 
 def test_an_optimization_on_the_generated_program_is_verified():
+    """bauer2015 at 1.3 m/s from the built-in guess: the removed kernel's path (48 SLSQP
+    iterations, c_T 0.10306, docs/results.md)."""
     evaluator = GaitEvaluator(load_biped("bauer2015"), ModelSettings())
-    generated = optimize_gait(evaluator, 1.3, options=OptimizerOptions(derivatives="generated"))
-    kernel = optimize_gait(evaluator, 1.3)
-    assert generated.success, generated.message
-    assert generated.cost_of_transport == pytest.approx(kernel.cost_of_transport, rel=2e-3)
+    result = optimize_gait(evaluator, 1.3, options=OptimizerOptions(derivatives="exact"))
+    assert result.success, result.message
+    assert result.cost_of_transport == pytest.approx(0.10306, abs=5e-5)
 
 
 def test_robots_with_the_same_physics_and_other_rows_get_their_own_program():
     """ros_walker is bauer2015 written as a ROS export, with joint limits: its program
-    differs (the rows' tangents), and its derivatives match the kernel's (a shared cache
-    entry once gave it bauer2015's program)."""
+    differs (the rows' tangents), and its derivatives match central differences (a shared
+    cache entry once gave it bauer2015's program)."""
     from hzdwalk.hzd.generated_orbit import _digest
 
     zoo = Path(__file__).resolve().parent / "zoo"
     walker = GaitEvaluator(load_biped(str(zoo / "ros_walker.urdf")), ModelSettings(), n_theta=41)
     paper = GaitEvaluator(load_biped("bauer2015"), ModelSettings(), n_theta=41)
     assert _digest(walker.constants(), "x") != _digest(paper.constants(), "x")
+    program = walker.program("exact")
     x = symmetric_gait(walker.biped, degree=walker.degree).free_vector()
-    _, generated = walker.program("generated").flat_jacobian(x, 0.8)
-    _, kernel = walker.program("exact").flat_jacobian(x, 0.8)
-    assert np.abs(generated - kernel).max() <= 1e-8 * (1.0 + np.abs(kernel).max())
+    _, jacobian = program.flat_jacobian(x, 0.8)
+    h, e = 1e-6, np.zeros_like(x)
+    e[-1] = h
+    plus = program._flat(program._numpy_arrays((x + e)[None]), 0.8)[0]
+    minus = program._flat(program._numpy_arrays((x - e)[None]), 0.8)[0]
+    central = (plus - minus) / (2 * h)
+    rows = [0, 1] + [s.start for name, s in program.block_slices(0.8) if name == "theta_order"]
+    assert_allclose(jacobian[rows, -1], central[rows], rtol=1e-6)

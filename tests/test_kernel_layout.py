@@ -1,4 +1,5 @@
-"""The kernel's layout is named once (hzd.kernel_layout) and matches what it returns."""
+"""The orbit arrays' layout is named once (hzd.kernel_layout) and the generated program
+returns it."""
 
 from __future__ import annotations
 
@@ -17,24 +18,21 @@ def test_the_layout_names_every_constraint_input_once():
     assert len(set(named)) == len(named)
 
 
-def test_the_kernel_returns_the_named_layout(biped):
-    from hzdwalk.hzd.gait_program import _kernel_arguments
-    from hzdwalk.hzd.orbit_kernel import orbit_duals
+def test_the_generated_program_returns_the_named_layout(biped):
+    from hzdwalk.hzd.generated_orbit import ElementLayout
 
     evaluator = GaitEvaluator(biped, ModelSettings(), n_theta=101)
     program = evaluator.program("exact")
     x = symmetric_gait(biped).free_vector()
-    out = orbit_duals(
-        *_kernel_arguments(program.constants, program._kernel, program.physics, x, None)
-    )
-    assert len(out) == len(ARRAYS)
-    assert out[array_index("scalars")].shape == (len(SCALARS), 1)
+    values, _ = program._generated_call(x, None)
+    layout = ElementLayout.of(program.constants.n, 101)
+    assert len(layout.shapes) == len(ARRAYS) and values.shape == (layout.n_elements,)
     reference = program._numpy_arrays(x[None])
-    scalars = out[array_index("scalars")]
     for name in SCALARS:
-        _, row, _ = scalar_pick(name)
-        np.testing.assert_allclose(scalars[row, 0], getattr(reference, name)[0], rtol=1e-9)
-    time = out[array_index("time")]
+        a, row, sample = scalar_pick(name)
+        index = layout.index(np.array([a]), np.array([row]), np.array([sample]))[0]
+        np.testing.assert_allclose(values[index], getattr(reference, name)[0], rtol=1e-9)
     (_, _, _), (_, _, _), (a, _, last) = value_picks(101)
     assert a == array_index("time") and last == 100
-    np.testing.assert_allclose(time[0, last], reference.time[0, -1], rtol=1e-9)
+    index = layout.index(np.array([a]), np.array([0]), np.array([last]))[0]
+    np.testing.assert_allclose(values[index], reference.time[0, -1], rtol=1e-9)

@@ -73,12 +73,6 @@ def test_a_slope_beyond_the_limit_is_one_line():
         ModelSettings(slope=1.0)
 
 
-def test_the_level_kernel_refuses_a_slope():
-    evaluator = GaitEvaluator(load_biped("bauer2015"), ModelSettings(slope=0.05), n_theta=41)
-    with pytest.raises(InvalidGaitError, match="slope"):
-        evaluator.program("exact")
-
-
 def test_the_command_line_walks_up_a_slope_and_stores_it(tmp_path, capsys):
     from hzdwalk.biped.cli import main
     from hzdwalk.hzd.gait_file import load_gait
