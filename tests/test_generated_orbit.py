@@ -128,3 +128,17 @@ def test_robots_with_the_same_physics_and_other_rows_get_their_own_program():
     central = (plus - minus) / (2 * h)
     rows = [0, 1] + [s.start for name, s in program.block_slices(0.8) if name == "theta_order"]
     assert_allclose(jacobian[rows, -1], central[rows], rtol=1e-6)
+
+
+def test_the_cache_keeps_only_the_current_codes_programs(tmp_path, monkeypatch):
+    """A library of other code (an older source) is removed when a program is built."""
+    from hzdwalk.hzd import generated_orbit
+
+    monkeypatch.setattr(generated_orbit, "CACHE_FOLDER", tmp_path)
+    stale = tmp_path / "orbit_x-000000000000-0123456789abcdef01234567.so"
+    stale.write_bytes(b"old")
+    evaluator = GaitEvaluator(load_biped("bauer2015"), ModelSettings(), n_theta=21)
+    CompiledOrbit(evaluator.constants(), None)
+    names = [p.name for p in tmp_path.glob("*.so")]
+    assert stale.name not in names and len(names) == 1
+    assert names[0].split("-")[1] == generated_orbit.code_digest()
