@@ -49,7 +49,9 @@ from hzdwalk.hzd.orbit_program import OrbitConstants
 #: Seed directions of each variant: none (values), the free gait parameters, the physics
 #: vector (springs row-major, then damping).
 VARIANTS = (None, "x", "physics")
-#: Flags of the C compiler.
+#: Flags of the C compiler (no fast-math; GCC's default FMA contraction is on, so the bits
+#: agree on one CPU type: -ffp-contract=off would make them agree across types, at other
+#: last digits than the committed results were computed with).
 COMPILER_FLAGS = ("-O3", "-march=native", "-fPIC", "-shared")
 #: Where compiled programs are kept (``HZDWALK_CACHE`` overrides).
 CACHE_FOLDER = Path(os.environ.get("HZDWALK_CACHE", Path.home() / ".cache" / "hzdwalk" / "orbits"))
@@ -660,14 +662,17 @@ class CompiledOrbit:
     ) -> tuple[np.ndarray, np.ndarray]:
         """The flat arrays (elements,) and the tangents of :attr:`tangent_elements`
         (elements, T): views, overwritten by the next call."""
+        if self._call is not None:  # the weights are constants: copied once
+            inputs = self._inputs
+            inputs[0][:] = x
+            inputs[1][:] = np.ravel(springs)
+            inputs[3][0], inputs[4][0] = damping, c_stat
+            inputs[5][:] = gravity
+            self._call()
+            return self._values, self._tangents
         values = (x, np.ravel(springs), self._weights, damping, c_stat, gravity)
-        if self._call is None:
-            assert self._function is not None
-            out = self._function(*[np.ravel(np.asarray(v, dtype=float)) for v in values])
-            parts = out if isinstance(out, (list, tuple)) else [out]
-            tangents = np.asarray(parts[1]).T if len(parts) > 1 else self._tangents
-            return np.asarray(parts[0], dtype=float).ravel(), tangents
-        for buffer, value in zip(self._inputs, values, strict=True):
-            buffer[:] = np.ravel(np.asarray(value, dtype=float))
-        self._call()
-        return self._values, self._tangents
+        assert self._function is not None  # CasADi's virtual machine (no compiler)
+        out = self._function(*[np.ravel(np.asarray(v, dtype=float)) for v in values])
+        parts = out if isinstance(out, (list, tuple)) else [out]
+        tangents = np.asarray(parts[1]).T if len(parts) > 1 else self._tangents
+        return np.asarray(parts[0], dtype=float).ravel(), tangents

@@ -142,3 +142,18 @@ def test_the_cache_keeps_only_the_current_codes_programs(tmp_path, monkeypatch):
     names = [p.name for p in tmp_path.glob("*.so")]
     assert stale.name not in names and len(names) == 1
     assert names[0].split("-")[1] == generated_orbit.code_digest()
+
+
+def test_without_a_compiler_the_program_runs_in_casadis_virtual_machine(monkeypatch):
+    """No C compiler: the same numbers from CasADi's virtual machine."""
+    from hzdwalk.hzd import generated_orbit
+
+    evaluator = GaitEvaluator(load_biped("bauer2015"), ModelSettings(COUPLINGS), n_theta=21)
+    c, p = evaluator.constants(), evaluator.physics()
+    x = symmetric_gait(evaluator.biped, degree=evaluator.degree).free_vector()
+    gravity = gravity_vector(c.gravity, 0.0)
+    compiled = [np.array(a) for a in CompiledOrbit(c, "x")(x, p.springs, 0.0, p.c_stat, gravity)]
+    monkeypatch.setattr(generated_orbit, "_compiler", lambda: None)
+    machine = CompiledOrbit(c, "x")(x, p.springs, 0.0, p.c_stat, gravity)
+    for a, b in zip(compiled, machine, strict=True):
+        assert_allclose(b, a, rtol=1e-12, atol=1e-12 * (1.0 + np.abs(a).max()))
