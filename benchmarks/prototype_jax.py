@@ -1,9 +1,10 @@
-"""The JAX prototype of the exact-derivative path, measured beside the chosen numba kernel.
+"""The JAX prototype of the exact-derivative path, measured beside the toolkit's program.
 
 The array program :mod:`hzd.orbit_program` runs unchanged on ``jax.numpy``; this script
 jits it (double precision) for bauer2015 at n_theta = 401 with one leg-leg spring and
 times the values and the full forward-mode Jacobian (``jvp`` along the 21 unit directions
-under ``vmap``) beside the numba kernel, in one run. JAX is not a dependency of the
+under ``vmap``) beside the toolkit's exact program (the numba kernel when first run), in
+one run. JAX is not a dependency of the
 toolkit: ``pip install jax`` first (measured with 0.10.2). Run:
 ``.venv/bin/python benchmarks/prototype_jax.py``.
 """
@@ -66,12 +67,12 @@ def main() -> int:
     jax_jacobian = per_call(lambda: jax.block_until_ready(jacobian(x)))
     numba_value = per_call(lambda: program.values(x, 1.0))
     numba_jacobian = per_call(lambda: program.jacobian(x, 1.0))
-    print(f"JAX {jax.__version__} (jit, x64) vs numba kernel, bauer2015, n_theta = 401:")
+    print(f"JAX {jax.__version__} (jit, x64) vs the exact program, bauer2015, n_theta = 401:")
     print(
         f"  JAX   values {jax_value * ms:7.3f} ms, values + Jacobian {jax_jacobian * ms:7.3f} ms"
     )
     print(
-        f"  numba values {numba_value * ms:7.3f} ms, values + Jacobian "
+        f"  exact values {numba_value * ms:7.3f} ms, values + Jacobian "
         f"{numba_jacobian * ms:7.3f} ms"
     )
     print(f"  JAX compile: values {compile_value:.1f} s, Jacobian {compile_jacobian:.1f} s")
