@@ -235,10 +235,10 @@ def main(argv: Sequence[str] | None = None) -> int:
 
 
 def _compiling(cache_folder: str) -> None:
-    """The first compilation on this machine, said before its silent minute."""
+    """The first compilation on this machine, said before its silent seconds."""
     print(
-        "biped: compiling the kernel for this machine, once (about a minute; cached in "
-        f"{cache_folder})",
+        "biped: compiling the toolkit's code for this machine, once (seconds to a minute; "
+        f"cached in {cache_folder})",
         file=sys.stderr,
         flush=True,
     )

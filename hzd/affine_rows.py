@@ -1,4 +1,4 @@
-"""The constraint rows as a sparse affine map of the compiled kernel's orbit arrays.
+"""The constraint rows as a sparse affine map of the orbit arrays.
 
 Every block of :func:`hzd.constraint_set.constraint_rows` but the speed is affine in the
 orbit arrays, and each row reads one sample of each array component it uses (a force
@@ -6,12 +6,13 @@ component at one phase sample, the impulse, a scalar). So the rows are
 
     row_r = offset_r + sum_e coefficient_e * array[source_e][component_e, t, sample_e]
 
-for every dual t of the kernel (t = 0 the value, t >= 1 the derivative directions; the
+for every dual t (t = 0 the value, t >= 1 the derivative directions; the
 offset enters the value only). :func:`derive_affine_rows` reads this map off
 ``constraint_rows`` itself, from two probes per array component (ones, and the sample
 number), and checks it on random arrays, so the rows stay defined once;
-:func:`hzd.row_kernel.orbit_rows` applies it in the same compiled call as the orbit, which
-spares the optimizer the numpy assembly of the rows and their Jacobian.
+:meth:`hzd.gait_program.GaitProgram.mapped_rows` applies it to the generated program's
+arrays as two sparse products, which spares the optimizer the numpy assembly of the rows and
+their Jacobian.
 """
 
 from __future__ import annotations
@@ -29,7 +30,7 @@ MAP_TOLERANCE = 1e-12
 
 
 def kernel_shapes(n: int, N: int) -> tuple[tuple[int, int], ...]:
-    """(components, samples) of the kernel's nine orbit arrays as (A, T, B) arrays:
+    """(components, samples) of the nine orbit arrays as (A, T, B) arrays:
     q, time, ground force, swing foot, swing velocity, L1^2, momentum gain (B = N
     samples), impulse and the six scalars (B = 1)."""
     return ((n, N), (1, N), (2, N), (2, N), (2, N), (1, N), (1, N), (2, 1), (6, 1))
@@ -49,7 +50,8 @@ def kernel_inputs(out: tuple[np.ndarray, ...]) -> ConstraintInputs:
 
 
 def _kernel_layout(arrays: list[np.ndarray]) -> tuple[np.ndarray, ...]:
-    """(A, T, B) arrays in the kernel's own return shapes (see :func:`orbit_duals`)."""
+    """(A, T, B) arrays in the shapes :func:`kernel_inputs` reads (time, L1^2 and the gain
+    without their component axis, the impulse and the scalars without their sample axis)."""
     squeezed = {"time": 0, "L1_squared": 0, "momentum_gain": 0}  # (1, T, N) -> (T, N)
     pointwise = {"impulse", "scalars"}  # (k, T, 1) -> (k, T)
     return tuple(
@@ -60,7 +62,7 @@ def _kernel_layout(arrays: list[np.ndarray]) -> tuple[np.ndarray, ...]:
 
 @dataclass(frozen=True)
 class AffineRows:
-    """Rows affine in the kernel's arrays, in compressed sparse-row form.
+    """Rows affine in the orbit arrays, in compressed sparse-row form.
 
     Attributes:
         pointer: Row r's entries are ``pointer[r]:pointer[r + 1]``, shape (m + 1,).
@@ -131,8 +133,8 @@ class AffineRows:
         return cls(pointer.astype(np.int64), source, component, sample, coefficient, offset)
 
     def apply(self, arrays: list[np.ndarray]) -> np.ndarray:
-        """The rows of (A, T, B) arrays, shape (m, T) (numpy; the compiled twin is
-        :func:`hzd.row_kernel.orbit_rows`)."""
+        """The rows of (A, T, B) arrays, shape (m, T) (numpy: the map's own check;
+        the optimizer's path is :meth:`hzd.gait_program.GaitProgram.mapped_rows`)."""
         T = arrays[0].shape[1]
         out = np.zeros((self.n_rows, T))
         out[:, 0] = self.offset

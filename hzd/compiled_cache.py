@@ -16,7 +16,8 @@ rules numba does not give by itself:
   written, the cache lives in a folder of the system's temporary directory; where none can be
   written, the code compiles in every process instead of failing.
 
-Compiling the kernels takes about a minute on a new machine; a run prepares them once in the
+Compiling them takes seconds on a new machine (the generated orbit programs,
+:mod:`hzd.generated_orbit`, take up to a minute per robot); a run prepares them once in the
 parent before its workers start (:func:`hzdwalk.optim.compiled_code.prepare_compiled_code`).
 """
 
@@ -70,7 +71,7 @@ def source_digest(path: str, module: str) -> str:
 
     Args:
         path: The module's source file.
-        module: Its dotted name (``"hzdwalk.hzd.row_kernel"``); the first part names the
+        module: Its dotted name (``"hzdwalk.optim.objective_rows"``); the first part names the
             package whose files count.
 
     Returns:
@@ -182,10 +183,19 @@ class _FirstCompilation(event.Listener):
 _ANNOUNCED: list[_FirstCompilation] = []
 
 
+def announce_build(folder: str) -> None:
+    """Tell the registered notice (:func:`announce_compilation`) that code is being built
+    for this machine, if it has not been told: the generated programs' compiler runs."""
+    if _ANNOUNCED and not _ANNOUNCED[0].told:
+        _ANNOUNCED[0].told = True
+        _ANNOUNCED[0]._tell(folder)
+
+
 def announce_compilation(notify: Callable[[str], None]) -> None:
     """Call ``notify(cache folder)`` when this process first compiles the package's code
-    (a new machine, a changed source, a damaged cache), so that a command can say why its
-    first minute is silent. Registered once per process (later calls replace the notice)."""
+    (numba's functions or a generated program: a new machine, a changed source, a damaged
+    cache), so that a command can say why its first seconds are silent. Registered once
+    per process (later calls replace the notice)."""
     if _ANNOUNCED:
         _ANNOUNCED[0]._tell = notify
         return

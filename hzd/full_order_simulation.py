@@ -258,7 +258,7 @@ def simulate(
     On a slope (``settings.slope``) Pinocchio's gravity is turned into the ground frame
     for the simulation (the ground is z = 0 of that frame) and restored after.
     """
-    g_x, g_z = gravity_components(biped.gravity, float(getattr(settings, "slope", 0.0)))
+    g_x, g_z = gravity_components(biped.gravity, float(settings.slope))
     level = biped.model.gravity.linear.copy()
     biped.model.gravity.linear = np.array([g_x, 0.0, g_z])
     try:

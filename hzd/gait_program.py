@@ -112,14 +112,14 @@ class GaitProgram:
     Args:
         constants: The robot's constant arrays (:meth:`hzd.GaitEvaluator.constants`).
         physics: Springs, damping, c_stat and mu0 of the evaluation.
-        derivatives: ``"exact"`` (compiled kernel, forward mode) or ``"fd"`` (numpy
-            program, forward differences).
+        derivatives: ``"exact"`` (the generated program, :mod:`hzd.generated_orbit`) or
+            ``"fd"`` (numpy program, forward differences).
         fd_step: Finite-difference step on the parameters (``"fd"`` only).
-        check_at: Free parameters at which the compiled kernel is compared with the numpy
-            program on construction (``"exact"``); None skips the check.
+        check_at: Free parameters at which the generated program is compared with the
+            numpy program on construction (``"exact"``); None skips the check.
 
     Raises:
-        InvalidGaitError: The compiled kernel disagrees with the numpy program.
+        InvalidGaitError: The generated program disagrees with the numpy program.
     """
 
     def __init__(
@@ -147,9 +147,9 @@ class GaitProgram:
         self._sparse: dict[tuple[int, str | None], Any] = {}
         self._gravity: np.ndarray | None = None
         if derivatives == "exact" and check_at is not None:
-            self._check_kernel(np.asarray(check_at, dtype=float))
+            self._check_program(np.asarray(check_at, dtype=float))
 
-    def _check_kernel(self, x: np.ndarray) -> None:
+    def _check_program(self, x: np.ndarray) -> None:
         """Compare the generated program's orbit arrays with the numpy program's at x."""
         with np.errstate(all="ignore"):
             reference = self._numpy_arrays(x[None])
@@ -197,7 +197,7 @@ class GaitProgram:
         return self._affine["values"]
 
     def affine_rows(self) -> AffineRows | None:
-        """The rows of every block but the speed as an affine map of the kernel's arrays
+        """The rows of every block but the speed as an affine map of the orbit arrays
         (:mod:`hzd.affine_rows`, cached); None for ``"fd"`` or a row the map cannot hold."""
         if "rows" not in self._affine:
             c = self.constants
@@ -221,43 +221,14 @@ class GaitProgram:
         the values, then the derivatives along ``wrt`` (the first ``n_guarded`` rows get
         guards: a NaN value becomes ``nan_value[r]``, an infinite one ``+-bound``; a NaN
         derivative 0, an infinite one +-the largest float)."""
-        return self._generated_rows(
-            np.asarray(x, dtype=float), rows, wrt, n_guarded, nan_value, bound
-        )
-
-    def _generated(self, wrt: str | None) -> Any:
-        """The compiled generated program of a variant (shared by copies of this program)."""
-        from hzdwalk.hzd.generated_orbit import CompiledOrbit
-
-        if wrt not in self._compiled:
-            self._compiled[wrt] = CompiledOrbit(self.constants, wrt)
-        return self._compiled[wrt]
-
-    def _generated_call(self, x: np.ndarray, wrt: str | None) -> tuple[np.ndarray, np.ndarray]:
-        from hzdwalk.hzd.orbit_model import gravity_vector
-
-        p = self.physics
-        if self._gravity is None:
-            self._gravity = gravity_vector(self.constants.gravity, float(p.slope))
-        return self._generated(wrt)(x, p.springs, p.damping, p.c_stat, self._gravity)
-
-    def _generated_rows(
-        self,
-        x: np.ndarray,
-        rows: AffineRows,
-        wrt: str | None,
-        n_guarded: int,
-        nan_value: np.ndarray,
-        bound: float,
-    ) -> np.ndarray:
         from hzdwalk.hzd.generated_orbit import sparse_rows
 
         orbit = self._generated(wrt)
         key = (id(rows), wrt)
-        if key not in self._sparse:
+        if key not in self._sparse:  # rows kept in the entry: its id is not reused
             self._sparse[key] = (rows, *sparse_rows(rows, orbit))
         _, on_values, on_tangents = self._sparse[key]
-        values, tangents = self._generated_call(x, wrt)
+        values, tangents = self._generated_call(np.asarray(x, dtype=float), wrt)
         out = np.empty((rows.n_rows, 1 + orbit.T))
         out[:, 0] = on_values @ values + rows.offset
         if orbit.T:
@@ -274,6 +245,22 @@ class GaitProgram:
             d[np.isnan(d)] = 0.0
             np.clip(d, -LARGEST, LARGEST, out=d)
         return out
+
+    def _generated(self, wrt: str | None) -> Any:
+        """The compiled generated program of a variant (shared by copies of this program)."""
+        from hzdwalk.hzd.generated_orbit import CompiledOrbit
+
+        if wrt not in self._compiled:
+            self._compiled[wrt] = CompiledOrbit(self.constants, wrt)
+        return self._compiled[wrt]
+
+    def _generated_call(self, x: np.ndarray, wrt: str | None) -> tuple[np.ndarray, np.ndarray]:
+        from hzdwalk.hzd.orbit_model import gravity_vector
+
+        p = self.physics
+        if self._gravity is None:
+            self._gravity = gravity_vector(self.constants.gravity, float(p.slope))
+        return self._generated(wrt)(x, p.springs, p.damping, p.c_stat, self._gravity)
 
     # ------------------------------------------------------------- layout
     def layout(self, target_speed: float | None) -> list[tuple[str, int]]:
@@ -396,7 +383,7 @@ class GaitProgram:
     ) -> np.ndarray:
         """c_T, speed, then the rows of every block (:meth:`layout` order), shape (G, 2 + m).
 
-        With ``"exact"`` the rows come from the kernel's own call (:meth:`value_rows`);
+        With ``"exact"`` the rows come from the program's own call (:meth:`value_rows`);
         ``assembled`` builds them in numpy from its arrays instead (the tests' reference).
         """
         X = np.atleast_2d(np.asarray(X, dtype=float))

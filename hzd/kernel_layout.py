@@ -1,10 +1,11 @@
-"""The compiled kernel's outputs, named once: which array and which scalar is where.
+"""The orbit arrays the rows read, named once: which array and which scalar is where.
 
-:func:`hzd.orbit_kernel.orbit_duals` returns :data:`ARRAYS` in this order, the last one the
-(6, T) block of :data:`SCALARS`; the rows' map (:mod:`hzd.affine_rows`) addresses an element
-as ``(array, component, sample)`` with ``array`` an index of :data:`ARRAYS` and, for a
-scalar, ``component`` its index in :data:`SCALARS`. Every reader takes positions from here
-(:func:`array_index`, :func:`scalar_pick`), none restates them.
+The generated program (:mod:`hzd.generated_orbit`) returns :data:`ARRAYS` in this order,
+the last one the block of :data:`SCALARS`; the rows' map (:mod:`hzd.affine_rows`)
+addresses an element as ``(array, component, sample)`` with ``array`` an index of
+:data:`ARRAYS` and, for a scalar, ``component`` its index in :data:`SCALARS`. Every
+reader takes positions from here (:func:`array_index`, :func:`scalar_pick`), none restates
+them.
 """
 
 from __future__ import annotations
@@ -27,14 +28,14 @@ ARRAYS = (
 #: The rows of the ``scalars`` array.
 SCALARS = ("span", "floquet", "V0_minus", "delta0", "consumed", "step_length")
 
-#: Indices of the scalars (compile-time constants of the kernel).
+#: Indices of the scalars.
 SPAN, FLOQUET, V0_MINUS, DELTA0, CONSUMED, STEP_LENGTH = range(len(SCALARS))
 #: Index of the scalars' array among :data:`ARRAYS`.
 SCALARS_ARRAY = ARRAYS.index("scalars")
 
 
 def array_index(name: str) -> int:
-    """Position of the array ``name`` among the kernel's outputs."""
+    """Position of the array ``name`` among the orbit arrays."""
     return ARRAYS.index(name)
 
 

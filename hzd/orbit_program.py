@@ -132,7 +132,7 @@ class ConstraintInputs:
     """The orbit quantities the cost and the constraints read, for G gaits.
 
     Produced by the numpy or JAX program (:func:`constraint_inputs` of :func:`orbit`) and by
-    the compiled kernel (:mod:`hzd.orbit_kernel`, values and derivatives alike). Shapes:
+    the generated program (:mod:`hzd.generated_orbit`, values and derivatives alike). Shapes:
     (G,) for scalars, (G, N, ...) along the step.
 
     Attributes:

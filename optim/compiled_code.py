@@ -1,11 +1,12 @@
-"""Compile (or load) the kernels once in the parent process, before workers start.
+"""Compile (or load) the compiled code once in the parent process, before workers start.
 
-The compiled functions (:mod:`hzd.compiled_cache`) specialize on the types of their
-arguments only, which are the same for every robot, grid and spring layout; one small
-inner solve with a spring and the physics gradient therefore reaches every signature an
-inner solve uses. A local pool forks its workers after this, so they inherit the compiled
-code, and a Dask worker on this machine loads it from the disk cache instead of compiling
-(about a minute on a new machine, 0.5 s once cached).
+The numba functions (:mod:`hzd.compiled_cache`) specialize on the types of their arguments
+only, which are the same for every robot, grid and spring layout; one small inner solve
+with a spring and the physics gradient therefore reaches every signature an inner solve
+uses, and builds (or loads) bauer2015's generated programs (:mod:`hzd.generated_orbit`).
+A local pool forks its workers after this, so they inherit the code; a generated program
+of another robot, grid or coupling count is built by the first worker that needs it while
+the others wait on its file lock, and a Dask worker on this machine loads both caches.
 """
 
 from __future__ import annotations

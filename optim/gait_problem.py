@@ -68,7 +68,7 @@ class GaitProblem:
         fd_step: Finite-difference step on the variables [rad] (``derivatives="fd"``).
         derivatives: ``"exact"`` (:mod:`hzd.generated_orbit`) or ``"fd"`` (numpy
             differences).
-        fused_rows: With ``"exact"``, one candidate's rows come from the kernel's own call
+        fused_rows: With ``"exact"``, one candidate's rows come from the program's call
             (:meth:`hzd.GaitProgram.mapped_rows`); False assembles them in numpy (the
             reference the tests compare with).
     """
@@ -128,7 +128,7 @@ class GaitProblem:
         derivatives: str = "exact",
     ) -> GaitProblem:
         """The problem at ``target_speed`` [m/s], copied from one built per evaluator and
-        derivative setting (its rows, scales and kernel map do not depend on the speed),
+        derivative setting (its rows, scales and row map do not depend on the speed),
         with its own caches and evaluation count."""
         # kept on the evaluator: a global map by evaluator (weak keys) never let one go,
         # since its problems refer to it (a worker's memory grew ~1.5 MB per solve)
@@ -177,7 +177,7 @@ class GaitProblem:
         return other
 
     def _fused_rows(self) -> tuple[AffineRows, np.ndarray, int] | None:
-        """The rows of :meth:`value` as one map of the compiled kernel's arrays.
+        """The rows of :meth:`value` as one map of the generated program's arrays.
 
         Returns:
             ``(map, NaN stand-ins, speed row)``: the map's rows are the equality rows, the
@@ -236,7 +236,7 @@ class GaitProblem:
     ) -> tuple[ProblemValues, tuple[np.ndarray, np.ndarray, np.ndarray] | None]:
         """:meth:`value` of one candidate from one compiled call and, with ``wrt="x"``,
         the derivatives of the objective, the equality rows and the inequality rows (views
-        into the kernel's output: no copy)."""
+        into the program's rows: no copy)."""
         from hzdwalk.optim.objective_rows import finish_rows
 
         assert self._fused is not None

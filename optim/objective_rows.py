@@ -1,8 +1,8 @@
 """The optimizer's objective and speed row from one compiled call's rows (numba).
 
 :meth:`optim.gait_problem.GaitProblem.value` and ``derivatives`` read one candidate's rows
-off the kernel's own call; three of those rows are picks (consumed energy, step length,
-step time), from which c_T, the guarded objective and the speed row follow. They are not
+off the generated program's call; three of those rows are picks (consumed energy, step
+length, step time), from which c_T, the guarded objective and the speed row follow. They are not
 affine in the orbit arrays, so they are finished here, in place, for the value and every
 derivative direction at once (a dozen numpy calls per candidate before).
 """

@@ -186,3 +186,17 @@ def test_the_first_compilation_is_announced_once():
         assert len(told) == 1 and told[0]
     finally:
         event.unregister("numba:compile", listener)
+
+
+def test_a_generated_program_build_is_announced_once(monkeypatch):
+    """The first build of code in a process is said once, whether numba compiles or the
+    generated programs' compiler runs (a new machine's silent seconds)."""
+    from hzdwalk.hzd import compiled_cache
+
+    told: list[str] = []
+    monkeypatch.setattr(compiled_cache, "_ANNOUNCED", [])
+    monkeypatch.setattr(compiled_cache.event, "register", lambda *args: None)
+    compiled_cache.announce_compilation(told.append)
+    compiled_cache.announce_build("/cache/orbits")
+    compiled_cache.announce_build("/cache/orbits")
+    assert told == ["/cache/orbits"]
