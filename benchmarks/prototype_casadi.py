@@ -21,7 +21,10 @@ import numpy as np
 from bench_evaluation import alternating, per_call
 
 from hzdwalk.hzd import GaitEvaluator, ModelSettings, symmetric_gait
-from hzdwalk.hzd.orbit_program import complete, constraint_inputs, orbit
+
+sys.path.insert(0, str(Path(__file__).parents[1] / "tests"))
+from reference_orbit import complete, constraint_inputs, orbit
+
 from hzdwalk.robot import ElasticCoupling, PowerLawSpring, load_biped
 
 TINY = 1e-12

@@ -13,13 +13,17 @@ from __future__ import annotations
 
 import sys
 import time
+from pathlib import Path
 
 import numpy as np
 from bench_evaluation import per_call
 
 from hzdwalk.hzd import GaitEvaluator, ModelSettings, symmetric_gait
 from hzdwalk.hzd.constraint_set import constraint_rows
-from hzdwalk.hzd.orbit_program import complete, constraint_inputs, orbit
+
+sys.path.insert(0, str(Path(__file__).parents[1] / "tests"))
+from reference_orbit import complete, constraint_inputs, orbit
+
 from hzdwalk.robot import ElasticCoupling, PowerLawSpring, load_biped
 
 

@@ -23,7 +23,7 @@ import numpy as np
 
 from hzdwalk.hzd.constraint_set import constraint_rows
 from hzdwalk.hzd.kernel_layout import ARRAYS, SCALARS, value_picks
-from hzdwalk.hzd.orbit_program import ConstraintInputs, OrbitConstants, PhysicsParameters
+from hzdwalk.hzd.orbit_constants import ConstraintInputs, OrbitConstants, PhysicsParameters
 
 #: Relative agreement of the derived map with ``constraint_rows`` on random arrays.
 MAP_TOLERANCE = 1e-12

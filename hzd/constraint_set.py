@@ -19,7 +19,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from hzdwalk.hzd.orbit_program import TINY, ConstraintInputs, OrbitConstants, PhysicsParameters
+from hzdwalk.hzd.orbit_constants import TINY, ConstraintInputs, OrbitConstants, PhysicsParameters
 
 
 @dataclass(frozen=True)

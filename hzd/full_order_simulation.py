@@ -18,7 +18,7 @@ from hzdwalk.hzd.exceptions import InvalidGaitError
 from hzdwalk.hzd.gait_evaluator import ModelSettings
 from hzdwalk.hzd.gait_parameters import GaitParameters
 from hzdwalk.hzd.limits import MAX_KD, MAX_KP, MAX_RHS_EVALUATIONS
-from hzdwalk.hzd.orbit_program import gravity_components
+from hzdwalk.hzd.orbit_constants import gravity_components
 from hzdwalk.hzd.quadrature import cumulative_trapezoid, positive_part_integral
 from hzdwalk.robot import ActuatorModel, PlanarBiped
 
@@ -258,16 +258,11 @@ def simulate(
     On a slope (``settings.slope``) Pinocchio's gravity is turned into the ground frame
     for the simulation (the ground is z = 0 of that frame) and restored after.
     """
-    g_x, g_z = gravity_components(biped.gravity, float(settings.slope))
-    level = biped.model.gravity.linear.copy()
-    biped.model.gravity.linear = np.array([g_x, 0.0, g_z])
-    try:
+    with biped.gravity_in_ground_frame(*gravity_components(biped.gravity, float(settings.slope))):
         return _simulate(
             biped, params, settings, q0, dq0, steps, kp, kd, samples_per_step,
             max_step_time, rtol, atol, contact_tolerance,
         )  # fmt: skip
-    finally:
-        biped.model.gravity.linear = level
 
 
 def _simulate(

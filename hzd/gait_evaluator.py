@@ -42,7 +42,7 @@ from hzdwalk.hzd.limits import (
     MAX_N_THETA,
     MAX_SLOPE,
 )
-from hzdwalk.hzd.orbit_program import OrbitConstants, PhysicsParameters, constraint_inputs, orbit
+from hzdwalk.hzd.orbit_constants import OrbitConstants, PhysicsParameters, constraint_inputs
 from hzdwalk.hzd.reference_gait import symmetric_gait
 from hzdwalk.robot import C_STAT_BAUER2015, ElasticCoupling, PlanarBiped
 from hzdwalk.robot.planar_chain import PlanarChain
@@ -149,6 +149,7 @@ class GaitEvaluator:
         #: here so that it is dropped with the evaluator.
         self.derived: dict[Any, Any] = {}
         self._grids: dict[int, GaitEvaluator] = {}
+        self._full: Any = None
         self.s = np.linspace(0.0, 1.0, n_theta)
         self._swing_window = (self.s >= 0.05) & (self.s <= 0.95)  # mid-swing samples
         self.basis = BezierBasis(degree, self.s)
@@ -174,13 +175,15 @@ class GaitEvaluator:
         ) / (2 * math.pi)
 
     def constants(self) -> OrbitConstants:
-        """The constant arrays of this robot and grid for :mod:`hzd.orbit_program`."""
+        """The constant arrays of this robot and grid
+        (:class:`hzd.orbit_constants.OrbitConstants`)."""
         if self._constants is None:
             self._constants = self._build_constants()
         return self._constants
 
     def physics(self) -> PhysicsParameters:
-        """Springs, damping, c_stat and mu0 as the arrays of :mod:`hzd.orbit_program`."""
+        """Springs, damping, c_stat, mu0 and slope
+        (:class:`hzd.orbit_constants.PhysicsParameters`)."""
         if self._physics is None:
             self._physics = self._build_physics()
         return self._physics
@@ -188,13 +191,14 @@ class GaitEvaluator:
     def program(self, derivatives: str = "exact", fd_step: float = 1e-7) -> GaitProgram:
         """The c_T and constraint rows of free parameters with derivatives (cached).
 
-        The compiled kernel is checked against the numpy program at a symmetric gait.
+        The robot's constants were checked against Pinocchio when the evaluator was made
+        (:class:`robot.planar_chain.PlanarChain`); the generated program is, on the
+        verdict's first use (:meth:`_check_against_pinocchio`).
         """
         key = (derivatives, fd_step)
         if key not in self._programs:
-            reference = symmetric_gait(self.biped, degree=self.degree).free_vector()
             self._programs[key] = GaitProgram(
-                self.constants(), self.physics(), derivatives, fd_step, check_at=reference
+                self.constants(), self.physics(), derivatives, fd_step
             )
         return self._programs[key]
 
@@ -312,8 +316,8 @@ class GaitEvaluator:
     ) -> dict[str, np.ndarray]:
         """The orbit of G gaits as named arrays with a leading gait axis.
 
-        The stages of :mod:`hzd.orbit_program` (numpy), then the kinetic and spring
-        energies and the basin of attraction (Eqs. 71-74).
+        The generated program's ``"full"`` variant (:mod:`hzd.generated_orbit`, from the
+        one definition :mod:`hzd.orbit_model`), then the basin of attraction (Eqs. 71-74).
 
         Args:
             alpha: Shape (G, n_J, n_alpha + 1) [rad].
@@ -321,16 +325,82 @@ class GaitEvaluator:
             theta_plus: Shape (G,) [rad].
 
         Returns:
-            Named arrays: per-sample quantities of shape (G, N, ...) and scalars of shape (G,).
+            Named arrays (:func:`hzd.generated_orbit.full_arrays`): per-sample quantities
+            of shape (G, N, ...) and scalars of shape (G,).
         """
+        gaits = [
+            self._full_arrays(*gait) for gait in zip(alpha, theta_minus, theta_plus, strict=True)
+        ]
+        a = {name: np.array([gait[name] for gait in gaits]) for name in gaits[0]}
         with np.errstate(all="ignore"):
-            a = orbit(np, self.constants(), self.physics(), alpha, theta_minus, theta_plus)
-        A = self.n_J
-        theta_dot, M_sigma, _K = a["theta_dot"], a["M_sigma"], a["K"]
-        a["kinetic"] = 0.5 * theta_dot**2 * np.einsum("gni,gni->gn", a["sigma"], M_sigma)
-        a["elastic"] = self.passive.spring_energy(a["q"][..., :A])
-        a["L1_basin_max"], a["L1_basin_min"] = self._basin(a)
+            a["L1_basin_max"], a["L1_basin_min"] = self._basin(a)
         return a
+
+    def _full_arrays(
+        self, alpha: np.ndarray, theta_minus: float, theta_plus: float
+    ) -> dict[str, np.ndarray]:
+        """The ``"full"`` program's arrays of one gait (built and checked against
+        Pinocchio on first use)."""
+        from hzdwalk.hzd.generated_orbit import CompiledOrbit, split_full
+
+        c, p = self.constants(), self.physics()
+        first = self._full is None
+        if first:
+            self._full = CompiledOrbit(c, "full")
+        head = np.concatenate([np.ravel(alpha, order="F"), [theta_plus, theta_minus]])
+        values, _ = self._full(head, p.springs, p.damping, p.c_stat, self.gravity_components)
+        arrays = split_full(values, c.n, c.n_J, len(c.s))
+        if first:
+            self._check_against_pinocchio()
+        return arrays
+
+    @property
+    def gravity_components(self) -> np.ndarray:
+        """``(g_x, g_z)`` in the ground frame of this evaluation's slope [m/s^2]."""
+        from hzdwalk.hzd.orbit_model import gravity_vector
+
+        return gravity_vector(self.biped.gravity, float(self.settings.slope))
+
+    def _check_against_pinocchio(self) -> None:
+        """Compare the generated program with Pinocchio (CRBA, RNEA, Jacobians and the
+        impact on the full model) on three samples of the symmetric gait.
+
+        Raises:
+            InvalidGaitError: A quantity deviates by more than 1e-9 of its scale.
+        """
+        gait = symmetric_gait(self.biped, degree=self.degree)
+        a = self._full_arrays(gait.alpha, gait.theta_minus, gait.theta_plus)
+        biped, N = self.biped, self.n_theta
+        checks: list[tuple[str, np.ndarray, np.ndarray]] = []
+        with biped.gravity_in_ground_frame(*self.gravity_components):
+            for k in (0, N // 2, N - 1):
+                q, dq, ddq = a["q"][k], a["dq"][k], a["ddq"][k]
+                terms = biped.stance_terms(q, dq)
+                joint_torque = a["u"][k] + a["passive"][k]
+                checks += [
+                    ("M dq/dtheta", terms.M @ a["sigma"][k], a["M_sigma"][k]),
+                    ("generalized forces", terms.M @ ddq + terms.h, biped.B @ joint_torque),
+                    (
+                        "ground force",
+                        terms.force_matrix @ ddq + terms.force_bias,
+                        a["ground_force"][k],
+                    ),
+                    ("centre of mass", terms.com, a["com"][k]),
+                    ("swing foot", terms.foot_2, a["swing_foot"][k]),
+                    ("swing-foot velocity", terms.foot_2_velocity, a["swing_velocity"][k]),
+                    ("L1", np.array([biped.stance_angular_momentum(q, dq)]), a["L1"][k : k + 1]),
+                ]
+        impact = biped.impact(a["q"][-1], a["dq"][-1])
+        checks.append(("impact impulse", impact.impulse, a["impulse"]))
+        for name, reference, generated in checks:
+            error = float(np.abs(generated - reference).max())
+            scale = 1.0 + float(np.abs(reference).max())
+            if not error <= 1e-9 * scale:
+                raise InvalidGaitError(
+                    f"generated orbit {name}",
+                    f"deviation {error:.3g} from Pinocchio",
+                    "agreement to 1e-9 (report this robot as a bug)",
+                )
 
     def _basin(self, a: dict[str, np.ndarray]) -> tuple[np.ndarray, np.ndarray]:
         """Bounds on L1- of the basin of attraction (Eqs. 71-74).

@@ -23,6 +23,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from hzdwalk.hzd.exceptions import InvalidGaitError
+from hzdwalk.hzd.impact_invariance import Coordinates, complete, floored
 from hzdwalk.hzd.limits import MAX_DEGREE
 from hzdwalk.robot import PlanarBiped
 
@@ -102,26 +103,34 @@ def impact_invariant(biped: PlanarBiped, free: np.ndarray, theta_minus: float) -
             theta_minus, or no phase velocity after impact).
     """
     free = _check_free(biped, free, theta_minus)
-    d = biped.description
-    n = free.shape[1] + 1
-    H, H_inv = d.H, np.linalg.inv(d.H)
-    alpha_n, alpha_n1 = free[:, -1], free[:, -2]
-    q_minus = H_inv @ np.append(alpha_n, theta_minus)
-    start = H @ (d.swap_matrix @ q_minus)
-    alpha_0, theta_plus = start[:-1], float(start[-1])
-    span = theta_minus - theta_plus
-    if not abs(span) > 1e-9:
-        raise InvalidGaitError(
-            "theta_plus - theta_minus", -span, "non-zero (the step must sweep a phase range)"
-        )
-    direction_minus = H_inv @ np.append(n * (alpha_n - alpha_n1) / span, 1.0)
-    impact = biped.impact(q_minus, direction_minus)
-    theta_rate_plus = float(d.theta @ impact.dq_plus)
-    if not abs(theta_rate_plus) > 1e-12:
-        raise InvalidGaitError("phase rate after impact", theta_rate_plus, "non-zero")
-    alpha_1 = alpha_0 + span / n * impact.dq_plus[:-1] / theta_rate_plus
+    alpha_0, alpha_1, theta_plus = complete(
+        free[:, -1],
+        free[:, -2],
+        theta_minus,
+        free.shape[1] + 1,
+        coordinates(biped),
+        lambda q, dq: biped.impact(q, dq).dq_plus,
+        _nonzero,
+    )
     alpha = np.column_stack([alpha_0, alpha_1, free])
-    return GaitParameters(alpha=alpha, theta_minus=theta_minus, theta_plus=theta_plus)
+    return GaitParameters(alpha=alpha, theta_minus=theta_minus, theta_plus=float(theta_plus))
+
+
+def coordinates(biped: PlanarBiped) -> Coordinates:
+    """The robot's coordinate maps for :func:`hzd.impact_invariance.complete`."""
+    d = biped.description
+    H = np.asarray(d.H, dtype=float)
+    return Coordinates(H, np.linalg.inv(H), tuple(int(i) for i in d.swap), np.asarray(d.theta))
+
+
+def _nonzero(name: str, value: float, floor: float) -> float:
+    """The guard of :func:`impact_invariant`: a vanishing divisor is an error."""
+    if not abs(value) > floor:
+        if name == "theta_minus - theta_plus":
+            allowed = "non-zero (the step must sweep a phase range)"
+            raise InvalidGaitError("theta_plus - theta_minus", -value, allowed)
+        raise InvalidGaitError(name, value, "non-zero")
+    return value
 
 
 def from_free_vector(biped: PlanarBiped, vector: np.ndarray, degree: int) -> GaitParameters:
@@ -168,7 +177,7 @@ def complete_batch(
     Args:
         biped: The robot (coordinates, leg swap, theta).
         impact: Batched impact map ``(q-, dq-) -> (dq+ relabeled, impulse)``, e.g.
-            :meth:`robot.planar_chain.PlanarChain.impact`.
+            :func:`pinocchio_impacts`.
         free: alpha_2 .. alpha_n, shape (G, n_J, n_alpha - 1) [rad].
         theta_minus: Shape (G,) [rad].
 
@@ -177,20 +186,26 @@ def complete_batch(
         gaits (no phase range, no phase rate after impact) get finite placeholder values;
         their evaluation reports them infeasible.
     """
-    d = biped.description
-    H, H_inv = d.H, np.linalg.inv(d.H)
-    G, _, n_minus_1 = free.shape
-    n = n_minus_1 + 1
-    alpha_n, alpha_n1 = free[:, :, -1], free[:, :, -2]
-    q_minus = np.column_stack([alpha_n, theta_minus]) @ H_inv.T
-    start = q_minus[:, list(d.swap)] @ H.T
-    alpha_0, theta_plus = start[:, :-1], start[:, -1]
-    span = theta_minus - theta_plus
-    span = np.where(np.abs(span) > 1e-9, span, 1e-9)
-    direction = np.column_stack([n * (alpha_n - alpha_n1) / span[:, None], np.ones(G)]) @ H_inv.T
-    dq_plus, _ = impact(q_minus, direction)
-    rate = dq_plus @ np.asarray(d.theta)
-    rate = np.where(np.abs(rate) > 1e-12, rate, 1e-12)
-    alpha_1 = alpha_0 + (span / n / rate)[:, None] * dq_plus[:, :-1]
+    n = free.shape[2] + 1
+    alpha_0, alpha_1, theta_plus = complete(
+        free[:, :, -1],
+        free[:, :, -2],
+        np.asarray(theta_minus, dtype=float),
+        n,
+        coordinates(biped),
+        lambda q, dq: impact(q, dq)[0],
+        floored,
+    )
     alpha = np.concatenate([alpha_0[:, :, None], alpha_1[:, :, None], free], axis=2)
     return alpha, theta_plus
+
+
+def pinocchio_impacts(biped: PlanarBiped) -> Callable[[np.ndarray, np.ndarray], tuple]:
+    """The batched impact map of :func:`complete_batch` from Pinocchio's
+    (:meth:`robot.PlanarBiped.impact`), one state at a time."""
+
+    def impacts(q: np.ndarray, dq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
+        results = [biped.impact(a, b) for a, b in zip(q, dq, strict=True)]
+        return np.array([r.dq_plus for r in results]), np.array([r.impulse for r in results])
+
+    return impacts

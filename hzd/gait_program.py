@@ -3,16 +3,16 @@
 A :class:`GaitProgram` maps the optimizer's variables ``x = [alpha_2..alpha_n (row-major),
 theta-]`` (through the impact-invariance completion of alpha_0, alpha_1, theta+) and the
 physical parameters (springs, damping) to c_T (Eq. 75), the speed and the rows of every
-block of :mod:`hzd.constraint_set`. Two backends:
+block of :mod:`hzd.constraint_set`, from the program generated from the one definition
+:mod:`hzd.orbit_model` by CasADi and compiled (:mod:`hzd.generated_orbit`). Two kinds
+of derivatives:
 
-* ``"exact"``: the program generated from the one definition :mod:`hzd.orbit_model` by
-  CasADi and compiled (:mod:`hzd.generated_orbit`): values and derivatives alike, exact
-  up to rounding (at the kinks: the derivative of the branch taken); checked against the
-  numpy program on construction;
-* ``"fd"``: the numpy program :mod:`hzd.orbit_program` with one-sided finite differences
-  from one batched evaluation (the comparison path).
+* ``"exact"``: the generated program's own derivatives, exact up to rounding (at the
+  kinks: the derivative of the branch taken);
+* ``"fd"``: one-sided finite differences of the generated values (the comparison path).
 
-Both assemble the rows with the same :func:`hzd.constraint_set.constraint_rows`.
+The rows are :func:`hzd.constraint_set.constraint_rows`, applied as the affine map that
+:mod:`hzd.affine_rows` derives from it.
 """
 
 from __future__ import annotations
@@ -32,15 +32,7 @@ from hzdwalk.hzd.constraint_set import (
     violations,
 )
 from hzdwalk.hzd.exceptions import InvalidGaitError
-from hzdwalk.hzd.orbit_program import (
-    TINY,
-    ConstraintInputs,
-    OrbitConstants,
-    PhysicsParameters,
-    complete,
-    constraint_inputs,
-    orbit,
-)
+from hzdwalk.hzd.orbit_constants import TINY, ConstraintInputs, OrbitConstants, PhysicsParameters
 
 DERIVATIVES = ("exact", "fd")
 #: The largest float: what a guarded infinite derivative becomes.
@@ -115,11 +107,9 @@ class GaitProgram:
         derivatives: ``"exact"`` (the generated program, :mod:`hzd.generated_orbit`) or
             ``"fd"`` (numpy program, forward differences).
         fd_step: Finite-difference step on the parameters (``"fd"`` only).
-        check_at: Free parameters at which the generated program is compared with the
-            numpy program on construction (``"exact"``); None skips the check.
 
-    Raises:
-        InvalidGaitError: The generated program disagrees with the numpy program.
+    The generated program is checked against Pinocchio where the evaluator builds it
+    (:meth:`hzd.GaitEvaluator.program`).
     """
 
     def __init__(
@@ -128,7 +118,6 @@ class GaitProgram:
         physics: PhysicsParameters,
         derivatives: str = "exact",
         fd_step: float = 1e-7,
-        check_at: np.ndarray | None = None,
     ) -> None:
         if derivatives not in DERIVATIVES:
             raise InvalidGaitError("derivatives", derivatives, f"one of {DERIVATIVES}")
@@ -146,27 +135,6 @@ class GaitProgram:
         self._compiled: dict[str | None, Any] = {}
         self._sparse: dict[tuple[int, str | None], Any] = {}
         self._gravity: np.ndarray | None = None
-        if derivatives == "exact" and check_at is not None:
-            self._check_program(np.asarray(check_at, dtype=float))
-
-    def _check_program(self, x: np.ndarray) -> None:
-        """Compare the generated program's orbit arrays with the numpy program's at x."""
-        with np.errstate(all="ignore"):
-            reference = self._numpy_arrays(x[None])
-        values, _ = self._generated_call(x, None)
-        compiled = self._generated_inputs(values, None)[0]
-        for field in fields(compiled):
-            name, value = field.name, getattr(compiled, field.name)
-            expected = np.asarray(getattr(reference, name))
-            finite = np.isfinite(expected) & (np.abs(expected) < 1e9)
-            error = np.abs(value - expected)[finite]
-            scale = 1.0 + np.abs(expected[finite]).max(initial=0.0)
-            if error.size and error.max() > 1e-9 * scale:
-                raise InvalidGaitError(
-                    f"compiled orbit {name}",
-                    f"deviation {error.max():.3g} from the numpy program",
-                    "agreement to 1e-9 (report this robot as a bug)",
-                )
 
     def with_physics(self, vector: np.ndarray) -> GaitProgram:
         """The same program at another :func:`physics_vector` (springs, then damping)."""
@@ -198,14 +166,10 @@ class GaitProgram:
 
     def affine_rows(self) -> AffineRows | None:
         """The rows of every block but the speed as an affine map of the orbit arrays
-        (:mod:`hzd.affine_rows`, cached); None for ``"fd"`` or a row the map cannot hold."""
+        (:mod:`hzd.affine_rows`, cached); None for a row the map cannot hold."""
         if "rows" not in self._affine:
             c = self.constants
-            self._affine["rows"] = (
-                derive_affine_rows(c, self.physics, c.n_J + 1, len(c.s))
-                if self.derivatives == "exact"
-                else None
-            )
+            self._affine["rows"] = derive_affine_rows(c, self.physics, c.n_J + 1, len(c.s))
         return self._affine["rows"]
 
     def mapped_rows(
@@ -296,12 +260,6 @@ class GaitProgram:
         rest = ConstraintInputs(**{k: v[1:] for k, v in parts.items()}) if wrt else None
         return head, rest
 
-    def _numpy_arrays(self, X: np.ndarray) -> ConstraintInputs:
-        c = self.constants
-        free = X[:, :-1].reshape(len(X), c.n_J, c.degree - 1)
-        alpha, theta_plus = complete(np, c, free, X[:, -1])
-        return constraint_inputs(orbit(np, c, self.physics, alpha, X[:, -1], theta_plus))
-
     def _fused(
         self, x: np.ndarray, rows: AffineRows, target_speed: float | None, wrt: str | None
     ) -> np.ndarray:
@@ -383,24 +341,18 @@ class GaitProgram:
     ) -> np.ndarray:
         """c_T, speed, then the rows of every block (:meth:`layout` order), shape (G, 2 + m).
 
-        With ``"exact"`` the rows come from the program's own call (:meth:`value_rows`);
-        ``assembled`` builds them in numpy from its arrays instead (the tests' reference).
+        The rows come from the program's own call (:meth:`value_rows`); ``assembled``
+        builds them in numpy from its arrays instead (the tests' reference).
         """
         X = np.atleast_2d(np.asarray(X, dtype=float))
         with np.errstate(all="ignore"):
-            fused = self.derivatives == "exact" and not assembled
-            rows = self.value_rows() if fused else None
+            rows = None if assembled else self.value_rows()
             if rows is not None:  # one compiled call per candidate, no numpy assembly
                 if len(X) == 1:
                     return self._fused(X[0], rows, target_speed, None).T
                 return np.stack([self._fused(x, rows, target_speed, None)[:, 0] for x in X])
-            if self.derivatives == "exact":
-                parts = [
-                    self._generated_inputs(self._generated_call(x, None)[0], None)[0] for x in X
-                ]
-                arrays = parts[0] if len(parts) == 1 else _stacked(parts)
-            else:
-                arrays = self._numpy_arrays(X)
+            parts = [self._generated_inputs(self._generated_call(x, None)[0], None)[0] for x in X]
+            arrays = parts[0] if len(parts) == 1 else _stacked(parts)
             return self._flat(arrays, target_speed)
 
     def values(self, X: np.ndarray, target_speed: float | None = None) -> ProgramValues:
@@ -455,14 +407,13 @@ class GaitProgram:
     def _finite_differences(
         self, x: np.ndarray, target_speed: float | None, wrt: str
     ) -> tuple[np.ndarray, np.ndarray]:
-        """Forward differences from one batched numpy evaluation: (1, m) and (m, n)."""
+        """Forward differences of the generated values: (1, m) and (m, n)."""
         h = self.fd_step
         if wrt == "x":
-            X = np.vstack([x, x + h * np.eye(len(x))])
-            out = self._flat(self._numpy_arrays(X), target_speed)
+            out = self.flat_values(np.vstack([x, x + h * np.eye(len(x))]), target_speed)
         else:
             base = self.physics_vec
             steps = [np.zeros_like(base), *(h * np.eye(len(base)))]
             programs = [self.with_physics(base + step) for step in steps]
-            out = np.vstack([p._flat(p._numpy_arrays(x[None]), target_speed) for p in programs])
+            out = np.vstack([p.flat_values(x[None], target_speed) for p in programs])
         return out[:1], ((out[1:] - out[0]) / h).T

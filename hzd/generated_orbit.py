@@ -46,12 +46,13 @@ from hzdwalk.hzd import orbit_model
 from hzdwalk.hzd.affine_rows import kernel_shapes
 from hzdwalk.hzd.compiled_cache import announce_build
 from hzdwalk.hzd.kernel_layout import SCALARS
+from hzdwalk.hzd.orbit_constants import OrbitConstants
 from hzdwalk.hzd.orbit_model import OrbitModel
-from hzdwalk.hzd.orbit_program import OrbitConstants
 
 #: Seed directions of each variant: none (values), the free gait parameters, the physics
-#: vector (springs row-major, then damping).
-VARIANTS = (None, "x", "physics")
+#: vector (springs row-major, then damping); ``"full"``: every orbit array of given
+#: alpha and theta+ (the verdict, :meth:`hzd.GaitEvaluator.orbit_arrays`), values only.
+VARIANTS = (None, "x", "physics", "full")
 #: Flags of the C compiler (no fast-math; GCC's default FMA contraction is on, so the bits
 #: agree on one CPU type: -ffp-contract=off would make them agree across types, at other
 #: last digits than the committed results were computed with).
@@ -114,7 +115,58 @@ def n_free(c: OrbitConstants) -> int:
 
 def n_directions(c: OrbitConstants, wrt: str | None) -> int:
     """Seed directions of a variant."""
-    return {None: 0, "x": n_free(c), "physics": 5 * len(c.spring_weights) + 1}[wrt]
+    return {None: 0, "x": n_free(c), "physics": 5 * len(c.spring_weights) + 1, "full": 0}[wrt]
+
+
+def n_head(c: OrbitConstants, wrt: str | None) -> int:
+    """The first input's size: x, or (variant ``"full"``) ``[vec(alpha), theta+, theta-]``
+    with alpha column-major."""
+    return c.n_J * (c.degree + 1) + 2 if wrt == "full" else n_free(c)
+
+
+def full_arrays(n: int, n_J: int) -> tuple[tuple[str, int, bool], ...]:
+    """``(name, components, along the step)`` of the ``"full"`` variant's arrays in output
+    order: per sample (N, components) (a single component: (N,)), else a value of the
+    step (components 1: a scalar)."""
+    along = [("theta", 1), ("q", n), ("sigma", n), ("M_sigma", n), ("K", n)]
+    along += [("G_force", n), ("com", 2), ("swing_foot", 2), ("body_velocity", 2)]
+    along += [("body_curvature", 2), ("swing_rate", 2), ("momentum_gain", 1), ("f_L1", 1)]
+    along += [("V0", 1), ("L1_squared", 1), ("L1", 1), ("f_theta", 1), ("theta_dot", 1)]
+    along += [("time", 1), ("dq", n), ("ddq", n), ("u", n_J), ("passive", n_J)]
+    along += [("ground_force", 2), ("swing_velocity", 2), ("kinetic", 1), ("elastic", 1)]
+    step = [("impulse", 2)] + [(name, 1) for name in FULL_SCALARS]
+    return tuple((a, k, True) for a, k in along) + tuple((a, k, False) for a, k in step)
+
+
+#: The ``"full"`` variant's values of the step.
+FULL_SCALARS = (
+    "theta_plus",
+    "theta_minus",
+    "span",
+    "step_length",
+    "delta0",
+    "floquet",
+    "V0_minus",
+    "L1_minus",
+    "L1_plus",
+    "consumed",
+    "mech_pos",
+    "mech_neg",
+    "static",
+)
+
+
+def split_full(values: np.ndarray, n: int, n_J: int, N: int) -> dict[str, np.ndarray]:
+    """The named arrays of the ``"full"`` variant's flat output (copies)."""
+    arrays, start = {}, 0
+    for name, k, along in full_arrays(n, n_J):
+        size = k * N if along else k
+        part = np.array(values[start : start + size])
+        arrays[name] = (part.reshape(N, k) if k > 1 else part) if along else part
+        if not along and k == 1:
+            arrays[name] = part[0]
+        start += size
+    return arrays
 
 
 class _Builder:
@@ -260,6 +312,125 @@ class _Builder:
         _, impulse = self.model.impact(q, sigma * theta_dot)
         return ca.vertsplit(impulse), ca.vertsplit(impulse)
 
+    # ------------------------------------------------------------ the verdict's arrays
+    @staticmethod
+    def _named(parts: list[tuple[str, Any]]) -> tuple[list[Any], dict[str, slice]]:
+        """Flatten named SX parts (vectors or lists of scalars) into one list, with each
+        part's rows."""
+        flat: list[Any] = []
+        rows: dict[str, slice] = {}
+        for name, value in parts:
+            items = ca.vertsplit(ca.vertcat(*value) if isinstance(value, list) else value)
+            rows[name] = slice(len(flat), len(flat) + len(items))
+            flat += items
+        return flat, rows
+
+    def _full_stance_parts(
+        self, q: Any, sigma: Any, sigma_prime: Any, physics: dict
+    ) -> list[tuple[str, Any]]:
+        st = self.model.stance(q, sigma, sigma_prime, physics["gravity"])
+        theta = ca.dot(ca.DM(self.c.theta_row), q)
+        names = ("M_sigma", "K", "G_force", "com", "swing_foot", "body_velocity")
+        parts = [("theta", theta), ("q", q), ("sigma", sigma)]
+        parts += [(k, st[k]) for k in names]
+        parts += [(k, st[k]) for k in ("body_curvature", "swing_rate", "momentum_gain")]
+        parts += [("f_L1", st["gravity_moment"]), ("com_rate_z", st["com_rate"][1])]
+        return [*parts, ("rate", st["gravity_moment"] * st["momentum_gain"])]
+
+    def _full_sample_parts(
+        self, q: Any, sigma: Any, sigma_prime: Any, theta_dot: Any, physics: dict
+    ) -> list[tuple[str, Any]]:
+        f = self.model.sample_forces(q, sigma, sigma_prime, theta_dot, physics)
+        names: tuple[str, ...] = ("dq", "ddq", "u", "passive", "ground_force", "swing_velocity")
+        names += ("kinetic",)
+        names += ("elastic", "electric", "mechanical", "static")
+        return [(k, f[k]) for k in names]
+
+    def _full_function(self, name: str, parts: Any) -> tuple[ca.Function, dict[str, slice]]:
+        """A local function (:meth:`_local_function`) of the named ``parts``, and the rows
+        of each part in its output."""
+        rows: dict[str, slice] = {}
+
+        def outputs(q: Any, sigma: Any, sigma_prime: Any, theta_dot: Any, physics: dict) -> tuple:
+            flat, found = self._named(parts(q, sigma, sigma_prime, theta_dot, physics))
+            rows.update(found)
+            return flat, []
+
+        return self._local_function(name, outputs), rows
+
+    def build_full(self) -> ca.Function:
+        """Every orbit array of given ``[vec(alpha), theta+, theta-]`` (:func:`full_arrays`)."""
+        c, N, n_J = self.c, len(self.c.s), self.c.n_J
+        head = ca.MX.sym("head", n_head(c, "full"))
+        springs = ca.MX.sym("springs", self.n_springs)
+        weights = ca.MX.sym("weights", self.n_weights)
+        damping, c_stat = ca.MX.sym("damping"), ca.MX.sym("c_stat")
+        gravity = ca.MX.sym("gravity", 2)
+        alpha_vec, ends = head[: self.n_alpha], head[self.n_alpha :]
+        theta_plus, theta_minus = ends[0], ends[1]
+        span = theta_minus - theta_plus
+        physics = [springs, weights, damping, c_stat]
+        s_row, bases = ca.DM(c.s).T, ca.DM(np.hstack([c.B0, c.B1, c.B2]).T)
+        common = (alpha_vec, ends, ca.MX(2 * n_J + 1, 0), gravity)
+        model = self.model
+        # pass 1 per sample: the stance quantities
+        function, rows1 = self._full_function(
+            "full_stance", lambda q, s, sp, _, ph: self._full_stance_parts(q, s, sp, ph)
+        )
+        V1, _ = _mapped(function, N, per_sample=2)(
+            s_row, bases, *common, ca.MX(0.0), ca.MX(1, 0), *physics
+        )
+        one = {k: V1[r, :] for k, r in rows1.items()}  # (components, N)
+        # the zero dynamics
+        ds = ca.DM(np.diff(c.s)).T
+        V0 = self._running(model.trapezoid_step, one["rate"], None, ds, span, None)
+        swing = one["swing_foot"]
+        closure = model.orbit_closure(
+            V0[N - 1], one["momentum_gain"][N - 1], swing[0, N - 1], one["com_rate_z"][N - 1]
+        )
+        phase = model.phase_rate(one["momentum_gain"], V0, closure["L1_plus"])
+        theta_dot = phase["theta_dot"]
+        time = self._running(model.time_step, theta_dot, None, ds, span, None)
+        # pass 2 per sample: forces, power and energies
+        function, rows2 = self._full_function("full_sample", self._full_sample_parts)
+        V2, _ = _mapped(function, N, per_sample=4)(
+            s_row, bases, *common, theta_dot, ca.MX(1, 0), *physics
+        )
+        two = {k: V2[r, :] for k, r in rows2.items()}
+        impulse_function = self._local_function("impulse", self._impulse)
+        impulse, _ = impulse_function(
+            ca.DM(c.s[N - 1]), bases[:, N - 1], *common, theta_dot[N - 1], ca.MX(1, 0), *physics
+        )
+        # the step's energies: the positive part of each power row (Eq. 75)
+        w = ca.MX.sym("w", n_J * N + N)
+        energy = ca.Function(
+            "energy",
+            [w],
+            [model.step_energy(ca.reshape(w[: n_J * N], N, n_J).T, w[n_J * N :])],
+        )
+        power = {k: two[k] for k in ("electric", "mechanical", "static")}
+        power["negative"] = -power["mechanical"]
+
+        def integral(key: str) -> Any:
+            return energy(ca.vertcat(ca.vec(power[key].T), time.T))
+
+        arrays = {**one, **two, "V0": V0, "time": time, "impulse": impulse}
+        arrays.update({k: phase[k] for k in ("L1_squared", "L1", "f_theta", "theta_dot")})
+        scalars = {"theta_plus": theta_plus, "theta_minus": theta_minus, "span": span}
+        scalars.update(
+            step_length=swing[0, N - 1], V0_minus=V0[N - 1], consumed=integral("electric")
+        )
+        scalars.update({k: closure[k] for k in ("delta0", "floquet", "L1_minus", "L1_plus")})
+        scalars.update(
+            mech_pos=integral("mechanical"),
+            mech_neg=integral("negative"),
+            static=integral("static"),
+        )
+        arrays.update(scalars)
+        column = [ca.vec(arrays[name]) for name, _, _ in full_arrays(c.n, n_J)]
+        arguments = [head, springs, weights, damping, c_stat, gravity]
+        return ca.Function(self.name, arguments, [ca.densify(ca.vertcat(*column))])
+
     # ------------------------------------------------------------ the program
     def tangent_elements(self) -> np.ndarray:
         """Rows of :class:`ElementLayout` whose tangents the program returns: what the
@@ -282,6 +453,9 @@ class _Builder:
         return np.sort(np.concatenate(rows))
 
     def build(self) -> ca.Function:
+        """The program of this variant (:data:`VARIANTS`)."""
+        if self.wrt == "full":
+            return self.build_full()
         c, T, N = self.c, self.T, len(self.c.s)
         n_J, n = c.n_J, c.n
         x = ca.MX.sym("x", self.n_x)
@@ -588,11 +762,13 @@ class CompiledOrbit:
         self.layout = ElementLayout.of(c.n, len(c.s))
         self.name = f"orbit_{wrt}"
         self.n_springs = 5 * len(c.spring_weights)
-        self.tangent_elements = _Builder(c, wrt).tangent_elements() if wrt else np.zeros(0, int)
-        self._values = np.zeros(self.layout.n_elements)
+        self.tangent_elements = (
+            _Builder(c, wrt).tangent_elements() if self.T else np.zeros(0, dtype=int)
+        )
+        self._values = np.zeros(self.n_values(c, wrt))
         self._tangents = np.zeros((len(self.tangent_elements), self.T))
         self._weights = padded_weights(c).reshape(-1)
-        sizes = (n_free(c), self.n_springs, len(self._weights), 1, 1, 2)
+        sizes = (n_head(c, wrt), self.n_springs, len(self._weights), 1, 1, 2)
         self._inputs = [np.zeros(k) for k in sizes]
         self._inputs[2][:] = self._weights
         library = self._library(c)
@@ -602,6 +778,13 @@ class CompiledOrbit:
         else:
             self._function = None
             self._bind(library)
+
+    def n_values(self, c: OrbitConstants, wrt: str | None) -> int:
+        """Size of the flat values: :class:`ElementLayout`'s, or :func:`full_arrays`'."""
+        if wrt != "full":
+            return self.layout.n_elements
+        N = len(c.s)
+        return sum(k * N if along else k for _, k, along in full_arrays(c.n, c.n_J))
 
     def _library(self, c: OrbitConstants) -> Path | None:
         compiler = _compiler()

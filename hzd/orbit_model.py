@@ -27,12 +27,29 @@ line, so the slope enters through gravity alone.
 
 from __future__ import annotations
 
+from collections.abc import Iterator
 from typing import Any
 
 import casadi as ca
 import numpy as np
 
-from hzdwalk.hzd.orbit_program import MIN_SPAN, TINY, OrbitConstants, gravity_components
+from hzdwalk.hzd.impact_invariance import CompletionOps, Coordinates, complete
+from hzdwalk.hzd.orbit_constants import TINY, OrbitConstants, gravity_components
+from hzdwalk.robot.elastic_coupling import ArrayOps, power_law_energy, power_law_torque
+
+#: The elementwise choice and magnitude of CasADi expressions (for the spring law).
+CASADI_OPS = ArrayOps(ca.if_else, ca.fabs)
+#: The completion's vector operations on CasADi column vectors.
+CASADI_COMPLETION = CompletionOps(
+    matvec=lambda M, v: ca.mtimes(ca.DM(M), v),
+    append=lambda v, s: ca.vertcat(v, s),
+    take=lambda v, index: v[list(index)],
+    head=lambda v: v[: v.shape[0] - 1],
+    last=lambda v: v[v.shape[0] - 1],
+    dot=lambda v, row: ca.dot(v, ca.DM(row)),
+    scale=lambda s, v: s * v,
+    divide=lambda v, s: v / s,
+)
 
 
 def guarded(value: Any, floor: float) -> Any:
@@ -225,23 +242,25 @@ class OrbitModel:
 
     # ------------------------------------------------------------ the gait's parameters
     def completion(self, free: Any, theta_minus: Any) -> tuple[Any, Any]:
-        """Impact-invariant alpha (n_J, n_alpha + 1) and theta+ (Eqs. 49-50).
+        """Impact-invariant alpha (n_J, n_alpha + 1) and theta+ (Eqs. 49-50), by
+        :func:`hzd.impact_invariance.complete` with this model's impact.
 
         Args:
             free: alpha_2 .. alpha_n, shape (n_J, n_alpha - 1) [rad].
             theta_minus: theta at the end of the step [rad].
         """
-        c, n = self.c, self.degree
-        alpha_n, alpha_n1 = free[:, -1], free[:, -2]
-        q_minus = ca.mtimes(ca.DM(c.H_inv), ca.vertcat(alpha_n, theta_minus))
-        start = ca.mtimes(ca.DM(c.H), q_minus[[int(i) for i in c.swap]])
-        alpha_0, theta_plus = start[: self.n_J], start[self.n_J]
-        span = guarded(theta_minus - theta_plus, MIN_SPAN)
-        slope = n * (alpha_n - alpha_n1) / span
-        direction = ca.mtimes(ca.DM(c.H_inv), ca.vertcat(slope, 1.0))
-        dq_plus, _ = self.impact(q_minus, direction)
-        rate = guarded(ca.dot(dq_plus, ca.DM(c.theta_row)), TINY)
-        alpha_1 = alpha_0 + (span / n / rate) * dq_plus[: self.n_J]
+        c = self.c
+        coordinates = Coordinates(c.H, c.H_inv, tuple(int(i) for i in c.swap), c.theta_row)
+        alpha_0, alpha_1, theta_plus = complete(
+            free[:, -1],
+            free[:, -2],
+            theta_minus,
+            self.degree,
+            coordinates,
+            lambda q, dq: self.impact(q, dq)[0],
+            lambda _, value, floor: guarded(value, floor),
+            CASADI_COMPLETION,
+        )
         return ca.horzcat(alpha_0, alpha_1, free), theta_plus
 
     def sample_input(
@@ -289,47 +308,67 @@ class OrbitModel:
                 theta- [m].
 
         Returns:
-            ``delta0`` (Eq. 67), ``floquet`` = delta0^2 (Eq. 70), ``L1_plus`` (Eq. 69).
+            ``delta0`` (Eq. 67), ``floquet`` = delta0^2 (Eq. 70), ``L1_minus`` (the fixed
+            point) and ``L1_plus`` (Eq. 69).
         """
         delta0 = 1.0 - step_length * self.c.mass * com_rate_z / guarded(gain_minus, TINY)
         floquet = delta0**2
         L1_minus = -ca.sqrt(ca.fmax(2.0 * V0_minus, TINY) / ca.fmax(1.0 - floquet, TINY))
-        return {"delta0": delta0, "floquet": floquet, "L1_plus": delta0 * L1_minus}
+        return {
+            "delta0": delta0,
+            "floquet": floquet,
+            "L1_minus": L1_minus,
+            "L1_plus": delta0 * L1_minus,
+        }
 
     @staticmethod
     def phase_rate(gain: Any, V0: Any, L1_plus: Any) -> dict[str, Any]:
-        """L1^2 (Eq. 63) and dtheta/dt = L1 / (M sigma)_theta on one sample."""
+        """L1^2 (Eq. 63), L1, f_theta = 1 / (M sigma)_theta and dtheta/dt = L1 f_theta on one
+        sample."""
         L1_squared = L1_plus**2 + 2.0 * V0
-        theta_dot = -ca.sqrt(ca.fmax(L1_squared, TINY)) / guarded(gain, TINY)
-        return {"L1_squared": L1_squared, "theta_dot": theta_dot}
+        L1 = -ca.sqrt(ca.fmax(L1_squared, TINY))
+        divisor = guarded(gain, TINY)
+        return {
+            "L1_squared": L1_squared,
+            "L1": L1,
+            "f_theta": 1.0 / divisor,
+            "theta_dot": L1 / divisor,
+        }
 
     # ------------------------------------------------------------ forces and power
+    def _spring_rows(
+        self, springs: Any, weights: Any, q_J: Any
+    ) -> Iterator[tuple[Any, tuple[Any, Any, Any, Any], Any]]:
+        """Per coupling row: ``(d = w q_J - phi_0, the law's parameters, w)``."""
+        n_J = self.n_J
+        for j in range(springs.shape[0]):
+            k_plus, k_minus, nu_plus, nu_minus, rest = (springs[j, i] for i in range(5))
+            for r in range(weights.shape[1] // n_J):
+                row = weights[j, r * n_J : (r + 1) * n_J].T
+                yield ca.dot(row, q_J) - rest, (k_plus, k_minus, nu_plus, nu_minus), row
+
     def spring_torque(self, springs: Any, weights: Any, q_J: Any) -> Any:
-        """Joint torques of the couplings (Eqs. 37-38) [N m].
+        """Joint torques of the couplings (Eqs. 37-38) [N m], by the one spring law
+        :func:`robot.elastic_coupling.power_law_torque`.
 
         Args:
             springs: (C, 5) rows ``(k+, k-, nu+, nu-, phi_0)``.
             weights: (C, S * n_J): each coupling's S rows w of ``phi = w q_J`` (zero rows
                 add nothing).
             q_J: Actuated joint angles (n_J,) [rad].
-
-        ``|d|^nu`` is written so that its derivatives stay finite where ``d = 0``.
         """
-        n_J = self.n_J
-        torque = ca.SX.zeros(n_J)
-        for j in range(springs.shape[0]):
-            k_plus, k_minus, nu_plus, nu_minus, rest = (springs[j, i] for i in range(5))
-            for r in range(weights.shape[1] // n_J):
-                row = weights[j, r * n_J : (r + 1) * n_J].T
-                d = ca.dot(row, q_J) - rest
-                magnitude = ca.fabs(d)
-                nonzero = magnitude > 0.0
-                safe = ca.if_else(nonzero, magnitude, 1.0)
-                power_plus = ca.if_else(nonzero, safe**nu_plus, 0.0)
-                power_minus = ca.if_else(nonzero, safe**nu_minus, 0.0)
-                law = ca.if_else(d >= 0.0, -k_plus * power_plus, k_minus * power_minus)
-                torque = torque + law * row
+        torque = ca.SX.zeros(self.n_J)
+        for d, law, row in self._spring_rows(springs, weights, q_J):
+            torque = torque + power_law_torque(d, *law, CASADI_OPS) * row
         return torque
+
+    def spring_energy(self, springs: Any, weights: Any, q_J: Any) -> Any:
+        """The couplings' potential energy [J] (:func:`robot.elastic_coupling.power_law_energy`;
+        a zero row adds nothing)."""
+        energy = ca.SX(0.0)
+        for d, law, _ in self._spring_rows(springs, weights, q_J):
+            energy = energy + power_law_energy(d, *law, CASADI_OPS)
+        return energy
 
     def sample_forces(
         self,
@@ -350,8 +389,11 @@ class OrbitModel:
 
         Returns:
             ``ground_force`` F1 ground-on-robot (x, z) [N], ``swing_velocity`` (x, z)
-            [m/s], ``u`` actuator torques (n_J,) [N m], ``dq`` [rad/s], ``electric``
-            static + mechanical power per joint (n_J,) [W], ``mechanical`` (n_J,) [W].
+            [m/s], ``u`` actuator torques (n_J,) [N m], ``dq`` [rad/s], ``ddq``
+            [rad/s^2], ``theta_ddot`` [rad/s^2], ``passive`` spring + damper torques
+            (n_J,) [N m], ``electric`` static + mechanical power per joint (n_J,) [W],
+            ``mechanical`` and ``static`` (n_J,) [W], ``kinetic`` energy [J] and the
+            springs' ``elastic`` energy [J].
         """
         A = self.n_J
         s = self.stance(q, sigma, sigma_prime, physics["gravity"])
@@ -363,6 +405,7 @@ class OrbitModel:
         passive = springs - physics["damping"] * dq[:A]
         u = tau[:A] - passive
         mechanical = u * dq[:A]
+        static = physics["c_stat"] * u * u
         weight = [-self.c.mass * g for g in (physics["gravity"][0], physics["gravity"][1])]
         ground_force = ca.vertcat(
             *[
@@ -377,9 +420,14 @@ class OrbitModel:
             "swing_velocity": ca.vertcat(*s["swing_rate"]) * theta_dot,
             "u": u,
             "dq": dq,
+            "ddq": sigma * theta_ddot + sigma_prime * theta_dot**2,
             "theta_ddot": theta_ddot,
-            "electric": physics["c_stat"] * u * u + mechanical,
+            "passive": passive,
+            "electric": static + mechanical,
             "mechanical": mechanical,
+            "static": static,
+            "kinetic": 0.5 * theta_dot**2 * ca.dot(sigma, M_sigma),
+            "elastic": self.spring_energy(physics["springs"], physics["weights"], q[:A]),
         }
 
     def step_energy(self, power: Any, time: Any) -> Any:

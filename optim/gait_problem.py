@@ -22,8 +22,8 @@ import numpy as np
 from hzdwalk.hzd import GaitEvaluator, GaitParameters
 from hzdwalk.hzd.affine_rows import AffineRows
 from hzdwalk.hzd.constraint_set import BLOCKS_BY_NAME
-from hzdwalk.hzd.gait_parameters import complete_batch
-from hzdwalk.hzd.orbit_program import TINY
+from hzdwalk.hzd.gait_parameters import complete_batch, pinocchio_impacts
+from hzdwalk.hzd.orbit_constants import TINY
 
 #: Floor of the step length in the objective's denominator, where no orbit exists [m].
 OBJECTIVE_STEP_FLOOR = 0.01
@@ -66,8 +66,8 @@ class GaitProblem:
         evaluator: The gait evaluator (robot, settings, grid, Bezier degree).
         target_speed: Desired average speed v (Eq. 76) [m/s].
         fd_step: Finite-difference step on the variables [rad] (``derivatives="fd"``).
-        derivatives: ``"exact"`` (:mod:`hzd.generated_orbit`) or ``"fd"`` (numpy
-            differences).
+        derivatives: ``"exact"`` (:mod:`hzd.generated_orbit`) or ``"fd"`` (forward
+            differences of the generated values).
         fused_rows: With ``"exact"``, one candidate's rows come from the program's call
             (:meth:`hzd.GaitProgram.mapped_rows`); False assembles them in numpy (the
             reference the tests compare with).
@@ -313,7 +313,7 @@ class GaitProblem:
         """Impact-invariant gait parameters of one candidate."""
         free, theta_minus = self.unpack(x)
         alpha, theta_plus = complete_batch(
-            self.biped, self.evaluator.chain.impact, free, theta_minus
+            self.biped, pinocchio_impacts(self.biped), free, theta_minus
         )
         return GaitParameters(alpha[0], float(theta_minus[0]), float(theta_plus[0]))
 
@@ -388,7 +388,8 @@ class GaitProblem:
             ``(d objective, d equality, d inequality)``, shapes (n,), (m_eq, n), (m_in, n).
         """
         key = np.asarray(x, dtype=float).tobytes()
-        if key not in self._derivatives and self._fused is not None:
+        exact = self.program.derivatives == "exact"
+        if key not in self._derivatives and self._fused is not None and exact:
             values, derivatives = self._fused_call(np.asarray(x, dtype=float), "x")
             assert derivatives is not None
             self._derivatives.clear()  # the latest point only (see the docstring)

@@ -24,8 +24,9 @@ Each spring follows the piecewise power law of Eq. 37; its joint torque is
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
+from typing import Any
 
 import numpy as np
 
@@ -107,25 +108,64 @@ class PowerLawSpring:
         return cls(k, k, nu, nu, rest_angle)
 
     def torque(self, phi: np.ndarray) -> np.ndarray:
-        """T_ec(phi) of Eq. 37 [N m], element-wise."""
+        """T_ec(phi) of Eq. 37 [N m], element-wise (:func:`power_law_torque`)."""
         d = np.asarray(phi, dtype=float) - self.rest_angle
-        positive = d >= 0
-        magnitude = np.abs(d)
-        return np.where(
-            positive,
-            -self.k_plus * magnitude**self.nu_plus,
-            self.k_minus * magnitude**self.nu_minus,
-        )
+        return power_law_torque(d, self.k_plus, self.k_minus, self.nu_plus, self.nu_minus)
 
     def energy(self, phi: np.ndarray) -> np.ndarray:
-        """Potential energy V(phi) with ``T_ec = -dV/dphi`` [J], element-wise."""
+        """Potential energy V(phi) with ``T_ec = -dV/dphi`` [J], element-wise
+        (:func:`power_law_energy`)."""
         d = np.asarray(phi, dtype=float) - self.rest_angle
-        magnitude = np.abs(d)
-        return np.where(
-            d >= 0,
-            self.k_plus * magnitude ** (self.nu_plus + 1) / (self.nu_plus + 1),
-            self.k_minus * magnitude ** (self.nu_minus + 1) / (self.nu_minus + 1),
-        )
+        return power_law_energy(d, self.k_plus, self.k_minus, self.nu_plus, self.nu_minus)
+
+
+@dataclass(frozen=True)
+class ArrayOps:
+    """The elementwise choice and magnitude of an array library, so that one law serves
+    numpy arrays and symbolic expressions (CasADi: ``ca.if_else``, ``ca.fabs``).
+
+    Attributes:
+        where: ``where(condition, if_true, if_false)``.
+        abs: ``abs(value)``.
+    """
+
+    where: Callable[[Any, Any, Any], Any]
+    abs: Callable[[Any], Any]
+
+
+NUMPY_OPS = ArrayOps(np.where, np.abs)
+
+
+def _power(magnitude: Any, exponent: Any, ops: ArrayOps) -> Any:
+    """``magnitude ** exponent`` (0 at 0), written so that its derivatives stay finite at 0."""
+    nonzero = magnitude > 0.0
+    return ops.where(nonzero, ops.where(nonzero, magnitude, 1.0) ** exponent, 0.0)
+
+
+def power_law_torque(
+    d: Any, k_plus: Any, k_minus: Any, nu_plus: Any, nu_minus: Any, ops: ArrayOps = NUMPY_OPS
+) -> Any:
+    """The spring law of Eq. 37 [N m]: ``-k+ d^nu+`` for ``d = phi - phi_0 >= 0``, else
+    ``k- |d|^nu-``; the one definition, for numpy (default) or symbolic ``ops``."""
+    magnitude = ops.abs(d)
+    return ops.where(
+        d >= 0.0,
+        -k_plus * _power(magnitude, nu_plus, ops),
+        k_minus * _power(magnitude, nu_minus, ops),
+    )
+
+
+def power_law_energy(
+    d: Any, k_plus: Any, k_minus: Any, nu_plus: Any, nu_minus: Any, ops: ArrayOps = NUMPY_OPS
+) -> Any:
+    """The potential ``V = k |d|^(nu+1) / (nu+1)`` of :func:`power_law_torque`
+    (``T = -dV/dd``) [J]."""
+    magnitude = ops.abs(d)
+    return ops.where(
+        d >= 0.0,
+        k_plus * _power(magnitude, nu_plus + 1.0, ops) / (nu_plus + 1.0),
+        k_minus * _power(magnitude, nu_minus + 1.0, ops) / (nu_minus + 1.0),
+    )
 
 
 @dataclass(frozen=True)

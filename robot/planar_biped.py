@@ -17,13 +17,14 @@ Forces are those of the ground on the robot, in world x (forward) and z (up) [N]
 
 from __future__ import annotations
 
+import contextlib
 import dataclasses
 import math
 import os
 import sys
 import tempfile
 import xml.etree.ElementTree as ET
-from collections.abc import Sequence
+from collections.abc import Iterator, Sequence
 from dataclasses import dataclass
 from pathlib import Path
 from typing import IO
@@ -738,6 +739,17 @@ class PlanarBiped:
         return pin.rnea(self.model, self.data, q_full, v_full, np.zeros(self.model.nv)).copy()
 
     # -------------------------------------------------------------- stance phase
+    @contextlib.contextmanager
+    def gravity_in_ground_frame(self, g_x: float, g_z: float) -> Iterator[None]:
+        """Pinocchio's gravity set to ``(g_x, g_z)`` [m/s^2] in the ground frame (x along
+        the ground: a slope turns gravity), restored on exit."""
+        level = self.model.gravity.linear.copy()
+        self.model.gravity.linear = np.array([g_x, 0.0, g_z])
+        try:
+            yield
+        finally:
+            self.model.gravity.linear = level
+
     def _stance_core(
         self, q: np.ndarray, dq: np.ndarray
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray, np.ndarray]:

@@ -1,23 +1,22 @@
-"""Batched stance-phase kinematics and dynamics of a planar biped, vectorized over samples.
+"""The planar geometry of a biped: the constants the one definition of the physics reads.
 
-The hot path of the gait evaluation needs the stance quantities at hundreds of samples per
-call. :class:`PlanarChain` reads the kinematic tree and inertias from the Pinocchio model
-of a :class:`~robot.planar_biped.PlanarBiped` and writes every point of interest (body
-CoMs, foot 2) relative to the pinned foot 1 as a signed sum of rotated constant vectors,
+:class:`PlanarChain` reads the kinematic tree and inertias from the Pinocchio model of a
+:class:`~robot.planar_biped.PlanarBiped` and writes every point of interest (body CoMs,
+foot 2) relative to the pinned foot 1 as a signed sum of rotated constant vectors,
 
     r = sum_t R(a_t . q + b_t) d_t,
 
 with ``a_t`` a 0/1 row over the stance coordinates (the joints whose rotation turns the
-vector) and ``R`` the counterclockwise rotation in the x-z plane. Then
+vector) and ``R`` the counterclockwise rotation in the x-z plane: the rows ``A``, offsets
+``b``, vectors ``D``, masses and rotational mass that :mod:`hzd.orbit_model` (the one
+definition of the stance dynamics, impact and everything after) is built from.
 
-    J_r = sum_t Omega R(phi_t) d_t a_t^T,   drift_r(dq) = -sum_t (a_t . dq)^2 R(phi_t) d_t,
-
-where ``Omega`` turns a vector by +90 degrees, and (Kane's equations for a planar chain)
-
-    M = sum_b m_b J_b^T J_b + I_b A_b^T A_b,   Q = sum_b m_b J_b^T (drift_b + g e_z).
-
-Everything is numpy over a leading sample axis; no Python loop over samples. The result is
-checked against the Pinocchio path (CRBA/RNEA) on construction and in the tests.
+On construction the geometry is checked against Pinocchio: the mass matrix and the bias
+forces it implies (Kane's equations for a planar chain,
+``M = sum_b m_b J_b^T J_b + I_b A_b^T A_b``, ``Q = sum_b m_b J_b^T (drift_b + g e_z)``,
+numpy over a leading sample axis), the CoM and foot 2, at a random state; a URDF the
+planar model cannot reproduce is refused there. The generated program is checked against
+Pinocchio again on its first use (:meth:`hzd.GaitEvaluator.orbit_arrays`).
 """
 
 from __future__ import annotations
@@ -204,14 +203,6 @@ class PlanarChain:
             sin=s,
         )
 
-    def point_velocities(self, samples: ChainSamples, dq: np.ndarray) -> np.ndarray:
-        """Velocities ``J dq`` of all points, shape (2, P, N)."""
-        jac = samples.jacobians
-        out = jac[:, 0] * dq[:, 0]
-        for i in range(1, self.n):
-            out += jac[:, i] * dq[:, i]
-        return out
-
     def drift(self, samples: ChainSamples, dq: np.ndarray) -> np.ndarray:
         """Velocity-product accelerations ``J_dot dq`` of all points, shape (2, P, N).
 
@@ -232,64 +223,6 @@ class PlanarChain:
         drift = self.drift(samples, dq)[:, :-1]
         drift[1] += self.gravity
         return self.generalized_force(samples, drift)
-
-    def inverse_dynamics(
-        self, samples: ChainSamples, dq: np.ndarray, ddq: np.ndarray
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """Generalized forces ``M ddq + Q`` and the ground force on foot 1.
-
-        Args:
-            samples: From :meth:`samples` at the same configurations.
-            dq: Velocities, shape (N, n) [rad/s].
-            ddq: Accelerations, shape (N, n) [rad/s^2].
-
-        Returns:
-            ``(tau, F1)``: shapes (N, n) and (N, 2); F1 is ground-on-robot, world (x, z) [N],
-            from Newton's law on the CoM: ``F1 = sum m_b a_b + m g e_z``.
-        """
-        accelerations = np.einsum("kipN,Ni->kpN", samples.jacobians, ddq)
-        accelerations += self.drift(samples, dq)
-        body = accelerations[:, :-1]
-        force = np.stack([self.masses @ body[0], self.masses @ body[1]], axis=-1)
-        force[:, 1] += self.total_mass * self.gravity
-        body[1] += self.gravity
-        tau = self.generalized_force(samples, body) + ddq @ self.rotational_mass
-        return tau, force
-
-    def impact(self, q: np.ndarray, dq: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
-        """Plastic impact of foot 2 at G states at once, then leg relabeling (Eqs. 19-29).
-
-        Uses the augmented coordinates of the paper, ``q_a = (r_1, q)`` with the position
-        r_1 of foot 1 free, so that every point moves with ``[I, J_pinned]``.
-
-        Args:
-            q: Stance coordinates just before impact, shape (G, n) [rad].
-            dq: Stance velocities just before impact, shape (G, n) [rad/s].
-
-        Returns:
-            ``(dq_plus, impulse)``: relabeled post-impact stance velocities (G, n) and the
-            ground-on-robot impulse at foot 2 (G, 2) [N s].
-        """
-        G, n = q.shape
-        samples = self.samples(q)
-        bodies = samples.jacobians[:, :, :-1]  # (2, n, B, G)
-        coupling = (bodies * self.masses[:, None]).sum(axis=2).transpose(2, 0, 1)  # (G, 2, n)
-        size = 2 + n
-        K = np.zeros((G, size + 2, size + 2))
-        K[:, 0, 0] = K[:, 1, 1] = self.total_mass
-        K[:, :2, 2:size] = coupling
-        K[:, 2:size, :2] = np.swapaxes(coupling, 1, 2)
-        K[:, 2:size, 2:size] = samples.M
-        J2 = np.zeros((G, 2, size))
-        J2[:, 0, 0] = J2[:, 1, 1] = 1.0
-        J2[:, :, 2:] = samples.foot_2_jacobian
-        K[:, :size, size:] = -np.swapaxes(J2, 1, 2)
-        K[:, size:, :size] = J2
-        rhs = np.zeros((G, size + 2, 1))
-        rhs[:, :size] = K[:, :size, 2:size] @ dq[..., None]
-        solution = np.linalg.solve(K, rhs)[..., 0]
-        swap = np.asarray(self.biped.description.swap)
-        return solution[:, 2:size][:, swap], solution[:, size:]
 
     def _check_against_pinocchio(self) -> None:
         rng = np.random.default_rng(7)

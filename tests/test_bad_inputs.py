@@ -35,6 +35,7 @@ def _gait(tmp_path, biped, **changes):
 
 
 def _expect_error(argv, capsys, *fragments):
+    capsys.readouterr()  # what came before (a first build's notice) is not this command's
     assert main(argv) == 2
     err = capsys.readouterr().err.strip()
     assert err.startswith("biped: error:") and "Traceback" not in err, err

@@ -7,6 +7,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
+from reference_orbit import reference_flat
 
 from hzdwalk.hzd import GaitEvaluator, ModelSettings
 from hzdwalk.hzd.gait_program import GaitProgram
@@ -49,10 +50,10 @@ def central_differences(program: GaitProgram, x, speed, h, wrt="x"):
 
 
 def _central_differences(program: GaitProgram, x, speed, h, wrt):
-    centre = program._flat(program._numpy_arrays(x[None]), speed)[0]
+    centre = reference_flat(program, x[None], speed)[0]
     if wrt == "x":
         points = np.vstack([x + h * np.eye(len(x)), x - h * np.eye(len(x))])
-        flat = program._flat(program._numpy_arrays(points), speed)
+        flat = reference_flat(program, points, speed)
         plus, minus = flat[: len(x)], flat[len(x) :]
     else:
         vector = program.physics_vec
@@ -60,7 +61,7 @@ def _central_differences(program: GaitProgram, x, speed, h, wrt):
 
         def at(v):
             other = program.with_physics(v)
-            return other._flat(other._numpy_arrays(x[None]), speed)[0]
+            return reference_flat(other, x[None], speed)[0]
 
         plus = np.array([at(vector + step) for step in steps])
         minus = np.array([at(vector - step) for step in steps])
@@ -87,11 +88,12 @@ def check_block(name, exact, central, kink, tolerance=1e-6):
     )
 
 
-def test_kernel_values_equal_numpy_program(feasible):
+def test_generated_values_equal_the_numpy_reference(feasible):
     evaluator, speed, gaits = feasible
-    exact, numpy_path = evaluator.program("exact"), evaluator.program("fd")
+    exact = evaluator.program("exact")
     for x in gaits:
-        a, b = exact.values(x, speed), numpy_path.values(x, speed)
+        a = exact.values(x, speed)
+        b = exact._split(reference_flat(exact, x[None], speed), speed)
         assert_allclose(a.cost_of_transport, b.cost_of_transport, rtol=1e-11)
         assert_allclose(a.speed, b.speed, rtol=1e-11)
         for name, rows in b.rows.items():

@@ -10,6 +10,7 @@ from pathlib import Path
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
+from reference_orbit import reference_flat
 
 from hzdwalk.hzd import GaitEvaluator, ModelSettings, symmetric_gait
 from hzdwalk.hzd.generated_orbit import CompiledOrbit, ElementLayout
@@ -38,7 +39,7 @@ def test_values_match_the_numpy_program(case):
     program = evaluator.program("exact")
     for x in gaits:
         generated = program.flat_values(x[None], 1.0)
-        reference = program._flat(program._numpy_arrays(x[None]), 1.0)
+        reference = reference_flat(program, x[None], 1.0)
         scale = 1.0 + np.abs(reference).max()
         assert np.abs(generated - reference).max() <= 1e-9 * scale
 
@@ -58,14 +59,14 @@ def test_derivatives_match_central_differences(case, wrt):
             if wrt == "x":
                 e = np.zeros_like(x)
                 e[k] = h
-                plus = generated._flat(generated._numpy_arrays((x + e)[None]), 1.0)[0]
-                minus = generated._flat(generated._numpy_arrays((x - e)[None]), 1.0)[0]
+                plus = reference_flat(generated, (x + e)[None], 1.0)[0]
+                minus = reference_flat(generated, (x - e)[None], 1.0)[0]
             else:
                 e = np.zeros_like(base)
                 e[k] = h
                 up, down = generated.with_physics(base + e), generated.with_physics(base - e)
-                plus = up._flat(up._numpy_arrays(x[None]), 1.0)[0]
-                minus = down._flat(down._numpy_arrays(x[None]), 1.0)[0]
+                plus = reference_flat(up, x[None], 1.0)[0]
+                minus = reference_flat(down, x[None], 1.0)[0]
             return (plus[:2] - minus[:2]) / (2 * h)
 
         n = jacobian.shape[1]
@@ -123,8 +124,8 @@ def test_robots_with_the_same_physics_and_other_rows_get_their_own_program():
     _, jacobian = program.flat_jacobian(x, 0.8)
     h, e = 1e-6, np.zeros_like(x)
     e[-1] = h
-    plus = program._flat(program._numpy_arrays((x + e)[None]), 0.8)[0]
-    minus = program._flat(program._numpy_arrays((x - e)[None]), 0.8)[0]
+    plus = reference_flat(program, (x + e)[None], 0.8)[0]
+    minus = reference_flat(program, (x - e)[None], 0.8)[0]
     central = (plus - minus) / (2 * h)
     rows = [0, 1] + [s.start for name, s in program.block_slices(0.8) if name == "theta_order"]
     assert_allclose(jacobian[rows, -1], central[rows], rtol=1e-6)
@@ -157,3 +158,39 @@ def test_without_a_compiler_the_program_runs_in_casadis_virtual_machine(monkeypa
     machine = CompiledOrbit(c, "x")(x, p.springs, 0.0, p.c_stat, gravity)
     for a, b in zip(compiled, machine, strict=True):
         assert_allclose(b, a, rtol=1e-12, atol=1e-12 * (1.0 + np.abs(a).max()))
+
+
+def test_the_models_impact_matches_pinocchio(biped, rng):
+    """OrbitModel.impact (the one definition, CasADi) against Pinocchio's impact on the
+    full model, at random states."""
+    import casadi as ca
+
+    from hzdwalk.hzd.orbit_model import OrbitModel
+
+    model = OrbitModel(GaitEvaluator(biped, ModelSettings(), n_theta=11).constants())
+    q, dq = ca.SX.sym("q", biped.n), ca.SX.sym("dq", biped.n)
+    impact = ca.Function("impact", [q, dq], list(model.impact(q, dq)))
+    for _ in range(9):
+        q0, dq0 = rng.uniform(-0.8, 0.8, biped.n), rng.uniform(-3.0, 3.0, biped.n)
+        dq_plus, impulse = (np.asarray(v).ravel() for v in impact(q0, dq0))
+        reference = biped.impact(q0, dq0)
+        assert_allclose(dq_plus, reference.dq_plus, atol=1e-10)
+        assert_allclose(impulse, reference.impulse, atol=1e-9)
+
+
+def test_the_verdicts_program_is_checked_against_pinocchio(biped, monkeypatch):
+    """A generated program that disagrees with Pinocchio is refused on first use."""
+    from hzdwalk.hzd import generated_orbit
+    from hzdwalk.hzd.exceptions import InvalidGaitError
+
+    split = generated_orbit.split_full
+
+    def skewed(*args):
+        arrays = split(*args)
+        arrays["M_sigma"] = arrays["M_sigma"] * (1.0 + 1e-6)
+        return arrays
+
+    monkeypatch.setattr(generated_orbit, "split_full", skewed)
+    evaluator = GaitEvaluator(biped, ModelSettings(), n_theta=101)
+    with pytest.raises(InvalidGaitError, match="M dq/dtheta"):
+        evaluator.evaluate(symmetric_gait(biped))

@@ -6,10 +6,11 @@ from __future__ import annotations
 from dataclasses import fields
 
 import numpy as np
+from reference_orbit import reference_inputs
 
 from hzdwalk.hzd import GaitEvaluator, ModelSettings, symmetric_gait
 from hzdwalk.hzd.kernel_layout import ARRAYS, SCALARS, array_index, scalar_pick, value_picks
-from hzdwalk.hzd.orbit_program import ConstraintInputs
+from hzdwalk.hzd.orbit_constants import ConstraintInputs
 
 
 def test_the_layout_names_every_constraint_input_once():
@@ -27,7 +28,7 @@ def test_the_generated_program_returns_the_named_layout(biped):
     values, _ = program._generated_call(x, None)
     layout = ElementLayout.of(program.constants.n, 101)
     assert len(layout.shapes) == len(ARRAYS) and values.shape == (layout.n_elements,)
-    reference = program._numpy_arrays(x[None])
+    reference = reference_inputs(program.constants, program.physics, x[None])
     for name in SCALARS:
         a, row, sample = scalar_pick(name)
         index = layout.index(np.array([a]), np.array([row]), np.array([sample]))[0]

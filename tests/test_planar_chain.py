@@ -23,10 +23,9 @@ def _states(rng, count=25):
 
 def _compare(biped, rng):
     chain = PlanarChain(biped)
-    q, dq, ddq = _states(rng)
+    q, dq, _ = _states(rng)
     samples = chain.samples(q)
     bias = chain.bias(samples, dq)
-    tau, force = chain.inverse_dynamics(samples, dq, ddq)
     for k in range(len(q)):
         ref = biped.stance_terms(q[k], dq[k])
         assert_allclose(samples.M[k], ref.M, atol=1e-10, err_msg=f"M, sample {k}")
@@ -35,13 +34,6 @@ def _compare(biped, rng):
         assert_allclose(samples.com_jacobian[k], ref.com_jacobian, atol=1e-12)
         assert_allclose(samples.foot_2[k], ref.foot_2, atol=1e-12)
         assert_allclose(samples.foot_2_jacobian[k], ref.foot_2_jacobian, atol=1e-12)
-        assert_allclose(tau[k], ref.M @ ddq[k] + ref.h, atol=1e-8, err_msg=f"tau, sample {k}")
-        assert_allclose(
-            force[k],
-            ref.force_matrix @ ddq[k] + ref.force_bias,
-            atol=1e-8,
-            err_msg=f"F1, sample {k}",
-        )
 
 
 def test_chain_matches_pinocchio_bundled(biped, rng):
@@ -88,16 +80,3 @@ def test_swing_foot_drift_is_the_second_derivative_of_its_position(biped, rng, c
     second = (plus - 2.0 * chain.samples(q).foot_2 + minus) / h**2
     assert drift.shape == (count, 2)
     assert_allclose(drift, second, atol=1e-5, err_msg="swing-foot J_dot dq")
-    # and its velocity J dq against the first difference
-    velocity = chain.point_velocities(chain.samples(q), dq)[:, -1].T
-    assert_allclose(velocity, (plus - minus) / (2 * h), atol=1e-7, err_msg="swing-foot J dq")
-
-
-def test_batched_impact_matches_pinocchio(biped, rng):
-    chain = PlanarChain(biped)
-    q, dq, _ = _states(rng, 9)
-    dq_plus, impulse = chain.impact(q, dq)
-    for k in range(len(q)):
-        reference = biped.impact(q[k], dq[k])
-        assert_allclose(dq_plus[k], reference.dq_plus, atol=1e-10, err_msg=f"dq+, state {k}")
-        assert_allclose(impulse[k], reference.impulse, atol=1e-9, err_msg=f"F2, state {k}")
