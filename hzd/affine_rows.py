@@ -30,10 +30,10 @@ MAP_TOLERANCE = 1e-12
 
 
 def kernel_shapes(n: int, N: int) -> tuple[tuple[int, int], ...]:
-    """(components, samples) of the nine orbit arrays as (A, T, B) arrays:
-    q, time, ground force, swing foot, swing velocity, L1^2, momentum gain (B = N
-    samples), impulse and the six scalars (B = 1)."""
-    return ((n, N), (1, N), (2, N), (2, N), (2, N), (1, N), (1, N), (2, 1), (6, 1))
+    """(components, samples) of the orbit arrays (:data:`hzd.kernel_layout.ARRAYS`) as
+    (A, T, B) arrays: q, time, ground force, swing foot, swing velocity, L1^2, momentum
+    gain (B = N samples), impulse and the scalars (B = 1)."""
+    return ((n, N), (1, N), (2, N), (2, N), (2, N), (1, N), (1, N), (2, 1), (len(SCALARS), 1))
 
 
 def kernel_inputs(out: tuple[np.ndarray, ...]) -> ConstraintInputs:
@@ -106,10 +106,9 @@ class AffineRows:
         )
 
     @classmethod
-    def value_picks(cls, n_samples: int) -> AffineRows:
-        """Rows of the consumed energy, the step length and the step time
-        (:func:`hzd.kernel_layout.value_picks`)."""
-        return cls.picks(value_picks(n_samples))
+    def value_picks(cls) -> AffineRows:
+        """Rows of c_T and the speed (:func:`hzd.kernel_layout.value_picks`)."""
+        return cls.picks(value_picks())
 
     @classmethod
     def picks(cls, entries: list[tuple[int, int, int]]) -> AffineRows:

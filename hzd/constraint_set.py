@@ -19,7 +19,7 @@ from __future__ import annotations
 from dataclasses import dataclass
 from typing import Any
 
-from hzdwalk.hzd.orbit_constants import TINY, ConstraintInputs, OrbitConstants, PhysicsParameters
+from hzdwalk.hzd.orbit_constants import ConstraintInputs, OrbitConstants, PhysicsParameters
 
 
 @dataclass(frozen=True)
@@ -150,15 +150,13 @@ def constraint_rows(
     mu0 = physics.mu0
     force, impulse = a.ground_force, a.impulse
     height = a.swing_foot[..., 1]
-    step_time = a.time[:, -1]
 
     def column(value: Any) -> Any:
         return value[:, None]
 
     rows: dict[str, Any] = {}
     if target_speed is not None:
-        safe_time = xp.where(xp.abs(step_time) > 1e-9, step_time, 1e-9)
-        rows["speed"] = column(target_speed - a.step_length / safe_time)
+        rows["speed"] = column(target_speed - a.speed)
     rows["contact_closing"] = column(height[:, -1])
     rows["unilateral_stance"] = -force[..., 1]
     rows["stiction_stance"] = xp.concatenate(
@@ -187,12 +185,6 @@ def constraint_rows(
             axis=1,
         )
     return rows
-
-
-def cost_of_transport(xp: Any, c: OrbitConstants, a: ConstraintInputs) -> Any:
-    """c_T = consumed electric energy / (m g step length) (Eq. 75), shape (G,)."""
-    step = a.step_length
-    return a.consumed / (c.weight * xp.where(xp.abs(step) > TINY, step, TINY))
 
 
 def block_values(rows: dict[str, Any]) -> dict[str, Any]:

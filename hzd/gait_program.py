@@ -28,11 +28,11 @@ from hzdwalk.hzd.constraint_set import (
     BLOCKS_BY_NAME,
     block_values,
     constraint_rows,
-    cost_of_transport,
     violations,
 )
 from hzdwalk.hzd.exceptions import InvalidGaitError
-from hzdwalk.hzd.orbit_constants import TINY, ConstraintInputs, OrbitConstants, PhysicsParameters
+from hzdwalk.hzd.kernel_layout import scalar_pick
+from hzdwalk.hzd.orbit_constants import ConstraintInputs, OrbitConstants, PhysicsParameters
 
 DERIVATIVES = ("exact", "fd")
 #: The largest float: what a guarded infinite derivative becomes.
@@ -131,7 +131,7 @@ class GaitProgram:
         self._layouts: dict[bool, list[tuple[str, int]]] = {}
         self._block_slices: dict[bool, list[tuple[str, slice]]] = {}
         self._offsets: dict[float | None, dict[str, np.ndarray]] = {}
-        self._affine: dict[str, AffineRows | None] = {}
+        self._affine: dict[Any, AffineRows | None] = {}
         self._compiled: dict[str | None, Any] = {}
         self._sparse: dict[tuple[int, str | None], Any] = {}
         self._gravity: np.ndarray | None = None
@@ -153,16 +153,22 @@ class GaitProgram:
         return self.with_physics(np.append(springs, self.physics.damping))
 
     # ------------------------------------------------------------- fused rows
-    def value_rows(self) -> AffineRows | None:
-        """The consumed energy, the step length and the step time (c_T and the speed are
-        not affine; :meth:`_fused` puts them in these rows' place), then
-        :meth:`affine_rows`: what :meth:`flat_values` reads from one compiled call
-        (cached); None where :meth:`affine_rows` is None."""
-        if "values" not in self._affine:
+    def value_rows(self, target_speed: float | None = None) -> AffineRows | None:
+        """c_T and the speed (two picks of the program's scalars), the speed row when a
+        target is given (``target - speed``), then :meth:`affine_rows`: every value of
+        :meth:`flat_values` as one map of the program's call (cached per target); None
+        where :meth:`affine_rows` is None."""
+        key = ("values", target_speed)
+        if key not in self._affine:
             rows = self.affine_rows()
-            picks = AffineRows.value_picks(len(self.constants.s))
-            self._affine["values"] = None if rows is None else AffineRows.stacked([picks, rows])
-        return self._affine["values"]
+            parts = [AffineRows.value_picks()]
+            if target_speed is not None:
+                speed = AffineRows.picks([scalar_pick("speed")])
+                parts.append(
+                    speed.select(np.zeros(1, int), np.array([-1.0]), np.array([target_speed]))
+                )
+            self._affine[key] = None if rows is None else AffineRows.stacked([*parts, rows])
+        return self._affine[key]
 
     def affine_rows(self) -> AffineRows | None:
         """The rows of every block but the speed as an affine map of the orbit arrays
@@ -180,11 +186,13 @@ class GaitProgram:
         nan_value: np.ndarray,
         bound: float,
         wrt: str | None = None,
+        offset: np.ndarray | None = None,
     ) -> np.ndarray:
         """``rows`` of one candidate from one compiled call, shape (m, 1 + directions):
-        the values, then the derivatives along ``wrt`` (the first ``n_guarded`` rows get
-        guards: a NaN value becomes ``nan_value[r]``, an infinite one ``+-bound``; a NaN
-        derivative 0, an infinite one +-the largest float)."""
+        the values (plus ``offset``, the rows' own by default), then the derivatives along
+        ``wrt`` (the first ``n_guarded`` rows get guards: a NaN value becomes
+        ``nan_value[r]``, an infinite one ``+-bound``; a NaN derivative 0, an infinite one
+        +-the largest float)."""
         from hzdwalk.hzd.generated_orbit import sparse_rows
 
         orbit = self._generated(wrt)
@@ -194,7 +202,7 @@ class GaitProgram:
         _, on_values, on_tangents = self._sparse[key]
         values, tangents = self._generated_call(np.asarray(x, dtype=float), wrt)
         out = np.empty((rows.n_rows, 1 + orbit.T))
-        out[:, 0] = on_values @ values + rows.offset
+        out[:, 0] = on_values @ values + (rows.offset if offset is None else offset)
         if orbit.T:
             out[:, 1:] = on_tangents @ tangents
         with np.errstate(invalid="ignore", over="ignore"):
@@ -260,45 +268,17 @@ class GaitProgram:
         rest = ConstraintInputs(**{k: v[1:] for k, v in parts.items()}) if wrt else None
         return head, rest
 
-    def _fused(
-        self, x: np.ndarray, rows: AffineRows, target_speed: float | None, wrt: str | None
-    ) -> np.ndarray:
-        """:meth:`_flat` of one candidate and, with ``wrt``, its derivatives from one
-        compiled call of :meth:`value_rows`: shape (2 + m, 1 + directions), the values in
-        column 0. The three picks become c_T, the speed and the speed row in place (with
-        no target speed the rows start one later)."""
-        out = self.mapped_rows(x, rows, 0, _NO_GUARDS, 0.0, wrt)
-        consumed, step, step_time = out[:3, 0].tolist()
-        weight = self.constants.weight
-        if wrt is not None:
-            d_consumed, d_step, d_time = out[:3, 1:]
-            d_speed = (d_step * step_time - step * d_time) / step_time**2
-            out[0, 1:] = (d_consumed * step - consumed * d_step) / (weight * step**2)
-            out[1, 1:] = d_speed
-            out[2, 1:] = -d_speed
-        out[0, 0] = consumed / (weight * (step if abs(step) > TINY else TINY))
-        out[1, 0] = step / (step_time if abs(step_time) > 1e-9 else 1e-9)
-        if target_speed is None:  # c_T and speed move one row down, over the speed row
-            out[1:3] = out[0:2].copy()
-            return out[1:]
-        out[2, 0] = target_speed - out[1, 0]
-        return out
-
     def _flat(self, arrays: ConstraintInputs, target_speed: float | None) -> np.ndarray:
         """(G, 2 + rows): c_T, speed, then the rows of every block."""
         rows = constraint_rows(np, self.constants, self.physics, arrays, target_speed)
-        c_T = cost_of_transport(np, self.constants, arrays)
-        step, step_time = arrays.step_length, arrays.time[:, -1]
-        speed = step / np.where(np.abs(step_time) > 1e-9, step_time, 1e-9)
-        return np.concatenate([c_T[:, None], speed[:, None], *rows.values()], axis=1)
+        columns = [arrays.cost_of_transport[:, None], arrays.speed[:, None], *rows.values()]
+        return np.concatenate(columns, axis=1)
 
-    def _flat_tangents(
-        self, values: ConstraintInputs, tangents: ConstraintInputs, target_speed: float | None
-    ) -> np.ndarray:
+    def _flat_tangents(self, tangents: ConstraintInputs, target_speed: float | None) -> np.ndarray:
         """Derivatives of :meth:`_flat`, shape (directions, 2 + rows).
 
-        Every block but the speed is affine in the orbit arrays, so its derivative is the
-        same function of the arrays' derivatives less its value at zero.
+        Every block is affine in the orbit arrays, so its derivative is the same function
+        of the arrays' derivatives less its value at zero.
         """
         c, physics = self.constants, self.physics
         if target_speed not in self._offsets:  # the rows' constant part: their value at zero
@@ -308,15 +288,9 @@ class GaitProgram:
             self._offsets[target_speed] = constraint_rows(np, c, physics, zeros, target_speed)
         offset = self._offsets[target_speed]
         rows = constraint_rows(np, c, physics, tangents, target_speed)
-        step, step_time = values.step_length[0], values.time[0, -1]
-        d_step, d_time = tangents.step_length, tangents.time[:, -1]
-        d_speed = (d_step * step_time - step * d_time) / step_time**2
-        columns = {name: rows[name] - offset[name] for name in rows}
-        if "speed" in columns:
-            columns["speed"] = -d_speed[:, None]
-        consumed = values.consumed[0]
-        d_c_T = (tangents.consumed * step - consumed * d_step) / (c.weight * step**2)
-        return np.concatenate([d_c_T[:, None], d_speed[:, None], *columns.values()], axis=1)
+        columns = [rows[name] - offset[name] for name in rows]
+        picks = [tangents.cost_of_transport[:, None], tangents.speed[:, None]]
+        return np.concatenate([*picks, *columns], axis=1)
 
     def block_slices(self, target_speed: float | None) -> list[tuple[str, slice]]:
         """Each block's rows in the flat order (after c_T and speed; cached, as the
@@ -346,11 +320,10 @@ class GaitProgram:
         """
         X = np.atleast_2d(np.asarray(X, dtype=float))
         with np.errstate(all="ignore"):
-            rows = None if assembled else self.value_rows()
+            rows = None if assembled else self.value_rows(target_speed)
             if rows is not None:  # one compiled call per candidate, no numpy assembly
-                if len(X) == 1:
-                    return self._fused(X[0], rows, target_speed, None).T
-                return np.stack([self._fused(x, rows, target_speed, None)[:, 0] for x in X])
+                calls = [self.mapped_rows(x, rows, 0, _NO_GUARDS, 0.0)[:, 0] for x in X]
+                return np.stack(calls)
             parts = [self._generated_inputs(self._generated_call(x, None)[0], None)[0] for x in X]
             arrays = parts[0] if len(parts) == 1 else _stacked(parts)
             return self._flat(arrays, target_speed)
@@ -373,15 +346,15 @@ class GaitProgram:
         x = np.asarray(x, dtype=float)
         with np.errstate(all="ignore"):
             compiled = self.derivatives == "exact"
-            rows = self.value_rows() if compiled and not assembled else None
+            rows = self.value_rows(target_speed) if compiled and not assembled else None
             if rows is not None:
-                out = self._fused(x, rows, target_speed, wrt)
+                out = self.mapped_rows(x, rows, 0, _NO_GUARDS, 0.0, wrt)
                 return out[:, 0], out[:, 1:]
             if compiled:
                 values, tangents = self._generated_inputs(*self._generated_call(x, wrt), wrt)
                 assert tangents is not None
                 flat = self._flat(values, target_speed)
-                jac = np.ascontiguousarray(self._flat_tangents(values, tangents, target_speed).T)
+                jac = np.ascontiguousarray(self._flat_tangents(tangents, target_speed).T)
             else:
                 flat, jac = self._finite_differences(x, target_speed, wrt)
         return flat[0], jac

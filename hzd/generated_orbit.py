@@ -153,6 +153,9 @@ FULL_SCALARS = (
     "mech_pos",
     "mech_neg",
     "static",
+    "cost_of_transport",
+    "speed",
+    "objective",
 )
 
 
@@ -426,6 +429,8 @@ class _Builder:
             mech_neg=integral("negative"),
             static=integral("static"),
         )
+        metrics = model.step_metrics(scalars["consumed"], swing[0, N - 1], time[N - 1])
+        scalars.update(metrics)
         arrays.update(scalars)
         column = [ca.vec(arrays[name]) for name, _, _ in full_arrays(c.n, n_J)]
         arguments = [head, springs, weights, damping, c_stat, gravity]
@@ -574,8 +579,15 @@ class _Builder:
             w_tangent = ca.horzcat(*[full(k + 2 + j) for j in range(n_J)], d_time)
             d_consumed = ca.mtimes(w_tangent, gradient).T
         Z_L1 = rate_of_phase["L1_squared"].T
+        # c_T, the speed and the objective of the step, with their tangents
+        metrics_fn = self._metrics_function()
+        metrics = metrics_fn(consumed, end[0], time[N - 1], ca.MX(3, T))
+        if T:
+            seeds = ca.horzcat(d_consumed.T, d_end[0, :].T, d_time[:, N - 1]).T
+            metrics = metrics_fn(consumed, end[0], time[N - 1], seeds)
         # the arrays of kernel_layout, flattened
         scalars = [span, closure["floquet"], V0[N - 1], closure["delta0"], consumed, end[0]]
+        scalars += [metrics[0][k] for k in range(3)]
         column = ca.vertcat(
             ca.vec(V1[:n, :].T),
             time,
@@ -602,6 +614,7 @@ class _Builder:
             d_closure[0, :].T,
             d_consumed.T,
             d_end[0, :].T,
+            *(metrics[1][k, :].T for k in range(3)),
         ]
         return ca.Function(
             self.name, arguments, [ca.densify(column), ca.densify(ca.horzcat(*parts))]
@@ -645,6 +658,16 @@ class _Builder:
             ca.repmat(d_span, 1, N - 1),
         )
         return ca.horzcat(ca.MX(T, 1), ca.reshape(d_run, T, N - 1))
+
+    def _metrics_function(self) -> ca.Function:
+        """c_T, the speed and the objective (:meth:`hzd.orbit_model.OrbitModel.step_metrics`)
+        with their tangents from (consumed, step length, step time)'s."""
+        inputs = [ca.SX.sym(n) for n in ("consumed", "step", "time")]
+        seeds = ca.SX.sym("seeds", 3, self.T)
+        out = self.model.step_metrics(*inputs)
+        values = ca.vertcat(*(out[k] for k in ("cost_of_transport", "speed", "objective")))
+        tangent = ca.mtimes(ca.jacobian(values, ca.vertcat(*inputs)), seeds)
+        return ca.Function("metrics", [*inputs, seeds], [values, ca.densify(tangent)])
 
     def _closure_function(self) -> ca.Function:
         """delta0, floquet, L1+ with their tangents from (V0-, gain-, step, com rate)'s."""

@@ -13,7 +13,7 @@ from __future__ import annotations
 #: The kernel's arrays in return order, with their shapes (T: 1 + seed directions, N:
 #: samples, n: stance coordinates): q (n, T, N), time (T, N), ground force (2, T, N),
 #: swing foot (2, T, N), its velocity (2, T, N), L1^2 (T, N), momentum gain (T, N),
-#: impulse (2, T), scalars (6, T).
+#: impulse (2, T), scalars (len(SCALARS), T).
 ARRAYS = (
     "q",
     "time",
@@ -26,10 +26,17 @@ ARRAYS = (
     "scalars",
 )
 #: The rows of the ``scalars`` array.
-SCALARS = ("span", "floquet", "V0_minus", "delta0", "consumed", "step_length")
-
-#: Indices of the scalars.
-SPAN, FLOQUET, V0_MINUS, DELTA0, CONSUMED, STEP_LENGTH = range(len(SCALARS))
+SCALARS = (
+    "span",
+    "floquet",
+    "V0_minus",
+    "delta0",
+    "consumed",
+    "step_length",
+    "cost_of_transport",
+    "speed",
+    "objective",
+)
 #: Index of the scalars' array among :data:`ARRAYS`.
 SCALARS_ARRAY = ARRAYS.index("scalars")
 
@@ -44,11 +51,6 @@ def scalar_pick(name: str) -> tuple[int, int, int]:
     return (SCALARS_ARRAY, SCALARS.index(name), 0)
 
 
-def value_picks(n_samples: int) -> list[tuple[int, int, int]]:
-    """The consumed energy, the step length and the step time (the time at theta-): the
-    three elements c_T and the speed row are finished from."""
-    return [
-        scalar_pick("consumed"),
-        scalar_pick("step_length"),
-        (array_index("time"), 0, n_samples - 1),
-    ]
+def value_picks() -> list[tuple[int, int, int]]:
+    """c_T and the speed: the two values before the rows (:meth:`hzd.GaitProgram.flat_values`)."""
+    return [scalar_pick("cost_of_transport"), scalar_pick("speed")]

@@ -23,6 +23,10 @@ import numpy as np
 TINY = 1e-12
 #: Floor of |theta- - theta+| in the impact-invariance completion [rad].
 MIN_SPAN = 1e-9
+#: Floor of |step time| in the speed (keeps values finite where no orbit exists) [s].
+MIN_STEP_TIME = 1e-9
+#: Floor of the step length in the optimizer's objective, where no orbit exists [m].
+OBJECTIVE_STEP_FLOOR = 0.01
 
 Arrays = dict[str, Any]
 
@@ -133,7 +137,9 @@ class ConstraintInputs:
         impulse: Impact impulse at foot 2, ground-on-robot (Eq. 24), (G, 2) [N s].
         span: theta- - theta+ [rad]; floquet: delta0^2 (Eq. 70); V0_minus: V0(theta-)
             (Eq. 64); delta0: Eq. 67; consumed: electric energy per step (Eq. 75) [J];
-            step_length: r2x(theta-) [m].
+            step_length: r2x(theta-) [m]; cost_of_transport: c_T (Eq. 75) [-]; speed:
+            step length / step time (Eq. 76) [m/s]; objective: the optimizer's guarded
+            c_T (:meth:`hzd.orbit_model.OrbitModel.step_metrics`) [-].
     """
 
     q: Any
@@ -150,6 +156,9 @@ class ConstraintInputs:
     delta0: Any
     consumed: Any
     step_length: Any
+    cost_of_transport: Any
+    speed: Any
+    objective: Any
 
     @classmethod
     def zeros(cls, G: int, N: int, n: int) -> ConstraintInputs:
@@ -171,6 +180,9 @@ class ConstraintInputs:
             delta0=point,
             consumed=point,
             step_length=point,
+            cost_of_transport=point,
+            speed=point,
+            objective=point,
         )
 
 

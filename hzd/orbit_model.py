@@ -34,7 +34,13 @@ import casadi as ca
 import numpy as np
 
 from hzdwalk.hzd.impact_invariance import CompletionOps, Coordinates, complete
-from hzdwalk.hzd.orbit_constants import TINY, OrbitConstants, gravity_components
+from hzdwalk.hzd.orbit_constants import (
+    MIN_STEP_TIME,
+    OBJECTIVE_STEP_FLOOR,
+    TINY,
+    OrbitConstants,
+    gravity_components,
+)
 from hzdwalk.robot.elastic_coupling import ArrayOps, power_law_energy, power_law_torque
 
 #: The elementwise choice and magnitude of CasADi expressions (for the spring law).
@@ -428,6 +434,27 @@ class OrbitModel:
             "static": static,
             "kinetic": 0.5 * theta_dot**2 * ca.dot(sigma, M_sigma),
             "elastic": self.spring_energy(physics["springs"], physics["weights"], q[:A]),
+        }
+
+    def step_metrics(self, consumed: Any, step_length: Any, step_time: Any) -> dict[str, Any]:
+        """c_T (Eq. 75), the speed (Eq. 76) and the optimizer's objective of one step.
+
+        Args:
+            consumed: Electric energy of the step [J]; step_length [m]; step_time [s].
+
+        Returns:
+            ``cost_of_transport`` = consumed / (m g step length) [-], ``speed`` = step
+            length / step time [m/s] and ``objective`` = |c_T step| / max(step,
+            :data:`hzd.orbit_constants.OBJECTIVE_STEP_FLOOR`) [-] (c_T where the step is
+            longer than the floor; >= 0 and finite where no orbit exists).
+        """
+        cost = consumed / (self.c.weight * guarded(step_length, TINY))
+        floor = OBJECTIVE_STEP_FLOOR
+        return {
+            "cost_of_transport": cost,
+            "speed": step_length / guarded(step_time, MIN_STEP_TIME),
+            "objective": ca.fabs(cost * step_length)
+            / ca.if_else(floor > step_length, floor, step_length),
         }
 
     def step_energy(self, power: Any, time: Any) -> Any:

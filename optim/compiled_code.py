@@ -1,12 +1,10 @@
-"""Compile (or load) the compiled code once in the parent process, before workers start.
+"""Build (or load) the generated programs once in the parent process, before workers start.
 
-The numba functions (:mod:`hzd.compiled_cache`) specialize on the types of their arguments
-only, which are the same for every robot, grid and spring layout; one small inner solve
-with a spring and the physics gradient therefore reaches every signature an inner solve
-uses, and builds (or loads) bauer2015's generated programs (:mod:`hzd.generated_orbit`).
-A local pool forks its workers after this, so they inherit the code; a generated program
-of another robot, grid or coupling count is built by the first worker that needs it while
-the others wait on its file lock, and a Dask worker on this machine loads both caches.
+One small inner solve with a spring and the physics gradient builds (or loads) every
+variant of bauer2015's generated programs on 101 samples (:mod:`hzd.generated_orbit`);
+a local pool forks its workers after this. A program of another robot, grid or coupling
+count is built by the first worker that needs it while the others wait on its file lock;
+a Dask worker on this machine loads the disk cache.
 """
 
 from __future__ import annotations
@@ -17,7 +15,7 @@ _PREPARED = False
 
 
 def prepare_compiled_code() -> float:
-    """Compile or load every compiled function an inner solve calls, once per process.
+    """Build or load the generated programs an inner solve calls, once per process.
 
     Returns:
         Seconds spent (0 when this process had prepared them already).

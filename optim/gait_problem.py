@@ -13,25 +13,21 @@ batched call).
 from __future__ import annotations
 
 import copy
-import math
 from dataclasses import dataclass
-from typing import Any
 
 import numpy as np
 
 from hzdwalk.hzd import GaitEvaluator, GaitParameters
 from hzdwalk.hzd.affine_rows import AffineRows
 from hzdwalk.hzd.constraint_set import BLOCKS_BY_NAME
+from hzdwalk.hzd.exceptions import InvalidGaitError
 from hzdwalk.hzd.gait_parameters import complete_batch, pinocchio_impacts
-from hzdwalk.hzd.orbit_constants import TINY
+from hzdwalk.hzd.gait_program import LARGEST
+from hzdwalk.hzd.kernel_layout import scalar_pick
 
-#: Floor of the step length in the objective's denominator, where no orbit exists [m].
-OBJECTIVE_STEP_FLOOR = 0.01
 #: Values standing in for non-finite ones (the search is steered back by the constraints).
 NONFINITE_OBJECTIVE = 1e3
 NONFINITE_CONSTRAINT = 1e3
-#: The stand-ins of :func:`optim.objective_rows.finish_rows`: (constraint, objective).
-_STAND_INS = np.array([NONFINITE_CONSTRAINT, NONFINITE_OBJECTIVE])
 
 
 @dataclass(frozen=True)
@@ -67,10 +63,16 @@ class GaitProblem:
         target_speed: Desired average speed v (Eq. 76) [m/s].
         fd_step: Finite-difference step on the variables [rad] (``derivatives="fd"``).
         derivatives: ``"exact"`` (:mod:`hzd.generated_orbit`) or ``"fd"`` (forward
-            differences of the generated values).
-        fused_rows: With ``"exact"``, one candidate's rows come from the program's call
-            (:meth:`hzd.GaitProgram.mapped_rows`); False assembles them in numpy (the
-            reference the tests compare with).
+            differences of the same rows).
+
+    One candidate's objective and rows come from one call of the generated program
+    (:meth:`hzd.GaitProgram.mapped_rows`): the objective (the program's guarded c_T,
+    :meth:`hzd.orbit_model.OrbitModel.step_metrics`), the equality and the inequality rows
+    as one affine map of its arrays, then the speed.
+
+    Raises:
+        InvalidGaitError: A constraint block the affine map cannot hold (a block that
+            is not affine in the orbit arrays).
     """
 
     def __init__(
@@ -79,10 +81,8 @@ class GaitProblem:
         target_speed: float,
         fd_step: float = 1e-7,
         derivatives: str = "exact",
-        fused_rows: bool = True,
     ) -> None:
         self.evaluator = evaluator
-        self.fused_rows = fused_rows
         self.biped = evaluator.biped
         self.target_speed = float(target_speed)
         self.fd_step = fd_step
@@ -105,8 +105,6 @@ class GaitProblem:
             if not block.equality:
                 margins.append(np.full(count, block.margin))
                 per_sample.append(np.full(count, count > 1))
-            if name == "step_length":
-                self._step_column = start
             start += count
         self._eq_columns, self._in_columns = (np.concatenate(columns[e]) for e in (True, False))
         self._eq_factor = np.concatenate(factors[True])
@@ -114,6 +112,7 @@ class GaitProblem:
         self._in_margin = np.concatenate(margins)
         self._per_sample = np.concatenate(per_sample)
         self._fused = self._fused_rows()
+        self._offsets = self._offset()
         self._left_out: tuple[np.ndarray, np.ndarray] = (np.zeros(0, int), np.zeros(0))
         self._values: dict[bytes, ProblemValues] = {}
         self._derivatives: dict[bytes, tuple[np.ndarray, np.ndarray, np.ndarray]] = {}
@@ -166,6 +165,7 @@ class GaitProblem:
         other._in_columns, other._in_factor = self._in_columns[keep], self._in_factor[keep]
         other._in_margin, other._per_sample = self._in_margin[keep], self._per_sample[keep]
         other._fused = self._kept_rows(keep)
+        other._offsets = other._offset()
         other._left_out = (
             np.concatenate([self._left_out[0], self._in_columns[~keep]]),
             np.concatenate([self._left_out[1], self._in_factor[~keep]]),
@@ -176,60 +176,62 @@ class GaitProblem:
         }
         return other
 
-    def _fused_rows(self) -> tuple[AffineRows, np.ndarray, int] | None:
+    def _fused_rows(self) -> tuple[AffineRows, np.ndarray, int]:
         """The rows of :meth:`value` as one map of the generated program's arrays.
 
         Returns:
-            ``(map, NaN stand-ins, speed row)``: the map's rows are the equality rows, the
-            inequality rows (scaled, margins subtracted), then the consumed energy, the step
-            length and the step time (for c_T and the speed row, which are not affine: the
-            speed row is a placeholder in the map); None where the program has no map
-            (finite differences).
+            ``(map, stand-ins, speed row)``: the map's rows are the equality rows, the
+            inequality rows (scaled, margins subtracted), the objective and the speed; the
+            stand-ins replace non-finite values of the rows and the objective; the speed
+            row's offset is for target 0 (:meth:`_offset` adds the target).
         """
-        base = self.program.affine_rows() if self.fused_rows else None
-        if base is None:
-            return None
-        # the program's flat columns: c_T, speed, the speed block, then the map's rows
-        blocks = dict(self.program.block_slices(self.target_speed))
-        speed_column = blocks["speed"].start
-        mapped_from = blocks["speed"].stop  # the map holds every block after the speed's
-        assert speed_column == 2 and next(iter(blocks)) == "speed", "the speed block leads"
-        eq_rows = np.where(self._eq_columns == speed_column, -1, self._eq_columns - mapped_from)
-        n_samples = len(self.program.constants.s)
+        flat = self.program.value_rows(0.0)
+        if flat is None:
+            raise InvalidGaitError(
+                "constraint rows", "not affine in the orbit arrays", "affine blocks"
+            )
         parts = [
-            base.select(eq_rows, self._eq_factor, np.zeros(len(eq_rows))),
-            base.select(self._in_columns - mapped_from, self._in_factor, -self._in_margin),
-            AffineRows.value_picks(n_samples),
+            flat.select(self._eq_columns, self._eq_factor, np.zeros(len(self._eq_columns))),
+            flat.select(self._in_columns, self._in_factor, -self._in_margin),
+            AffineRows.picks([scalar_pick("objective"), scalar_pick("speed")]),
         ]
         stand_in = np.concatenate(
             [
-                np.full(len(eq_rows), NONFINITE_CONSTRAINT),
+                np.full(len(self._eq_columns), NONFINITE_CONSTRAINT),
                 np.full(len(self._in_columns), -NONFINITE_CONSTRAINT),
+                [NONFINITE_OBJECTIVE],
             ]
         )
+        speed_column = dict(self.program.block_slices(0.0))["speed"].start
         speed_row = int(np.flatnonzero(self._eq_columns == speed_column)[0])
         return AffineRows.stacked(parts), stand_in, speed_row
 
-    def _kept_rows(self, keep: np.ndarray) -> tuple[AffineRows, np.ndarray, int] | None:
+    def _offset(self) -> np.ndarray:
+        """The map's offsets with this problem's target speed in the speed row."""
+        rows, _, speed_row = self._fused
+        offset = rows.offset.copy()
+        offset[speed_row] += self._eq_factor[speed_row] * self.target_speed
+        return offset
+
+    def _kept_rows(self, keep: np.ndarray) -> tuple[AffineRows, np.ndarray, int]:
         """:meth:`_fused_rows` of this problem with only the inequality rows ``keep``
         (the same rows as building it for the restricted problem, one selection)."""
-        if self._fused is None:
-            return None
         rows, stand_in, speed_row = self._fused
-        m_eq, m = len(self._eq_columns), len(stand_in)
-        guarded = np.concatenate([np.arange(m_eq), m_eq + np.flatnonzero(keep)])
-        index = np.concatenate([guarded, np.arange(m, rows.n_rows)])  # then the picks
+        m_eq, m = len(self._eq_columns), len(stand_in) - 1
+        guarded = np.concatenate([np.arange(m_eq), m_eq + np.flatnonzero(keep), [m]])
+        index = np.concatenate([guarded, [m + 1]])  # then the speed
         ones, zeros = np.ones(len(index)), np.zeros(len(index))
         return rows.select(index, ones, zeros), stand_in[guarded], speed_row
 
     def _fused_out(self, x: np.ndarray, wrt: str | None) -> tuple[np.ndarray, int]:
-        """The compiled call's rows of one candidate (:meth:`_fused_rows`; the speed row a
-        placeholder) and the number of guarded rows before the picks."""
-        assert self._fused is not None
+        """The compiled call's rows of one candidate (:meth:`_fused_rows`) and the number
+        of constraint rows before the objective."""
         rows, stand_in, _ = self._fused
-        m = len(stand_in)
         self._evaluations[0] += 1
-        return self.program.mapped_rows(x, rows, m, stand_in, NONFINITE_CONSTRAINT, wrt), m
+        out = self.program.mapped_rows(
+            x, rows, len(stand_in), stand_in, NONFINITE_CONSTRAINT, wrt, self._offsets
+        )
+        return out, len(stand_in) - 1
 
     def _fused_call(
         self, x: np.ndarray, wrt: str | None
@@ -237,56 +239,25 @@ class GaitProblem:
         """:meth:`value` of one candidate from one compiled call and, with ``wrt="x"``,
         the derivatives of the objective, the equality rows and the inequality rows (views
         into the program's rows: no copy)."""
-        from hzdwalk.optim.objective_rows import finish_rows
-
-        assert self._fused is not None
         out, m = self._fused_out(x, wrt)
-        d_objective = np.empty(out.shape[1] - 1)
-        kernel: Any = finish_rows  # a numba dispatcher: the speed row in place, c_T
-        objective = kernel(
-            out,
-            m,
-            self._fused[2],
-            float(self._eq_factor[self._fused[2]]),
-            float(self.target_speed),
-            self.program.constants.weight,
-            TINY,
-            OBJECTIVE_STEP_FLOOR,
-            _STAND_INS,
-            d_objective,
-        )
         m_eq = len(self._eq_columns)
-        values = ProblemValues(objective, out[:m_eq, 0].copy(), out[m_eq:m, 0].copy())
+        values = ProblemValues(float(out[m, 0]), out[:m_eq, 0].copy(), out[m_eq:m, 0].copy())
         if wrt is None:
             return values, None
-        return values, (d_objective, out[:m_eq, 1:], out[m_eq:m, 1:])
-
-    @staticmethod
-    def _objective_derivative(
-        c_T: float, step: float, d_c_T: np.ndarray, d_step: np.ndarray
-    ) -> np.ndarray:
-        """Derivative of the guarded objective |c_T step| / max(step, floor)."""
-        if step > OBJECTIVE_STEP_FLOOR:
-            return np.sign(c_T) * d_c_T
-        # |consumed| / (m g floor): c_T step / floor
-        return np.sign(c_T * step) * (d_c_T * step + c_T * d_step) / OBJECTIVE_STEP_FLOOR
+        return values, (out[m, 1:], out[:m_eq, 1:], out[m_eq:m, 1:])
 
     def with_target_speed(self, target_speed: float) -> GaitProblem:
         """The same problem aiming at another speed [m/s] (same rows; caches not shared)."""
         other = copy.copy(self)
         other.target_speed = float(target_speed)
+        other._offsets = other._offset()
         other._values, other._derivatives = {}, {}
         return other
 
     def speed(self, x: np.ndarray) -> float:
         """Average speed step length / step time of one candidate on this grid [m/s]."""
-        x = np.asarray(x, dtype=float)
-        if self._fused is None:
-            self._evaluations[0] += 1
-            return float(self.program.flat_values(x, assembled=not self.fused_rows)[0, 1])
-        out, m = self._fused_out(x, None)
-        step, step_time = out[m + 1 :, 0].tolist()
-        return step / step_time if step_time != 0.0 else math.nan
+        out, m = self._fused_out(np.asarray(x, dtype=float), None)
+        return float(out[m + 1, 0])
 
     @property
     def rows_left_out(self) -> int:
@@ -299,7 +270,7 @@ class GaitProblem:
         if not len(columns):
             return False
         x = np.asarray(x, dtype=float)
-        flat = self.program.flat_values(x, self.target_speed, not self.fused_rows)[0]
+        flat = self.program.flat_values(x, self.target_speed)[0]
         self._evaluations[0] += 1
         return bool(np.any(~(flat[columns] * factor >= 0.0)))
 
@@ -333,35 +304,13 @@ class GaitProblem:
 
     # ---------------------------------------------------------------- values
     def values(self, X: np.ndarray) -> ProblemValues:
-        """Objective and scaled constraints of candidate rows X (one batched evaluation)."""
-        X = np.atleast_2d(X)
-        self._evaluations[0] += len(X)
-        flat = self.program.flat_values(X, self.target_speed, not self.fused_rows)
-        objective = self._guarded_objective(flat[:, 0], -flat[:, self._step_column])
-        equality = flat[:, self._eq_columns] * self._eq_factor
-        inequality = flat[:, self._in_columns] * self._in_factor - self._in_margin
+        """Objective and scaled constraints of candidate rows X (one call each)."""
+        parts = [self._fused_call(x, None)[0] for x in np.atleast_2d(np.asarray(X, float))]
         return ProblemValues(
-            np.where(np.isfinite(objective), objective, NONFINITE_OBJECTIVE),
-            np.nan_to_num(
-                equality,
-                copy=False,
-                nan=NONFINITE_CONSTRAINT,
-                posinf=NONFINITE_CONSTRAINT,
-                neginf=-NONFINITE_CONSTRAINT,
-            ),
-            np.nan_to_num(
-                inequality,
-                copy=False,
-                nan=-NONFINITE_CONSTRAINT,
-                posinf=NONFINITE_CONSTRAINT,
-                neginf=-NONFINITE_CONSTRAINT,
-            ),
+            np.array([v.objective for v in parts]),
+            np.array([v.equality for v in parts]),
+            np.array([v.inequality for v in parts]),
         )
-
-    @staticmethod
-    def _guarded_objective(c_T: np.ndarray, step: np.ndarray) -> np.ndarray:
-        """|consumed| / (m g max(step, floor)) from c_T = consumed / (m g step)."""
-        return np.abs(c_T * step) / np.maximum(step, OBJECTIVE_STEP_FLOOR)
 
     def value(self, x: np.ndarray) -> ProblemValues:
         """Values of one candidate, cached by x (line searches only need these)."""
@@ -369,12 +318,7 @@ class GaitProblem:
         if key not in self._values:
             if len(self._values) > 16:
                 self._values.clear()
-            if self._fused is not None:
-                self._values[key] = self._fused_call(np.asarray(x, dtype=float), None)[0]
-            else:
-                v = self.values(np.asarray(x, dtype=float))
-                objective = float(np.asarray(v.objective)[0])
-                self._values[key] = ProblemValues(objective, v.equality[0], v.inequality[0])
+            self._values[key] = self._fused_call(np.asarray(x, dtype=float), None)[0]
         return self._values[key]
 
     def derivatives(self, x: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
@@ -388,31 +332,31 @@ class GaitProblem:
             ``(d objective, d equality, d inequality)``, shapes (n,), (m_eq, n), (m_in, n).
         """
         key = np.asarray(x, dtype=float).tobytes()
-        exact = self.program.derivatives == "exact"
-        if key not in self._derivatives and self._fused is not None and exact:
-            values, derivatives = self._fused_call(np.asarray(x, dtype=float), "x")
+        if key not in self._derivatives:
+            x = np.asarray(x, dtype=float)
+            if self.program.derivatives == "exact":
+                values, derivatives = self._fused_call(x, "x")
+            else:
+                values, derivatives = self._forward_differences(x)
             assert derivatives is not None
             self._derivatives.clear()  # the latest point only (see the docstring)
             self._derivatives[key] = derivatives
             self._values.setdefault(key, values)
-        if key not in self._derivatives:
-            x = np.asarray(x, dtype=float)
-            self._evaluations[0] += 1
-            flat, jac = self.program.flat_jacobian(
-                x, self.target_speed, assembled=not self.fused_rows
-            )
-            c_T, d_c_T = float(flat[0]), jac[0]
-            step, d_step = -float(flat[self._step_column]), -jac[self._step_column]
-            d_objective = self._objective_derivative(c_T, step, d_c_T, d_step)
-            equality = jac[self._eq_columns] * self._eq_factor[:, None]
-            inequality = jac[self._in_columns] * self._in_factor[:, None]
-            self._derivatives.clear()
-            self._derivatives[key] = (
-                np.nan_to_num(d_objective),
-                np.nan_to_num(equality, copy=False),
-                np.nan_to_num(inequality, copy=False),
-            )
         return self._derivatives[key]
+
+    def _forward_differences(
+        self, x: np.ndarray
+    ) -> tuple[ProblemValues, tuple[np.ndarray, np.ndarray, np.ndarray]]:
+        """:meth:`_fused_call` with forward differences of the same rows (``"fd"``)."""
+        h = self.program.fd_step
+        base, m = self._fused_out(x, None)
+        base = base[:, 0].copy()
+        steps = [self._fused_out(x + h * e, None)[0][:, 0] for e in np.eye(len(x))]
+        jac = np.column_stack([(s - base) / h for s in steps])
+        jac = np.clip(np.nan_to_num(jac), -LARGEST, LARGEST)
+        m_eq = len(self._eq_columns)
+        values = ProblemValues(float(base[m]), base[:m_eq], base[m_eq:m])
+        return values, (jac[m], jac[:m_eq], jac[m_eq:m])
 
     def physics_gradient(self, x: np.ndarray) -> np.ndarray:
         """d c_T* / d (springs, damping) at a solution x (envelope theorem).

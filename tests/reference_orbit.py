@@ -33,6 +33,8 @@ import numpy as np
 
 from hzdwalk.hzd.orbit_constants import (
     MIN_SPAN,
+    MIN_STEP_TIME,
+    OBJECTIVE_STEP_FLOOR,
     TINY,
     ConstraintInputs,
     OrbitConstants,
@@ -364,7 +366,20 @@ def orbit(
     a.update(zero_dynamics(xp, c, a, physics.slope))
     a.update(state_and_forces(xp, c, physics, a))
     a.update(energies(xp, c, physics, a))
+    a.update(step_metrics(xp, c, a))
     return a
+
+
+def step_metrics(xp: Any, c: OrbitConstants, a: Arrays) -> Arrays:
+    """c_T (Eq. 75), the speed (Eq. 76) and the optimizer's guarded objective."""
+    step, step_time = a["step_length"], a["time"][:, -1]
+    cost = a["consumed"] / (c.weight * xp.where(xp.abs(step) > TINY, step, TINY))
+    return {
+        "cost_of_transport": cost,
+        "speed": step / xp.where(xp.abs(step_time) > MIN_STEP_TIME, step_time, MIN_STEP_TIME),
+        "objective": xp.abs(cost * step)
+        / xp.where(step < OBJECTIVE_STEP_FLOOR, OBJECTIVE_STEP_FLOOR, step),
+    }
 
 
 def reference_inputs(c: OrbitConstants, physics: PhysicsParameters, X: Any) -> ConstraintInputs:

@@ -11,6 +11,7 @@ from reference_orbit import reference_flat
 
 from hzdwalk.hzd import GaitEvaluator, ModelSettings
 from hzdwalk.hzd.gait_program import GaitProgram
+from hzdwalk.hzd.kernel_layout import scalar_pick
 from hzdwalk.optim.gait_optimizer import optimize_gait
 from hzdwalk.robot import ElasticCoupling, PowerLawSpring, load_biped
 
@@ -179,31 +180,50 @@ def test_program_verdict_equals_the_evaluation_verdict(feasible):
         assert feasible_[0] == evaluation.feasible
 
 
+def _assembled(problem, x):
+    """The problem's objective and rows assembled in numpy from the program's arrays
+    (constraint_rows on them, the problem's scales and margins, numpy.nan_to_num's
+    guards): values and derivatives in the gait parameters."""
+    from hzdwalk.optim.gait_problem import NONFINITE_CONSTRAINT, NONFINITE_OBJECTIVE
+
+    program, speed = problem.program, problem.target_speed
+    with np.errstate(all="ignore"):
+        flat, jac = program.flat_jacobian(x, speed, "x", assembled=True)
+        values, tangents = program._generated_inputs(*program._generated_call(x, "x"), "x")
+    big = NONFINITE_CONSTRAINT
+    eq = np.nan_to_num(
+        flat[problem._eq_columns] * problem._eq_factor, nan=big, posinf=big, neginf=-big
+    )
+    inequality = flat[problem._in_columns] * problem._in_factor - problem._in_margin
+    inequality = np.nan_to_num(inequality, nan=-big, posinf=big, neginf=-big)
+    objective = float(values.objective[0])
+    objective = objective if np.isfinite(objective) else NONFINITE_OBJECTIVE
+    d_eq = jac[problem._eq_columns] * problem._eq_factor[:, None]
+    d_in = jac[problem._in_columns] * problem._in_factor[:, None]
+    d = [np.nan_to_num(v) for v in (tangents.objective, d_eq, d_in)]
+    return (objective, eq, inequality), d
+
+
 def test_fused_rows_equal_the_numpy_assembly(feasible):
-    """The optimizer's rows from the kernel's own call (the derived affine map) against
-    the numpy assembly of the same rows: values and Jacobian, full and screened problems,
-    at feasible gaits and at a far one (the guards against non-finite values)."""
+    """The optimizer's rows from the program's own call (the derived affine map, the
+    selection of its rows, the guards) against the numpy assembly of the same rows from
+    the program's arrays: values and Jacobian, full and screened problems, at feasible
+    gaits and at a far one (the guards against non-finite values)."""
     from hzdwalk.optim.gait_problem import GaitProblem
 
     evaluator, speed, gaits = feasible
     rng = np.random.default_rng(5)
     far = gaits[0] + rng.normal(0.0, 1.0, gaits[0].shape)
     for n_theta in (101, evaluator.n_theta):
-        grid = evaluator.on_grid(n_theta)
-        fused, reference = GaitProblem(grid, speed), GaitProblem(grid, speed, fused_rows=False)
-        assert fused._fused is not None and reference._fused is None
+        full = GaitProblem(evaluator.on_grid(n_theta), speed)
         for k, x in enumerate([*gaits, far]):
-            pair = (
-                (fused, reference)
-                if k
-                else (fused.restricted(x, 0.3), reference.restricted(x, 0.3))
-            )
-            (a, b), (da, db) = (p.value(x) for p in pair), (p.derivatives(x) for p in pair)
+            problem = full if k else full.restricted(x, 0.3)
+            a, da = problem.value(x), problem.derivatives(x)
+            (objective, eq, inequality), db = _assembled(problem, x)
             step = f"n_theta {n_theta}, gait {k}"
-            # the two calls are compiled apart and may reassociate sums differently
-            assert_allclose(a.objective, b.objective, rtol=1e-11, err_msg=step)
-            assert_allclose(a.equality, b.equality, rtol=1e-11, atol=1e-12, err_msg=step)
-            assert_allclose(a.inequality, b.inequality, rtol=1e-11, atol=1e-12, err_msg=step)
+            assert_allclose(a.objective, objective, rtol=1e-11, err_msg=step)
+            assert_allclose(a.equality, eq, rtol=1e-11, atol=1e-12, err_msg=step)
+            assert_allclose(a.inequality, inequality, rtol=1e-11, atol=1e-12, err_msg=step)
             for part, (left, right) in zip(
                 ("objective", "eq", "in"), zip(da, db, strict=True), strict=True
             ):
@@ -242,7 +262,7 @@ def test_fused_guards_replace_non_finite_rows():
     evaluator = GaitEvaluator(load_biped("bauer2015"), ModelSettings(), n_theta=41)
     program = evaluator.program("exact")
     x = symmetric_gait(evaluator.biped, 0.2, -0.1).free_vector()
-    step = AffineRows.picks([(8, 5, 0)])  # the step length
+    step = AffineRows.picks([scalar_pick("step_length")])
     rows = AffineRows.stacked([step] * 5)
     rows = AffineRows(
         *(getattr(rows, f) for f in ("pointer", "source", "component", "sample", "coefficient")),
@@ -254,31 +274,3 @@ def test_fused_guards_replace_non_finite_rows():
     assert_allclose(out[3], length, rtol=1e-15)
     assert np.isnan(out[4, 0])
     assert_allclose(out[:3, 1:], np.broadcast_to(length[1:], (3, len(length) - 1)), rtol=1e-15)
-
-
-def test_compiled_functions_use_strict_ieee_arithmetic():
-    """With fast-math flags (reassociation, contraction) LLVM's results depend on how numba
-    compiled a function (in-process, or loaded from a cache written by racing processes),
-    and solves then differed between processes in the last bits (docs/results.md,
-    Performance): every compiled function of the package is strict IEEE."""
-    import importlib
-    from pathlib import Path
-
-    from numba.core.registry import CPUDispatcher
-
-    names = []
-    for package in ("biped", "robot", "hzd", "optim", "viz"):
-        folder = Path(importlib.import_module(f"hzdwalk.{package}").__file__).parent
-        for path in sorted(folder.rglob("*.py")):
-            if "numba" in path.read_text():
-                parts = path.relative_to(folder).with_suffix("").parts
-                names.append(".".join(("hzdwalk", package, *parts)))
-    assert "hzdwalk.optim.objective_rows" in names, names
-    compiled = 0
-    for name in names:
-        for attribute, value in vars(importlib.import_module(name)).items():
-            if isinstance(value, CPUDispatcher):
-                compiled += 1
-                fastmath = value.targetoptions.get("fastmath")
-                assert not fastmath, f"{name}.{attribute} compiles with fastmath={fastmath}"
-    assert compiled >= 3, f"only {compiled} compiled functions found"

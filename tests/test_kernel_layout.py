@@ -33,7 +33,6 @@ def test_the_generated_program_returns_the_named_layout(biped):
         a, row, sample = scalar_pick(name)
         index = layout.index(np.array([a]), np.array([row]), np.array([sample]))[0]
         np.testing.assert_allclose(values[index], getattr(reference, name)[0], rtol=1e-9)
-    (_, _, _), (_, _, _), (a, _, last) = value_picks(101)
-    assert a == array_index("time") and last == 100
-    index = layout.index(np.array([a]), np.array([0]), np.array([last]))[0]
+    assert value_picks() == [scalar_pick("cost_of_transport"), scalar_pick("speed")]
+    index = layout.index(np.array([array_index("time")]), np.array([0]), np.array([100]))[0]
     np.testing.assert_allclose(values[index], reference.time[0, -1], rtol=1e-9)
