@@ -9,8 +9,8 @@ Prints, measured in this one run on bauer2015 with a leg-leg spring at a symmetr
   call;
 * the optimizer's scaled rows from the program's call (``GaitProblem.value`` and
   ``derivatives``, the affine map of ``hzd.affine_rows``);
-* the numpy program (``hzd.orbit_program``): values, and values plus the forward-difference
-  Jacobian from one batched call of 22 gaits (``--derivatives fd``);
+* the tests' numpy reference of the orbit (``tests/reference_orbit.py``): values; and the
+  forward-difference Jacobian of the generated values (22 calls, ``--derivatives fd``);
 * ``hzd.GaitEvaluator.evaluate`` (the verdict: the whole orbit, energies, basin);
 * the tests' independent closed-form numpy evaluation of the same gait (the reference);
 * for comparison, one Pinocchio ``stance_terms`` call per sample;
@@ -30,6 +30,7 @@ sys.path.insert(0, str(Path(__file__).resolve().parents[1] / "tests"))
 
 from closed_form_3link import ThreeLink
 from closed_form_hzd import ClosedFormGait
+from reference_orbit import reference_flat
 
 from hzdwalk.hzd import GaitCase, GaitEvaluator, ModelSettings, symmetric_gait
 from hzdwalk.optim.gait_problem import GaitProblem
@@ -62,7 +63,7 @@ def main() -> None:
     evaluator = GaitEvaluator(biped, ModelSettings((spring,)), n_theta=401)
     params = symmetric_gait(biped, 0.2, -0.1)
     x = params.free_vector()
-    exact, numpy_program = evaluator.program("exact"), evaluator.program("fd")
+    exact, differences = evaluator.program("exact"), evaluator.program("fd")
     exact.jacobian(x, 1.0)  # generate and compile (or load the cache) outside the timing
     kernel, kernel_jacobian = alternating(
         lambda: exact.values(x, 1.0), lambda: exact.jacobian(x, 1.0)
@@ -80,8 +81,8 @@ def main() -> None:
         lambda: problem.value(points[next(counter) % 1000]),
         lambda: problem.derivatives(points[next(counter) % 1000]),
     )
-    program = per_call(lambda: numpy_program.values(x, 1.0))
-    fd_jacobian = per_call(lambda: numpy_program.jacobian(x, 1.0), number=20)
+    program = per_call(lambda: reference_flat(exact, x[None], 1.0))
+    fd_jacobian = per_call(lambda: differences.jacobian(x, 1.0), number=20)
     full = per_call(lambda: evaluator.evaluate(params, 1.0))
     reference = ClosedFormGait(ThreeLink(), n_theta=401)
     closed = per_call(
@@ -112,9 +113,9 @@ def main() -> None:
         f"  optimizer rows, + Jacobian            {fused_jacobian * ms:8.3f} ms"
         f"  ({fused_jacobian / fused:.1f} x values)"
     )
-    print(f"  numpy program, values                 {program * ms:8.3f} ms")
+    print(f"  numpy reference (tests), values       {program * ms:8.3f} ms")
     print(
-        f"  numpy program, values + forward diff. {fd_jacobian * ms:8.3f} ms"
+        f"  values + forward differences          {fd_jacobian * ms:8.3f} ms"
         f"  ({fd_jacobian / kernel_jacobian:.1f} x the exact Jacobian)"
     )
     print(f"  GaitEvaluator.evaluate (the verdict)  {full * ms:8.3f} ms")

@@ -33,7 +33,7 @@ from hzdwalk.hzd.constraint_set import block_values, constraint_rows, constraint
 from hzdwalk.hzd.exceptions import InvalidGaitError
 from hzdwalk.hzd.gait_evaluation import ORBIT_CONSTRAINTS, GaitEvaluation
 from hzdwalk.hzd.gait_parameters import GaitParameters
-from hzdwalk.hzd.gait_program import GaitProgram
+from hzdwalk.hzd.gait_program import PROGRAMS, GaitProgram
 from hzdwalk.hzd.limits import (
     MAX_C_STAT,
     MAX_DAMPING,
@@ -197,9 +197,10 @@ class GaitEvaluator:
         """
         key = (derivatives, fd_step)
         if key not in self._programs:
-            self._programs[key] = GaitProgram(
-                self.constants(), self.physics(), derivatives, fd_step
-            )
+            if derivatives not in PROGRAMS:
+                raise InvalidGaitError("derivatives", derivatives, f"one of {tuple(PROGRAMS)}")
+            program = PROGRAMS[derivatives]
+            self._programs[key] = program(self.constants(), self.physics(), fd_step)
         return self._programs[key]
 
     def on_grid(self, n_theta: int) -> GaitEvaluator:

@@ -4,12 +4,13 @@ A :class:`GaitProgram` maps the optimizer's variables ``x = [alpha_2..alpha_n (r
 theta-]`` (through the impact-invariance completion of alpha_0, alpha_1, theta+) and the
 physical parameters (springs, damping) to c_T (Eq. 75), the speed and the rows of every
 block of :mod:`hzd.constraint_set`, from the program generated from the one definition
-:mod:`hzd.orbit_model` by CasADi and compiled (:mod:`hzd.generated_orbit`). Two kinds
-of derivatives:
+:mod:`hzd.orbit_model` by CasADi and compiled (:mod:`hzd.generated_orbit`). Two types,
+one per kind of derivative (:data:`PROGRAMS`):
 
-* ``"exact"``: the generated program's own derivatives, exact up to rounding (at the
-  kinks: the derivative of the branch taken);
-* ``"fd"``: one-sided finite differences of the generated values (the comparison path).
+* :class:`GaitProgram` (``"exact"``): the generated program's own derivatives, exact up
+  to rounding (at the kinks: the derivative of the branch taken);
+* :class:`FiniteDifferenceProgram` (``"fd"``): one-sided finite differences of the same
+  values (the comparison path).
 
 The rows are :func:`hzd.constraint_set.constraint_rows`, applied as the affine map that
 :mod:`hzd.affine_rows` derives from it.
@@ -34,7 +35,6 @@ from hzdwalk.hzd.exceptions import InvalidGaitError
 from hzdwalk.hzd.kernel_layout import scalar_pick
 from hzdwalk.hzd.orbit_constants import ConstraintInputs, OrbitConstants, PhysicsParameters
 
-DERIVATIVES = ("exact", "fd")
 #: The largest float: what a guarded infinite derivative becomes.
 LARGEST = 1.7976931348623157e308
 #: :meth:`GaitProgram.mapped_rows` without guarded rows (the values keep NaN and inf).
@@ -88,50 +88,34 @@ def physics_vector(physics: PhysicsParameters) -> np.ndarray:
     return np.concatenate([springs, [physics.damping]])
 
 
-def _stacked(parts: list[ConstraintInputs]) -> ConstraintInputs:
-    """One :class:`ConstraintInputs` of several candidates (leading axes concatenated)."""
-    return ConstraintInputs(
-        **{
-            f.name: np.concatenate([getattr(p, f.name) for p in parts])
-            for f in fields(ConstraintInputs)
-        }
-    )
-
-
 class GaitProgram:
     """c_T, speed and constraint rows of one robot on one grid, with derivatives.
 
     Args:
         constants: The robot's constant arrays (:meth:`hzd.GaitEvaluator.constants`).
         physics: Springs, damping, c_stat and mu0 of the evaluation.
-        derivatives: ``"exact"`` (the generated program, :mod:`hzd.generated_orbit`) or
-            ``"fd"`` (numpy program, forward differences).
-        fd_step: Finite-difference step on the parameters (``"fd"`` only).
+        fd_step: Finite-difference step on the parameters (:class:`FiniteDifferenceProgram`).
 
-    The generated program is checked against Pinocchio where the evaluator builds it
-    (:meth:`hzd.GaitEvaluator.program`).
+    Raises:
+        InvalidGaitError: A constraint block the affine map of :mod:`hzd.affine_rows`
+            cannot hold (first use).
     """
 
+    #: The name results record for this kind of derivative (:data:`DERIVATIVES`).
+    derivatives = "exact"
+
     def __init__(
-        self,
-        constants: OrbitConstants,
-        physics: PhysicsParameters,
-        derivatives: str = "exact",
-        fd_step: float = 1e-7,
+        self, constants: OrbitConstants, physics: PhysicsParameters, fd_step: float = 1e-7
     ) -> None:
-        if derivatives not in DERIVATIVES:
-            raise InvalidGaitError("derivatives", derivatives, f"one of {DERIVATIVES}")
         self.constants = constants
         self.physics = physics
         self.physics_vec = physics_vector(physics)
         self.n_couplings = len(constants.spring_weights)
-        self.derivatives = derivatives
         self.fd_step = fd_step
         self.n_variables = constants.n_J * (constants.degree - 1) + 1
         self._layouts: dict[bool, list[tuple[str, int]]] = {}
         self._block_slices: dict[bool, list[tuple[str, slice]]] = {}
-        self._offsets: dict[float | None, dict[str, np.ndarray]] = {}
-        self._affine: dict[Any, AffineRows | None] = {}
+        self._affine: dict[Any, AffineRows] = {}
         self._compiled: dict[str | None, Any] = {}
         self._sparse: dict[tuple[int, str | None], Any] = {}
         self._gravity: np.ndarray | None = None
@@ -153,29 +137,38 @@ class GaitProgram:
         return self.with_physics(np.append(springs, self.physics.damping))
 
     # ------------------------------------------------------------- fused rows
-    def value_rows(self, target_speed: float | None = None) -> AffineRows | None:
-        """c_T and the speed (two picks of the program's scalars), the speed row when a
-        target is given (``target - speed``), then :meth:`affine_rows`: every value of
-        :meth:`flat_values` as one map of the program's call (cached per target); None
-        where :meth:`affine_rows` is None."""
-        key = ("values", target_speed)
+    def value_rows(self, target_speed: float | None = None) -> AffineRows:
+        """c_T and the speed (two picks of the program's scalars), the speed row
+        (``0 - speed``) when a target is given, then :meth:`affine_rows`: every value of
+        :meth:`flat_values` as one map of the program's call (cached; :meth:`offsets`
+        puts the target into the speed row)."""
+        key = ("values", target_speed is not None)
         if key not in self._affine:
-            rows = self.affine_rows()
             parts = [AffineRows.value_picks()]
             if target_speed is not None:
                 speed = AffineRows.picks([scalar_pick("speed")])
-                parts.append(
-                    speed.select(np.zeros(1, int), np.array([-1.0]), np.array([target_speed]))
-                )
-            self._affine[key] = None if rows is None else AffineRows.stacked([*parts, rows])
+                parts.append(speed.select(np.zeros(1, dtype=int), np.array([-1.0]), np.zeros(1)))
+            self._affine[key] = AffineRows.stacked([*parts, self.affine_rows()])
         return self._affine[key]
 
-    def affine_rows(self) -> AffineRows | None:
+    def offsets(self, target_speed: float | None) -> np.ndarray:
+        """The offsets of :meth:`value_rows` with ``target_speed`` in the speed row."""
+        offset = self.value_rows(target_speed).offset.copy()
+        if target_speed is not None:
+            offset[2] += target_speed  # c_T, the speed, then the speed row
+        return offset
+
+    def affine_rows(self) -> AffineRows:
         """The rows of every block but the speed as an affine map of the orbit arrays
-        (:mod:`hzd.affine_rows`, cached); None for a row the map cannot hold."""
+        (:mod:`hzd.affine_rows`, cached)."""
         if "rows" not in self._affine:
             c = self.constants
-            self._affine["rows"] = derive_affine_rows(c, self.physics, c.n_J + 1, len(c.s))
+            rows = derive_affine_rows(c, self.physics, c.n_J + 1, len(c.s))
+            if rows is None:
+                raise InvalidGaitError(
+                    "constraint rows", "not affine in the orbit arrays", "affine blocks"
+                )
+            self._affine["rows"] = rows
         return self._affine["rows"]
 
     def mapped_rows(
@@ -246,12 +239,14 @@ class GaitProgram:
             self._layouts[key] = [(name, value.shape[1]) for name, value in rows.items()]
         return self._layouts[key]
 
-    def _generated_inputs(
-        self, values: np.ndarray, tangents: np.ndarray | None, wrt: str | None = None
+    def arrays(
+        self, x: np.ndarray, wrt: str | None = None
     ) -> tuple[ConstraintInputs, ConstraintInputs | None]:
-        """:class:`ConstraintInputs` of the generated program's flat output (tangents NaN
-        where the program does not compute them: nothing the rows read)."""
-        orbit = self._generated(wrt if tangents is not None else None)
+        """The orbit arrays the rows read at x, as :class:`ConstraintInputs` of one gait,
+        and with ``wrt`` their tangents (one per direction; NaN where the program does not
+        compute them: nothing the rows read)."""
+        values, tangents = self._generated_call(np.asarray(x, dtype=float), wrt)
+        orbit = self._generated(wrt)
         layout = orbit.layout
         full = np.array(values)[:, None]  # a copy: the program's buffer is reused
         if wrt is not None and tangents is not None:
@@ -267,30 +262,6 @@ class GaitProgram:
         head = ConstraintInputs(**{k: v[:1] for k, v in parts.items()})
         rest = ConstraintInputs(**{k: v[1:] for k, v in parts.items()}) if wrt else None
         return head, rest
-
-    def _flat(self, arrays: ConstraintInputs, target_speed: float | None) -> np.ndarray:
-        """(G, 2 + rows): c_T, speed, then the rows of every block."""
-        rows = constraint_rows(np, self.constants, self.physics, arrays, target_speed)
-        columns = [arrays.cost_of_transport[:, None], arrays.speed[:, None], *rows.values()]
-        return np.concatenate(columns, axis=1)
-
-    def _flat_tangents(self, tangents: ConstraintInputs, target_speed: float | None) -> np.ndarray:
-        """Derivatives of :meth:`_flat`, shape (directions, 2 + rows).
-
-        Every block is affine in the orbit arrays, so its derivative is the same function
-        of the arrays' derivatives less its value at zero.
-        """
-        c, physics = self.constants, self.physics
-        if target_speed not in self._offsets:  # the rows' constant part: their value at zero
-            zeros = ConstraintInputs(
-                **{f.name: np.zeros_like(getattr(tangents, f.name)[:1]) for f in fields(tangents)}
-            )
-            self._offsets[target_speed] = constraint_rows(np, c, physics, zeros, target_speed)
-        offset = self._offsets[target_speed]
-        rows = constraint_rows(np, c, physics, tangents, target_speed)
-        columns = [rows[name] - offset[name] for name in rows]
-        picks = [tangents.cost_of_transport[:, None], tangents.speed[:, None]]
-        return np.concatenate([*picks, *columns], axis=1)
 
     def block_slices(self, target_speed: float | None) -> list[tuple[str, slice]]:
         """Each block's rows in the flat order (after c_T and speed; cached, as the
@@ -310,54 +281,31 @@ class GaitProgram:
         return ProgramValues(flat[:, 0], flat[:, 1], rows)
 
     # ------------------------------------------------------------- values
-    def flat_values(
-        self, X: np.ndarray, target_speed: float | None = None, assembled: bool = False
-    ) -> np.ndarray:
-        """c_T, speed, then the rows of every block (:meth:`layout` order), shape (G, 2 + m).
-
-        The rows come from the program's own call (:meth:`value_rows`); ``assembled``
-        builds them in numpy from its arrays instead (the tests' reference).
-        """
+    def flat_values(self, X: np.ndarray, target_speed: float | None = None) -> np.ndarray:
+        """c_T, speed, then the rows of every block (:meth:`layout` order), shape (G, 2 + m):
+        one compiled call per candidate through :meth:`value_rows`."""
         X = np.atleast_2d(np.asarray(X, dtype=float))
+        rows, offset = self.value_rows(target_speed), self.offsets(target_speed)
         with np.errstate(all="ignore"):
-            rows = None if assembled else self.value_rows(target_speed)
-            if rows is not None:  # one compiled call per candidate, no numpy assembly
-                calls = [self.mapped_rows(x, rows, 0, _NO_GUARDS, 0.0)[:, 0] for x in X]
-                return np.stack(calls)
-            parts = [self._generated_inputs(self._generated_call(x, None)[0], None)[0] for x in X]
-            arrays = parts[0] if len(parts) == 1 else _stacked(parts)
-            return self._flat(arrays, target_speed)
+            calls = [self.mapped_rows(x, rows, 0, _NO_GUARDS, 0.0, None, offset) for x in X]
+        return np.stack([out[:, 0] for out in calls])
 
     def values(self, X: np.ndarray, target_speed: float | None = None) -> ProgramValues:
         """Values of candidate rows X (G, n_var)."""
         return self._split(self.flat_values(X, target_speed), target_speed)
 
     def flat_jacobian(
-        self,
-        x: np.ndarray,
-        target_speed: float | None = None,
-        wrt: str = "x",
-        assembled: bool = False,
+        self, x: np.ndarray, target_speed: float | None = None, wrt: str = "x"
     ) -> tuple[np.ndarray, np.ndarray]:
         """:meth:`flat_values` of one candidate, shape (2 + m,), and its derivatives,
-        shape (2 + m, n) (see :meth:`jacobian`; ``assembled`` as in :meth:`flat_values`)."""
+        shape (2 + m, n) (see :meth:`jacobian`)."""
         if wrt not in ("x", "physics"):
             raise InvalidGaitError("wrt", wrt, "'x' or 'physics'")
+        rows, offset = self.value_rows(target_speed), self.offsets(target_speed)
         x = np.asarray(x, dtype=float)
         with np.errstate(all="ignore"):
-            compiled = self.derivatives == "exact"
-            rows = self.value_rows(target_speed) if compiled and not assembled else None
-            if rows is not None:
-                out = self.mapped_rows(x, rows, 0, _NO_GUARDS, 0.0, wrt)
-                return out[:, 0], out[:, 1:]
-            if compiled:
-                values, tangents = self._generated_inputs(*self._generated_call(x, wrt), wrt)
-                assert tangents is not None
-                flat = self._flat(values, target_speed)
-                jac = np.ascontiguousarray(self._flat_tangents(tangents, target_speed).T)
-            else:
-                flat, jac = self._finite_differences(x, target_speed, wrt)
-        return flat[0], jac
+            out = self.mapped_rows(x, rows, 0, _NO_GUARDS, 0.0, wrt, offset)
+        return out[:, 0], out[:, 1:]
 
     def jacobian(
         self, x: np.ndarray, target_speed: float | None = None, wrt: str = "x"
@@ -377,16 +325,45 @@ class GaitProgram:
         rows = {name: jac[part] for name, part in self.block_slices(target_speed)}
         return self._split(flat[None], target_speed), ProgramJacobian(jac[0], jac[1], rows)
 
-    def _finite_differences(
-        self, x: np.ndarray, target_speed: float | None, wrt: str
-    ) -> tuple[np.ndarray, np.ndarray]:
-        """Forward differences of the generated values: (1, m) and (m, n)."""
-        h = self.fd_step
+
+class FiniteDifferenceProgram(GaitProgram):
+    """:class:`GaitProgram` with one-sided finite differences of its own values in place
+    of the generated derivatives (the comparison path, ``derivatives="fd"``)."""
+
+    derivatives = "fd"
+
+    def mapped_rows(
+        self,
+        x: np.ndarray,
+        rows: AffineRows,
+        n_guarded: int,
+        nan_value: np.ndarray,
+        bound: float,
+        wrt: str | None = None,
+        offset: np.ndarray | None = None,
+    ) -> np.ndarray:
+        """:meth:`GaitProgram.mapped_rows` with derivatives by forward differences of
+        ``fd_step`` along ``wrt`` (NaN differences 0, infinite ones +-the largest float)."""
+        values = super().mapped_rows(x, rows, n_guarded, nan_value, bound, None, offset)
+        if wrt is None:
+            return values
+        h, x = self.fd_step, np.asarray(x, dtype=float)
+        points: list[tuple[GaitProgram, np.ndarray]]
         if wrt == "x":
-            out = self.flat_values(np.vstack([x, x + h * np.eye(len(x))]), target_speed)
+            points = [(self, x + h * e) for e in np.eye(len(x))]
         else:
             base = self.physics_vec
-            steps = [np.zeros_like(base), *(h * np.eye(len(base)))]
-            programs = [self.with_physics(base + step) for step in steps]
-            out = np.vstack([p.flat_values(x[None], target_speed) for p in programs])
-        return out[:1], ((out[1:] - out[0]) / h).T
+            points = [(self.with_physics(base + h * e), x) for e in np.eye(len(base))]
+        steps = [
+            GaitProgram.mapped_rows(p, at, rows, n_guarded, nan_value, bound, None, offset)
+            for p, at in points
+        ]
+        with np.errstate(invalid="ignore", over="ignore"):
+            jac = np.hstack([(s - values) / h for s in steps])
+        return np.hstack([values, np.clip(np.nan_to_num(jac), -LARGEST, LARGEST)])
+
+
+#: The program type of each kind of derivative.
+PROGRAMS: dict[str, type[GaitProgram]] = {"exact": GaitProgram, "fd": FiniteDifferenceProgram}
+#: The kinds of derivative, by name.
+DERIVATIVES = tuple(PROGRAMS)

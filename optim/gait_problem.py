@@ -22,7 +22,6 @@ from hzdwalk.hzd.affine_rows import AffineRows
 from hzdwalk.hzd.constraint_set import BLOCKS_BY_NAME
 from hzdwalk.hzd.exceptions import InvalidGaitError
 from hzdwalk.hzd.gait_parameters import complete_batch, pinocchio_impacts
-from hzdwalk.hzd.gait_program import LARGEST
 from hzdwalk.hzd.kernel_layout import scalar_pick
 
 #: Values standing in for non-finite ones (the search is steered back by the constraints).
@@ -334,29 +333,12 @@ class GaitProblem:
         key = np.asarray(x, dtype=float).tobytes()
         if key not in self._derivatives:
             x = np.asarray(x, dtype=float)
-            if self.program.derivatives == "exact":
-                values, derivatives = self._fused_call(x, "x")
-            else:
-                values, derivatives = self._forward_differences(x)
+            values, derivatives = self._fused_call(x, "x")
             assert derivatives is not None
             self._derivatives.clear()  # the latest point only (see the docstring)
             self._derivatives[key] = derivatives
             self._values.setdefault(key, values)
         return self._derivatives[key]
-
-    def _forward_differences(
-        self, x: np.ndarray
-    ) -> tuple[ProblemValues, tuple[np.ndarray, np.ndarray, np.ndarray]]:
-        """:meth:`_fused_call` with forward differences of the same rows (``"fd"``)."""
-        h = self.program.fd_step
-        base, m = self._fused_out(x, None)
-        base = base[:, 0].copy()
-        steps = [self._fused_out(x + h * e, None)[0][:, 0] for e in np.eye(len(x))]
-        jac = np.column_stack([(s - base) / h for s in steps])
-        jac = np.clip(np.nan_to_num(jac), -LARGEST, LARGEST)
-        m_eq = len(self._eq_columns)
-        values = ProblemValues(float(base[m]), base[:m_eq], base[m_eq:m])
-        return values, (jac[m], jac[:m_eq], jac[m_eq:m])
 
     def physics_gradient(self, x: np.ndarray) -> np.ndarray:
         """d c_T* / d (springs, damping) at a solution x (envelope theorem).

@@ -43,7 +43,15 @@ from hzdwalk.hzd.orbit_constants import (
     gravity_components,
 )
 
-__all__ = ["complete", "orbit", "reference_flat", "reference_inputs"]
+__all__ = [
+    "assembled_flat",
+    "assembled_tangents",
+    "complete",
+    "orbit",
+    "program_assembly",
+    "reference_flat",
+    "reference_inputs",
+]
 
 Arrays = dict[str, Any]
 
@@ -392,8 +400,54 @@ def reference_inputs(c: OrbitConstants, physics: PhysicsParameters, X: Any) -> C
         return constraint_inputs(orbit(np, c, physics, alpha, X[:, -1], theta_plus))
 
 
+def assembled_flat(program: Any, arrays: ConstraintInputs, target_speed: float | None) -> Any:
+    """c_T, speed, then the rows of every block (G, 2 + m) of orbit arrays, assembled in
+    numpy by ``constraint_rows`` (what :meth:`hzd.GaitProgram.flat_values` maps)."""
+    from hzdwalk.hzd.constraint_set import constraint_rows
+
+    with np.errstate(all="ignore"):
+        rows = constraint_rows(np, program.constants, program.physics, arrays, target_speed)
+    columns = [arrays.cost_of_transport[:, None], arrays.speed[:, None], *rows.values()]
+    return np.concatenate(columns, axis=1)
+
+
+def assembled_tangents(
+    program: Any, tangents: ConstraintInputs, target_speed: float | None
+) -> Any:
+    """Derivatives of :func:`assembled_flat` (directions, 2 + m): every block is affine in
+    the arrays, so its derivative is the same function of their tangents less its value at
+    zero."""
+    from dataclasses import fields
+
+    zeros = ConstraintInputs(
+        **{f.name: np.zeros_like(getattr(tangents, f.name)[:1]) for f in fields(tangents)}
+    )
+    offset = assembled_flat(program, zeros, target_speed)
+    flat = assembled_flat(program, tangents, target_speed)
+    flat[:, 2:] -= offset[:, 2:]
+    return flat
+
+
+def stacked(parts: list[ConstraintInputs]) -> ConstraintInputs:
+    """One :class:`ConstraintInputs` of several gaits (leading axes concatenated)."""
+    from dataclasses import fields
+
+    return ConstraintInputs(
+        **{
+            f.name: np.concatenate([getattr(p, f.name) for p in parts])
+            for f in fields(ConstraintInputs)
+        }
+    )
+
+
+def program_assembly(program: Any, X: Any, target_speed: float | None) -> Any:
+    """:func:`assembled_flat` of the program's own arrays at rows X (G, 2 + m)."""
+    X = np.atleast_2d(np.asarray(X, dtype=float))
+    return assembled_flat(program, stacked([program.arrays(x)[0] for x in X]), target_speed)
+
+
 def reference_flat(program: Any, X: Any, target_speed: float | None) -> Any:
     """c_T, speed and the rows (G, 2 + m) of a :class:`hzd.GaitProgram` assembled from
     this reference's arrays."""
-    with np.errstate(all="ignore"):
-        return program._flat(reference_inputs(program.constants, program.physics, X), target_speed)
+    arrays = reference_inputs(program.constants, program.physics, X)
+    return assembled_flat(program, arrays, target_speed)

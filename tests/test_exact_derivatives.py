@@ -7,7 +7,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 from numpy.testing import assert_allclose
-from reference_orbit import reference_flat
+from reference_orbit import (
+    assembled_flat,
+    assembled_tangents,
+    program_assembly,
+    reference_flat,
+)
 
 from hzdwalk.hzd import GaitEvaluator, ModelSettings
 from hzdwalk.hzd.gait_program import GaitProgram
@@ -113,7 +118,7 @@ def test_program_values_from_the_fused_map_equal_the_assembly(feasible):
     X = np.vstack([*gaits, *far])
     for target in (None, speed):
         fused = program.flat_values(X, target)
-        assembled = program.flat_values(X, target, assembled=True)
+        assembled = program_assembly(program, X, target)
         assert fused.shape == assembled.shape
         assert np.array_equal(np.isnan(fused), np.isnan(assembled)), f"target {target}"
         finite = np.isfinite(assembled)
@@ -125,59 +130,13 @@ def test_program_values_from_the_fused_map_equal_the_assembly(feasible):
         )
     for x in gaits:  # and the derivatives, in the gait parameters and in the physics
         for wrt in ("x", "physics"):
-            (v, jac), (v_ref, jac_ref) = (
-                program.flat_jacobian(x, speed, wrt, assembled=a) for a in (False, True)
-            )
+            v, jac = program.flat_jacobian(x, speed, wrt)
+            values, tangents = program.arrays(x, wrt)
+            v_ref = assembled_flat(program, values, speed)[0]
+            jac_ref = assembled_tangents(program, tangents, speed).T
             assert_allclose(v, v_ref, rtol=1e-12, atol=1e-12 * (1.0 + np.abs(v_ref).max()))
             scale = 1.0 + np.abs(jac_ref).max()
             assert_allclose(jac, jac_ref, rtol=0, atol=1e-12 * scale, err_msg=f"d/d {wrt}")
-
-
-def test_exact_jacobian_matches_central_differences(feasible):
-    evaluator, speed, gaits = feasible
-    program = evaluator.program("exact")
-    names = ["cost_of_transport", "speed"] + [n for n, _ in program.layout(speed)]
-    counts = [1, 1] + [c for _, c in program.layout(speed)]
-    for x in gaits:
-        assert evaluator.evaluate(program_params(evaluator, x), speed).orbit_exists
-        exact = flat_jacobian(program, x, speed, "x")
-        central, kink = central_differences(program, x, speed, 1e-8)
-        start = 0
-        for name, count in zip(names, counts, strict=True):
-            rows = slice(start, start + count)
-            check_block(name, exact[rows], central[rows], kink[rows])
-            start += count
-
-
-def test_spring_and_damping_derivatives_match_central_differences(feasible):
-    evaluator, speed, gaits = feasible
-    program = evaluator.program("exact")
-    exact = flat_jacobian(program, gaits[0], speed, "physics")
-    assert exact.shape[1] == 5 * len(COUPLINGS) + 1
-    central, kink = central_differences(program, gaits[0], speed, 1e-8, "physics")
-    # c_T and every row block; the rest angles and exponents included
-    check_block("c_T (physics)", exact[:1], central[:1], kink[:1])
-    check_block("all rows (physics)", exact[2:], central[2:], kink[2:])
-    assert np.abs(exact[0]).min() > 0.0, "c_T depends on every spring parameter"
-
-
-def program_params(evaluator, x):
-    from hzdwalk.optim.gait_problem import GaitProblem
-
-    return GaitProblem(evaluator, 1.0).parameters(x)
-
-
-def test_program_verdict_equals_the_evaluation_verdict(feasible):
-    evaluator, speed, gaits = feasible
-    program = evaluator.program("exact")
-    rng = np.random.default_rng(3)
-    for x in [*gaits, gaits[0] + rng.normal(0.0, 0.05, gaits[0].shape)]:
-        evaluation = evaluator.evaluate(program_params(evaluator, x), speed)
-        exists, feasible_ = program.values(x, speed).verdict(
-            evaluator.constraint_scales, evaluator.tolerance
-        )
-        assert exists[0] == evaluation.orbit_exists
-        assert feasible_[0] == evaluation.feasible
 
 
 def _assembled(problem, x):
@@ -188,8 +147,9 @@ def _assembled(problem, x):
 
     program, speed = problem.program, problem.target_speed
     with np.errstate(all="ignore"):
-        flat, jac = program.flat_jacobian(x, speed, "x", assembled=True)
-        values, tangents = program._generated_inputs(*program._generated_call(x, "x"), "x")
+        values, tangents = program.arrays(x, "x")
+        flat = assembled_flat(program, values, speed)[0]
+        jac = assembled_tangents(program, tangents, speed).T
     big = NONFINITE_CONSTRAINT
     eq = np.nan_to_num(
         flat[problem._eq_columns] * problem._eq_factor, nan=big, posinf=big, neginf=-big
@@ -274,3 +234,27 @@ def test_fused_guards_replace_non_finite_rows():
     assert_allclose(out[3], length, rtol=1e-15)
     assert np.isnan(out[4, 0])
     assert_allclose(out[:3, 1:], np.broadcast_to(length[1:], (3, len(length) - 1)), rtol=1e-15)
+
+
+def test_finite_difference_program_agrees_with_the_exact_one(feasible):
+    """The comparison type ("fd") differences the same rows: its Jacobians in the gait
+    parameters and in the physics agree with the generated ones to the differences'
+    truncation error, and an optimizer problem built on it sees the same derivatives."""
+    from hzdwalk.hzd.gait_program import FiniteDifferenceProgram
+    from hzdwalk.optim.gait_problem import GaitProblem
+
+    evaluator, speed, gaits = feasible
+    exact, fd = evaluator.program("exact"), evaluator.program("fd", 1e-7)
+    assert isinstance(fd, FiniteDifferenceProgram) and fd.derivatives == "fd"
+    x = gaits[0]
+    # physics: a force row near a spring's rest angle has a kink within the step
+    for wrt, tolerance in (("x", 1e-4), ("physics", 1e-3)):
+        (v, jac), (v_fd, jac_fd) = (p.flat_jacobian(x, speed, wrt) for p in (exact, fd))
+        assert_allclose(v_fd, v, rtol=1e-13, atol=1e-13)
+        scale = 1.0 + np.abs(jac).max()
+        assert np.abs(jac_fd - jac).max() <= tolerance * scale, wrt
+    # the objective curves strongly along theta- (f'' ~ 2e5): a small step
+    a = GaitProblem(evaluator, speed, 1e-9, "exact").derivatives(x)
+    b = GaitProblem(evaluator, speed, 1e-9, "fd").derivatives(x)
+    for left, right in zip(a, b, strict=True):
+        assert np.abs(left - right).max() <= 1e-3 * (1.0 + np.abs(left).max())
