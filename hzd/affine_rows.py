@@ -22,18 +22,11 @@ from dataclasses import dataclass
 import numpy as np
 
 from hzdwalk.hzd.constraint_set import constraint_rows
-from hzdwalk.hzd.kernel_layout import ARRAYS, SCALARS, value_picks
+from hzdwalk.hzd.kernel_layout import ARRAYS, SCALARS, array_shapes, value_picks
 from hzdwalk.hzd.orbit_constants import ConstraintInputs, OrbitConstants, PhysicsParameters
 
 #: Relative agreement of the derived map with ``constraint_rows`` on random arrays.
 MAP_TOLERANCE = 1e-12
-
-
-def kernel_shapes(n: int, N: int) -> tuple[tuple[int, int], ...]:
-    """(components, samples) of the orbit arrays (:data:`hzd.kernel_layout.ARRAYS`) as
-    (A, T, B) arrays: q, time, ground force, swing foot, swing velocity, L1^2, momentum
-    gain (B = N samples), impulse and the scalars (B = 1)."""
-    return ((n, N), (1, N), (2, N), (2, N), (2, N), (1, N), (1, N), (2, 1), (len(SCALARS), 1))
 
 
 def kernel_inputs(out: tuple[np.ndarray, ...]) -> ConstraintInputs:
@@ -66,7 +59,7 @@ class AffineRows:
 
     Attributes:
         pointer: Row r's entries are ``pointer[r]:pointer[r + 1]``, shape (m + 1,).
-        source: Array index (0..8, :func:`kernel_shapes`) per entry.
+        source: Array index (:data:`hzd.kernel_layout.ARRAYS`) per entry.
         component: Component of that array per entry.
         sample: Phase sample (0 for the impulse and the scalars) per entry.
         coefficient: Per entry.
@@ -164,7 +157,7 @@ def derive_affine_rows(
         n: Coordinates (the first array's components); N: phase samples.
         seed: Seed of the random arrays of the check.
     """
-    shapes = kernel_shapes(n, N)
+    shapes = array_shapes(n, N)
     components = [(a, i) for a, (A, _) in enumerate(shapes) for i in range(A)]
     P = 2 * len(components)
 

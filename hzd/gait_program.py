@@ -32,7 +32,7 @@ from hzdwalk.hzd.constraint_set import (
     violations,
 )
 from hzdwalk.hzd.exceptions import InvalidGaitError
-from hzdwalk.hzd.kernel_layout import scalar_pick
+from hzdwalk.hzd.kernel_layout import SPEED_ROW, scalar_pick
 from hzdwalk.hzd.orbit_constants import ConstraintInputs, OrbitConstants, PhysicsParameters
 
 #: The largest float: what a guarded infinite derivative becomes.
@@ -119,6 +119,7 @@ class GaitProgram:
         self._compiled: dict[str | None, Any] = {}
         self._sparse: dict[tuple[int, str | None], Any] = {}
         self._gravity: np.ndarray | None = None
+        self._target_offset: tuple[float | None, np.ndarray] | None = None
 
     def with_physics(self, vector: np.ndarray) -> GaitProgram:
         """The same program at another :func:`physics_vector` (springs, then damping)."""
@@ -152,10 +153,15 @@ class GaitProgram:
         return self._affine[key]
 
     def offsets(self, target_speed: float | None) -> np.ndarray:
-        """The offsets of :meth:`value_rows` with ``target_speed`` in the speed row."""
+        """The offsets of :meth:`value_rows` with ``target_speed`` in the speed row (the
+        latest target's kept: a problem asks for one target many times)."""
+        cached = self._target_offset
+        if cached is not None and cached[0] == target_speed:
+            return cached[1]
         offset = self.value_rows(target_speed).offset.copy()
         if target_speed is not None:
-            offset[2] += target_speed  # c_T, the speed, then the speed row
+            offset[SPEED_ROW] += target_speed
+        self._target_offset = (target_speed, offset)
         return offset
 
     def affine_rows(self) -> AffineRows:
@@ -186,20 +192,25 @@ class GaitProgram:
         ``wrt`` (the first ``n_guarded`` rows get guards: a NaN value becomes
         ``nan_value[r]``, an infinite one ``+-bound``; a NaN derivative 0, an infinite one
         +-the largest float)."""
-        from hzdwalk.hzd.generated_orbit import sparse_rows
-
-        orbit = self._generated(wrt)
         key = (id(rows), wrt)
-        if key not in self._sparse:  # rows kept in the entry: its id is not reused
-            self._sparse[key] = (rows, *sparse_rows(rows, orbit))
-        _, on_values, on_tangents = self._sparse[key]
-        values, tangents = self._generated_call(np.asarray(x, dtype=float), wrt)
+        entry = self._sparse.get(key)
+        if entry is None:  # rows kept in the entry: its id is not reused
+            from hzdwalk.hzd.generated_orbit import sparse_rows
+
+            orbit = self._generated(wrt)
+            entry = self._sparse[key] = (rows, orbit, *sparse_rows(rows, orbit))
+        _, orbit, on_values, on_tangents = entry
+        p = self.physics
+        values, tangents = orbit(x, p.springs, p.damping, p.c_stat, self._gravity_vector())
         out = np.empty((rows.n_rows, 1 + orbit.T))
-        out[:, 0] = on_values @ values + (rows.offset if offset is None else offset)
+        out[:, 0] = on_values @ values
+        out[:, 0] += rows.offset if offset is None else offset
         if orbit.T:
             out[:, 1:] = on_tangents @ tangents
+        if not n_guarded:
+            return out
         with np.errstate(invalid="ignore", over="ignore"):
-            finite = not n_guarded or np.isfinite(out[:n_guarded].sum())
+            finite = np.isfinite(out[:n_guarded].sum())
         if not finite:  # rare: mend the guarded rows
             head = out[:n_guarded]
             v = head[:, 0]
@@ -219,13 +230,17 @@ class GaitProgram:
             self._compiled[wrt] = CompiledOrbit(self.constants, wrt)
         return self._compiled[wrt]
 
-    def _generated_call(self, x: np.ndarray, wrt: str | None) -> tuple[np.ndarray, np.ndarray]:
-        from hzdwalk.hzd.orbit_model import gravity_vector
-
-        p = self.physics
+    def _gravity_vector(self) -> np.ndarray:
+        """``(g_x, g_z)`` of this program's slope [m/s^2] (computed once)."""
         if self._gravity is None:
-            self._gravity = gravity_vector(self.constants.gravity, float(p.slope))
-        return self._generated(wrt)(x, p.springs, p.damping, p.c_stat, self._gravity)
+            from hzdwalk.hzd.orbit_model import gravity_vector
+
+            self._gravity = gravity_vector(self.constants.gravity, float(self.physics.slope))
+        return self._gravity
+
+    def _generated_call(self, x: np.ndarray, wrt: str | None) -> tuple[np.ndarray, np.ndarray]:
+        p = self.physics
+        return self._generated(wrt)(x, p.springs, p.damping, p.c_stat, self._gravity_vector())
 
     # ------------------------------------------------------------- layout
     def layout(self, target_speed: float | None) -> list[tuple[str, int]]:

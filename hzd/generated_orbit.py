@@ -43,11 +43,10 @@ import casadi as ca
 import numpy as np
 
 from hzdwalk.hzd import orbit_model
-from hzdwalk.hzd.affine_rows import kernel_shapes
 from hzdwalk.hzd.compiled_cache import announce_build
-from hzdwalk.hzd.kernel_layout import SCALARS
+from hzdwalk.hzd.kernel_layout import SCALARS, array_index, array_shapes
 from hzdwalk.hzd.orbit_constants import OrbitConstants
-from hzdwalk.hzd.orbit_model import OrbitModel
+from hzdwalk.hzd.orbit_model import OrbitModel, stance_for_forces
 
 #: Seed directions of each variant: none (values), the free gait parameters, the physics
 #: vector (springs row-major, then damping); ``"full"``: every orbit array of given
@@ -76,8 +75,9 @@ class ElementLayout:
 
     @classmethod
     def of(cls, n: int, N: int) -> ElementLayout:
-        """The layout for n stance coordinates on N samples (:func:`kernel_shapes`)."""
-        shapes = kernel_shapes(n, N)
+        """The layout for n stance coordinates on N samples
+        (:func:`hzd.kernel_layout.array_shapes`)."""
+        shapes = array_shapes(n, N)
         sizes = [A * B for A, B in shapes]
         return cls(shapes, tuple(int(v) for v in np.cumsum([0, *sizes[:-1]])))
 
@@ -211,7 +211,7 @@ class _Builder:
         return ca.vertcat(*rows)
 
     def _local_function(
-        self, name: str, outputs: Any, theta_dot_partials: bool = False
+        self, name: str, outputs: Any, theta_dot_partials: bool = False, extra: int = 0
     ) -> ca.Function:
         """A function of one sample: its values and the tangents of some of them.
 
@@ -222,7 +222,8 @@ class _Builder:
         Every such function has the same inputs (unused ones are ignored). With
         ``theta_dot_partials`` the tangents leave out dtheta/dt, whose partial derivatives
         are a third output instead (for a sample evaluated before dtheta/dt's tangents are
-        known).
+        known). ``extra`` > 0 adds a last input of that size, per sample, given to
+        ``outputs`` as ``physics["stance"]`` (values only: pass 1's stance quantities).
         """
         c, model, T, n_J = self.c, self.model, self.T, self.c.n_J
         n_b = c.degree + 1
@@ -236,6 +237,9 @@ class _Builder:
         damping, c_stat = ca.SX.sym("d"), ca.SX.sym("c_stat")
         inputs = [s, bases, alpha_vec, ends, dense, gravity, theta_dot, d_theta_dot]
         inputs += [springs, weights, damping, c_stat]
+        stance_in = ca.SX.sym("stance", extra)
+        if extra:
+            inputs.append(stance_in)
         alpha = ca.reshape(alpha_vec, n_J, n_b)
         split = (bases[:n_b], bases[n_b : 2 * n_b], bases[2 * n_b :])
         theta, _, _, _ = model.sample_input(s, split, alpha, ends[0], ends[1])
@@ -263,6 +267,7 @@ class _Builder:
             "damping": damping,
             "c_stat": c_stat,
             "gravity": gravity,
+            "stance": stance_in,
         }
         values, differentiated = outputs(q, sigma, sigma_prime, theta_dot, physics)
         values, differentiated = ca.vertcat(*values), ca.vertcat(*differentiated)
@@ -281,6 +286,36 @@ class _Builder:
         st = self.model.stance(q, sigma, sigma_prime, physics["gravity"])
         gain, rate = st["momentum_gain"], st["gravity_moment"] * st["momentum_gain"]
         return [*ca.vertsplit(q), *st["swing_foot"], gain, rate], []
+
+    def _stance_with_forces(
+        self, q: Any, sigma: Any, sigma_prime: Any, _: Any, physics: dict
+    ) -> tuple:
+        """Pass 1 of the values variant: :meth:`_stance`, then the stance quantities the
+        forces read (:func:`hzd.orbit_model.stance_for_forces`), so that pass 2 does not
+        evaluate the geometry again."""
+        st = self.model.stance(q, sigma, sigma_prime, physics["gravity"])
+        gain, rate = st["momentum_gain"], st["gravity_moment"] * st["momentum_gain"]
+        flat, _ = self._named([(k, st[k]) for k, _ in stance_for_forces(self.c.n)])
+        return [*ca.vertsplit(q), *st["swing_foot"], gain, rate, *flat], []
+
+    def _given_stance(self, flat: Any) -> dict[str, Any]:
+        """The stance quantities of :func:`hzd.orbit_model.stance_for_forces` from one
+        vector (as :meth:`hzd.orbit_model.OrbitModel.stance` gives them)."""
+        given, start = {}, 0
+        for key, size in stance_for_forces(self.c.n):
+            part = flat[start : start + size]
+            given[key] = part if size == self.c.n else ca.vertsplit(part)
+            start += size
+        return given
+
+    def _sample_values(
+        self, q: Any, sigma: Any, sigma_prime: Any, theta_dot: Any, physics: dict
+    ) -> tuple:
+        """Pass 2 of the values variant: the forces and power from pass 1's stance."""
+        given = self._given_stance(physics["stance"])
+        f = self.model.sample_forces(q, sigma, sigma_prime, theta_dot, physics, given)
+        ground, electric = ca.vertsplit(f["ground_force"]), ca.vertsplit(f["electric"])
+        return [*ground, *ca.vertsplit(f["swing_velocity"]), *electric], []
 
     def _sample(
         self, q: Any, sigma: Any, sigma_prime: Any, theta_dot: Any, physics: dict
@@ -343,13 +378,17 @@ class _Builder:
     def _full_sample_parts(
         self, q: Any, sigma: Any, sigma_prime: Any, theta_dot: Any, physics: dict
     ) -> list[tuple[str, Any]]:
-        f = self.model.sample_forces(q, sigma, sigma_prime, theta_dot, physics)
+        f = self.model.sample_forces(
+            q, sigma, sigma_prime, theta_dot, physics, self._given_stance(physics["stance"])
+        )
         names: tuple[str, ...] = ("dq", "ddq", "u", "passive", "ground_force", "swing_velocity")
         names += ("kinetic",)
         names += ("elastic", "electric", "mechanical", "static")
         return [(k, f[k]) for k in names]
 
-    def _full_function(self, name: str, parts: Any) -> tuple[ca.Function, dict[str, slice]]:
+    def _full_function(
+        self, name: str, parts: Any, extra: int = 0
+    ) -> tuple[ca.Function, dict[str, slice]]:
         """A local function (:meth:`_local_function`) of the named ``parts``, and the rows
         of each part in its output."""
         rows: dict[str, slice] = {}
@@ -359,7 +398,7 @@ class _Builder:
             rows.update(found)
             return flat, []
 
-        return self._local_function(name, outputs), rows
+        return self._local_function(name, outputs, extra=extra), rows
 
     def build_full(self) -> ca.Function:
         """Every orbit array of given ``[vec(alpha), theta+, theta-]`` (:func:`full_arrays`)."""
@@ -394,10 +433,13 @@ class _Builder:
         phase = model.phase_rate(one["momentum_gain"], V0, closure["L1_plus"])
         theta_dot = phase["theta_dot"]
         time = self._running(model.time_step, theta_dot, None, ds, span, None)
-        # pass 2 per sample: forces, power and energies
-        function, rows2 = self._full_function("full_sample", self._full_sample_parts)
+        # pass 2 per sample: forces, power and energies, from pass 1's stance quantities
+        given = ca.vertcat(*(one[k] for k, _ in stance_for_forces(c.n)))
+        function, rows2 = self._full_function(
+            "full_sample", self._full_sample_parts, extra=given.shape[0]
+        )
         V2, _ = _mapped(function, N, per_sample=4)(
-            s_row, bases, *common, theta_dot, ca.MX(1, 0), *physics
+            s_row, bases, *common, theta_dot, ca.MX(1, 0), *physics, given
         )
         two = {k: V2[r, :] for k, r in rows2.items()}
         impulse_function = self._local_function("impulse", self._impulse)
@@ -444,18 +486,28 @@ class _Builder:
         the gain, the impulse, the scalars)."""
         c, N = self.c, len(self.c.s)
         layout = ElementLayout.of(c.n, N)
-        every = np.arange(N)
-        picks: list[tuple[int, int, np.ndarray]] = [
-            (0, int(i), every) for i in np.unique(c.limit_columns)
+        rows = [
+            layout.index(np.full(len(j), array_index(a)), np.full(len(j), i), j)
+            for a, i, j in self.tangent_picks()
         ]
-        picks += [(1, 0, every), (2, 0, every), (2, 1, every)]
-        picks += [(3, 0, np.array([N - 1]))]
-        picks += [(3, 1, every if c.foot_clearance > 0 else np.array([N - 1]))]
-        picks += [(4, 0, np.array([0])), (4, 1, np.array([0])), (5, 0, every), (6, 0, every)]
-        picks += [(7, 0, np.array([0])), (7, 1, np.array([0]))]
-        picks += [(8, k, np.array([0])) for k in range(len(SCALARS))]
-        rows = [layout.index(np.full(len(j), a), np.full(len(j), i), j) for a, i, j in picks]
-        return np.sort(np.concatenate(rows))
+        elements = np.concatenate(rows)
+        assert np.all(np.diff(elements) > 0), "tangent_picks out of the layout's order"
+        return elements
+
+    def tangent_picks(self) -> list[tuple[str, int, np.ndarray]]:
+        """``(array, component, samples)`` whose tangents the program returns, in the
+        layout's order (:meth:`tangent_elements`; :meth:`build` orders its tangents by
+        these names)."""
+        c, N = self.c, len(self.c.s)
+        every, first, last = np.arange(N), np.array([0]), np.array([N - 1])
+        picks = [("q", int(i), every) for i in np.unique(c.limit_columns)]
+        picks += [("time", 0, every), ("ground_force", 0, every), ("ground_force", 1, every)]
+        picks += [("swing_foot", 0, last)]
+        picks += [("swing_foot", 1, every if c.foot_clearance > 0 else last)]
+        picks += [("swing_velocity", 0, first), ("swing_velocity", 1, first)]
+        picks += [("L1_squared", 0, every), ("momentum_gain", 0, every)]
+        picks += [("impulse", 0, first), ("impulse", 1, first)]
+        return picks + [("scalars", k, first) for k in range(len(SCALARS))]
 
     def build(self) -> ca.Function:
         """The program of this variant (:data:`VARIANTS`)."""
@@ -504,7 +556,8 @@ class _Builder:
 
         # 2. pass 1 per sample, values: q, the swing foot, the gain and dV0/dtheta;
         #    at theta-: the swing foot and the CoM rate with their tangents
-        stance = _mapped(self._local_function("stance", self._stance), N, per_sample=2)
+        pass_1 = self._stance if T else self._stance_with_forces
+        stance = _mapped(self._local_function("stance", pass_1), N, per_sample=2)
         V1, _ = stance(s_row, bases, alpha_vec, ends, dense, gravity, zero, zeros, *physics)
         end, d_end = at("theta_minus", self._theta_minus, N - 1, zero, zeros)
         gain_value, rate_value = V1[n + 2, :].T, V1[n + 3, :].T
@@ -518,14 +571,22 @@ class _Builder:
         time = self._running(model.time_step, theta_dot.T, None, ds, span, None).T
         # 4. pass 2 per sample: forces and power, the tangents of what the rows read (without
         #    dtheta/dt's part, whose partials come out on their own)
-        sample = _mapped(
-            self._local_function("sample", self._sample, theta_dot_partials=True),
-            N,
-            per_sample=4,
-        )
-        V2, D2, P2 = sample(
-            s_row, bases, alpha_vec, ends, dense, gravity, theta_dot.T, ca.MX(1, T), *physics
-        )
+        if T:
+            sample = _mapped(
+                self._local_function("sample", self._sample, theta_dot_partials=True),
+                N,
+                per_sample=4,
+            )
+            V2, D2, P2 = sample(
+                s_row, bases, alpha_vec, ends, dense, gravity, theta_dot.T, ca.MX(1, T), *physics
+            )
+        else:  # values: the forces from pass 1's stance quantities
+            extra = sum(size for _, size in stance_for_forces(n))
+            forces = self._local_function("sample", self._sample_values, extra=extra)
+            V2, _ = _mapped(forces, N, per_sample=4)(
+                s_row, bases, alpha_vec, ends, dense, gravity, theta_dot.T, ca.MX(1, 0),
+                *physics, V1[n + 4 : n + 4 + extra, :],
+            )  # fmt: skip
         # 5. the zero dynamics' tangents, each stage's local derivatives times its inputs'
         #    tangents, in (T, N) layout (a column per sample)
         # pass 2's differentiated rows (_sample): gain, rate, [swing height], limited
@@ -602,20 +663,28 @@ class _Builder:
         arguments = [x, springs, weights, damping, c_stat, gravity]
         if not T:
             return ca.Function(self.name, arguments, [ca.densify(column)])
-        # tangents in the order of tangent_elements (sorted element rows), (T, elements)
-        parts = [tangents(D2, r) for r in range(first_limit, k)]
-        parts += [d_time, full(k), full(k + 1), d_end[0, :].T]
-        parts += [tangents(D2, 2) if c.foot_clearance > 0 else d_end[1, :].T]
-        parts += [d_start[0, :].T, d_start[1, :].T, d_L1_squared, d_gain, d_impulse.T]
-        parts += [
-            d_span.T,
-            d_closure[1, :].T,
-            d_V0[:, N - 1],
-            d_closure[0, :].T,
-            d_consumed.T,
-            d_end[0, :].T,
-            *(metrics[1][k, :].T for k in range(3)),
-        ]
+        # the tangents by name, then in the order of tangent_picks, (T, elements)
+        limited = [int(i) for i in np.unique(c.limit_columns)]
+        named = {("q", i): tangents(D2, first_limit + r) for r, i in enumerate(limited)}
+        named.update({("time", 0): d_time, ("ground_force", 0): full(k)})
+        named.update({("ground_force", 1): full(k + 1), ("swing_foot", 0): d_end[0, :].T})
+        named[("swing_foot", 1)] = tangents(D2, 2) if c.foot_clearance > 0 else d_end[1, :].T
+        named.update({("swing_velocity", 0): d_start[0, :].T})
+        named.update({("swing_velocity", 1): d_start[1, :].T, ("L1_squared", 0): d_L1_squared})
+        named.update({("momentum_gain", 0): d_gain})
+        named.update({("impulse", 0): d_impulse[0, :].T, ("impulse", 1): d_impulse[1, :].T})
+        scalar_tangents = {
+            "span": d_span.T,
+            "floquet": d_closure[1, :].T,
+            "V0_minus": d_V0[:, N - 1],
+            "delta0": d_closure[0, :].T,
+            "consumed": d_consumed.T,
+            "step_length": d_end[0, :].T,
+        }
+        for r, name in enumerate(("cost_of_transport", "speed", "objective")):
+            scalar_tangents[name] = metrics[1][r, :].T
+        named.update({("scalars", SCALARS.index(s)): v for s, v in scalar_tangents.items()})
+        parts = [named[(a, i)] for a, i, _ in self.tangent_picks()]
         return ca.Function(
             self.name, arguments, [ca.densify(column), ca.densify(ca.horzcat(*parts))]
         )
@@ -700,7 +769,7 @@ class _Builder:
 def _mapped(function: ca.Function, N: int, per_sample: int) -> ca.Function:
     """``function`` over N samples: the inputs (s, bases[, theta_dot, its tangents]) per
     sample, the others shared (passed once, not repeated)."""
-    sample_inputs = {0, 1} if per_sample == 2 else {0, 1, 6, 7}
+    sample_inputs = {0, 1} if per_sample == 2 else {0, 1, 6, 7, 12}
     shared = [i not in sample_inputs for i in range(function.n_in())]
     return function.map(N, shared, [False] * function.n_out())
 

@@ -41,6 +41,21 @@ SCALARS = (
 SCALARS_ARRAY = ARRAYS.index("scalars")
 
 
+#: Components of each array along the step (per sample), and of each at one point.
+_ALONG = {"q": None, "time": 1, "ground_force": 2, "swing_foot": 2, "swing_velocity": 2}
+_ALONG.update({"L1_squared": 1, "momentum_gain": 1})
+_POINT = {"impulse": 2, "scalars": len(SCALARS)}
+#: Rows of :meth:`hzd.GaitProgram.value_rows` before the blocks: c_T and the speed; with a
+#: target the speed row follows at this index.
+SPEED_ROW = 2
+
+
+def array_shapes(n: int, N: int) -> tuple[tuple[int, int], ...]:
+    """(components, samples) of each array of :data:`ARRAYS`, in order, for n stance
+    coordinates on N samples (an array at one point has one sample)."""
+    return tuple(((_ALONG[a] or n), N) if a in _ALONG else (_POINT[a], 1) for a in ARRAYS)
+
+
 def array_index(name: str) -> int:
     """Position of the array ``name`` among the orbit arrays."""
     return ARRAYS.index(name)

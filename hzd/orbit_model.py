@@ -70,6 +70,18 @@ def gravity_vector(gravity: float, slope: float) -> np.ndarray:
     return np.array(gravity_components(gravity, slope))
 
 
+def stance_for_forces(n: int) -> tuple[tuple[str, int], ...]:
+    """``(entry, size)`` of the stance quantities the forces of a sample read."""
+    return (
+        ("M_sigma", n),
+        ("K", n),
+        ("G_force", n),
+        ("body_velocity", 2),
+        ("body_curvature", 2),
+        ("swing_rate", 2),
+    )
+
+
 class OrbitModel:
     """The physics of one robot on one phase grid, as CasADi expressions.
 
@@ -383,6 +395,7 @@ class OrbitModel:
         sigma_prime: Any,
         theta_dot: Any,
         physics: dict[str, Any],
+        stance: dict[str, Any] | None = None,
     ) -> dict[str, Any]:
         """Torques, ground force, swing velocity and power on one sample.
 
@@ -392,6 +405,8 @@ class OrbitModel:
             physics: ``springs`` (C, 5), ``weights`` (C, S n_J) (:meth:`spring_torque`),
                 ``damping`` [N m s/rad], ``c_stat`` [W/(N m)^2], ``gravity`` (g_x, g_z)
                 [m/s^2].
+            stance: :meth:`stance` of this sample when already known (its entries of
+                :func:`stance_for_forces`, perhaps inputs of another function).
 
         Returns:
             ``ground_force`` F1 ground-on-robot (x, z) [N], ``swing_velocity`` (x, z)
@@ -402,7 +417,7 @@ class OrbitModel:
             springs' ``elastic`` energy [J].
         """
         A = self.n_J
-        s = self.stance(q, sigma, sigma_prime, physics["gravity"])
+        s = stance or self.stance(q, sigma, sigma_prime, physics["gravity"])
         M_sigma, K, G_force = s["M_sigma"], s["K"], s["G_force"]
         theta_ddot = -(theta_dot**2 * K[A] + G_force[A]) / M_sigma[A]
         dq = sigma * theta_dot

@@ -844,7 +844,8 @@ def test_a_resume_with_a_coarser_tolmesh_keeps_the_better_result(tmp_path, capsy
     fine = json.loads(result.read_text())
     gaits = {p.name: p.read_bytes() for p in (tmp_path / "o" / "gaits").iterdir()}
     capsys.readouterr()
-    assert main([*argv, "--tol-mesh", "0.05", "--resume"]) == 0
+    # 0.09: it stops at the first failed poll (mesh 0.1 -> 0.05), short of the finer optimum
+    assert main([*argv, "--tol-mesh", "0.09", "--resume"]) == 0
     coarse = json.loads((tmp_path / "o" / "springs_lin-ll.coarser.json").read_text())
     assert coarse["mean_cost_of_transport"] > fine["mean_cost_of_transport"]
     assert json.loads(result.read_text()) == fine

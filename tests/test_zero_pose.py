@@ -11,7 +11,7 @@ import pinocchio as pin
 
 from hzdwalk.hzd import GaitEvaluator, GaitParameters, ModelSettings, symmetric_gait
 from hzdwalk.hzd.gait_verification import verified
-from hzdwalk.optim.gait_optimizer import optimize_gait
+from hzdwalk.optim.gait_optimizer import OptimizerOptions, optimize_gait
 from hzdwalk.robot import bundled_urdf_path, load_biped
 
 
@@ -74,7 +74,10 @@ def test_a_legs_up_walker_walks_like_the_bundled_one(tmp_path):
     assert result.success, result.message
     assert verified(result.case.verification(2)), "full-order simulation"
     expected = optimize_gait(GaitEvaluator(plain, ModelSettings(), n_theta=101), 0.8)
-    np.testing.assert_allclose(result.cost_of_transport, expected.cost_of_transport, rtol=1e-6)
+    # two solves of the same physics in other rounding: SLSQP stops when an iteration
+    # changes c_T by less than ftol (1e-5), so they agree to that, not to the last digits
+    ftol = OptimizerOptions().ftol
+    np.testing.assert_allclose(result.cost_of_transport, expected.cost_of_transport, atol=ftol)
     back = _hips_turned(up, result.params, -turn)
     again = GaitEvaluator(plain, ModelSettings(), n_theta=101).evaluate(back)
     np.testing.assert_allclose(again.cost_of_transport, result.cost_of_transport, rtol=1e-9)
