@@ -103,6 +103,8 @@ class GaitProgram:
 
     #: The name results record for this kind of derivative (:data:`DERIVATIVES`).
     derivatives = "exact"
+    #: The generated variants an optimization needs (built together on first use).
+    variants: tuple[str | None, ...] = (None, "x")
 
     def __init__(
         self, constants: OrbitConstants, physics: PhysicsParameters, fd_step: float = 1e-7
@@ -224,9 +226,11 @@ class GaitProgram:
 
     def _generated(self, wrt: str | None) -> Any:
         """The compiled generated program of a variant (shared by copies of this program)."""
-        from hzdwalk.hzd.generated_orbit import CompiledOrbit
+        from hzdwalk.hzd.generated_orbit import CompiledOrbit, build_libraries
 
         if wrt not in self._compiled:
+            if not self._compiled:  # the variants every solve needs, built side by side
+                build_libraries(self.constants, self.variants)
             self._compiled[wrt] = CompiledOrbit(self.constants, wrt)
         return self._compiled[wrt]
 
@@ -346,6 +350,7 @@ class FiniteDifferenceProgram(GaitProgram):
     of the generated derivatives (the comparison path, ``derivatives="fd"``)."""
 
     derivatives = "fd"
+    variants: tuple[str | None, ...] = (None,)
 
     def mapped_rows(
         self,

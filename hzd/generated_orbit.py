@@ -840,6 +840,62 @@ def _compiler() -> str | None:
     return shutil.which(os.environ.get("CC", "cc")) or shutil.which("gcc")
 
 
+def library_path(c: OrbitConstants, wrt: str | None) -> Path:
+    """Where the library of variant ``wrt`` of ``c``'s program is cached."""
+    return CACHE_FOLDER / f"orbit_{wrt}-{code_digest()}-{_digest(c, wrt)}.so"
+
+
+def build_libraries(c: OrbitConstants, variants: tuple[str | None, ...]) -> None:
+    """Build the missing libraries of ``variants`` of ``c``'s program, their compilers
+    running at once (one process each: a machine's cores share the first use's wait).
+
+    Each library is built under its file lock (taken in one order, so processes that build
+    overlapping sets wait for each other instead of deadlocking) and written atomically; a
+    library another process built meanwhile is not built again. Without a compiler nothing
+    is built (the programs then run in CasADi's virtual machine).
+    """
+    compiler = _compiler()
+    paths = {wrt: library_path(c, wrt) for wrt in variants}
+    missing = sorted((w for w, path in paths.items() if not path.exists()), key=str)
+    if compiler is None or not missing:
+        return
+    CACHE_FOLDER.mkdir(parents=True, exist_ok=True)
+    with contextlib.ExitStack() as stack:
+        for wrt in missing:  # one process builds, others wait
+            lock = stack.enter_context(open(paths[wrt].with_suffix(".lock"), "w"))
+            fcntl.flock(lock, fcntl.LOCK_EX)
+        todo = [wrt for wrt in missing if not paths[wrt].exists()]
+        if not todo:
+            return
+        _prune(code_digest())
+        announce_build(str(CACHE_FOLDER))
+        with tempfile.TemporaryDirectory(dir=CACHE_FOLDER) as folder:
+            jobs = []
+            for wrt in todo:
+                name = f"orbit_{wrt}"
+                generator = ca.CodeGenerator(f"{name}.c", {"with_header": False})
+                generator.add(_Builder(c, wrt).build())
+                generator.generate(folder + os.sep)
+                built = Path(folder) / paths[wrt].name
+                command = [
+                    compiler,
+                    *COMPILER_FLAGS,
+                    f"{folder}/{name}.c",
+                    "-o",
+                    str(built),
+                    "-lm",
+                ]
+                process = subprocess.Popen(
+                    command, stdout=subprocess.DEVNULL, stderr=subprocess.PIPE, text=True
+                )
+                jobs.append((process, command, built, paths[wrt]))
+            for process, command, built, path in jobs:
+                _, errors = process.communicate()
+                if process.returncode:
+                    raise subprocess.CalledProcessError(process.returncode, command, stderr=errors)
+                os.replace(built, path)  # atomic: a concurrent reader sees all or nothing
+
+
 class CompiledOrbit:
     """One variant of the program, compiled (or in CasADi's virtual machine).
 
@@ -879,37 +935,10 @@ class CompiledOrbit:
         return sum(k * N if along else k for _, k, along in full_arrays(c.n, c.n_J))
 
     def _library(self, c: OrbitConstants) -> Path | None:
-        compiler = _compiler()
-        if compiler is None:
-            return None
-        code = code_digest()
-        path = CACHE_FOLDER / f"{self.name}-{code}-{_digest(c, self.wrt)}.so"
-        if path.exists():
-            return path
-        CACHE_FOLDER.mkdir(parents=True, exist_ok=True)
-        with open(path.with_suffix(".lock"), "w") as lock:  # one process builds, others wait
-            fcntl.flock(lock, fcntl.LOCK_EX)
-            if not path.exists():
-                _prune(code)
-                self._build(c, compiler, path)
-        return path
-
-    def _build(self, c: OrbitConstants, compiler: str, path: Path) -> None:
-        """Generate the C source of the program and compile it to ``path`` (atomically)."""
-        announce_build(str(CACHE_FOLDER))
-        function = _Builder(c, self.wrt).build()
-        with tempfile.TemporaryDirectory(dir=CACHE_FOLDER) as folder:
-            source = Path(folder) / f"{self.name}.c"
-            generator = ca.CodeGenerator(source.name, {"with_header": False})
-            generator.add(function)
-            generator.generate(folder + os.sep)
-            built = Path(folder) / path.name
-            subprocess.run(
-                [compiler, *COMPILER_FLAGS, str(source), "-o", str(built), "-lm"],
-                check=True,
-                capture_output=True,
-            )
-            os.replace(built, path)  # atomic: a concurrent reader sees all or nothing
+        """This variant's library (built when missing); None without a compiler."""
+        build_libraries(c, (self.wrt,))
+        path = library_path(c, self.wrt)
+        return path if path.exists() else None
 
     def _bind(self, path: Path) -> None:
         library = ctypes.CDLL(str(path))

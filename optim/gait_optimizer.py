@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import functools
 import time
+from collections.abc import Callable
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Any
@@ -118,9 +120,7 @@ class GaitOptimizationResult:
         iterations: Solver iterations (summed over starts).
         evaluations: Gait evaluations (including finite differences).
         wall_time: Seconds spent.
-        physics_gradient: d c_T* / d (springs, damping) at the returned optimum (envelope
-            theorem, :meth:`optim.gait_problem.GaitProblem.physics_gradient`); None when
-            no feasible gait was found.
+        gradient_at: Computes :attr:`physics_gradient` on request (None: no feasible gait).
     """
 
     success: bool
@@ -131,8 +131,16 @@ class GaitOptimizationResult:
     iterations: int = 0
     evaluations: int = 0
     wall_time: float = 0.0
-    physics_gradient: np.ndarray | None = field(default=None, repr=False)
+    gradient_at: Callable[[], np.ndarray] | None = field(default=None, repr=False, compare=False)
     case: GaitCase | None = field(default=None, repr=False, compare=False)
+
+    @property
+    def physics_gradient(self) -> np.ndarray | None:
+        """d c_T* / d (springs, damping) at the returned optimum (envelope theorem,
+        :meth:`optim.gait_problem.GaitProblem.physics_gradient`), computed when asked (a
+        run without springs never builds the derivatives in the springs); None when no
+        feasible gait was found."""
+        return None if self.gradient_at is None else self.gradient_at()
 
     def __repr__(self) -> str:
         verdict = "verified" if self.success else f"failed: {self.message[:60]}"
@@ -303,7 +311,11 @@ def optimize_gait(
         value = evaluation.cost_of_transport if feasible else evaluation.max_violation
         score = (not feasible, value)
         if best is None or score < best[0]:
-            gradient = problem.physics_gradient(candidate.free_vector()) if feasible else None
+            gradient = (
+                functools.partial(problem.physics_gradient, candidate.free_vector())
+                if feasible
+                else None
+            )
             best = (score, candidate, evaluation, str(result.message), gradient)
         return feasible
 
@@ -330,7 +342,7 @@ def optimize_gait(
         iterations=iterations,
         evaluations=problem.evaluations + (search.evaluations if coarse else 0),
         wall_time=time.perf_counter() - start_time,
-        physics_gradient=gradient,
+        gradient_at=gradient,
         case=GaitCase(
             evaluator.biped.name,
             evaluator.biped,

@@ -194,3 +194,18 @@ def test_the_verdicts_program_is_checked_against_pinocchio(biped, monkeypatch):
     evaluator = GaitEvaluator(biped, ModelSettings(), n_theta=101)
     with pytest.raises(InvalidGaitError, match="M dq/dtheta"):
         evaluator.evaluate(symmetric_gait(biped))
+
+
+def test_variants_build_side_by_side_once(tmp_path, monkeypatch):
+    """build_libraries compiles the missing variants together (one compiler each) and
+    builds nothing that exists: a second call leaves the libraries as they are."""
+    from hzdwalk.hzd import generated_orbit
+
+    monkeypatch.setattr(generated_orbit, "CACHE_FOLDER", tmp_path)
+    c = GaitEvaluator(load_biped("bauer2015"), ModelSettings(), n_theta=21).constants()
+    generated_orbit.build_libraries(c, (None, "full"))
+    built = {p.name: p.stat().st_mtime_ns for p in tmp_path.glob("*.so")}
+    assert sorted(name.split("-")[0] for name in built) == ["orbit_None", "orbit_full"]
+    generated_orbit.build_libraries(c, (None, "full"))
+    assert {p.name: p.stat().st_mtime_ns for p in tmp_path.glob("*.so")} == built
+    assert not list(tmp_path.glob("tmp*")), "a build folder was left behind"
