@@ -164,28 +164,13 @@ class ConstraintInputs:
     def zeros(cls, G: int, N: int, n: int) -> ConstraintInputs:
         """Zero arrays of the shapes above (for what depends on the shapes only, such as
         the number of rows of each constraint block)."""
-        point, grid, planar = np.zeros(G), np.zeros((G, N)), np.zeros((G, N, 2))
-        return cls(
-            q=np.zeros((G, N, n)),
-            time=grid,
-            ground_force=planar,
-            swing_foot=planar,
-            swing_velocity=planar,
-            L1_squared=grid,
-            momentum_gain=grid,
-            impulse=np.zeros((G, 2)),
-            span=point,
-            floquet=point,
-            V0_minus=point,
-            delta0=point,
-            consumed=point,
-            step_length=point,
-            cost_of_transport=point,
-            speed=point,
-            objective=point,
-        )
+        shapes = {"q": (G, N, n), "time": (G, N), "L1_squared": (G, N)}
+        shapes.update({"momentum_gain": (G, N), "impulse": (G, 2)})
+        shapes.update({k: (G, N, 2) for k in ("ground_force", "swing_foot", "swing_velocity")})
+        return cls(**{f.name: np.zeros(shapes.get(f.name, (G,))) for f in fields(cls)})
 
 
 def constraint_inputs(a: Arrays) -> ConstraintInputs:
-    """The :class:`ConstraintInputs` part of the arrays of :func:`orbit`."""
+    """The :class:`ConstraintInputs` part of named orbit arrays
+    (:meth:`hzd.GaitEvaluator.orbit_arrays`, the tests' reference)."""
     return ConstraintInputs(**{f.name: a[f.name] for f in fields(ConstraintInputs)})
