@@ -3,10 +3,10 @@
 from __future__ import annotations
 
 
-def test_prepared_code_covers_every_inner_solve():
+def test_prepared_code_covers_every_inner_solve(monkeypatch):
     """After the parent's preparation a generated program is built once: solving inner
-    tasks of another robot and coupling, then solving them again, builds no library the
-    second time."""
+    tasks of another robot and coupling, then solving them again, generates no program the
+    second time (counted in this process: other test processes share the cache folder)."""
     from hzdwalk.hzd import generated_orbit
     from hzdwalk.optim.compiled_code import prepare_compiled_code
     from hzdwalk.optim.inner_solve import InnerTask, solve_inner
@@ -18,9 +18,13 @@ def test_prepared_code_covers_every_inner_solve():
         InnerTask(RunSettings(n_theta=101), "2nlin-tl", (-2.8, 60.0, 1800.0, 1.0, 1.0), 1.2),
     )
     assert all(solve_inner(task).key for task in tasks)
-    libraries = sorted(generated_orbit.CACHE_FOLDER.glob("*.so"))
+    generated = []
+    build = generated_orbit._Builder.build
+    monkeypatch.setattr(
+        generated_orbit._Builder, "build", lambda self: generated.append(self.wrt) or build(self)
+    )
     assert all(solve_inner(task).key for task in tasks)
-    assert sorted(generated_orbit.CACHE_FOLDER.glob("*.so")) == libraries
+    assert generated == [], f"generated again: {generated}"
 
 
 def test_local_pool_prepares_before_its_workers_start(monkeypatch):
