@@ -226,6 +226,25 @@ def _solve(
     )
 
 
+def _prepare_programs(
+    evaluator: GaitEvaluator, search_evaluator: GaitEvaluator, derivatives: str
+) -> None:
+    """Build the generated programs an optimization runs side by side, once per evaluator:
+    the polish grid's (with the verdict's) and the search grid's (on a new machine the
+    compilers then share its cores)."""
+    from hzdwalk.hzd.gait_program import PROGRAMS
+    from hzdwalk.hzd.generated_orbit import build_programs
+
+    if evaluator.derived.get("programs prepared"):
+        return
+    variants = PROGRAMS[derivatives].variants
+    requests = [(evaluator.constants(), (*variants, "full"))]
+    if search_evaluator is not evaluator:
+        requests.append((search_evaluator.constants(), variants))
+    build_programs(requests)
+    evaluator.derived["programs prepared"] = True
+
+
 def optimize_gait(
     evaluator: GaitEvaluator,
     speed: float,
@@ -258,9 +277,10 @@ def optimize_gait(
         raise UnreachableSpeedError(speed, evaluator.walking_speed_limit, evaluator.leg_length)
     options = options or OptimizerOptions()
     start_time = time.perf_counter()
-    problem = GaitProblem.at_speed(evaluator, speed, options.fd_step, options.derivatives)
     coarse = 0 < options.search_n_theta < evaluator.n_theta
     search_evaluator = evaluator.on_grid(options.search_n_theta) if coarse else evaluator
+    _prepare_programs(evaluator, search_evaluator, options.derivatives)
+    problem = GaitProblem.at_speed(evaluator, speed, options.fd_step, options.derivatives)
     search = (
         GaitProblem.at_speed(search_evaluator, speed, options.fd_step, options.derivatives)
         if coarse
