@@ -202,8 +202,7 @@ class GaitProgram:
             orbit = self._generated(wrt)
             entry = self._sparse[key] = (rows, orbit, *sparse_rows(rows, orbit))
         _, orbit, on_values, on_tangents = entry
-        p = self.physics
-        values, tangents = orbit(x, p.springs, p.damping, p.c_stat, self._gravity_vector())
+        values, tangents = self._generated_call(x, wrt)
         out = np.empty((rows.n_rows, 1 + orbit.T))
         out[:, 0] = on_values @ values
         out[:, 0] += rows.offset if offset is None else offset

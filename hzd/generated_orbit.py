@@ -283,11 +283,16 @@ class _Builder:
         out = ca.substitute(results, [local], [u_expr])
         return ca.Function(name, inputs, [ca.densify(v) for v in out], {"cse": True})
 
+    @staticmethod
+    def _pass_one(q: Any, st: dict[str, Any]) -> list[Any]:
+        """Pass 1's values of a sample's stance ``st``: q, the swing foot, the gain and
+        dV0/dtheta."""
+        return [*ca.vertsplit(q), *st["swing_foot"], st["momentum_gain"], st["potential_rate"]]
+
     def _stance(self, q: Any, sigma: Any, sigma_prime: Any, _: Any, physics: dict) -> tuple:
-        """Pass 1, values only: q, the swing foot, the gain and dV0/dtheta."""
+        """Pass 1, values only (:meth:`_pass_one`)."""
         st = self.model.stance(q, sigma, sigma_prime, physics["gravity"])
-        gain, rate = st["momentum_gain"], st["gravity_moment"] * st["momentum_gain"]
-        return [*ca.vertsplit(q), *st["swing_foot"], gain, rate], []
+        return self._pass_one(q, st), []
 
     def _stance_with_forces(
         self, q: Any, sigma: Any, sigma_prime: Any, _: Any, physics: dict
@@ -296,9 +301,8 @@ class _Builder:
         forces read (:func:`hzd.orbit_model.stance_for_forces`), so that pass 2 does not
         evaluate the geometry again."""
         st = self.model.stance(q, sigma, sigma_prime, physics["gravity"])
-        gain, rate = st["momentum_gain"], st["gravity_moment"] * st["momentum_gain"]
         flat, _ = self._named([(k, st[k]) for k, _ in stance_for_forces(self.c.n)])
-        return [*ca.vertsplit(q), *st["swing_foot"], gain, rate, *flat], []
+        return [*self._pass_one(q, st), *flat], []
 
     def _given_stance(self, flat: Any) -> dict[str, Any]:
         """The stance quantities of :func:`hzd.orbit_model.stance_for_forces` from one
@@ -325,10 +329,9 @@ class _Builder:
         """Pass 2: the forces and power, and the tangents of everything the rows read."""
         st = self.model.stance(q, sigma, sigma_prime, physics["gravity"])
         f = self.model.sample_forces(q, sigma, sigma_prime, theta_dot, physics)
-        gain, rate = st["momentum_gain"], st["gravity_moment"] * st["momentum_gain"]
         ground, electric = ca.vertsplit(f["ground_force"]), ca.vertsplit(f["electric"])
         values = [*ground, *ca.vertsplit(f["swing_velocity"]), *electric]
-        differentiated = [gain, rate]
+        differentiated = [st["momentum_gain"], st["potential_rate"]]
         if self.c.foot_clearance > 0:
             differentiated.append(st["swing_foot"][1])
         differentiated += [q[int(i)] for i in np.unique(self.c.limit_columns)]
@@ -375,7 +378,7 @@ class _Builder:
         parts += [(k, st[k]) for k in names]
         parts += [(k, st[k]) for k in ("body_curvature", "swing_rate", "momentum_gain")]
         parts += [("f_L1", st["gravity_moment"]), ("com_rate_z", st["com_rate"][1])]
-        return [*parts, ("rate", st["gravity_moment"] * st["momentum_gain"])]
+        return [*parts, ("rate", st["potential_rate"])]
 
     def _full_sample_parts(
         self, q: Any, sigma: Any, sigma_prime: Any, theta_dot: Any, physics: dict

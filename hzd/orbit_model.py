@@ -191,6 +191,12 @@ class OrbitModel:
             [-m[b] * gravity[1] for b in range(B)],
         )
         fractions = [mb / c.mass for mb in m]
+        momentum_gain = ca.dot(M_sigma, ca.DM(c.momentum_row))
+        # f_L1 = dL1/dt about the stance foot (Eq. 60): the moment of gravity
+        gravity_moment = c.mass * (
+            sum(px[b] * fractions[b] for b in range(B)) * gravity[1]
+            - sum(pz[b] * fractions[b] for b in range(B)) * gravity[0]
+        )
         return {
             "M_sigma": M_sigma,
             "K": K,
@@ -213,13 +219,10 @@ class OrbitModel:
                 sum(kz[b] * m[b] for b in range(B)),
             ],
             "swing_rate": [vx[B], vz[B]],
-            "momentum_gain": ca.dot(M_sigma, ca.DM(c.momentum_row)),
-            # f_L1 = dL1/dt about the stance foot (Eq. 60): the moment of gravity
-            "gravity_moment": c.mass
-            * (
-                sum(px[b] * fractions[b] for b in range(B)) * gravity[1]
-                - sum(pz[b] * fractions[b] for b in range(B)) * gravity[0]
-            ),
+            "momentum_gain": momentum_gain,
+            "gravity_moment": gravity_moment,
+            # dV0/dtheta = f_L1 (M sigma)_theta, the integrand of V0 (Eq. 64)
+            "potential_rate": gravity_moment * momentum_gain,
         }
 
     # ------------------------------------------------------------ the impact
