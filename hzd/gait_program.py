@@ -203,11 +203,14 @@ class GaitProgram:
             entry = self._sparse[key] = (rows, orbit, *sparse_rows(rows, orbit))
         _, orbit, on_values, on_tangents = entry
         values, tangents = self._generated_call(x, wrt)
-        out = np.empty((rows.n_rows, 1 + orbit.T))
-        out[:, 0] = on_values @ values
-        out[:, 0] += rows.offset if offset is None else offset
+        head = on_values @ values
+        head += rows.offset if offset is None else offset
         if orbit.T:
+            out = np.empty((rows.n_rows, 1 + orbit.T))
+            out[:, 0] = head
             out[:, 1:] = on_tangents @ tangents
+        else:
+            out = head[:, None]
         if not n_guarded:
             return out
         with np.errstate(invalid="ignore", over="ignore"):
@@ -302,9 +305,11 @@ class GaitProgram:
     def flat_values(self, X: np.ndarray, target_speed: float | None = None) -> np.ndarray:
         """c_T, speed, then the rows of every block (:meth:`layout` order), shape (G, 2 + m):
         one compiled call per candidate through :meth:`value_rows`."""
-        X = np.atleast_2d(np.asarray(X, dtype=float))
+        X = np.asarray(X, dtype=float)
         rows, offset = self.value_rows(target_speed), self.offsets(target_speed)
         with np.errstate(all="ignore"):
+            if X.ndim == 1:  # one candidate
+                return self.mapped_rows(X, rows, 0, _NO_GUARDS, 0.0, None, offset).T
             calls = [self.mapped_rows(x, rows, 0, _NO_GUARDS, 0.0, None, offset) for x in X]
         return np.stack([out[:, 0] for out in calls])
 

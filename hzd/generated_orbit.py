@@ -187,6 +187,29 @@ class _Builder:
         self.n_weights = self.n_couplings * spring_rows(c) * c.n_J
         self.n_alpha = c.n_J * (c.degree + 1)
 
+    @functools.cached_property
+    def _completion(self) -> tuple[ca.Function, ca.Sparsity]:
+        """The completion of the free parameters x (:meth:`OrbitModel.completion`) as a
+        function ``x -> (vec(alpha), theta+, d[alpha_0; alpha_1; theta+]/dx)``, and that
+        Jacobian's structure (each end coefficient depends on a few parameters: the seeds
+        keep its structural zeros, and CasADi drops their products)."""
+        c = self.c
+        xs = ca.SX.sym("x", self.n_x)
+        alpha, theta_plus = self.model.completion(
+            ca.reshape(xs[:-1], c.degree - 1, c.n_J).T, xs[-1]
+        )
+        head = ca.vertcat(alpha[:, 0], alpha[:, 1], theta_plus)
+        jacobian = ca.jacobian(head, xs)
+        function = ca.Function("completion", [xs], [ca.vec(alpha), theta_plus, jacobian])
+        return function, jacobian.sparsity()
+
+    def _seed_sparsity(self) -> ca.Sparsity:
+        """The structure of the completion's tangents the local functions take (none but
+        for the free gait parameters)."""
+        if self.wrt == "x":
+            return self._completion[1]
+        return ca.Sparsity(2 * self.c.n_J + 1, self.T)
+
     # ------------------------------------------------------------ seeds
     def _parameter_seeds(self, dense: Any) -> Any:
         """Tangents of ``[vec(alpha), theta+, theta-]`` from the completion's dense part
@@ -222,16 +245,18 @@ class _Builder:
         from their local Jacobian in the sample's inputs u = (theta, h, h', h''), in
         dtheta/dt and (variant ``"physics"``) in the springs and damping, times the seeds.
         Every such function has the same inputs (unused ones are ignored). With
-        ``theta_dot_partials`` the tangents leave out dtheta/dt, whose partial derivatives
-        are a third output instead (for a sample evaluated before dtheta/dt's tangents are
-        known). ``extra`` > 0 adds a last input of that size, per sample, given to
+        ``theta_dot_partials`` the tangents leave out dtheta/dt (for a sample evaluated
+        before dtheta/dt's tangents are known) and each differentiated row is its own
+        outputs: its tangents (T, 1), then, after all rows, its partial derivative in
+        dtheta/dt (1, 1); mapped over the grid each is a (T, N) or (1, N) block, with no
+        copy to take it apart. ``extra`` > 0 adds a last input of that size, per sample, given to
         ``outputs`` as ``physics["stance"]`` (values only: pass 1's stance quantities).
         """
         c, model, T, n_J = self.c, self.model, self.T, self.c.n_J
         n_b = c.degree + 1
         s, bases = ca.SX.sym("s"), ca.SX.sym("b", 3 * n_b)
         alpha_vec, ends = ca.SX.sym("alpha", self.n_alpha), ca.SX.sym("ends", 2)
-        dense = ca.SX.sym("dense", 2 * n_J + 1, T)
+        dense = ca.SX.sym("dense", self._seed_sparsity())
         gravity = ca.SX.sym("g", 2)
         theta_dot, d_theta_dot = ca.SX.sym("td"), ca.SX.sym("dtd", 1, T)
         springs = ca.SX.sym("springs", self.n_springs)
@@ -279,7 +304,11 @@ class _Builder:
             tangent = tangent + ca.mtimes(by_theta_dot, d_theta_dot)
         if self.wrt == "physics":
             tangent = tangent + ca.jacobian(differentiated, ca.vertcat(springs, damping))
-        results = [values, tangent] + ([by_theta_dot] if theta_dot_partials else [])
+        results = [values, tangent]
+        if theta_dot_partials:
+            m = differentiated.shape[0]
+            results = [values, *(tangent[r, :].T for r in range(m))]
+            results += [by_theta_dot[r] for r in range(m)]
         out = ca.substitute(results, [local], [u_expr])
         return ca.Function(name, inputs, [ca.densify(v) for v in out], {"cse": True})
 
@@ -526,23 +555,14 @@ class _Builder:
         damping, c_stat = ca.MX.sym("damping"), ca.MX.sym("c_stat")
         gravity = ca.MX.sym("gravity", 2)
         # 1. completion and its Jacobian
-        xs = ca.SX.sym("x", self.n_x)
-        alpha_sx, theta_plus_sx = self.model.completion(
-            ca.reshape(xs[:-1], c.degree - 1, n_J).T, xs[-1]
-        )
-        head = ca.vertcat(alpha_sx[:, 0], alpha_sx[:, 1], theta_plus_sx)
-        completion = ca.Function(
-            "completion", [xs], [ca.vec(alpha_sx), theta_plus_sx, ca.jacobian(head, xs)]
-        )
-        alpha_vec, theta_plus, head_jacobian = completion(x)
-        head_jacobian = ca.densify(head_jacobian)
+        alpha_vec, theta_plus, head_jacobian = self._completion[0](x)
         theta_minus = x[-1]
         ends = ca.vertcat(theta_plus, theta_minus)
-        dense = head_jacobian if self.wrt == "x" else ca.MX(2 * n_J + 1, T)
+        dense = head_jacobian if self.wrt == "x" else ca.MX(self._seed_sparsity())
         s_row = ca.DM(c.s).T
         bases = ca.DM(np.hstack([c.B0, c.B1, c.B2]).T)
         span = theta_minus - theta_plus
-        d_span = (
+        d_span = ca.densify(
             ca.DM(np.eye(self.n_x)[-1:]) - head_jacobian[2 * n_J, :]
             if self.wrt == "x"
             else ca.MX(1, T)
@@ -555,9 +575,6 @@ class _Builder:
             return function(
                 ca.DM(c.s[k]), bases[:, k], alpha_vec, ends, dense, gravity, td, d_td, *physics
             )
-
-        def tangents(matrix: Any, r: int) -> Any:  # (T, N) of one output row
-            return ca.reshape(matrix[r, :], T, N)
 
         # 2. pass 1 per sample, values: q, the swing foot, the gain and dV0/dtheta;
         #    at theta-: the swing foot and the CoM rate with their tangents
@@ -582,9 +599,10 @@ class _Builder:
                 N,
                 per_sample=4,
             )
-            V2, D2, P2 = sample(
+            V2, *rows_2 = sample(
                 s_row, bases, alpha_vec, ends, dense, gravity, theta_dot.T, ca.MX(1, T), *physics
             )
+            D2, P2 = rows_2[: len(rows_2) // 2], rows_2[len(rows_2) // 2 :]
         else:  # values: the forces from pass 1's stance quantities
             extra = sum(size for _, size in stance_for_forces(n))
             forces = self._local_function("sample", self._sample_values, extra=extra)
@@ -599,8 +617,9 @@ class _Builder:
         first_limit = 3 if c.foot_clearance > 0 else 2
         k = first_limit + len(np.unique(c.limit_columns))
         if T:
-            d_gain, d_rate = tangents(D2, 0), tangents(D2, 1)
-            d_V0 = self._running(model.trapezoid_step, rate_value.T, d_rate, ds, span, d_span)
+            d_gain, d_rate = D2[0], D2[1]
+            d_steps = ca.repmat(d_span.T, 1, N - 1)  # each step's width's tangents (T, N - 1)
+            d_V0 = self._running(model.trapezoid_step, rate_value.T, d_rate, ds, span, d_steps)
             closure_fn = self._closure_function()
             d_closure = closure_fn(
                 V0[N - 1],
@@ -610,24 +629,17 @@ class _Builder:
                 ca.horzcat(d_V0[:, N - 1], d_gain[:, N - 1], d_end[0, :].T, d_end[2, :].T).T,
             )
             phase_fn = self._phase_function().map(
-                N, [False, False, True, False, False, True], [False]
+                N, [False, False, True, False, False, True], [False, False]
             )
-            d_phase = phase_fn(
-                gain_value.T,
-                V0,
-                closure["L1_plus"],
-                ca.reshape(d_gain, 1, T * N),
-                ca.reshape(d_V0, 1, T * N),
-                d_closure[2, :],
+            d_L1_squared, d_theta_dot = phase_fn(
+                gain_value.T, V0, closure["L1_plus"], d_gain, d_V0, d_closure[2, :].T
             )
-            d_L1_squared = ca.reshape(d_phase[0, :], T, N)
-            d_theta_dot = ca.reshape(d_phase[1, :], T, N)
-            d_time = self._running(model.time_step, theta_dot.T, d_theta_dot, ds, span, d_span)
+            d_time = self._running(model.time_step, theta_dot.T, d_theta_dot, ds, span, d_steps)
         else:
             d_theta_dot = d_time = d_L1_squared = ca.MX(0, N)
 
         def full(r: int) -> Any:  # tangents (T, N) of pass 2's row r with dtheta/dt's part
-            return tangents(D2, r) + ca.repmat(P2[r, :], T, 1) * d_theta_dot
+            return self._with_rate_part().map(N)(D2[r], P2[r], d_theta_dot)
 
         _, d_start = at("swing_start", self._swing_start, 0, theta_dot[0], d_theta_dot[:, 0].T)
         impulse, d_impulse = at(
@@ -642,8 +654,10 @@ class _Builder:
             gradient = ca.Function(
                 "energy_gradient", [w], [ca.densify(ca.gradient(consumed_expr, w))]
             )(w_value)
-            w_tangent = ca.horzcat(*[full(k + 2 + j) for j in range(n_J)], d_time)
-            d_consumed = ca.mtimes(w_tangent, gradient).T
+            d_consumed = ca.mtimes(d_time, gradient[n_J * N :])
+            for j in range(n_J):
+                d_consumed += ca.mtimes(full(k + 2 + j), gradient[j * N : (j + 1) * N])
+            d_consumed = d_consumed.T
         Z_L1 = rate_of_phase["L1_squared"].T
         # c_T, the speed and the objective of the step, with their tangents
         metrics_fn = self._metrics_function()
@@ -670,10 +684,10 @@ class _Builder:
             return ca.Function(self.name, arguments, [ca.densify(column)])
         # the tangents by name, then in the order of tangent_picks, (T, elements)
         limited = [int(i) for i in np.unique(c.limit_columns)]
-        named = {("q", i): tangents(D2, first_limit + r) for r, i in enumerate(limited)}
+        named = {("q", i): D2[first_limit + r] for r, i in enumerate(limited)}
         named.update({("time", 0): d_time, ("ground_force", 0): full(k)})
         named.update({("ground_force", 1): full(k + 1), ("swing_foot", 0): d_end[0, :].T})
-        named[("swing_foot", 1)] = tangents(D2, 2) if c.foot_clearance > 0 else d_end[1, :].T
+        named[("swing_foot", 1)] = D2[2] if c.foot_clearance > 0 else d_end[1, :].T
         named.update({("swing_velocity", 0): d_start[0, :].T})
         named.update({("swing_velocity", 1): d_start[1, :].T, ("L1_squared", 0): d_L1_squared})
         named.update({("momentum_gain", 0): d_gain})
@@ -688,19 +702,20 @@ class _Builder:
         }
         for r, name in enumerate(("cost_of_transport", "speed", "objective")):
             scalar_tangents[name] = metrics[1][r, :].T
-        named.update({("scalars", SCALARS.index(s)): v for s, v in scalar_tangents.items()})
-        parts = [named[(a, i)] for a, i, _ in self.tangent_picks()]
-        return ca.Function(
-            self.name, arguments, [ca.densify(column), ca.densify(ca.horzcat(*parts))]
+        named.update(
+            {("scalars", SCALARS.index(s)): ca.densify(v) for s, v in scalar_tangents.items()}
         )
+        parts = [named[(a, i)] for a, i, _ in self.tangent_picks()]  # each dense: one copy
+        return ca.Function(self.name, arguments, [ca.densify(column), ca.horzcat(*parts)])
 
     def _running(
-        self, step_rule: Any, values: Any, d_values: Any, ds: Any, span: Any, d_span: Any
+        self, step_rule: Any, values: Any, d_values: Any, ds: Any, span: Any, d_steps: Any
     ) -> Any:
         """A running integral over the grid by ``step_rule(total, left, right, step)``
         (:meth:`hzd.orbit_model.OrbitModel.trapezoid_step` or ``time_step``) of ``values``
         (1, N) with steps ``ds * span``: its values (1, N) when ``d_values`` is None, else
-        its tangents (T, N) from the rule's generated local derivatives."""
+        its tangents (T, N) from the rule's generated local derivatives, of ``d_values``
+        (T, N) and the span's tangents at each step ``d_steps`` (T, N - 1)."""
         T, N = self.T, values.shape[1]
         total, left, right, step_s, width = (ca.SX.sym(n) for n in ("V", "a", "b", "s", "w"))
         out = step_rule(total, left, right, step_s * width)
@@ -709,9 +724,9 @@ class _Builder:
             run = step.mapaccum("running", N - 1, 1)
             totals = run(0.0, values[:, : N - 1], values[:, 1:], ds, ca.repmat(span, 1, N - 1))
             return ca.horzcat(ca.MX(1, 1), totals)
-        d_total, d_left, d_right, d_width = (ca.SX.sym(n, 1, T) for n in ("dV", "da", "db", "dw"))
+        d_total, d_left, d_right, d_width = (ca.SX.sym(n, T, 1) for n in ("dV", "da", "db", "dw"))
         tangent = sum(
-            ca.mtimes(ca.jacobian(out, v), dv)
+            ca.jacobian(out, v) * dv
             for v, dv in ((total, d_total), (left, d_left), (right, d_right), (width, d_width))
         )
         step = ca.Function(
@@ -722,16 +737,16 @@ class _Builder:
         run = step.mapaccum("running_tangents", N - 1, 2)
         _, d_run = run(
             0.0,
-            ca.MX(1, T),
+            ca.MX.zeros(T, 1),
             values[:, : N - 1],
             values[:, 1:],
-            ca.reshape(d_values[:, : N - 1], 1, T * (N - 1)),
-            ca.reshape(d_values[:, 1:], 1, T * (N - 1)),
+            d_values[:, : N - 1],
+            d_values[:, 1:],
             ds,
             ca.repmat(span, 1, N - 1),
-            ca.repmat(d_span, 1, N - 1),
+            d_steps,
         )
-        return ca.horzcat(ca.MX(T, 1), ca.reshape(d_run, T, N - 1))
+        return ca.horzcat(ca.MX.zeros(T, 1), d_run)
 
     def _metrics_function(self) -> ca.Function:
         """c_T, the speed and the objective (:meth:`hzd.orbit_model.OrbitModel.step_metrics`)
@@ -753,17 +768,31 @@ class _Builder:
         return ca.Function("closure", [*inputs, seeds], [ca.densify(tangent)])
 
     def _phase_function(self) -> ca.Function:
-        """L1^2 and dtheta/dt's tangents on one sample from (gain, V0, L1+)'s."""
+        """L1^2's and dtheta/dt's tangents (T, 1) on one sample from (gain, V0, L1+)'s."""
         gain, V0, L1_plus = (ca.SX.sym(n) for n in ("gain", "V0", "L1p"))
-        d_gain, d_V0, d_L1_plus = (ca.SX.sym(n, 1, self.T) for n in ("dg", "dV", "dL"))
+        d_gain, d_V0, d_L1_plus = (ca.SX.sym(n, self.T, 1) for n in ("dg", "dV", "dL"))
         out = self.model.phase_rate(gain, V0, L1_plus)
-        values = ca.vertcat(out["L1_squared"], out["theta_dot"])
-        tangent = sum(
-            ca.mtimes(ca.jacobian(values, v), dv)
-            for v, dv in ((gain, d_gain), (V0, d_V0), (L1_plus, d_L1_plus))
+        tangents = [
+            ca.densify(
+                sum(
+                    ca.jacobian(out[key], v) * dv
+                    for v, dv in ((gain, d_gain), (V0, d_V0), (L1_plus, d_L1_plus))
+                )
+            )
+            for key in ("L1_squared", "theta_dot")
+        ]
+        return ca.Function("phase", [gain, V0, L1_plus, d_gain, d_V0, d_L1_plus], tangents)
+
+    def _with_rate_part(self) -> ca.Function:
+        """A sample's tangents (T, 1) of a row plus its dtheta/dt partial times dtheta/dt's
+        tangents (the part pass 2 leaves out)."""
+        tangent, partial, d_theta_dot = (
+            ca.SX.sym("d", self.T),
+            ca.SX.sym("p"),
+            ca.SX.sym("dtd", self.T),
         )
         return ca.Function(
-            "phase", [gain, V0, L1_plus, d_gain, d_V0, d_L1_plus], [ca.densify(tangent)]
+            "with_rate", [tangent, partial, d_theta_dot], [tangent + partial * d_theta_dot]
         )
 
     @property

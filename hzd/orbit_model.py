@@ -64,6 +64,13 @@ def guarded(value: Any, floor: float) -> Any:
     return ca.if_else(ca.fabs(value) > floor, value, floor * ca.DM.ones(value.shape))
 
 
+def at_least(value: Any, floor: Any) -> Any:
+    """``value`` where ``value > floor``, else ``floor``; elementwise (as ``fmax`` with a
+    NaN-free floor, NaN giving the floor, but inline in the generated code, not a call of
+    the C library's ``fmax``)."""
+    return ca.if_else(value > floor, value, floor * ca.DM.ones(value.shape))
+
+
 def gravity_vector(gravity: float, slope: float) -> np.ndarray:
     """``(g_x, g_z)`` in the ground frame for a slope of ``slope`` rad (uphill > 0) [m/s^2]
     (:func:`hzd.orbit_program.gravity_components`)."""
@@ -334,7 +341,7 @@ class OrbitModel:
         """
         delta0 = 1.0 - step_length * self.c.mass * com_rate_z / guarded(gain_minus, TINY)
         floquet = delta0**2
-        L1_minus = -ca.sqrt(ca.fmax(2.0 * V0_minus, TINY) / ca.fmax(1.0 - floquet, TINY))
+        L1_minus = -ca.sqrt(at_least(2.0 * V0_minus, TINY) / at_least(1.0 - floquet, TINY))
         return {
             "delta0": delta0,
             "floquet": floquet,
@@ -347,7 +354,7 @@ class OrbitModel:
         """L1^2 (Eq. 63), L1, f_theta = 1 / (M sigma)_theta and dtheta/dt = L1 f_theta on one
         sample."""
         L1_squared = L1_plus**2 + 2.0 * V0
-        L1 = -ca.sqrt(ca.fmax(L1_squared, TINY))
+        L1 = -ca.sqrt(at_least(L1_squared, TINY))
         divisor = guarded(gain, TINY)
         return {
             "L1_squared": L1_squared,
@@ -485,10 +492,9 @@ class OrbitModel:
         for k in range(power.shape[0]):
             a, b = power[k, : N - 1], power[k, 1:N]
             crossing = a * b < 0.0
-            high = ca.fmax(ca.fmax(a, b), 0.0)
+            a_plus, b_plus = at_least(a, 0.0), at_least(b, 0.0)
+            high = ca.if_else(a_plus > b_plus, a_plus, b_plus)
             width = ca.if_else(crossing, ca.fabs(a) + ca.fabs(b), 1.0)
-            part = ca.if_else(
-                crossing, 0.5 * high * high / width, 0.5 * (ca.fmax(a, 0.0) + ca.fmax(b, 0.0))
-            )
+            part = ca.if_else(crossing, 0.5 * high * high / width, 0.5 * (a_plus + b_plus))
             total = total + ca.dot(dt, part)
         return total
