@@ -6,6 +6,10 @@
   bauer2015 at 1.3 m/s from the built-in guess and warm from the 1.2 m/s optimum, rabbit5
   at 0.8 m/s from the built-in guess and warm from the 0.75 m/s optimum;
 * the median over the ten speeds 0.4 ... 2.2 m/s from the built-in guess;
+* an inner solve end to end as a Table 3 worker runs it (``solve_inner`` of a task: the
+  process's evaluator of the layout reused, the gait verified, the beta gradient): lin.
+  l_l polls at k = 900 +- 0.5, 5, 50 N m/rad warm from the k = 900 gait, at each of the ten
+  speeds;
 * the speed-up of 20 inner solves on a local Dask cluster with 2 workers over 1 worker;
 * with ``--pattern-search``: the wall time of the lin. l_l pattern search on 2 workers;
 * with ``--dask-row``: the lin. l_l row on a local Dask cluster of 1 and of 2 workers.
@@ -80,6 +84,24 @@ def ten_speeds() -> None:
         )
 
 
+def inner_solves() -> None:
+    from hzdwalk.optim.inner_solve import InnerTask, solve_inner
+
+    settings, times, failed = RunSettings(), [], 0
+    for v in PAPER_SPEEDS:
+        center = solve_inner(InnerTask(settings, "lin-ll", (900.0,), v))
+        for step in (0.5, -0.5, 5.0, -5.0, 50.0, -50.0):
+            task = InnerTask(settings, "lin-ll", (900.0 + step,), v, center.warm_start())
+            start = time.perf_counter()
+            failed += not solve_inner(task).success
+            times.append(time.perf_counter() - start)
+    print(
+        f"inner solve end to end (solve_inner, warm, as a Table 3 worker; {len(times)} polls):"
+        f" median {statistics.median(times) * 1e3:.1f} ms, mean "
+        f"{statistics.mean(times) * 1e3:.1f} ms, {failed} failed"
+    )
+
+
 @contextmanager
 def local_dask(workers: int) -> Iterator[Any]:
     """A client of a local Dask cluster of single-threaded worker processes."""
@@ -152,6 +174,7 @@ def main() -> None:
     single_speed("bauer2015", 1.3, 1.2)
     single_speed("rabbit5", 0.8, 0.75)
     ten_speeds()
+    inner_solves()
     dask_speedup()
     if args.pattern_search:
         pattern_search_time()

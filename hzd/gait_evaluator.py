@@ -19,6 +19,7 @@ impact uses the Pinocchio model once per evaluation.
 
 from __future__ import annotations
 
+import copy
 import math
 from collections.abc import Sequence
 from dataclasses import dataclass
@@ -150,6 +151,7 @@ class GaitEvaluator:
         self.derived: dict[Any, Any] = {}
         self._grids: dict[int, GaitEvaluator] = {}
         self._full: Any = None
+        self._template: GaitEvaluator | None = None
         self.s = np.linspace(0.0, 1.0, n_theta)
         self._swing_window = (self.s >= 0.05) & (self.s <= 0.95)  # mid-swing samples
         self.basis = BezierBasis(degree, self.s)
@@ -160,7 +162,13 @@ class GaitEvaluator:
         self._momentum_row = self._H_inv.T[-1]  # L1 = row . (M dq)  (Eq. 11)
         self.mass = self.chain.total_mass
         self.weight = self.mass * biped.gravity
-        leg_mass, leg_lever, leg_inertia = _swing_leg_pendulum(biped)
+        #: Scales that make constraint values dimensionless (see :mod:`hzd.constraint_set`).
+        self.constraint_scales = constraint_scales(self.constants(), self.leg_length)
+        self.swing_leg_eigenfrequency = self._swing_leg_eigenfrequency()
+
+    def _swing_leg_eigenfrequency(self) -> float:
+        """The swing leg's pendulum eigenfrequency with the linear leg-leg springs [Hz]."""
+        leg_mass, leg_lever, leg_inertia = _swing_leg_pendulum(self.biped)
         k_leg_leg = sum(
             c.spring.k_plus
             for c in self.settings.couplings
@@ -168,11 +176,55 @@ class GaitEvaluator:
             and c.spring.nu_plus == 1.0
             and c.spring.k_plus == c.spring.k_minus
         )
-        #: Scales that make constraint values dimensionless (see :mod:`hzd.constraint_set`).
-        self.constraint_scales = constraint_scales(self.constants(), self.leg_length)
-        self.swing_leg_eigenfrequency = math.sqrt(
-            (leg_mass * biped.gravity * leg_lever + k_leg_leg) / leg_inertia
-        ) / (2 * math.pi)
+        stiffness = leg_mass * self.biped.gravity * leg_lever + k_leg_leg
+        return math.sqrt(stiffness / leg_inertia) / (2 * math.pi)
+
+    @property
+    def template(self) -> GaitEvaluator:
+        """The evaluator this one shares its programs with (:meth:`with_settings`; itself
+        when built on its own). What the layers above build for one spring layout belongs
+        in the template's :attr:`derived`."""
+        return self if self._template is None else self._template
+
+    def with_settings(self, settings: ModelSettings) -> GaitEvaluator:
+        """This evaluator with other settings, sharing what does not depend on the spring
+        values when only they differ (the same couplings by kind and joint weights, the
+        same damping, c_stat, mu0 and slope): the robot's constants, the compiled programs
+        with their row maps and checks, and the other grids' evaluators. A solve at new
+        springs then rebuilds nothing; any other change gives a new evaluator.
+
+        Args:
+            settings: The new settings.
+        """
+        require("settings", settings, ModelSettings, "an hzd.ModelSettings")
+        if not self._same_layout(settings):
+            return GaitEvaluator(self.biped, settings, self.n_theta, self.degree, self.tolerance)
+        template = self.template
+        other = copy.copy(template)
+        other._template = template
+        other.settings = settings
+        other.passive = self.biped.passive_elements(settings.couplings, settings.damping)
+        other.swing_leg_eigenfrequency = other._swing_leg_eigenfrequency()
+        other._physics = None
+        other._programs, other._grids, other.derived = {}, {}, {}
+        return other
+
+    def _same_layout(self, settings: ModelSettings) -> bool:
+        """Whether ``settings`` differ from this evaluator's in spring values only."""
+        mine = self.settings
+        if (mine.damping, mine.c_stat, mine.mu0, mine.slope) != (
+            settings.damping, settings.c_stat, settings.mu0, settings.slope
+        ):  # fmt: skip
+            return False
+        weights = self.constants().spring_weights
+        d = self.biped.description
+        other = [
+            c.angle_weights(d.hip_indices, self.n_J, self.biped.leg_indices)
+            for c in settings.couplings
+        ]
+        return len(other) == len(weights) and all(
+            np.array_equal(a, b) for a, b in zip(other, weights, strict=True)
+        )
 
     def constants(self) -> OrbitConstants:
         """The constant arrays of this robot and grid
@@ -199,8 +251,12 @@ class GaitEvaluator:
         if key not in self._programs:
             if derivatives not in PROGRAMS:
                 raise InvalidGaitError("derivatives", derivatives, f"one of {tuple(PROGRAMS)}")
-            program = PROGRAMS[derivatives]
-            self._programs[key] = program(self.constants(), self.physics(), fd_step)
+            shared = None if self._template is None else self._template._programs.get(key)
+            if shared is not None:  # the template's compiled code and row maps
+                self._programs[key] = shared.with_springs(self.physics().springs)
+            else:
+                program = PROGRAMS[derivatives]
+                self._programs[key] = program(self.constants(), self.physics(), fd_step)
         return self._programs[key]
 
     def on_grid(self, n_theta: int) -> GaitEvaluator:
@@ -208,8 +264,11 @@ class GaitEvaluator:
         if n_theta == self.n_theta:
             return self
         if n_theta not in self._grids:
-            self._grids[n_theta] = GaitEvaluator(
-                self.biped, self.settings, n_theta, self.degree, self.tolerance
+            shared = self.template._grids.get(n_theta)
+            self._grids[n_theta] = (
+                shared.with_settings(self.settings)
+                if shared is not None and self._template is not None
+                else GaitEvaluator(self.biped, self.settings, n_theta, self.degree, self.tolerance)
             )
         return self._grids[n_theta]
 
@@ -345,9 +404,11 @@ class GaitEvaluator:
         from hzdwalk.hzd.generated_orbit import CompiledOrbit, split_full
 
         c, p = self.constants(), self.physics()
+        if self._full is None:  # built and checked once per template
+            self._full = self.template._full
         first = self._full is None
         if first:
-            self._full = CompiledOrbit(c, "full")
+            self._full = self.template._full = CompiledOrbit(c, "full")
         head = np.concatenate([np.ravel(alpha, order="F"), [theta_plus, theta_minus]])
         values, _ = self._full(head, p.springs, p.damping, p.c_stat, self.gravity_components)
         arrays = split_full(values, c.n, c.n_J, len(c.s))

@@ -37,6 +37,9 @@ from hzdwalk.hzd.orbit_constants import ConstraintInputs, OrbitConstants, Physic
 
 #: The largest float: what a guarded infinite derivative becomes.
 LARGEST = 1.7976931348623157e308
+#: Row maps :meth:`GaitProgram.mapped_rows` keeps as sparse matrices (one per restricted
+#: problem; a worker reuses its programs for every solve of a spring layout).
+MAX_ROW_MAPS = 64
 #: :meth:`GaitProgram.mapped_rows` without guarded rows (the values keep NaN and inf).
 _NO_GUARDS = np.zeros(0)
 
@@ -197,6 +200,8 @@ class GaitProgram:
         key = (id(rows), wrt)
         entry = self._sparse.get(key)
         if entry is None:  # rows kept in the entry: its id is not reused
+            if len(self._sparse) >= MAX_ROW_MAPS:  # shared by copies: bounded
+                self._sparse.clear()
             from hzdwalk.hzd.generated_orbit import sparse_rows
 
             orbit = self._generated(wrt)

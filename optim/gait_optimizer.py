@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import collections
 import functools
+import math
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
@@ -41,6 +43,18 @@ POLISH_OBJECTIVE_SCALE = 0.1
 #: A solve whose result is verified stops with its constraints within this fraction of
 #: TolCon (:func:`_solve`).
 FINAL_ACCURACY = 0.1
+#: A solve gives up when each of its last this many iterates had a c_T above
+#: :attr:`OptimizerOptions.give_up_cost`, from twice this many iterations on (an iterate
+#: far from feasible may cost much more than the gait the solve ends at).
+GIVE_UP_AFTER = 20
+
+
+class _GaveUpError(Exception):
+    """A solve's iterate stayed above the give-up cost (:func:`_solve`)."""
+
+    def __init__(self, x: np.ndarray, cost: float, iterations: int) -> None:
+        super().__init__(x, cost, iterations)
+        self.x, self.cost, self.iterations = x, cost, iterations
 
 
 @dataclass(frozen=True)
@@ -64,6 +78,10 @@ class OptimizerOptions:
             1e-4 in c_T (docs/results.md, Performance).
         multistart: Extra starts from randomly perturbed initial guesses (0: none).
         seed: Seed of the multistart perturbations.
+        give_up_cost: A solve whose iterates' c_T stayed above this for
+            :data:`GIVE_UP_AFTER` iterations (from twice as many on) ends as failed, with
+            no further start (a spring search's hopeless springs: at c_T 100 RABBIT's
+            search ran its 300 iterations for 20 s); inf: never.
     """
 
     method: str = "SLSQP"
@@ -75,6 +93,7 @@ class OptimizerOptions:
     search_n_theta: int = 101
     multistart: int = 0
     seed: int = 0
+    give_up_cost: float = math.inf
 
     def __post_init__(self) -> None:
         check_text("optimizer.method", self.method)
@@ -85,6 +104,11 @@ class OptimizerOptions:
         check_integer("optimizer.seed", self.seed, 0)
         for name in ("ftol", "tol_con", "fd_step"):
             check_number(f"optimizer.{name}", getattr(self, name), 0.0, strict=True)
+        give_up = self.give_up_cost
+        if not (
+            isinstance(give_up, (int, float)) and not isinstance(give_up, bool) and give_up > 0
+        ):
+            raise ConfigError("give_up_cost", give_up, "a number > 0 (inf: never)")
         if self.method not in METHODS:
             raise ConfigError("method", self.method, f"one of {METHODS}", METHODS)
         if self.max_iterations < 1:
@@ -215,6 +239,15 @@ def _solve(
         solver_options = {"maxiter": options.max_iterations, "gtol": accuracy}
     from scipy.optimize import minimize  # imported on use: 0.4 s
 
+    recent: collections.deque[float] = collections.deque(maxlen=GIVE_UP_AFTER)
+    count = [0]
+
+    def give_up(x: np.ndarray) -> None:
+        recent.append(float(problem.value(x).objective))
+        count[0] += 1
+        if count[0] >= 2 * GIVE_UP_AFTER and min(recent) > options.give_up_cost:
+            raise _GaveUpError(np.array(x), min(recent), count[0])
+
     return minimize(
         lambda x: scale * problem.value(x).objective,
         x0,
@@ -223,6 +256,7 @@ def _solve(
         constraints=constraints,
         options=solver_options,
         bounds=problem.bounds(),
+        callback=give_up if math.isfinite(options.give_up_cost) else None,
     )
 
 
@@ -235,14 +269,14 @@ def _prepare_programs(
     from hzdwalk.hzd.gait_program import PROGRAMS
     from hzdwalk.hzd.generated_orbit import build_programs
 
-    if evaluator.derived.get("programs prepared"):
+    if evaluator.template.derived.get("programs prepared"):
         return
     variants = PROGRAMS[derivatives].variants
     requests = [(evaluator.constants(), (*variants, "full"))]
     if search_evaluator is not evaluator:
         requests.append((search_evaluator.constants(), variants))
     build_programs(requests)
-    evaluator.derived["programs prepared"] = True
+    evaluator.template.derived["programs prepared"] = True
 
 
 def optimize_gait(
@@ -339,13 +373,21 @@ def optimize_gait(
             best = (score, candidate, evaluation, str(result.message), gradient)
         return feasible
 
-    # the warm start first; the built-in guess only when it fails
-    if initial is None or not attempt(initial):
-        attempt(initial_guess(search_evaluator, speed), warm=False)
-    for _ in range(options.multistart):
-        assert best is not None
-        noise = rng.normal(0.0, 0.03, problem.n_variables)
-        attempt(problem.parameters(best[1].free_vector() + noise))
+    try:  # the warm start first; the built-in guess only when it fails
+        if initial is None or not attempt(initial):
+            attempt(initial_guess(search_evaluator, speed), warm=False)
+        for _ in range(options.multistart):
+            assert best is not None
+            noise = rng.normal(0.0, 0.03, problem.n_variables)
+            attempt(problem.parameters(best[1].free_vector() + noise))
+    except _GaveUpError as stop:
+        iterations += stop.iterations
+        params = problem.parameters(stop.x)
+        message = (
+            f"gave up: c_T {stop.cost:.3g} above give_up_cost {options.give_up_cost:g} "
+            f"after {stop.iterations} iterations"
+        )
+        best = ((True, np.inf), params, evaluator.evaluate(params, speed), message, None)
     assert best is not None
     (infeasible, _), params, evaluation, message, gradient = best
     if infeasible:

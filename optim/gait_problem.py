@@ -126,14 +126,21 @@ class GaitProblem:
         derivatives: str = "exact",
     ) -> GaitProblem:
         """The problem at ``target_speed`` [m/s], copied from one built per evaluator and
-        derivative setting (its rows, scales and row map do not depend on the speed),
-        with its own caches and evaluation count."""
+        derivative setting (its rows, scales and row map do not depend on the speed, nor on
+        the spring values: an evaluator of other springs,
+        :meth:`hzd.GaitEvaluator.with_settings`, copies its template's), with its own
+        caches and evaluation count."""
         # kept on the evaluator: a global map by evaluator (weak keys) never let one go,
         # since its problems refer to it (a worker's memory grew ~1.5 MB per solve)
         built = evaluator.derived.setdefault("problems_by_setting", {})
         key = (float(fd_step), derivatives)
         if key not in built:
-            built[key] = cls(evaluator, target_speed, fd_step, derivatives)
+            shared = evaluator.template.derived.get("problems_by_setting", {}).get(key)
+            built[key] = (
+                shared.for_evaluator(evaluator)
+                if shared is not None and evaluator.template is not evaluator
+                else cls(evaluator, target_speed, fd_step, derivatives)
+            )
         problem = built[key].with_target_speed(target_speed)
         problem._evaluations = [0]
         return problem
@@ -244,6 +251,17 @@ class GaitProblem:
         if wrt is None:
             return values, None
         return values, (out[m, 1:], out[:m_eq, 1:], out[m_eq:m, 1:])
+
+    def for_evaluator(self, evaluator: GaitEvaluator) -> GaitProblem:
+        """The same problem of an evaluator that differs from this one's in spring values
+        only (:meth:`hzd.GaitEvaluator.with_settings`: same rows, scales and row map),
+        evaluated with its program; caches not shared."""
+        other = copy.copy(self)
+        other.evaluator = evaluator
+        other.program = evaluator.program(self.program.derivatives, self.fd_step)
+        other._values, other._derivatives = {}, {}
+        other._evaluations = [0]
+        return other
 
     def with_target_speed(self, target_speed: float) -> GaitProblem:
         """The same problem aiming at another speed [m/s] (same rows; caches not shared)."""

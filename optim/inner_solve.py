@@ -2,13 +2,14 @@
 
 from __future__ import annotations
 
+import json
 import time
 from dataclasses import dataclass, field
 from typing import Any
 
 import numpy as np
 
-from hzdwalk.hzd import GaitCase, GaitParameters
+from hzdwalk.hzd import GaitCase, GaitEvaluator, GaitParameters
 from hzdwalk.hzd.argument_checks import is_finite_number
 from hzdwalk.optim.executors import single_thread
 from hzdwalk.optim.gait_optimizer import optimize_gait
@@ -177,13 +178,39 @@ def invalid_solve_record(record: Any) -> str:
     return ""
 
 
+#: Evaluators a process keeps, one per settings and topology (:func:`task_evaluator`;
+#: Table 3 runs its rows side by side, each with two settings: before and after its
+#: start sets the give-up cost).
+MAX_TEMPLATES = 32
+_TEMPLATES: dict[str, GaitEvaluator] = {}
+
+
+def task_evaluator(settings: RunSettings, couplings: tuple) -> GaitEvaluator:
+    """The evaluator of a task's settings and springs: from the process's evaluator of the
+    same settings and coupling layout (kinds and weights: :meth:`hzd.GaitEvaluator.
+    with_settings` reuses its compiled programs, row maps and problems; springs and speed
+    are data), built on the first task of each (at most :data:`MAX_TEMPLATES` kept, the
+    least recently used dropped)."""
+    layout = [(c.kind, c.weights) for c in couplings]
+    key = json.dumps([settings.to_dict(), layout], sort_keys=True, default=str)
+    template = _TEMPLATES.pop(key, None)
+    if template is not None:
+        _TEMPLATES[key] = template  # the most recently used last
+    else:
+        while len(_TEMPLATES) >= MAX_TEMPLATES:
+            _TEMPLATES.pop(next(iter(_TEMPLATES)))
+        template = _TEMPLATES[key] = settings.evaluator(couplings)
+        return template
+    return template.with_settings(settings.model_settings(couplings))
+
+
 def solve_inner(task: InnerTask) -> InnerResult:
     """Run one inner optimization (the function workers execute)."""
     single_thread()  # once per process: pool, Dask or inline
     start = time.perf_counter()
     topology = get_topology(task.topology)
     couplings = topology.couplings(np.array(task.beta), task.settings.trunk_leg_sides)
-    evaluator = task.settings.evaluator(couplings)
+    evaluator = task_evaluator(task.settings, couplings)
     initial = None
     if task.warm_start is not None:
         alpha, theta_minus, theta_plus = task.warm_start

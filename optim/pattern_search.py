@@ -9,7 +9,14 @@ mean c_T by the envelope theorem), the poll is ordered instead: the poll points 
 evaluated in batches of ``batch``, steepest predicted descent first, and the search moves
 to the best point of the first batch that improves. A poll that fails evaluates every
 point as the complete poll does, so the mesh halves under the same condition; a poll that
-succeeds usually costs one batch instead of ``2 d`` points."""
+succeeds usually costs one batch instead of ``2 d`` points.
+
+With ``prune_mesh`` the slope also skips poll points: on a mesh at or below it, a point
+whose predicted decrease ``-slope . (p - x)`` is below ``min_decrease`` is not evaluated
+(to first order it cannot improve by more, and on such small meshes the first order
+holds); when every point is skipped the mesh halves at no cost. Most of a run's failed
+polls are on the smallest meshes, at an optimum (a 1e-5 mesh takes 15 halvings from 0.25,
+each failed poll ``2 d`` points at every speed)."""
 
 from __future__ import annotations
 
@@ -58,6 +65,7 @@ def pattern_search(
     slope: Callable[[np.ndarray], np.ndarray | None] | None = None,
     batch: int = 2,
     min_decrease: float = 0.0,
+    prune_mesh: float = 0.0,
 ) -> PatternSearchResult:
     """Minimize a function over a box by coordinate pattern search.
 
@@ -77,6 +85,8 @@ def pattern_search(
         batch: Poll points per batch of an ordered poll.
         min_decrease: A poll point improves only if it is lower than the center by more
             than this (objective units; 0: any decrease, the paper's rule).
+        prune_mesh: On meshes at or below this (scaled units), skip the poll points whose
+            decrease predicted by ``slope`` is below ``min_decrease`` (0: evaluate all).
     """
     lower, upper = np.asarray(lower, float), np.asarray(upper, float)
     if tol_mesh <= 0 or not np.isfinite(tol_mesh):
@@ -107,7 +117,7 @@ def pattern_search(
     u = np.round(np.clip((np.asarray(x0, float) - lower) / span, 0.0, 1.0), 12)
     value = evaluate([u])[0]
     history = [(to_x(u).tolist(), value, mesh)]
-    iterations = 0
+    iterations = pruned = 0
     while mesh >= tol_mesh and iterations < max_iterations and dim > 0:
         iterations += 1
         polls = []
@@ -119,6 +129,10 @@ def pattern_search(
                     polls.append(np.round(p, 12))
         moved = False
         gradient = None if slope is None else slope(to_x(u))
+        if mesh <= prune_mesh and gradient is not None and np.all(np.isfinite(gradient)):
+            count = len(polls)
+            polls = [p for p in polls if -np.dot(gradient * span, p - u) >= min_decrease]
+            pruned += count - len(polls)
         for group in _batches(polls, u, span, gradient, batch):
             values = evaluate(group)
             best = int(np.argmin(values))
@@ -139,7 +153,8 @@ def pattern_search(
         evaluations=len(cache),
         history=history,
         success=converged and np.isfinite(value),
-        message="mesh below TolMesh" if converged else f"stopped after {iterations} polls",
+        message=("mesh below TolMesh" if converged else f"stopped after {iterations} polls")
+        + (f" ({pruned} poll points skipped by the slope)" if pruned else ""),
     )
 
 

@@ -96,7 +96,11 @@ class RunSettings:
             **physics,
             "n_theta": self.n_theta,
             "degree": self.degree,
-            "optimizer": asdict(self.optimizer),
+            "optimizer": {  # never giving up: the form of results before give_up_cost
+                k: v
+                for k, v in asdict(self.optimizer).items()
+                if k != "give_up_cost" or math.isfinite(v)
+            },
             "trunk_leg_sides": self.trunk_leg_sides,
         }
 

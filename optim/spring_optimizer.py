@@ -13,7 +13,7 @@ import math
 import sys
 import time
 from collections.abc import Callable, Sequence
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
@@ -253,6 +253,18 @@ class SpeedGrid:
         return gaits
 
 
+def with_give_up(settings: RunSettings, gaits: SpeedResults) -> RunSettings:
+    """The settings of a search's solves after its start: a solve gives up (fails) above
+    :data:`GIVE_UP_FACTOR` times the start's highest c_T over the speeds, unless the
+    settings set a give-up cost of their own (hopeless springs cost the most time of a
+    search otherwise: RABBIT's table spent a fifth of its solving on gaits above c_T 1)."""
+    costs = [r.cost_of_transport for r in gaits.values() if r.success]
+    if math.isfinite(settings.optimizer.give_up_cost) or not costs:
+        return settings
+    optimizer = replace(settings.optimizer, give_up_cost=GIVE_UP_FACTOR * max(costs))
+    return replace(settings, optimizer=optimizer)
+
+
 def mean_cost(gaits: SpeedResults) -> float:
     """Mean c_T over the speeds (Eq. 81); inf when any speed has no verified gait."""
     costs = [r.cost_of_transport if r.success else np.inf for r in gaits.values()]
@@ -303,6 +315,13 @@ SEARCHES = ("global", "pattern")
 #: solves), together about 1e-5 per row; with it the table takes 20,000 solves, not 37,000,
 #: every row within 0.25 % of the run without (docs/results.md).
 MIN_DECREASE = 1e-6
+#: The global search's pattern search skips, on meshes at or below this (scaled units),
+#: the poll points the exact slope predicts no decrease above ``min_decrease`` for
+#: (:func:`optim.pattern_search.pattern_search`).
+PRUNE_MESH = 1.0 / 64
+#: A search's solves give up above this many times the start's highest c_T
+#: (:func:`with_give_up`).
+GIVE_UP_FACTOR = 10.0
 #: The global search screens its starts on every third speed of the grid.
 SCREEN_EVERY = 3
 
@@ -371,6 +390,7 @@ def optimize_springs(
     first = grid.first_gaits(beta)
     if speed_continuation:
         first = grid.continue_over_speeds(beta, first)
+    settings = grid.settings = with_give_up(settings, first)
     current: dict[str, Any] = {"gaits": first}
     centers[key(beta)] = current["gaits"]
 
@@ -434,7 +454,7 @@ def optimize_springs(
 
         pattern = pattern_search(
             objective, beta, topology.lower, topology.upper, mesh, tol_mesh, max_polls, accept,
-            slope, min_decrease=min_decrease,
+            slope, min_decrease=min_decrease, prune_mesh=PRUNE_MESH if search == "global" else 0.0,
         )  # fmt: skip
         best, history, converged, message = (
             pattern.x,

@@ -414,3 +414,33 @@ def test_sufficient_decrease_ends_the_noise_chase():
     assert_allclose(kept.x, [0.3, 0.3], atol=2e-3)
     with pytest.raises(ConfigError, match="min_decrease"):
         pattern_search(f, np.array([0.5, 0.5]), *box, min_decrease=-1.0)
+
+
+def test_poll_points_the_slope_rules_out_are_skipped_on_small_meshes():
+    """With ``prune_mesh`` the small meshes' poll points that the exact slope predicts no
+    decrease above ``min_decrease`` for are not evaluated: on a convex quadratic the search
+    ends at the same point as without, within the decrease threshold of the minimum, for
+    fewer evaluations; the message counts the points skipped."""
+    weights = np.array([1.0, 3.0, 0.5, 2.0])
+    target = np.array([0.3, -1.4, 2.0, 0.7])
+
+    def f(points):
+        return [float(np.sum((p - target) ** 2 * weights)) for p in points]
+
+    def slope(x):
+        return 2.0 * weights * (x - target)
+
+    box, start = ([-2.0] * 4, [3.0] * 4), np.zeros(4)
+    options = {"mesh": 0.25, "tol_mesh": 1e-6, "slope": slope, "min_decrease": 1e-6}
+    ordered = pattern_search(f, start, *box, **options)
+    pruned = pattern_search(f, start, *box, prune_mesh=1 / 64, **options)
+    assert pruned.success and "poll points skipped by the slope" in pruned.message
+    assert f([pruned.x])[0] <= f([ordered.x])[0] + 1e-6
+    assert_allclose(pruned.x, target, atol=2e-3)
+    assert pruned.evaluations < 0.7 * ordered.evaluations, (
+        pruned.evaluations,
+        ordered.evaluations,
+    )
+    # without a slope nothing is skipped
+    blind = pattern_search(f, start, *box, mesh=0.25, tol_mesh=1e-6, prune_mesh=1 / 64)
+    assert "skipped" not in blind.message
