@@ -147,6 +147,16 @@ GUIDE: dict[str, tuple[str, tuple[str, ...]]] = {
         "paper written to table3.md and table3.json.",
         ("biped table3 --out out/table3 --workers 2", "biped table3 --rows none,lin-ll"),
     ),
+    "library": (
+        "Gaits over a grid of speeds and ground slopes, solved by continuation and verified, "
+        "in one versioned file that interpolates the gait at any point inside the grid "
+        "(optim.gait_library.GaitLibrary).",
+        (
+            "biped library --robot rabbit5 --out rabbit5_library.json",
+            "biped library --speeds 0.6:1.4:9 --slopes=-0.04:0.04:5 --topology lin-ll "
+            "--beta k_ll=915",
+        ),
+    ),
     "replay": (
         "Animate a gait (full-order simulation, or the periodic orbit) to a standalone "
         "HTML file that opens in any browser, no server needed.",
@@ -188,13 +198,20 @@ def build_parser() -> argparse.ArgumentParser:
     parser.add_argument("--version", action="version", version=f"biped (hzdwalk) {_version()}")
     parser.add_argument("--debug", action="store_true", help="show tracebacks of errors")
     subparsers = parser.add_subparsers(dest="command", metavar="COMMAND")
-    from hzdwalk.biped import gait_commands, optim_commands, study_commands, viz_commands
+    from hzdwalk.biped import (
+        gait_commands,
+        library_commands,
+        optim_commands,
+        study_commands,
+        viz_commands,
+    )
 
     for add in (
         _add_info,
         _add_demo,
         gait_commands.add_commands,
         optim_commands.add_commands,
+        library_commands.add_commands,
         viz_commands.add_commands,
         study_commands.add_commands,
     ):
