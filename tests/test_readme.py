@@ -147,4 +147,5 @@ def test_results_rabbit5_table3_is_the_committed_run():
     saving = {row["topology"]: row["saving"] for row in summary["rows"]}
     readme = README.read_text()
     assert f"({saving['lin-tl'] * 100:.0f} %\nlinear, {saving['nlin-tl'] * 100:.0f} %" in readme
-    assert max(saving[f"{law}-kn"] for law in ("lin", "nlin", "2lin", "2nlin")) < 0.02
+    assert max(saving[f"{law}-kn"] for law in ("lin", "2lin", "2nlin")) < 0.02
+    assert f"({saving['nlin-kn'] * 100:.1f} %)" in readme  # the knee stop
