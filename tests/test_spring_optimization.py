@@ -362,10 +362,8 @@ def test_combined_starts_take_each_coupling_from_the_row_that_has_it():
     assert combined_starts("lin-ll+tl", finished) == []
 
 
-def test_ordered_poll_moves_like_the_complete_poll_for_fewer_points():
-    """With the exact slope the poll is evaluated steepest-first in batches: on a convex
-    quadratic it reaches the same minimum as the complete poll with fewer evaluations,
-    and a wrong slope only reorders the poll (the minimum is still found)."""
+def _weighted_bowl():
+    """A convex quadratic in 4 parameters: its minimum, the batch objective and its slope."""
     weights = np.array([1.0, 3.0, 0.5, 2.0])
     target = np.array([0.3, -1.4, 2.0, 0.7])
 
@@ -375,6 +373,14 @@ def test_ordered_poll_moves_like_the_complete_poll_for_fewer_points():
     def slope(x):
         return 2.0 * weights * (x - target)
 
+    return target, f, slope
+
+
+def test_ordered_poll_moves_like_the_complete_poll_for_fewer_points():
+    """With the exact slope the poll is evaluated steepest-first in batches: on a convex
+    quadratic it reaches the same minimum as the complete poll with fewer evaluations,
+    and a wrong slope only reorders the poll (the minimum is still found)."""
+    target, f, slope = _weighted_bowl()
     box = ([-2.0] * 4, [3.0] * 4)
     complete = pattern_search(f, np.zeros(4), *box, mesh=0.25, tol_mesh=1e-6)
     ordered = pattern_search(f, np.zeros(4), *box, mesh=0.25, tol_mesh=1e-6, slope=slope)
@@ -421,15 +427,7 @@ def test_poll_points_the_slope_rules_out_are_skipped_on_small_meshes():
     decrease above ``min_decrease`` for are not evaluated: on a convex quadratic the search
     ends at the same point as without, within the decrease threshold of the minimum, for
     fewer evaluations; the message counts the points skipped."""
-    weights = np.array([1.0, 3.0, 0.5, 2.0])
-    target = np.array([0.3, -1.4, 2.0, 0.7])
-
-    def f(points):
-        return [float(np.sum((p - target) ** 2 * weights)) for p in points]
-
-    def slope(x):
-        return 2.0 * weights * (x - target)
-
+    target, f, slope = _weighted_bowl()
     box, start = ([-2.0] * 4, [3.0] * 4), np.zeros(4)
     options = {"mesh": 0.25, "tol_mesh": 1e-6, "slope": slope, "min_decrease": 1e-6}
     ordered = pattern_search(f, start, *box, **options)
