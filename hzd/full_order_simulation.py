@@ -215,6 +215,33 @@ def orbit_start(
     return q, sigma * theta_dot_plus
 
 
+def contact_violations(
+    force: np.ndarray,
+    impulse: np.ndarray,
+    mu0: float,
+    force_tolerance: float,
+    impulse_tolerance: float,
+) -> list[str]:
+    """The contact conditions a simulated step violates beyond the tolerances: the stance
+    foot's normal force ``force[:, 1]`` [N] not below ``-force_tolerance`` and its friction
+    ``|F_x| - mu0 F_z`` not above ``force_tolerance``; the impact impulse ``(x, z)`` [N s]
+    likewise with ``impulse_tolerance`` (the same tolerance for every contact condition:
+    between the quadrature samples an optimized gait's active contact rows dip slightly
+    past their bounds, a normal force that touches zero as much as a friction ratio at
+    mu0)."""
+    normal = force[:, 1]
+    violations = []
+    if np.min(normal) < -force_tolerance:
+        violations.append("unilateral_stance")
+    elif np.max(np.abs(force[:, 0]) - mu0 * normal) > force_tolerance:
+        violations.append("stiction_stance")
+    if impulse[1] < -impulse_tolerance:
+        violations.append("unilateral_impact")
+    elif abs(impulse[0]) - mu0 * impulse[1] > impulse_tolerance:
+        violations.append("stiction_impact")
+    return violations
+
+
 def simulate(
     biped: PlanarBiped,
     params: GaitParameters,
@@ -360,15 +387,9 @@ def _simulate(
         impact = biped.impact(q_minus, dq_minus)
         normal = force[:, 1]
         ratio = np.abs(force[:, 0]) / np.where(normal > 0, normal, np.nan)
-        violations = []
-        if np.min(normal) <= 0:
-            violations.append("unilateral_stance")
-        elif np.max(np.abs(force[:, 0]) - mu0 * normal) > force_tolerance:
-            violations.append("stiction_stance")
-        if impact.impulse[1] <= 0:
-            violations.append("unilateral_impact")
-        elif abs(impact.impulse[0]) - mu0 * impact.impulse[1] > impulse_tolerance:
-            violations.append("stiction_impact")
+        violations = contact_violations(
+            force, np.asarray(impact.impulse), mu0, force_tolerance, impulse_tolerance
+        )
         records.append(
             StepRecord(
                 index=index,

@@ -134,3 +134,27 @@ def test_controller_obeys_the_output_dynamics_and_the_equations_of_motion(name, 
         y, y_dot = h0 - q[:n_J], h1 * theta_dot - dq[:n_J]
         y_ddot = h2 * theta_dot**2 + h1 * (loop.c_theta @ ddq[k]) - ddq[k][:n_J]
         assert_allclose(y_ddot, -KD * y_dot - KP * y, atol=1e-8, err_msg=f"{name}: Eq. 55, {k}")
+
+
+def test_every_contact_condition_holds_within_the_same_tolerance():
+    """A normal force that touches zero between samples (-1.7e-4 N, as an optimized gait's
+    active unilateral row does at 2 m/s with c_stat x 10) is within the contact tolerance,
+    as a friction ratio just past mu0 is; a lift-off or slip beyond it is reported."""
+    from hzdwalk.hzd.full_order_simulation import contact_violations
+
+    tol_f, tol_i, mu0 = 0.785, 0.08, 0.6  # 1e-3 m g and 1e-3 m x 1 m/s for 80 kg
+    force = np.array([[10.0, 800.0], [0.0, -1.7e-4], [-300.0, 500.0]])
+    impulse = np.array([-36.7, 80.2])
+    assert contact_violations(force, impulse, mu0, tol_f, tol_i) == []
+    lifted = force.copy()
+    lifted[1, 1] = -1.0
+    assert contact_violations(lifted, impulse, mu0, tol_f, tol_i) == ["unilateral_stance"]
+    slipping = force.copy()
+    slipping[2, 0] = -302.0  # |F_x| - mu0 F_z = 2 N
+    assert contact_violations(slipping, impulse, mu0, tol_f, tol_i) == ["stiction_stance"]
+    assert contact_violations(force, np.array([0.0, -0.1]), mu0, tol_f, tol_i) == [
+        "unilateral_impact"
+    ]
+    assert contact_violations(force, np.array([-50.0, 80.0]), mu0, tol_f, tol_i) == [
+        "stiction_impact"
+    ]
