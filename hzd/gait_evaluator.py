@@ -216,14 +216,17 @@ class GaitEvaluator:
             settings.damping, settings.c_stat, settings.mu0, settings.slope
         ):  # fmt: skip
             return False
-        weights = self.constants().spring_weights
-        d = self.biped.description
-        other = [
-            c.angle_weights(d.hip_indices, self.n_J, self.biped.leg_indices)
-            for c in settings.couplings
-        ]
+        weights, other = self.constants().spring_weights, self._spring_weights(settings)
         return len(other) == len(weights) and all(
             np.array_equal(a, b) for a, b in zip(other, weights, strict=True)
+        )
+
+    def _spring_weights(self, settings: ModelSettings) -> tuple[np.ndarray, ...]:
+        """Each coupling's rows w of ``phi = w @ q_J`` on this robot."""
+        d = self.biped.description
+        return tuple(
+            c.angle_weights(d.hip_indices, self.n_J, self.biped.leg_indices)
+            for c in settings.couplings
         )
 
     def constants(self) -> OrbitConstants:
@@ -251,7 +254,7 @@ class GaitEvaluator:
         if key not in self._programs:
             if derivatives not in PROGRAMS:
                 raise InvalidGaitError("derivatives", derivatives, f"one of {tuple(PROGRAMS)}")
-            shared = None if self._template is None else self._template._programs.get(key)
+            shared = self.template._programs.get(key)  # never this evaluator's own here
             if shared is not None:  # the template's compiled code and row maps
                 self._programs[key] = shared.with_springs(self.physics().springs)
             else:
@@ -264,10 +267,10 @@ class GaitEvaluator:
         if n_theta == self.n_theta:
             return self
         if n_theta not in self._grids:
-            shared = self.template._grids.get(n_theta)
+            shared = self.template._grids.get(n_theta)  # never this evaluator's own here
             self._grids[n_theta] = (
                 shared.with_settings(self.settings)
-                if shared is not None and self._template is not None
+                if shared is not None
                 else GaitEvaluator(self.biped, self.settings, n_theta, self.degree, self.tolerance)
             )
         return self._grids[n_theta]
@@ -296,10 +299,7 @@ class GaitEvaluator:
             B1=self.basis.B1,
             B2=self.basis.B2,
             s=self.s,
-            spring_weights=tuple(
-                c.angle_weights(d.hip_indices, self.n_J, self.biped.leg_indices)
-                for c in self.settings.couplings
-            ),
+            spring_weights=self._spring_weights(self.settings),
             swing_window=np.nonzero(self._swing_window)[0],
             mid_index=self.n_theta // 2,
             limit_columns=np.array([d.actuated_joints.index(n) for n, _, _ in limits], dtype=int),

@@ -135,10 +135,11 @@ class GaitProblem:
         built = evaluator.derived.setdefault("problems_by_setting", {})
         key = (float(fd_step), derivatives)
         if key not in built:
+            # the template's (never this evaluator's own here: the key is missing)
             shared = evaluator.template.derived.get("problems_by_setting", {}).get(key)
             built[key] = (
                 shared.for_evaluator(evaluator)
-                if shared is not None and evaluator.template is not evaluator
+                if shared is not None
                 else cls(evaluator, target_speed, fd_step, derivatives)
             )
         problem = built[key].with_target_speed(target_speed)

@@ -178,7 +178,7 @@ def invalid_solve_record(record: Any) -> str:
     return ""
 
 
-#: Evaluators a process keeps, one per settings and topology (:func:`task_evaluator`;
+#: Evaluators a process keeps, one per settings and coupling layout (:func:`task_evaluator`;
 #: Table 3 runs its rows side by side, each with two settings: before and after its
 #: start sets the give-up cost).
 MAX_TEMPLATES = 32
@@ -194,13 +194,12 @@ def task_evaluator(settings: RunSettings, couplings: tuple) -> GaitEvaluator:
     layout = [(c.kind, c.weights) for c in couplings]
     key = json.dumps([settings.to_dict(), layout], sort_keys=True, default=str)
     template = _TEMPLATES.pop(key, None)
-    if template is not None:
-        _TEMPLATES[key] = template  # the most recently used last
-    else:
+    if template is None:
         while len(_TEMPLATES) >= MAX_TEMPLATES:
             _TEMPLATES.pop(next(iter(_TEMPLATES)))
-        template = _TEMPLATES[key] = settings.evaluator(couplings)
-        return template
+        _TEMPLATES[key] = settings.evaluator(couplings)
+        return _TEMPLATES[key]
+    _TEMPLATES[key] = template  # the most recently used last
     return template.with_settings(settings.model_settings(couplings))
 
 
