@@ -380,14 +380,15 @@ def optimize_gait(
             assert best is not None
             noise = rng.normal(0.0, 0.03, problem.n_variables)
             attempt(problem.parameters(best[1].free_vector() + noise))
-    except _GaveUpError as stop:
+    except _GaveUpError as stop:  # no further start; a verified gait found before stays
         iterations += stop.iterations
-        params = problem.parameters(stop.x)
-        message = (
-            f"gave up: c_T {stop.cost:.3g} above give_up_cost {options.give_up_cost:g} "
-            f"after {stop.iterations} iterations"
-        )
-        best = ((True, np.inf), params, evaluator.evaluate(params, speed), message, None)
+        if best is None or best[0][0]:
+            params = problem.parameters(stop.x)
+            message = (
+                f"gave up: c_T {stop.cost:.3g} above give_up_cost {options.give_up_cost:g} "
+                f"after {stop.iterations} iterations"
+            )
+            best = ((True, np.inf), params, evaluator.evaluate(params, speed), message, None)
     assert best is not None
     (infeasible, _), params, evaluation, message, gradient = best
     if infeasible:

@@ -33,6 +33,20 @@ def test_a_solve_above_its_give_up_cost_fails_early(evaluator):
     assert same.iterations == normal.iterations
 
 
+def test_a_later_start_giving_up_keeps_the_verified_gait(evaluator, monkeypatch):
+    """A multistart that gives up ends the starts, not the gait the warm start verified
+    (with the give-up test from the 8th iteration on, the warm start from the optimum
+    converges before it and the perturbed starts give up)."""
+    from hzdwalk.optim import gait_optimizer
+
+    normal = optimize_gait(evaluator, 1.2)
+    monkeypatch.setattr(gait_optimizer, "GIVE_UP_AFTER", 4)
+    options = OptimizerOptions(give_up_cost=0.01, multistart=3)
+    kept = optimize_gait(evaluator, 1.2, normal.params, options)
+    assert kept.success, kept.message
+    assert kept.cost_of_transport == pytest.approx(normal.cost_of_transport, rel=1e-3)
+
+
 def test_a_spring_search_gives_up_at_ten_times_its_start():
     from hzdwalk.optim.inner_solve import InnerResult
     from hzdwalk.optim.spring_optimizer import GIVE_UP_FACTOR, with_give_up
