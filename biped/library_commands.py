@@ -52,13 +52,6 @@ def run_library(args: argparse.Namespace) -> int:
     slopes = grid_values(args.grid_slopes or DEFAULT_SLOPES, "slopes")
     out = Path(args.out or "gait_library.json")
     check_output_path(out, inputs=[getattr(args, "config", None), config.robot])
-    evaluator = config.settings().evaluator()
-    if not speeds[-1] < evaluator.walking_speed_limit or speeds[0] <= 0:
-        raise ConfigError(
-            "speeds", args.grid_speeds, f"within 0..{evaluator.walking_speed_limit:.3g} m/s"
-        )
-    if args.simulate_every < 1:
-        raise ConfigError("simulate-every", args.simulate_every, "an integer >= 1")
     if np.abs(slopes).max() > 0.3:
         raise ConfigError("slopes", args.grid_slopes, "within +-0.3 rad")
     topology = config.spring_topology()

@@ -38,7 +38,7 @@ import numpy as np
 from hzdwalk.hzd import GaitEvaluation, GaitParameters
 from hzdwalk.hzd.gait_file import write_json_atomic
 from hzdwalk.hzd.gait_parameters import from_free_vector
-from hzdwalk.optim.exceptions import ConfigError
+from hzdwalk.optim.exceptions import ConfigError, UnreachableSpeedError
 from hzdwalk.optim.executors import InlineExecutor, as_completed
 from hzdwalk.optim.inner_solve import InnerResult, InnerTask, solve_inner, verify_inner
 from hzdwalk.optim.run_settings import RunSettings, cached_biped
@@ -343,6 +343,17 @@ def build_library(
     for name, values in (("speeds", speeds_a), ("slopes", slopes_a)):
         if values.ndim != 1 or not len(values) or np.any(np.diff(values) <= 0):
             raise ConfigError(name, values.tolist(), "an increasing list of numbers")
+    if not speeds_a[0] > 0:
+        raise ConfigError("speeds", speeds_a.tolist(), "speeds > 0 m/s")
+    if not (isinstance(simulate_every, int) and simulate_every >= 1):
+        raise ConfigError("simulate_every", simulate_every, "an integer >= 1")
+    for slope in slopes_a:  # each slope's settings, checked before any solve
+        settings.with_values(slope=float(slope))
+    level_ground = settings.evaluator()
+    if not speeds_a[-1] < level_ground.walking_speed_limit:
+        raise UnreachableSpeedError(
+            float(speeds_a[-1]), level_ground.walking_speed_limit, level_ground.leg_length
+        )
     topo = get_topology(topology)
     beta_t = tuple(float(b) for b in topo.validate(np.asarray(beta, dtype=float)))
     executor = executor or InlineExecutor()
@@ -350,9 +361,6 @@ def build_library(
     centre = len(speeds_a) // 2
     S, L = len(speeds_a), len(slopes_a)
     results: dict[tuple[int, int], LibraryPoint] = {}
-
-    if not (isinstance(simulate_every, int) and simulate_every >= 1):
-        raise ConfigError("simulate_every", simulate_every, "an integer >= 1")
 
     def chain(indices: list[tuple[int, int]], warm: Any) -> LibraryChain:
         points = tuple((i, j, float(speeds_a[i]), float(slopes_a[j])) for i, j in indices)
