@@ -92,6 +92,8 @@ class SpeedGrid:
         executor: Where inner solves run (``submit`` returning futures).
         checkpoint: Store of finished solves.
         progress: Called with a one-line status after each finished solve.
+        origin: Origin of its solves (:attr:`optim.inner_solve.InnerTask.origin`: tells a
+            screening's solves on a coarser grid apart from the others).
     """
 
     def __init__(
@@ -102,6 +104,7 @@ class SpeedGrid:
         executor: Any = None,
         checkpoint: Checkpoint | None = None,
         progress: Callable[[str], None] | None = None,
+        origin: str = "",
     ) -> None:
         self.topology = topology
         self.settings = settings
@@ -109,6 +112,7 @@ class SpeedGrid:
         self.executor = executor or InlineExecutor()
         self.checkpoint = checkpoint or Checkpoint(None, {})
         self.progress = progress
+        self.origin = origin
         self.solved = 0
         self.resumed = 0
 
@@ -144,14 +148,12 @@ class SpeedGrid:
     def solve(self, betas: Sequence[np.ndarray], warm: SpeedResults | None) -> list[SpeedResults]:
         """Inner results at every speed for each beta (checkpointed, in parallel)."""
         tasks = []
+        name, origin = self.topology.name, self.origin
         for beta in betas:
+            b = tuple(float(x) for x in beta)
             for v in self.speeds:
                 start = warm[v].warm_start() if warm and v in warm and warm[v].success else None
-                tasks.append(
-                    InnerTask(
-                        self.settings, self.topology.name, tuple(float(b) for b in beta), v, start
-                    )
-                )
+                tasks.append(InnerTask(self.settings, name, b, v, start, origin))
         results = self.run(tasks)
         out = []
         for index in range(len(betas)):
@@ -165,38 +167,42 @@ class SpeedGrid:
         Different speeds can settle in different local minima of the motion optimization
         (e.g. a trunk-leg end stop engaged above some speed only); continuation carries a
         better one over to the neighbours, one speed per round, until no speed improves by
-        more than 0.1 % (the spread of repeated solves). All solves of a round run in parallel.
+        more than 0.1 % (the spread of repeated solves). All solves of a round run in
+        parallel; a round starts only from the gaits the round before changed (a solve from
+        an unchanged neighbour repeats one already done, and a gait only gets better).
         """
         speeds = sorted(gaits)
         gaits = dict(gaits)
         b = tuple(float(x) for x in beta)
+        changed = set(speeds)
         for round_index in range(len(speeds) - 1):
             tasks = []
             for i, v in enumerate(speeds):
                 for j in (i - 1, i + 1):
-                    if 0 <= j < len(speeds) and gaits[speeds[j]].success:
+                    if 0 <= j < len(speeds) and speeds[j] in changed and gaits[speeds[j]].success:
                         origin = f"r{round_index}:{speeds[j]:g}"
                         start = gaits[speeds[j]].warm_start()
                         tasks.append(
                             InnerTask(self.settings, self.topology.name, b, v, start, origin)
                         )
-            if not self._keep_better(gaits, tasks):
+            changed = self._keep_better(gaits, tasks)
+            if not changed:
                 break
         return gaits
 
-    def _keep_better(self, gaits: SpeedResults, tasks: Sequence[InnerTask]) -> bool:
+    def _keep_better(self, gaits: SpeedResults, tasks: Sequence[InnerTask]) -> set[float]:
         """Solve ``tasks`` and put each result into ``gaits`` where it is better than the
         gait there by more than 0.1 % (the spread of repeated solves), or where that gait
-        failed; whether any speed changed."""
+        failed; the speeds whose gait changed."""
         results = self.run(tasks)
-        improved = False
+        changed = set()
         for task in tasks:
             candidate, current = results[task.key], gaits[task.speed]
             better = candidate.cost_of_transport < current.cost_of_transport * (1 - 1e-3)
             if candidate.success and (better or not current.success):
                 gaits[task.speed] = candidate
-                improved = True
-        return improved
+                changed.add(task.speed)
+        return changed
 
     def restart_from_pool(
         self, beta: np.ndarray, gaits: SpeedResults, pool: Sequence[SpeedResults], count: int = 3
@@ -326,6 +332,15 @@ GIVE_UP_FACTOR = 10.0
 SCREEN_EVERY = 3
 
 
+def screening_settings(settings: RunSettings) -> RunSettings:
+    """The settings of the global search's screening solves: on the optimizer's search
+    grid (``search_n_theta`` samples) alone, without the polish on the full grid that
+    costs half of a solve (the screening only ranks starts; every gait a search returns
+    is solved and verified on the full grid)."""
+    coarse = settings.optimizer.search_n_theta
+    return settings.with_values(n_theta=coarse) if 0 < coarse < settings.n_theta else settings
+
+
 def optimize_springs(
     topology: Topology,
     settings: RunSettings | None = None,
@@ -415,7 +430,10 @@ def optimize_springs(
     prefix = ""
     if len(beta) and search == "global":
         screening = tuple(sorted(speeds))[::SCREEN_EVERY]
-        screen_grid = SpeedGrid(topology, settings, screening, executor, grid.checkpoint, progress)
+        screen_grid = SpeedGrid(
+            topology, screening_settings(settings), screening, executor, grid.checkpoint,
+            progress, origin="screen",
+        )  # fmt: skip
         found, seen = global_search(
             topology, grid.solve, screen_grid.solve, mean_cost_and_gradient,
             grid.continue_over_speeds, beta, current["gaits"], global_options, progress,

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 
 import numpy as np
 import pytest
@@ -13,15 +14,67 @@ from hzdwalk.optim.checkpoint import Checkpoint
 from hzdwalk.optim.exceptions import CheckpointError, ConfigError
 from hzdwalk.optim.executors import make_executor
 from hzdwalk.optim.gait_optimizer import OptimizerOptions
+from hzdwalk.optim.inner_solve import InnerResult
 from hzdwalk.optim.pattern_search import pattern_search
 from hzdwalk.optim.run_config import config_from_mapping, load_config
 from hzdwalk.optim.run_settings import RunSettings
-from hzdwalk.optim.spring_optimizer import SpeedGrid, mean_cost, optimize_springs
+from hzdwalk.optim.spring_optimizer import (
+    SpeedGrid,
+    mean_cost,
+    optimize_springs,
+    screening_settings,
+)
 from hzdwalk.optim.spring_topologies import TOPOLOGIES, embed, get_topology
 from hzdwalk.optim.table3 import nested_start
 
 FAST = RunSettings(n_theta=101, optimizer=OptimizerOptions(max_iterations=80))
 SPEEDS = (0.8, 1.2)
+
+
+class _FakeGrid(SpeedGrid):
+    """A speed grid whose solves are synthetic: a solve keeps its start's motion and c_T
+    (a gait is known by its theta_minus, which holds its c_T)."""
+
+    def __init__(self, speeds):
+        super().__init__(get_topology("lin-ll"), FAST, speeds)
+        self.tasks = []
+
+    def run(self, tasks):
+        self.tasks.append(list(tasks))
+        return {t.key: _fake_result(t.key, t.speed, t.warm_start[1]) for t in tasks}
+
+
+def _fake_result(key, speed, cost):
+    return InnerResult(key, True, speed, (900.0,), cost, ((0.0,),), cost, -cost, {}, "", 0.0)
+
+
+def test_speed_continuation_starts_only_from_gaits_the_last_round_changed():
+    speeds = (0.4, 0.6, 0.8, 1.0, 1.2)
+    grid = _FakeGrid(speeds)
+    # the 0.4 m/s gait's motion is the better one: it carries over one speed per round
+    first = {v: _fake_result(f"k{v}", v, 0.5 if v == 0.4 else 1.0) for v in speeds}
+    continued = grid.continue_over_speeds(np.array([900.0]), first)
+    assert_allclose([continued[v].cost_of_transport for v in speeds], [0.5] * 5)
+    # round 0 from every speed (8 solves), then only from the speed changed before; the
+    # solves skipped would repeat earlier ones (same beta, speed and start)
+    assert [len(r) for r in grid.tasks] == [8, 2, 2, 2]  # at most len(speeds) - 1 rounds
+    origins = [{t.origin.split(":")[1] for t in r} for r in grid.tasks]
+    assert origins[1:] == [{"0.6"}, {"0.8"}, {"1"}]
+
+
+def test_screening_solves_on_the_search_grid_apart_from_the_others():
+    settings = RunSettings()  # 401 samples, the optimizer's search on 101
+    coarse = screening_settings(settings)
+    assert (coarse.n_theta, settings.n_theta) == (101, 401)
+    assert coarse.with_values(n_theta=401) == settings  # nothing else changed
+    assert screening_settings(FAST) == FAST  # already on the search grid
+    no_search = replace(settings, optimizer=replace(settings.optimizer, search_n_theta=0))
+    assert screening_settings(no_search) == no_search
+    grid = _FakeGrid((0.8, 1.2))
+    grid.origin = "screen"
+    start = {v: _fake_result(f"k{v}", v, 1.0) for v in (0.8, 1.2)}
+    grid.solve([np.array([900.0])], start)
+    assert [t.key.rsplit("|", 1)[1] for t in grid.tasks[0]] == ["screen", "screen"]
 
 
 def test_pattern_search_finds_known_minimum():
