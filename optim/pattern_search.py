@@ -16,7 +16,11 @@ whose predicted decrease ``-slope . (p - x)`` is below ``min_decrease`` is not e
 (to first order it cannot improve by more, and on such small meshes the first order
 holds); when every point is skipped the mesh halves at no cost. Most of a run's failed
 polls are on the smallest meshes, at an optimum (a 1e-5 mesh takes 15 halvings from 0.25,
-each failed poll ``2 d`` points at every speed)."""
+each failed poll ``2 d`` points at every speed). With ``prune_ascent`` the larger meshes'
+polls skip the points the slope predicts an increase by more than ``min_decrease`` for: a
+poll of the descent half-space, about ``d`` points instead of ``2 d`` (the pruning of poll
+directions by a gradient of Custodio and Vicente, SIAM J. Optim. 18, 2007); a coordinate
+the slope does not decide (an unused coupling's rest angle) is polled both ways."""
 
 from __future__ import annotations
 
@@ -66,6 +70,7 @@ def pattern_search(
     batch: int = 2,
     min_decrease: float = 0.0,
     prune_mesh: float = 0.0,
+    prune_ascent: bool = False,
 ) -> PatternSearchResult:
     """Minimize a function over a box by coordinate pattern search.
 
@@ -87,6 +92,8 @@ def pattern_search(
             than this (objective units; 0: any decrease, the paper's rule).
         prune_mesh: On meshes at or below this (scaled units), skip the poll points whose
             decrease predicted by ``slope`` is below ``min_decrease`` (0: evaluate all).
+        prune_ascent: On larger meshes, skip the poll points whose change predicted by
+            ``slope`` is an increase by more than ``min_decrease``.
     """
     lower, upper = np.asarray(lower, float), np.asarray(upper, float)
     if tol_mesh <= 0 or not np.isfinite(tol_mesh):
@@ -129,9 +136,13 @@ def pattern_search(
                     polls.append(np.round(p, 12))
         moved = False
         gradient = None if slope is None else slope(to_x(u))
-        if mesh <= prune_mesh and gradient is not None and np.all(np.isfinite(gradient)):
+        if gradient is not None and np.all(np.isfinite(gradient)):
             count = len(polls)
-            polls = [p for p in polls if -np.dot(gradient * span, p - u) >= min_decrease]
+            change = [float(np.dot(gradient * span, p - u)) for p in polls]
+            if mesh <= prune_mesh:
+                polls = [p for p, c in zip(polls, change, strict=True) if -c >= min_decrease]
+            elif prune_ascent:
+                polls = [p for p, c in zip(polls, change, strict=True) if c <= min_decrease]
             pruned += count - len(polls)
         for group in _batches(polls, u, span, gradient, batch):
             values = evaluate(group)

@@ -92,8 +92,9 @@ class SpeedGrid:
         executor: Where inner solves run (``submit`` returning futures).
         checkpoint: Store of finished solves.
         progress: Called with a one-line status after each finished solve.
-        origin: Origin of its solves (:attr:`optim.inner_solve.InnerTask.origin`: tells a
-            screening's solves on a coarser grid apart from the others).
+        origin: Prefix of the origin of its solves (:attr:`optim.inner_solve.InnerTask.
+            origin`): tells the solves of a grid with other settings (the global search's
+            on the search grid) apart from the others in one checkpoint.
     """
 
     def __init__(
@@ -115,6 +116,10 @@ class SpeedGrid:
         self.origin = origin
         self.solved = 0
         self.resumed = 0
+
+    def _origin(self, what: str) -> str:
+        """The origin of a solve of this grid (a continuation round's, a pool start's)."""
+        return f"{self.origin}/{what}" if self.origin else what
 
     def run(self, tasks: Sequence[InnerTask]) -> dict[str, InnerResult]:
         """Results of tasks by key: from the checkpoint, or solved on the executor."""
@@ -180,7 +185,7 @@ class SpeedGrid:
             for i, v in enumerate(speeds):
                 for j in (i - 1, i + 1):
                     if 0 <= j < len(speeds) and speeds[j] in changed and gaits[speeds[j]].success:
-                        origin = f"r{round_index}:{speeds[j]:g}"
+                        origin = self._origin(f"r{round_index}:{speeds[j]:g}")
                         start = gaits[speeds[j]].warm_start()
                         tasks.append(
                             InnerTask(self.settings, self.topology.name, b, v, start, origin)
@@ -227,7 +232,7 @@ class SpeedGrid:
                     break
                 if candidate.alpha not in seen:
                     seen.add(candidate.alpha)
-                    origin = f"pool{len(seen) - 1}"
+                    origin = self._origin(f"pool{len(seen) - 1}")
                     start = candidate.warm_start()
                     tasks.append(InnerTask(self.settings, self.topology.name, b, v, start, origin))
         self._keep_better(gaits, tasks)
@@ -250,6 +255,7 @@ class SpeedGrid:
                 v,
                 gaits[nearest].warm_start(),
             )
+            task = replace(task, origin=self.origin)
             retry = solve_inner(task)
             if retry.success:
                 self.checkpoint.add(retry)
@@ -330,13 +336,104 @@ PRUNE_MESH = 1.0 / 64
 GIVE_UP_FACTOR = 10.0
 #: The global search screens its starts on every third speed of the grid.
 SCREEN_EVERY = 3
+#: Origin prefix of the global search's solves on the search grid.
+SEARCH_GRID_ORIGIN = "coarse"
+#: Constraint tolerance and ftol of the screening's solves (:func:`screening_settings`).
+SCREENING_TOLERANCE = 1e-4
+
+
+#: The screening solves every start on half of its speeds, then this fraction of them, the
+#: best, on the other half (:class:`StagedScreening`).
+SCREEN_PROMOTED = 0.25
+
+
+class StagedScreening:
+    """The global search's screening in two stages: every start on half of the screening
+    speeds (every second, from the second: 1.0 and 2.2 m/s of 0.4, 1.0, 1.6, 2.2), then
+    the best :data:`SCREEN_PROMOTED` of them on the others; a start not promoted has no
+    mean (inf: failed stand-ins at the other speeds), so only promoted starts are chosen.
+
+    In Table 3 (every row, the screening on all four speeds) the three best starts by the
+    mean over the four were always among the best quarter by 1.0 and 2.2 m/s; the
+    screening costs 5/8 of its solves.
+
+    Args:
+        first: The grid of the first stage's speeds.
+        rest: The grid of the second's.
+    """
+
+    def __init__(self, first: SpeedGrid, rest: SpeedGrid) -> None:
+        self.first, self.rest = first, rest
+
+    @classmethod
+    def on(cls, grid: SpeedGrid, speeds: Sequence[float]) -> StagedScreening:
+        """The two stages of ``speeds`` with the settings, checkpoint and origin of
+        ``grid`` (one stage, every start at every speed, for a single speed)."""
+        speeds = tuple(speeds)
+        first, rest = (speeds[1::2], speeds[::2]) if len(speeds) > 1 else (speeds, ())
+        return cls(*(_like(grid, part) for part in (first, rest)))
+
+    @property
+    def solved(self) -> int:
+        """Solves run by both stages."""
+        return self.first.solved + self.rest.solved
+
+    @property
+    def resumed(self) -> int:
+        """Solves both stages took from a checkpoint."""
+        return self.first.resumed + self.rest.resumed
+
+    def __call__(
+        self, betas: Sequence[np.ndarray], warm: SpeedResults | None
+    ) -> list[SpeedResults]:
+        """Gaits of each beta at every screening speed (promoted) or at the first stage's
+        with failed stand-ins at the rest."""
+        out = [dict(g) for g in self.first.solve(betas, warm)]
+        count = math.ceil(len(out) * SCREEN_PROMOTED) if out else 0
+        promoted = sorted(range(len(out)), key=lambda i: mean_cost(out[i]))[:count]
+        more = self.rest.solve([betas[i] for i in promoted], warm)
+        for i, gaits in zip(promoted, more, strict=True):
+            out[i].update(gaits)
+        for i in set(range(len(out))) - set(promoted):
+            beta = tuple(float(b) for b in betas[i])
+            for v in self.rest.speeds:
+                out[i][v] = InnerResult("", False, v, beta, math.inf, (), 0.0, 0.0, {}, _BELOW)
+        return out
+
+
+_BELOW = "not promoted by the screening's first stage"
+
+
+def _like(grid: SpeedGrid, speeds: Sequence[float]) -> SpeedGrid:
+    """A grid of ``speeds`` with ``grid``'s topology, settings, executor, checkpoint,
+    progress and origin."""
+    return SpeedGrid(
+        grid.topology, grid.settings, speeds, grid.executor, grid.checkpoint, grid.progress,
+        grid.origin,
+    )  # fmt: skip
 
 
 def screening_settings(settings: RunSettings) -> RunSettings:
-    """The settings of the global search's screening solves: on the optimizer's search
-    grid (``search_n_theta`` samples) alone, without the polish on the full grid that
-    costs half of a solve (the screening only ranks starts; every gait a search returns
-    is solved and verified on the full grid)."""
+    """The settings of the global search's screening solves: ``settings`` (the search
+    grid's) with constraint tolerance and ftol :data:`SCREENING_TOLERANCE`. The screening
+    only ranks starts, whose mean c_T differ by far more (nlin. t_l, 24 starts on the
+    screening speeds, warm from the row's optimum: the same order, 23 % fewer SLSQP
+    iterations than at 1e-5); its gaits serve nothing else."""
+    options = settings.optimizer
+    loose = replace(
+        options,
+        tol_con=max(options.tol_con, SCREENING_TOLERANCE),
+        ftol=max(options.ftol, SCREENING_TOLERANCE),
+    )
+    return replace(settings, optimizer=loose)
+
+
+def search_grid_settings(settings: RunSettings) -> RunSettings:
+    """The settings of the global search's solves: on the optimizer's search grid
+    (``search_n_theta`` samples) alone, without the polish on the full grid that costs
+    half of a solve and more (the mean c_T of the two grids differ by their quadrature
+    error, smooth in beta; the best beta's gaits are solved and verified on the full grid
+    at the end)."""
     coarse = settings.optimizer.search_n_theta
     return settings.with_values(n_theta=coarse) if 0 < coarse < settings.n_theta else settings
 
@@ -395,7 +492,17 @@ def optimize_springs(
     for speed in speeds:
         if not speed < evaluator.walking_speed_limit:
             raise UnreachableSpeedError(speed, evaluator.walking_speed_limit, evaluator.leg_length)
-    grid = SpeedGrid(topology, settings, speeds, executor, checkpoint, progress)
+    if search not in SEARCHES:
+        raise ConfigError("search", search, f"one of {SEARCHES}", SEARCHES)
+    final = SpeedGrid(topology, settings, speeds, executor, checkpoint, progress)
+    # the global search runs on the search grid; the paper's pattern search on the full one
+    coarse = search == "global" and search_grid_settings(settings) != settings
+    grid = final
+    if coarse:
+        grid = SpeedGrid(
+            topology, search_grid_settings(settings), speeds, executor, final.checkpoint,
+            progress, SEARCH_GRID_ORIGIN,
+        )  # fmt: skip
     beta = topology.validate(topology.start() if beta0 is None else beta0)
     centers: dict[tuple[float, ...], SpeedResults] = {}
 
@@ -405,7 +512,8 @@ def optimize_springs(
     first = grid.first_gaits(beta)
     if speed_continuation:
         first = grid.continue_over_speeds(beta, first)
-    settings = grid.settings = with_give_up(settings, first)
+    grid.settings = with_give_up(grid.settings, first)
+    final.settings = with_give_up(settings, first)
     current: dict[str, Any] = {"gaits": first}
     centers[key(beta)] = current["gaits"]
 
@@ -425,23 +533,22 @@ def optimize_springs(
                 f"mesh {step:.2e}"
             )
 
-    if search not in SEARCHES:
-        raise ConfigError("search", search, f"one of {SEARCHES}", SEARCHES)
     prefix = ""
     if len(beta) and search == "global":
         screening = tuple(sorted(speeds))[::SCREEN_EVERY]
         screen_grid = SpeedGrid(
-            topology, screening_settings(settings), screening, executor, grid.checkpoint,
-            progress, origin="screen",
+            topology, screening_settings(grid.settings), screening, executor, grid.checkpoint,
+            progress, "screen",
         )  # fmt: skip
+        screen = StagedScreening.on(screen_grid, screening)
         found, seen = global_search(
-            topology, grid.solve, screen_grid.solve, mean_cost_and_gradient,
+            topology, grid.solve, screen, mean_cost_and_gradient,
             grid.continue_over_speeds, beta, current["gaits"], global_options, progress,
-            walked_with(topology, settings, current["gaits"]),
+            walked_with(topology, grid.settings, current["gaits"]),
             [topology.validate(np.asarray(b, float)) for b in extra_starts],
         )  # fmt: skip
-        grid.solved += screen_grid.solved
-        grid.resumed += screen_grid.resumed
+        grid.solved += screen.solved
+        grid.resumed += screen.resumed
         centers.update(seen)
         beta = found.beta
         current["gaits"] = centers[key(beta)]
@@ -473,6 +580,7 @@ def optimize_springs(
         pattern = pattern_search(
             objective, beta, topology.lower, topology.upper, mesh, tol_mesh, max_polls, accept,
             slope, min_decrease=min_decrease, prune_mesh=PRUNE_MESH if search == "global" else 0.0,
+            prune_ascent=search == "global",
         )  # fmt: skip
         best, history, converged, message = (
             pattern.x,
@@ -484,11 +592,18 @@ def optimize_springs(
         best, converged, message = beta, True, "no spring parameters: speeds solved once"
         history = [([], mean_cost(current["gaits"]), 0.0)]
     gaits = centers[key(best)]
+    if coarse:  # the best beta's gaits on the full grid, from the search grid's
+        searched = mean_cost(gaits)
+        gaits = final.solve([best], gaits)[0]
+        message += (
+            f"; searched on {grid.settings.n_theta} samples ({searched:.5f}), at the best beta "
+            f"on {settings.n_theta}: {mean_cost(gaits):.5f}"
+        )
     if speed_continuation:
         searched = mean_cost(gaits)
         if len(beta):  # the motions other betas found, then continuation over the speeds
-            gaits = grid.restart_from_pool(best, gaits, list(centers.values()))
-        gaits = grid.continue_over_speeds(best, gaits)
+            gaits = final.restart_from_pool(best, gaits, list(centers.values()))
+        gaits = final.continue_over_speeds(best, gaits)
         if mean_cost(gaits) < searched:
             message += f"; motion pool and speed continuation at the best beta: {searched:.5f}"
             message += f" -> {mean_cost(gaits):.5f}"
@@ -505,8 +620,8 @@ def optimize_springs(
         success=bool(converged and all_ok),
         message=message,
         history=history,
-        inner_solves=grid.solved,
-        resumed_solves=grid.resumed,
+        inner_solves=grid.solved + (final.solved if coarse else 0),
+        resumed_solves=grid.resumed + (final.resumed if coarse else 0),
         wall_time=time.perf_counter() - start,
     )
 

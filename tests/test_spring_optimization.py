@@ -20,9 +20,10 @@ from hzdwalk.optim.run_config import config_from_mapping, load_config
 from hzdwalk.optim.run_settings import RunSettings
 from hzdwalk.optim.spring_optimizer import (
     SpeedGrid,
+    StagedScreening,
     mean_cost,
     optimize_springs,
-    screening_settings,
+    search_grid_settings,
 )
 from hzdwalk.optim.spring_topologies import TOPOLOGIES, embed, get_topology
 from hzdwalk.optim.table3 import nested_start
@@ -62,19 +63,21 @@ def test_speed_continuation_starts_only_from_gaits_the_last_round_changed():
     assert origins[1:] == [{"0.6"}, {"0.8"}, {"1"}]
 
 
-def test_screening_solves_on_the_search_grid_apart_from_the_others():
+def test_global_search_solves_on_the_search_grid_apart_from_the_others():
     settings = RunSettings()  # 401 samples, the optimizer's search on 101
-    coarse = screening_settings(settings)
+    coarse = search_grid_settings(settings)
     assert (coarse.n_theta, settings.n_theta) == (101, 401)
     assert coarse.with_values(n_theta=401) == settings  # nothing else changed
-    assert screening_settings(FAST) == FAST  # already on the search grid
+    assert search_grid_settings(FAST) == FAST  # already on the search grid
     no_search = replace(settings, optimizer=replace(settings.optimizer, search_n_theta=0))
-    assert screening_settings(no_search) == no_search
+    assert search_grid_settings(no_search) == no_search
     grid = _FakeGrid((0.8, 1.2))
-    grid.origin = "screen"
+    grid.origin = "coarse"
     start = {v: _fake_result(f"k{v}", v, 1.0) for v in (0.8, 1.2)}
     grid.solve([np.array([900.0])], start)
-    assert [t.key.rsplit("|", 1)[1] for t in grid.tasks[0]] == ["screen", "screen"]
+    assert [t.key.rsplit("|", 1)[1] for t in grid.tasks[0]] == ["coarse", "coarse"]
+    grid.continue_over_speeds(np.array([900.0]), start)
+    assert {t.key.rsplit("|", 1)[1] for t in grid.tasks[1]} == {"coarse/r0:0.8", "coarse/r0:1.2"}
 
 
 def test_pattern_search_finds_known_minimum():
@@ -495,3 +498,60 @@ def test_poll_points_the_slope_rules_out_are_skipped_on_small_meshes():
     # without a slope nothing is skipped
     blind = pattern_search(f, start, *box, mesh=0.25, tol_mesh=1e-6, prune_mesh=1 / 64)
     assert "skipped" not in blind.message
+
+
+def test_larger_meshes_poll_the_descent_half_space_with_prune_ascent():
+    """With ``prune_ascent`` the poll points above ``prune_mesh`` that the slope predicts an
+    increase for are skipped: on a convex quadratic the same minimum for fewer evaluations;
+    a coordinate whose slope is zero at the center is still polled both ways."""
+    target, f, slope = _weighted_bowl()
+    box, start = ([-2.0] * 4, [3.0] * 4), np.zeros(4)
+    options = {"mesh": 0.25, "tol_mesh": 1e-6, "slope": slope, "min_decrease": 1e-6}
+    small = pattern_search(f, start, *box, prune_mesh=1 / 64, **options)
+    half = pattern_search(f, start, *box, prune_mesh=1 / 64, prune_ascent=True, **options)
+    assert half.success and f([half.x])[0] <= f([small.x])[0] + 1e-6
+    assert_allclose(half.x, target, atol=2e-3)
+    assert half.evaluations < 0.9 * small.evaluations, (half.evaluations, small.evaluations)
+
+    def two_wells(points):  # flat in x1 at x1 = 0, minima at x1 = -0.5 and +0.5
+        return [float((p[0] - 0.3) ** 2 + (p[1] ** 2 - 0.25) ** 2) for p in points]
+
+    def two_wells_slope(x):
+        return np.array([2.0 * (x[0] - 0.3), 4.0 * x[1] * (x[1] ** 2 - 0.25)])
+
+    wells = pattern_search(
+        two_wells, np.zeros(2), [-1.0, -1.0], [1.0, 1.0], mesh=0.25, tol_mesh=1e-6,
+        slope=two_wells_slope, min_decrease=1e-9, prune_ascent=True,
+    )  # fmt: skip
+    assert_allclose(np.abs(wells.x), [0.3, 0.5], atol=1e-3)
+
+
+class _BetaGrid(SpeedGrid):
+    """Synthetic solves whose c_T is beta[0] times the speed; records its tasks."""
+
+    def __init__(self, speeds):
+        super().__init__(get_topology("lin-ll"), FAST, speeds, origin="screen")
+        self.tasks = []
+
+    def run(self, tasks):
+        self.tasks += list(tasks)
+        return {t.key: _fake_result(t.key, t.speed, t.beta[0] * t.speed) for t in tasks}
+
+
+def test_staged_screening_solves_the_best_quarter_at_every_speed():
+    screening = (0.4, 1.0, 1.6, 2.2)
+    staged = StagedScreening(_BetaGrid(screening[1::2]), _BetaGrid(screening[::2]))
+    betas = [np.array([b]) for b in (5.0, 2.0, 7.0, 1.0, 8.0, 3.0, 6.0, 4.0)]
+    gaits = staged(betas, None)
+    means = [mean_cost(g) for g in gaits]
+    assert_allclose([means[3], means[1]], [1.0 * 1.3, 2.0 * 1.3])  # the best two of eight
+    assert all(np.isinf(m) for i, m in enumerate(means) if i not in (1, 3))
+    assert all(set(g) == set(screening) for g in gaits)
+    assert len(staged.first.tasks) == 16 and len(staged.rest.tasks) == 4
+    assert {t.beta for t in staged.rest.tasks} == {(1.0,), (2.0,)}
+    like = StagedScreening.on(_BetaGrid(screening), screening)
+    assert (like.first.speeds, like.rest.speeds) == ((1.0, 2.2), (0.4, 1.6))
+    assert like.first.origin == like.rest.origin == "screen"
+    single = StagedScreening.on(_BetaGrid((1.0,)), (1.0,))
+    assert (single.first.speeds, single.rest.speeds) == ((1.0,), ())
+    assert np.isfinite([mean_cost(g) for g in single(betas, None)]).all()  # all ranked
