@@ -43,6 +43,13 @@ class ConstraintBlock:
     margin: float = 0.0
 
 
+#: The optimizer's margin on V0(theta-) > 0 [-, scaled] (bauer2015: 0.045 kg^2 m^4/s^2).
+#: The paper requires the orbit to exist, no more; a margin of 1e-4 (4.5 kg^2 m^4/s^2) bound
+#: at low speeds and forced slow gaits into a costlier, lower-frequency motion (0.4 m/s,
+#: mu0 = 1, k_ll 1300: c_T 0.0216 instead of 0.0008), which cost the friction study +6 %
+#: against the paper's mean and lin. l_l +0.5 % in Table 3 (docs/results.md).
+POTENTIAL_MARGIN = 1e-6
+
 #: Every block, in the optimizer's row order; a robot without clearance or joint limits
 #: and an evaluation without a target speed leave those blocks out.
 CONSTRAINT_BLOCKS: tuple[ConstraintBlock, ...] = (
@@ -79,7 +86,7 @@ CONSTRAINT_BLOCKS: tuple[ConstraintBlock, ...] = (
         "-V0(theta-) (Eq. 69 needs V0(theta-) > 0) [kg^2 m^4/s^2]",
         "momentum_squared",
         orbit=True,
-        margin=1e-4,
+        margin=POTENTIAL_MARGIN,
     ),
     ConstraintBlock(
         "impact_momentum_sign",

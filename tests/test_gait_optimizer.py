@@ -9,6 +9,7 @@ import pytest
 from numpy.testing import assert_allclose
 
 from hzdwalk.hzd import GaitEvaluator, ModelSettings
+from hzdwalk.hzd.constraint_set import POTENTIAL_MARGIN
 from hzdwalk.optim.exceptions import ConfigError, UnreachableSpeedError
 from hzdwalk.optim.gait_optimizer import OptimizerOptions, optimize_gait
 from hzdwalk.optim.gait_problem import GaitProblem
@@ -47,6 +48,24 @@ def test_warm_start_with_leg_spring(biped, evaluator):
     assert abs(warm.evaluation.speed - 1.3) < 1e-6
     # the spring lowers the cost of transport at this speed
     assert warm.cost_of_transport < optimize_gait(evaluator, 1.3).cost_of_transport
+
+
+def test_a_slow_gait_keeps_the_spring_frequency(biped):
+    """The orbit must exist (V0(theta-) > 0), no more: at 0.4 m/s with the paper's leg-leg
+    spring the optimum steps at the frequency of the faster gaits (0.6 m/s: 2.91 Hz); the
+    former margin on V0 (1e-4 scaled) bound there and forced a 2.3 Hz gait of six times
+    the c_T (0.0059 against 0.0010)."""
+    spring = ModelSettings(couplings=(ElasticCoupling("leg_leg", PowerLawSpring.symmetric(940)),))
+    stiff = GaitEvaluator(biped, spring)
+    faster = optimize_gait(stiff, 0.6)
+    slow = optimize_gait(stiff, 0.4)
+    assert faster.success and slow.success, (faster.message, slow.message)
+    frequency = slow.evaluation.metrics()["double_step_frequency"]
+    assert abs(frequency / faster.evaluation.metrics()["double_step_frequency"] - 1) < 0.02
+    assert slow.cost_of_transport < 0.0015, slow.cost_of_transport
+    # the orbit exists with the margin the optimizer keeps, and no more is asked
+    v0 = -slow.evaluation.constraints["potential_end"] / slow.evaluation.scales["momentum_squared"]
+    assert v0 >= POTENTIAL_MARGIN * (1 - 1e-3)
 
 
 def test_unreachable_speed_is_not_reported_as_success(evaluator):
