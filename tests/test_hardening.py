@@ -400,12 +400,19 @@ def _gait_with(tmp_path: Path, text_change) -> str:
     return str(path)
 
 
+def _boolean_first_alpha(text: str) -> str:
+    """The gait file with its first Bezier coefficient written as ``true``."""
+    data = json.loads(text)
+    first, *rows = data["alpha"]
+    return json.dumps({**data, "alpha": [[True, *first[1:]], *rows]})
+
+
 @pytest.mark.parametrize(
     ("change", "fragment"),
     [
         (lambda t: t[: t.rindex("}")] + ', "robot": "rabbit5"}', "appears twice"),
         (lambda t: t[: t.rindex("}")] + ', "x": ' + "9" * 5001 + "}", "not JSON"),
-        (lambda t: t.replace("[\n      0.16417597931040537", "[true", 1), "alpha"),
+        (lambda t: _boolean_first_alpha(t), "alpha"),
         (lambda t: json.dumps({**json.loads(t), "theta_minus": "0.3"}), "theta_minus"),
     ],
     ids=["duplicate key", "5001-digit integer", "boolean alpha", "string number"],
@@ -758,7 +765,7 @@ def test_a_reduced_table3_is_labelled_not_comparable():
     assert full == (GAIT.parents[1] / "table3.md").read_text().strip()  # unchanged
     reduced = format_table3(rows, (0.6, 1.2, 1.8))
     assert reduced.startswith("Reduced run: means over 3 speeds (0.6, 1.2, 1.8 m/s)")
-    assert "+0.6 %" in full and "+0.6 %" not in reduced
+    assert "| -0.4 % |" in full and "-0.4 %" not in reduced
 
 
 def test_an_optimization_result_prints_one_line_and_saves_itself(tmp_path):

@@ -149,3 +149,33 @@ def test_results_rabbit5_table3_is_the_committed_run():
     assert f"({saving['lin-tl'] * 100:.0f} %\nlinear, {saving['nlin-tl'] * 100:.0f} %" in readme
     assert max(saving[f"{law}-kn"] for law in ("lin", "2lin", "2nlin")) < 0.02
     assert f"({saving['nlin-kn'] * 100:.1f} %)" in readme  # the knee stop
+
+
+def test_inertia_reading_numbers_are_the_models():
+    """The hip-inertia and Eq. 89 eigenfrequency changes docs/optimization.md quotes for the
+    four leg variations, recomputed from the model's leg (Table 1)."""
+    import math
+
+    from hzdwalk.robot import BipedParameters
+
+    leg = BipedParameters()
+    m, r, i = leg.leg_mass, leg.leg_com, leg.leg_gyration_radius
+    assert abs(i - 0.285) < 5e-4 and abs(r - 0.335) < 1e-9
+
+    def hip(rf, i_f):
+        return m * ((i_f * i) ** 2 + (rf * r) ** 2) / (m * (i**2 + r**2)) - 1
+
+    def frequency(rf, i_f):
+        f = math.sqrt(rf * r / ((i_f * i) ** 2 + (rf * r) ** 2))
+        return f / math.sqrt(r / (i**2 + r**2)) - 1
+
+    def pct(x, digits=0):
+        return f"{100 * x:+.{digits}f} %".replace("-", "−")
+
+    variations = [(2 / 3, 1.0), (1.5, 1.0), (1.0, 2 / 3), (1.0, 1.5)]
+    inertia = [pct(hip(*v)) for v in variations]
+    eigen = [pct(frequency(*v), 1) for v in variations]
+    text = " ".join(OPTIMIZATION_DOC.read_text().split())
+    assert f"by {inertia[0]} / {inertia[1]} (r_l) and {inertia[2]} / {inertia[3]} (i_l)" in text
+    assert f"by {eigen[0]} / {eigen[1]} (r_l:" in text
+    assert f"{eigen[2]} / {eigen[3]} (i_l)" in text
