@@ -728,6 +728,20 @@ class PlanarBiped:
         about_point = hg.angular + np.cross(lever, linear)
         return float(-about_point[1])  # ccw in the x-z plane is rotation about -y
 
+    def centroidal_angular_row(self, q_full: np.ndarray) -> np.ndarray:
+        """Row A of the angular momentum about the CoM, ``L_c = A @ v_full`` (counterclockwise
+        positive, as :meth:`angular_momentum`) [kg m^2 per unit rate], shape (nv,).
+
+        Pinocchio's centroidal momentum map; its base-translation entries are zero (the
+        momentum about the CoM does not depend on how the CoM moves).
+        """
+        Ag = pin.computeCentroidalMap(self.model, self.data, q_full)
+        return -np.array(Ag[4])  # ccw in the x-z plane is rotation about -y
+
+    def com_jacobian(self, q_full: np.ndarray) -> np.ndarray:
+        """d CoM (world x, z) / d q_full, shape (2, nv)."""
+        return np.array(pin.jacobianCenterOfMass(self.model, self.data, q_full))[_XZ]
+
     def mass_matrix_full(self, q_full: np.ndarray) -> np.ndarray:
         """Full-model mass matrix (CRBA), symmetric, shape (nv, nv)."""
         M = np.array(pin.crba(self.model, self.data, q_full))

@@ -1,0 +1,108 @@
+"""The flight phase's closed form against Pinocchio's free-floating dynamics."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+from numpy.testing import assert_allclose
+from scipy.integrate import solve_ivp
+
+from hzdwalk.hzd.exceptions import InvalidGaitError
+from hzdwalk.hzd.flight_phase import BallisticFlight, bezier_joint_path
+from hzdwalk.optim.run_settings import cached_biped
+
+DURATION = 0.25  # s, a long flight for a run
+
+
+def _takeoff(biped, seed):
+    """A takeoff state about the standing pose, seeded, and a Bezier joint path from it."""
+    rng = np.random.default_rng(seed)
+    q = biped.full_configuration(biped.standing_pose() + rng.normal(0.0, 0.1, biped.n))
+    v = np.zeros(biped.model.nv)
+    v[[biped.base_x_index, biped.base_z_index]] = [2.5, 1.2]  # forward and up [m/s]
+    v[biped.pitch_index] = rng.normal(0.0, 0.5)
+    v[biped.actuated_index] = rng.normal(0.0, 2.0, len(biped.actuated_index))
+    degree = 5
+    q_J, dq_J = q[biped.actuated_index], v[biped.actuated_index]
+    alpha = q_J[:, None] + rng.normal(0.0, 0.3, (len(q_J), degree + 1))
+    alpha[:, 0] = q_J
+    alpha[:, 1] = q_J + dq_J * DURATION / degree  # the path leaves with the takeoff rates
+    return q, v, bezier_joint_path(alpha, DURATION)
+
+
+def _free_floating(biped, q0, v0, path, t_end):
+    """Pinocchio's dynamics M dv/dt + h = S^T u with the actuated joints on ``path``: the
+    unactuated rows (base x, z, pitch) give the base accelerations; integrated to 1e-13."""
+    b = biped
+    base = np.array([b.base_x_index, b.base_z_index, b.pitch_index])
+    joints = b.actuated_index
+
+    def rhs(t, y):
+        q_J, dq_J, ddq_J = path(t)
+        q, v = q0.copy(), v0.copy()
+        q[base], v[base] = y[:3], y[3:]
+        q[joints], v[joints] = q_J, dq_J
+        M, h = b.mass_matrix_full(q), b.bias_full(q, v)
+        drive = -h[base] - M[np.ix_(base, joints)] @ ddq_J
+        acceleration = np.linalg.solve(M[np.ix_(base, base)], drive)
+        return np.concatenate([y[3:], acceleration])
+
+    y0 = np.concatenate([q0[base], v0[base]])
+    run = solve_ivp(rhs, (0.0, t_end), y0, method="DOP853", rtol=1e-13, atol=1e-13)
+    assert run.success, run.message
+    q, v = q0.copy(), v0.copy()
+    q[base], v[base] = run.y[:3, -1], run.y[3:, -1]
+    q_J, dq_J, _ = path(t_end)
+    q[joints], v[joints] = q_J, dq_J
+    return q, v
+
+
+@pytest.mark.parametrize(("robot", "seed"), [("bauer2015", 0), ("rabbit5", 1)])
+def test_flight_in_closed_form_is_the_free_floating_motion(robot, seed):
+    biped = cached_biped(robot)
+    q0, v0, path = _takeoff(biped, seed)
+    flight = BallisticFlight(biped, q0, v0, path)
+    for t in (0.5 * DURATION, DURATION):
+        q_ref, v_ref = _free_floating(biped, q0, v0, path, t)
+        q, v = flight.state(t)
+        assert_allclose(q, q_ref, rtol=0, atol=1e-8)
+        assert_allclose(v, v_ref, rtol=0, atol=1e-8)
+        # the reference conserves the momentum about the CoM and flies the CoM ballistically
+        momentum = biped.angular_momentum(q_ref, v_ref, biped.center_of_mass(q_ref))
+        assert abs(momentum - flight.angular_momentum) < 1e-8
+        com, com_velocity = flight.com(t)
+        assert_allclose(biped.center_of_mass(q_ref), com, rtol=0, atol=1e-8)
+        assert_allclose(biped.com_jacobian(q_ref) @ v_ref, com_velocity, rtol=0, atol=1e-8)
+    q, v = flight.state(0.0)
+    assert_allclose(q, q0, rtol=0, atol=1e-12)
+    assert_allclose(v, v0, rtol=0, atol=1e-12)
+
+
+def test_the_centroidal_row_is_the_angular_momentum_about_the_com():
+    biped = cached_biped("bauer2015")
+    rng = np.random.default_rng(3)
+    q = biped.full_configuration(biped.standing_pose() + rng.normal(0.0, 0.2, biped.n))
+    v = rng.normal(0.0, 1.0, biped.model.nv)
+    row = biped.centroidal_angular_row(q)
+    about_com = biped.angular_momentum(q, v, biped.center_of_mass(q))
+    assert abs(row @ v - about_com) < 1e-10
+    assert np.all(row[[biped.base_x_index, biped.base_z_index]] == 0.0)
+    assert row[biped.pitch_index] > 0  # the whole robot's inertia about its CoM
+    # the CoM Jacobian against central differences
+    h, jacobian = 1e-6, biped.com_jacobian(q)
+    for k in range(biped.model.nv):
+        e = np.zeros(biped.model.nv)
+        e[k] = h
+        column = (biped.center_of_mass(q + e) - biped.center_of_mass(q - e)) / (2 * h)
+        assert_allclose(jacobian[:, k], column, rtol=0, atol=1e-8)
+
+
+def test_a_path_that_does_not_start_at_takeoff_is_refused():
+    biped = cached_biped("bauer2015")
+    q0, v0, path = _takeoff(biped, 0)
+    moved = v0.copy()
+    moved[biped.actuated_index[0]] += 0.1
+    with pytest.raises(InvalidGaitError, match="flight path at takeoff"):
+        BallisticFlight(biped, q0, moved, path)
+    with pytest.raises(InvalidGaitError, match="flight path"):
+        bezier_joint_path(np.zeros((2, 2)), DURATION)
