@@ -17,6 +17,7 @@ from __future__ import annotations
 
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from itertools import pairwise
 
 import numpy as np
 
@@ -144,3 +145,24 @@ class BallisticFlight:
         q[base] = com - b.center_of_mass(q)  # the base translation moves the CoM one to one
         v[base] = com_velocity - b.com_jacobian(q) @ v
         return q, v
+
+    def foot_height(self, t: float, foot: int = 1) -> float:
+        """Height of a foot above the ground [m] at ``t`` (0: the stance foot at takeoff,
+        1: the swing foot, which touches down)."""
+        q, _ = self.state(t)
+        return float(self.biped.frame_position(q, self.biped.foot_frame_ids[foot])[1])
+
+    def touchdown_time(self, t_max: float, foot: int = 1, samples: int = 64) -> float | None:
+        """The first time in (0, t_max] [s] at which ``foot`` comes down to the ground, to
+        1e-12 s (the first sign change of its height over ``samples`` steps, then Brent's
+        method); None if it stays above."""
+        from scipy.optimize import brentq  # imported on use: 0.4 s
+
+        times = np.linspace(0.0, t_max, samples + 1)
+        before = self.foot_height(times[0], foot)
+        for t0, t1 in pairwise(times):
+            after = self.foot_height(t1, foot)
+            if before > 0.0 >= after:
+                return float(brentq(self.foot_height, t0, t1, args=(foot,), xtol=1e-12))
+            before = after
+        return None

@@ -878,21 +878,61 @@ class PlanarBiped:
             The post-impact state, the impulse and the linear maps.
         """
         # Jacobians and M do not depend on the base translation: evaluate with the base at 0.
-        model, data = self.model, self.data
-        q_full = np.zeros(model.nq)
+        q_full = np.zeros(self.model.nq)
         q_full[self.stance_index] = q
+        J1, J2, M = self._impact_terms(q_full)
+        maps = self._foot2_impact(q, J2, M, self._embedding_with(J1))
+        return dataclasses.replace(
+            maps,
+            dq_plus=maps.velocity_map @ dq,
+            v_full_plus=maps.v_full_plus @ dq,
+            impulse=maps.impulse_map @ dq,
+        )
+
+    def touchdown_impact(self, q_full: np.ndarray, v_full: np.ndarray) -> ImpactResult:
+        """Plastic impact of foot 2 on a robot in flight (no foot on the ground before),
+        then leg relabeling: a running gait's touchdown.
+
+        The same equations as :meth:`impact` with ``v-`` the free-flying velocity; the
+        maps of the result act on ``v_full`` (``dq_plus = velocity_map @ v_full``).
+
+        Args:
+            q_full: Full configuration just before touchdown.
+            v_full: Full velocity just before touchdown.
+        """
+        q_full = np.asarray(q_full, dtype=float)
+        _, J2, M = self._impact_terms(q_full)
+        stance = q_full[self.stance_index]
+        result = self._foot2_impact(stance, J2, M, np.eye(self.model.nv))
+        v = np.asarray(v_full, dtype=float)
+        return dataclasses.replace(
+            result,
+            dq_plus=result.velocity_map @ v,
+            v_full_plus=result.v_full_plus @ v,
+            impulse=result.impulse_map @ v,
+        )
+
+    def _impact_terms(self, q_full: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
+        """The feet's Jacobians (world x, z rows) and the full mass matrix."""
+        model, data = self.model, self.data
         pin.computeJointJacobians(model, data, q_full)
         J1, J2 = (
             pin.getFrameJacobian(model, data, frame, _LWA)[_XZ] for frame in self.foot_frame_ids
         )
-        M = self.mass_matrix_full(q_full)
-        T = self._embedding_with(J1)
+        return J1, J2, self.mass_matrix_full(q_full)
+
+    def _foot2_impact(
+        self, q: np.ndarray, J2: np.ndarray, M: np.ndarray, T: np.ndarray
+    ) -> ImpactResult:
+        """Solve ``M (v+ - v-) = J2^T F2_hat``, ``J2 v+ = 0`` for ``v- = T @ w``, as maps of
+        w, and relabel (``v_full_plus`` and ``impulse`` hold the maps; the caller applies
+        them)."""
         nv = self.model.nv
         K = np.zeros((nv + 2, nv + 2))
         K[:nv, :nv] = M
         K[:nv, nv:] = -J2.T
         K[nv:, :nv] = J2
-        rhs = np.zeros((nv + 2, self.n))
+        rhs = np.zeros((nv + 2, T.shape[1]))
         rhs[:nv] = M @ T
         solution = np.linalg.solve(K, rhs)
         v_map, impulse_map = solution[:nv], solution[nv:]
@@ -900,9 +940,9 @@ class PlanarBiped:
         velocity_map = R @ v_map[self.stance_index]
         return ImpactResult(
             q_plus=R @ q,
-            dq_plus=velocity_map @ dq,
-            v_full_plus=v_map @ dq,
-            impulse=impulse_map @ dq,
+            dq_plus=velocity_map,
+            v_full_plus=v_map,
+            impulse=impulse_map,
             velocity_map=velocity_map,
             impulse_map=impulse_map,
         )

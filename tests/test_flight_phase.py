@@ -106,3 +106,60 @@ def test_a_path_that_does_not_start_at_takeoff_is_refused():
         BallisticFlight(biped, q0, moved, path)
     with pytest.raises(InvalidGaitError, match="flight path"):
         bezier_joint_path(np.zeros((2, 2)), DURATION)
+
+
+def _rigid_hop(biped, lift=0.05, rise=0.5):
+    """Legs spread, both feet ``lift`` above the ground, moving up at ``rise`` [m/s] with
+    no rotation: with the joints held, the whole robot flies as one rigid body."""
+    stance = biped.standing_pose().copy()
+    stance[biped.description.n_actuated - 1] += 0.4  # open the second hip
+    q = biped.full_configuration(stance, (0.0, lift))
+    v = np.zeros(biped.model.nv)
+    v[[biped.base_x_index, biped.base_z_index]] = [1.0, rise]
+    q_J = q[biped.actuated_index]
+    return q, v, bezier_joint_path(np.repeat(q_J[:, None], 3, axis=1), 1.0)
+
+
+@pytest.mark.parametrize("robot", ["bauer2015", "rabbit5"])
+def test_touchdown_time_of_a_rigid_hop_is_the_ballistic_one(robot):
+    biped = cached_biped(robot)
+    q0, v0, path = _rigid_hop(biped)
+    flight = BallisticFlight(biped, q0, v0, path)
+    g, rise = biped.gravity, 0.5
+    heights = [flight.foot_height(0.0, foot) for foot in (0, 1)]
+    assert min(heights) > 0
+    for foot in (0, 1):
+        expected = (rise + np.sqrt(rise**2 + 2 * g * heights[foot])) / g
+        t = flight.touchdown_time(1.0, foot)
+        assert t is not None and abs(t - expected) < 1e-10, (foot, t, expected)
+        assert abs(flight.foot_height(t, foot)) < 1e-10
+    assert flight.touchdown_time(0.1) is None  # still in the air
+
+
+def test_touchdown_impact_stops_the_foot_and_keeps_the_momentum_about_it():
+    """The plastic touchdown of a robot in flight: foot 2 at rest after it, the angular
+    momentum about its contact point unchanged (the impulse acts there), and the same
+    equations as the walking impact when foot 1 was at rest before."""
+    biped = cached_biped("rabbit5")
+    rng = np.random.default_rng(7)
+    q = biped.full_configuration(biped.standing_pose() + rng.normal(0.0, 0.1, biped.n))
+    v = rng.normal(0.0, 1.0, biped.model.nv)
+    result = biped.touchdown_impact(q, v)
+    foot = biped.foot_frame_ids[1]
+    assert_allclose(biped.frame_jacobian(q, foot) @ result.v_full_plus, 0.0, atol=1e-12)
+    contact = biped.frame_position(q, foot)
+    before = biped.angular_momentum(q, v, contact)
+    after = biped.angular_momentum(q, result.v_full_plus, contact)
+    assert abs(after - before) < 1e-10 * max(1.0, abs(before))
+    # linear momentum changes by the impulse
+    mass = biped.total_mass
+    change = mass * biped.com_jacobian(q) @ (result.v_full_plus - v)
+    assert_allclose(change, result.impulse, rtol=0, atol=1e-10)
+    # with foot 1 at rest before, the walking impact's equations
+    stance = q[biped.stance_index]
+    dq = rng.normal(0.0, 1.0, biped.n)
+    walking = biped.impact(stance, dq)
+    flying = biped.touchdown_impact(q, biped.stance_embedding(q) @ dq)
+    assert_allclose(flying.dq_plus, walking.dq_plus, rtol=0, atol=1e-12)
+    assert_allclose(flying.impulse, walking.impulse, rtol=0, atol=1e-12)
+    assert_allclose(flying.q_plus, walking.q_plus, rtol=0, atol=0)
