@@ -166,3 +166,71 @@ class BallisticFlight:
                 return float(brentq(self.foot_height, t0, t1, args=(foot,), xtol=1e-12))
             before = after
         return None
+
+
+def joined_joint_path(
+    takeoff: tuple[np.ndarray, np.ndarray],
+    touchdown: tuple[np.ndarray, np.ndarray],
+    duration: float,
+    degree: int = 5,
+) -> JointPath:
+    """Flight virtual constraints from the takeoff joint state to a touchdown one: Bezier
+    polynomials whose first two and last two coefficients meet the angles and rates at
+    both ends, the ones between on the straight line from the second to the last but one.
+
+    Args:
+        takeoff: Joint angles [rad] and rates [rad/s] at takeoff.
+        touchdown: Joint angles and rates wanted at touchdown.
+        duration: Flight time [s].
+        degree: Bezier degree (>= 3).
+    """
+    if degree < 3:
+        raise InvalidGaitError("flight path degree", degree, "an integer >= 3")
+    q0, dq0 = (np.asarray(x, dtype=float) for x in takeoff)
+    q1, dq1 = (np.asarray(x, dtype=float) for x in touchdown)
+    start, end = q0 + dq0 * duration / degree, q1 - dq1 * duration / degree
+    inner = np.linspace(0.0, 1.0, degree - 1)
+    alpha = np.column_stack([q0, *(start + (end - start) * w for w in inner), q1])
+    return bezier_joint_path(alpha, duration)
+
+
+def flight_to_touchdown(
+    biped: PlanarBiped,
+    q_full: np.ndarray,
+    v_full: np.ndarray,
+    touchdown: tuple[np.ndarray, np.ndarray],
+    longest: float,
+    degree: int = 5,
+) -> tuple[BallisticFlight, float] | None:
+    """The flight that reaches ``touchdown``'s joint state as the swing foot lands.
+
+    The flight time T solves ``foot_height(T) = 0`` with the joints on
+    :func:`joined_joint_path` of duration T (the CoM falls ballistically, the pitch follows
+    the conserved momentum), found by a scan of (0, ``longest``] and Brent's method to
+    1e-12 s; the foot must come down (from above the ground) there. The takeoff foot's
+    clearance during the flight is not checked here (a running gait's constraint).
+
+    Returns:
+        The flight and T [s], or None when no T up to ``longest`` lands the foot.
+    """
+    from scipy.optimize import brentq  # imported on use: 0.4 s
+
+    b = biped
+    q, v = np.asarray(q_full, float), np.asarray(v_full, float)
+    takeoff = (q[b.actuated_index], v[b.actuated_index])
+
+    def flight(duration: float) -> BallisticFlight:
+        return BallisticFlight(b, q, v, joined_joint_path(takeoff, touchdown, duration, degree))
+
+    def height(duration: float) -> float:
+        return flight(duration).foot_height(duration)
+
+    times = np.linspace(0.0, longest, 65)[1:]
+    before = height(times[0])
+    for t0, t1 in pairwise(times):
+        after = height(t1)
+        if before > 0.0 >= after:
+            duration = float(brentq(height, t0, t1, xtol=1e-12))
+            return flight(duration), duration
+        before = after
+    return None

@@ -8,7 +8,7 @@ from numpy.testing import assert_allclose
 from scipy.integrate import solve_ivp
 
 from hzdwalk.hzd.exceptions import InvalidGaitError
-from hzdwalk.hzd.flight_phase import BallisticFlight, bezier_joint_path
+from hzdwalk.hzd.flight_phase import BallisticFlight, bezier_joint_path, joined_joint_path
 from hzdwalk.optim.run_settings import cached_biped
 
 DURATION = 0.25  # s, a long flight for a run
@@ -106,6 +106,8 @@ def test_a_path_that_does_not_start_at_takeoff_is_refused():
         BallisticFlight(biped, q0, moved, path)
     with pytest.raises(InvalidGaitError, match="flight path"):
         bezier_joint_path(np.zeros((2, 2)), DURATION)
+    with pytest.raises(InvalidGaitError, match="flight path degree"):
+        joined_joint_path((np.zeros(2), np.zeros(2)), (np.zeros(2), np.zeros(2)), DURATION, 2)
 
 
 def _rigid_hop(biped, lift=0.05, rise=0.5):
@@ -163,3 +165,27 @@ def test_touchdown_impact_stops_the_foot_and_keeps_the_momentum_about_it():
     assert_allclose(flying.dq_plus, walking.dq_plus, rtol=0, atol=1e-12)
     assert_allclose(flying.impulse, walking.impulse, rtol=0, atol=1e-12)
     assert_allclose(flying.q_plus, walking.q_plus, rtol=0, atol=0)
+
+
+def test_a_flight_lands_the_swing_foot_at_the_touchdown_joint_state():
+    """rabbit5 leaving the ground upward: the flight found reaches the wanted joint angles
+    and rates as the swing foot lands, and the foot is above the ground before."""
+    from hzdwalk.hzd.flight_phase import flight_to_touchdown
+
+    biped = cached_biped("rabbit5")
+    q0, v0, _ = _rigid_hop(biped, lift=0.02, rise=0.6)
+    rng = np.random.default_rng(11)
+    q_J = q0[biped.actuated_index]
+    v0[biped.actuated_index] = rng.normal(0.0, 0.5, len(q_J))
+    target = (q_J + rng.normal(0.0, 0.1, len(q_J)), rng.normal(0.0, 0.5, len(q_J)))
+    found = flight_to_touchdown(biped, q0, v0, target, longest=0.5)
+    assert found is not None
+    flight, duration = found
+    assert 0.05 < duration < 0.5
+    assert abs(flight.foot_height(duration)) < 1e-9
+    q_J_end, dq_J_end, _ = flight.joints(duration)
+    assert_allclose(q_J_end, target[0], rtol=0, atol=1e-12)
+    assert_allclose(dq_J_end, target[1], rtol=0, atol=1e-12)
+    first = flight.touchdown_time(duration * 1.05)
+    assert first is not None and abs(first - duration) < 1e-9  # no earlier touch
+    assert flight_to_touchdown(biped, q0, v0, target, longest=0.05) is None  # still flying
