@@ -156,16 +156,22 @@ class BallisticFlight:
         """The first time in (0, t_max] [s] at which ``foot`` comes down to the ground, to
         1e-12 s (the first sign change of its height over ``samples`` steps, then Brent's
         method); None if it stays above."""
-        from scipy.optimize import brentq  # imported on use: 0.4 s
-
         times = np.linspace(0.0, t_max, samples + 1)
-        before = self.foot_height(times[0], foot)
-        for t0, t1 in pairwise(times):
-            after = self.foot_height(t1, foot)
-            if before > 0.0 >= after:
-                return float(brentq(self.foot_height, t0, t1, args=(foot,), xtol=1e-12))
-            before = after
-        return None
+        return _first_landing(lambda t: self.foot_height(t, foot), times)
+
+
+def _first_landing(height: Callable[[float], float], times: np.ndarray) -> float | None:
+    """The first root of ``height`` where it comes down from above zero between two of
+    ``times`` (scanned in order), to 1e-12 by Brent's method; None if there is none."""
+    from scipy.optimize import brentq  # imported on use: 0.4 s
+
+    before = height(times[0])
+    for t0, t1 in pairwise(times):
+        after = height(t1)
+        if before > 0.0 >= after:
+            return float(brentq(height, t0, t1, xtol=1e-12))
+        before = after
+    return None
 
 
 def joined_joint_path(
@@ -213,8 +219,6 @@ def flight_to_touchdown(
     Returns:
         The flight and T [s], or None when no T up to ``longest`` lands the foot.
     """
-    from scipy.optimize import brentq  # imported on use: 0.4 s
-
     b = biped
     q, v = np.asarray(q_full, float), np.asarray(v_full, float)
     takeoff = (q[b.actuated_index], v[b.actuated_index])
@@ -225,12 +229,5 @@ def flight_to_touchdown(
     def height(duration: float) -> float:
         return flight(duration).foot_height(duration)
 
-    times = np.linspace(0.0, longest, 65)[1:]
-    before = height(times[0])
-    for t0, t1 in pairwise(times):
-        after = height(t1)
-        if before > 0.0 >= after:
-            duration = float(brentq(height, t0, t1, xtol=1e-12))
-            return flight(duration), duration
-        before = after
-    return None
+    duration = _first_landing(height, np.linspace(0.0, longest, 65)[1:])  # T > 0
+    return None if duration is None else (flight(duration), duration)
