@@ -136,15 +136,18 @@ def pattern_search(
                     polls.append(np.round(p, 12))
         moved = False
         gradient = None if slope is None else slope(to_x(u))
+        change = None  # the change the slope predicts for each poll point
         if gradient is not None and np.all(np.isfinite(gradient)):
-            count = len(polls)
             change = [float(np.dot(gradient * span, p - u)) for p in polls]
+            keep = [True] * len(polls)
             if mesh <= prune_mesh:
-                polls = [p for p, c in zip(polls, change, strict=True) if -c >= min_decrease]
+                keep = [-c >= min_decrease for c in change]
             elif prune_ascent:
-                polls = [p for p, c in zip(polls, change, strict=True) if c <= min_decrease]
-            pruned += count - len(polls)
-        for group in _batches(polls, u, span, gradient, batch):
+                keep = [c <= min_decrease for c in change]
+            pruned += keep.count(False)
+            polls = [p for p, k in zip(polls, keep, strict=True) if k]
+            change = [c for c, k in zip(change, keep, strict=True) if k]
+        for group in _batches(polls, change, batch):
             values = evaluate(group)
             best = int(np.argmin(values))
             if values[best] < value - min_decrease:
@@ -170,19 +173,14 @@ def pattern_search(
 
 
 def _batches(
-    polls: list[np.ndarray],
-    center: np.ndarray,
-    span: np.ndarray,
-    gradient: np.ndarray | None,
-    batch: int,
+    polls: list[np.ndarray], change: list[float] | None, batch: int
 ) -> list[list[np.ndarray]]:
     """The poll points in the batches they are evaluated in: all at once without a
-    gradient (the complete poll), else by predicted change ``gradient . (p - x)``, the
-    steepest descent first, ``batch`` at a time."""
+    slope (the complete poll), else by their predicted ``change``, the steepest descent
+    first, ``batch`` at a time."""
     if not polls:
         return []
-    if gradient is None or not np.all(np.isfinite(gradient)):
+    if change is None:
         return [polls]
-    change = [float(np.dot(gradient * span, p - center)) for p in polls]
     ordered = [polls[i] for i in np.argsort(change, kind="stable")]
     return [ordered[i : i + batch] for i in range(0, len(ordered), batch)]
