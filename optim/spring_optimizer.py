@@ -117,6 +117,24 @@ class SpeedGrid:
         self.solved = 0
         self.resumed = 0
 
+    def like(
+        self,
+        settings: RunSettings | None = None,
+        speeds: Sequence[float] | None = None,
+        origin: str | None = None,
+    ) -> SpeedGrid:
+        """A grid with this one's topology, executor, checkpoint and progress, and these
+        settings, speeds and origin (this one's where not given); its own counts."""
+        return SpeedGrid(
+            self.topology,
+            self.settings if settings is None else settings,
+            self.speeds if speeds is None else speeds,
+            self.executor,
+            self.checkpoint,
+            self.progress,
+            self.origin if origin is None else origin,
+        )
+
     def _origin(self, what: str) -> str:
         """The origin of a solve of this grid (a continuation round's, a pool start's)."""
         return f"{self.origin}/{what}" if self.origin else what
@@ -371,7 +389,7 @@ class StagedScreening:
         ``grid`` (one stage, every start at every speed, for a single speed)."""
         speeds = tuple(speeds)
         first, rest = (speeds[1::2], speeds[::2]) if len(speeds) > 1 else (speeds, ())
-        return cls(*(_like(grid, part) for part in (first, rest)))
+        return cls(grid.like(speeds=first), grid.like(speeds=rest))
 
     @property
     def solved(self) -> int:
@@ -402,15 +420,6 @@ class StagedScreening:
 
 
 _BELOW = "not promoted by the screening's first stage"
-
-
-def _like(grid: SpeedGrid, speeds: Sequence[float]) -> SpeedGrid:
-    """A grid of ``speeds`` with ``grid``'s topology, settings, executor, checkpoint,
-    progress and origin."""
-    return SpeedGrid(
-        grid.topology, grid.settings, speeds, grid.executor, grid.checkpoint, grid.progress,
-        grid.origin,
-    )  # fmt: skip
 
 
 def screening_settings(settings: RunSettings) -> RunSettings:
@@ -496,13 +505,9 @@ def optimize_springs(
         raise ConfigError("search", search, f"one of {SEARCHES}", SEARCHES)
     final = SpeedGrid(topology, settings, speeds, executor, checkpoint, progress)
     # the global search runs on the search grid; the paper's pattern search on the full one
-    coarse = search == "global" and search_grid_settings(settings) != settings
-    grid = final
-    if coarse:
-        grid = SpeedGrid(
-            topology, search_grid_settings(settings), speeds, executor, final.checkpoint,
-            progress, SEARCH_GRID_ORIGIN,
-        )  # fmt: skip
+    on_search_grid = search_grid_settings(settings)
+    coarse = search == "global" and on_search_grid != settings
+    grid = final.like(on_search_grid, origin=SEARCH_GRID_ORIGIN) if coarse else final
     beta = topology.validate(topology.start() if beta0 is None else beta0)
     centers: dict[tuple[float, ...], SpeedResults] = {}
 
@@ -536,10 +541,7 @@ def optimize_springs(
     prefix = ""
     if len(beta) and search == "global":
         screening = tuple(sorted(speeds))[::SCREEN_EVERY]
-        screen_grid = SpeedGrid(
-            topology, screening_settings(grid.settings), screening, executor, grid.checkpoint,
-            progress, "screen",
-        )  # fmt: skip
+        screen_grid = grid.like(screening_settings(grid.settings), origin="screen")
         screen = StagedScreening.on(screen_grid, screening)
         found, seen = global_search(
             topology, grid.solve, screen, mean_cost_and_gradient,
