@@ -91,7 +91,7 @@ def run_library(args: argparse.Namespace) -> int:
 
 def add_commands(subparsers: argparse._SubParsersAction) -> None:
     """Register ``library``."""
-    from hzdwalk.biped.run_options import add_model_options
+    from hzdwalk.biped.run_options import add_executor_options, add_model_options
 
     parser = subparsers.add_parser(
         "library", help="gaits over a grid of speeds and slopes, one interpolating file"
@@ -113,9 +113,7 @@ def add_commands(subparsers: argparse._SubParsersAction) -> None:
         "--beta", action="append", metavar="NAME=VALUE", help="spring value (repeatable)"
     )
     parser.add_argument("--out", help="library file to write (default gait_library.json)")
-    parser.add_argument("--workers", type=int, help="local worker processes (all cores)")
-    parser.add_argument("--scheduler", help="Dask scheduler address tcp://HOST:PORT")
-    parser.add_argument("--quiet", action="store_true", help="no progress lines")
+    add_executor_options(parser)
     parser.add_argument(
         "--no-verify", action="store_true", help="skip the full-order simulation of each gait"
     )

@@ -117,10 +117,16 @@ def add_run_options(parser: argparse.ArgumentParser) -> None:
         help="skip the continuation of gaits over neighbouring speeds",
     )
     parser.add_argument("--max-polls", dest="max_polls", type=int, help="poll limit (500)")
+    add_executor_options(parser)
+    parser.add_argument("--resume", action="store_true", help="continue from the checkpoint")
+    parser.add_argument("--no-verify", action="store_true", help="skip gait simulations")
+
+
+def add_executor_options(parser: argparse.ArgumentParser) -> None:
+    """Where a command's solves run and whether it reports progress: ``--workers``,
+    ``--scheduler``, ``--quiet``."""
     parser.add_argument("--workers", type=int, help="local worker processes (all cores)")
     parser.add_argument("--scheduler", help="Dask scheduler address tcp://HOST:PORT")
-    parser.add_argument("--resume", action="store_true", help="continue from the checkpoint")
     parser.add_argument(
         "--quiet", action="store_true", help="no progress lines (for logs; the summary prints)"
     )
-    parser.add_argument("--no-verify", action="store_true", help="skip gait simulations")
