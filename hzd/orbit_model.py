@@ -233,10 +233,17 @@ class OrbitModel:
         }
 
     # ------------------------------------------------------------ the impact
-    def impact(self, q: Any, dq: Any) -> tuple[Any, Any]:
+    def impact(self, q: Any, dq: Any, foot_velocity: Any = None) -> tuple[Any, Any]:
         """Plastic impact of foot 2 with leg relabeling (Eqs. 19-29).
 
-        Augmented coordinates ``(r_1, q)``, foot 1 free; linear in dq.
+        Augmented coordinates ``(r_1, q)``, foot 1 free; linear in the velocity.
+
+        Args:
+            q: Stance coordinates at the impact [rad].
+            dq: Their rates just before it [rad/s].
+            foot_velocity: Foot 1's velocity (x, z) just before it [m/s]: None for a
+                walking impact (foot 1 at rest on the ground), the flying foot's for a
+                running gait's touchdown.
 
         Returns:
             ``(dq_plus, impulse)``: relabeled post-impact velocities (n,) and the
@@ -264,7 +271,10 @@ class OrbitModel:
                 [eye, J2, ca.DM.zeros(2, 2)],
             ]
         )
-        rhs = ca.vertcat(ca.mtimes(coupling, dq), ca.mtimes(M, dq), ca.DM.zeros(2, 1))
+        momentum = ca.vertcat(ca.mtimes(coupling, dq), ca.mtimes(M, dq))
+        if foot_velocity is not None:
+            momentum = momentum + ca.mtimes(ca.vertcat(c.mass * eye, coupling.T), foot_velocity)
+        rhs = ca.vertcat(momentum, ca.DM.zeros(2, 1))
         solution = ca.solve(K, rhs)
         return solution[2 : 2 + n][[int(i) for i in c.swap]], solution[2 + n :]
 

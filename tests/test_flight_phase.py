@@ -48,13 +48,18 @@ def _free_floating(biped, q0, v0, path, t_end):
         return np.concatenate([y[3:], acceleration])
 
     y0 = np.concatenate([q0[base], v0[base]])
-    run = solve_ivp(rhs, (0.0, t_end), y0, method="DOP853", rtol=1e-13, atol=1e-13)
+    times = np.atleast_1d(t_end)
+    run = solve_ivp(
+        rhs, (0.0, times[-1]), y0, method="DOP853", rtol=1e-13, atol=1e-13, t_eval=times
+    )
     assert run.success, run.message
-    q, v = q0.copy(), v0.copy()
-    q[base], v[base] = run.y[:3, -1], run.y[3:, -1]
-    q_J, dq_J, _ = path(t_end)
-    q[joints], v[joints] = q_J, dq_J
-    return q, v
+    states = []
+    for k, t in enumerate(times):
+        q, v = q0.copy(), v0.copy()
+        q[base], v[base] = run.y[:3, k], run.y[3:, k]
+        q[joints], v[joints] = path(t)[:2]
+        states.append((q, v))
+    return states if np.ndim(t_end) else states[0]
 
 
 @pytest.mark.parametrize(("robot", "seed"), [("bauer2015", 0), ("rabbit5", 1)])
