@@ -80,6 +80,7 @@ ALLOWED = {
     "step_metrics": {"hzd.orbit_model:OrbitModel.step_metrics": "definition"},
     "cost_of_transport": {
         "optim.gait_optimizer:GaitOptimizationResult.cost_of_transport": "reads cost_of_transport",
+        "optim.running_optimizer:RunningOptimizationResult.cost_of_transport": "reads values",
     },
     "electric_power": {
         "robot.actuator_model:ActuatorModel.electric_power": None,  # full-order simulation

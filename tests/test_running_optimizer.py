@@ -1,0 +1,66 @@
+"""Running gaits of rabbit5: SQP on the one definition, verified by the full-order model."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from hzdwalk.hzd import GaitEvaluator
+from hzdwalk.hzd.running_program import MIN_FLIGHT_TIME, RunningGrid
+from hzdwalk.hzd.running_simulation import simulate_running
+from hzdwalk.optim.run_settings import cached_biped
+from hzdwalk.optim.running_optimizer import RunningOptions, optimize_running
+
+OPTIONS = RunningOptions(grid=RunningGrid(stance_samples=41, flight_samples=11), strides=8)
+
+
+@pytest.fixture(scope="module")
+def solved():
+    evaluator = GaitEvaluator(cached_biped("rabbit5"))
+    return evaluator, optimize_running(evaluator, 1.2, options=OPTIONS)
+
+
+def test_a_running_gait_is_found_and_verified(solved):
+    evaluator, result = solved
+    assert result.success, result.message
+    summary = result.summary()
+    assert summary["speed"] == 1.2
+    assert result.max_violation <= OPTIONS.tol_con
+    assert result.gait.flight_time >= MIN_FLIGHT_TIME - 1e-9  # a flight, not a double support
+    assert float(result.values["speed"]) == pytest.approx(1.2, abs=1e-6)
+    # the full-order strides from 1 % off the orbit's speed come back to it
+    deviation = summary["simulation"]["deviation"]
+    assert deviation[-1] < 0.7 * deviation[0]
+    assert result.contraction < 1.0
+    # and a stride from the orbit's start reproduces the step (independent quadrature)
+    stride = simulate_running(evaluator.biped, result.gait, evaluator.settings, 1).strides[0]
+    assert stride.step_length == pytest.approx(summary["step_length"], rel=1e-3)
+    assert stride.flight_time == pytest.approx(summary["flight_time"], rel=1e-3)
+    assert stride.energy == pytest.approx(summary["energy"], rel=2e-2)
+    assert stride.min_foot_height > 0.0 and stride.min_normal_force > 0.0
+
+
+def test_an_unfinished_solve_is_not_reported_as_success(solved):
+    evaluator, result = solved
+    options = RunningOptions(grid=OPTIONS.grid, max_iterations=1, strides=0)
+    start = result.x.copy()
+    start[-1] *= 3.0  # a longer flight: the orbit no longer closes
+    rushed = optimize_running(evaluator, 1.2, initial=start, options=options)
+    assert not rushed.success
+    assert "violated" in rushed.message
+    assert np.isfinite(rushed.max_violation) and rushed.max_violation > options.tol_con
+
+
+def test_a_running_gait_file_replays_with_its_flight(solved, tmp_path):
+    from hzdwalk.biped.cli import main
+    from hzdwalk.hzd.gait_file import write_json_atomic
+    from hzdwalk.optim.running_optimizer import running_gait_file
+
+    evaluator, result = solved
+    gait_file = write_json_atomic(
+        tmp_path / "run.json", running_gait_file(result, "rabbit5", evaluator, tmp_path)
+    )
+    html = tmp_path / "run.html"
+    assert main(["replay", str(gait_file), "--steps", "2", "--html", str(html)]) == 0
+    text = html.read_text()
+    assert "running at 1.2 m/s" in text and "2 strides" in text
