@@ -130,6 +130,7 @@ GUIDE: dict[str, tuple[str, tuple[str, ...]]] = {
         (
             "biped optimize --speed 1.2 --out gait.json",
             "biped optimize --speed 1.2 --topology lin-ll --beta k_ll=928",
+            "biped optimize --robot rabbit5 --gait run --speed 1.6 --out run.json",
         ),
     ),
     "springs": (

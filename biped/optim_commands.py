@@ -10,6 +10,7 @@ from hzdwalk.biped.run_options import add_model_options, add_run_options, config
 from hzdwalk.hzd.gait_file import check_output_path
 from hzdwalk.optim.exceptions import ConfigError
 from hzdwalk.optim.gait_run import gait_run
+from hzdwalk.optim.run_config import RunConfig
 from hzdwalk.optim.run_lock import output_lock, run_lock
 from hzdwalk.optim.run_settings import cached_biped
 from hzdwalk.optim.spring_run import spring_run
@@ -22,6 +23,8 @@ def run_optimize(args: argparse.Namespace) -> int:
     config = config_from_args(args)
     out = config.out or args.out or "gait.json"
     check_output_path(out, inputs=[getattr(args, "config", None), config.robot])
+    if args.gait == "run":
+        return run_running(config, out, args.no_verify)
     with output_lock(out):  # a second run into the same file is refused, not lost
         run = gait_run(config, out, args.no_verify)
     if run.defaulted:  # say which spring values the user did not choose
@@ -44,6 +47,50 @@ def run_optimize(args: argparse.Namespace) -> int:
             f"L1- error {sim['relative_error_L1_minus']:.1e}"
         )
     return 0 if run.success else 1
+
+
+def run_running(config: RunConfig, out: str, no_verify: bool) -> int:
+    """One speed of a running gait: optimize, verify, write (a failure beside the file)."""
+    from hzdwalk.hzd.gait_file import failed_result_path, write_json_atomic
+    from hzdwalk.optim.running_optimizer import (
+        RunningOptions,
+        optimize_running,
+        running_gait_file,
+    )
+
+    if config.speed is None:
+        raise ConfigError("speed", None, "give --speed V [m/s] (or speed = V in the config)")
+    settings = config.settings()
+    topology = config.spring_topology()
+    evaluator = settings.evaluator(
+        topology.couplings(config.beta_vector(), settings.trunk_leg_sides)
+    )
+    with output_lock(out):
+        result = optimize_running(
+            evaluator, config.speed, options=RunningOptions(strides=0 if no_verify else 12)
+        )
+        good = result.success and not no_verify
+        path = Path(out) if good else failed_result_path(out)
+        write_json_atomic(path, running_gait_file(result, config.robot, evaluator, path.parent))
+    s = result.summary()
+    verdict = (
+        "verified"
+        if good
+        else "NOT verified: " + ("--no-verify" if result.success else result.message)
+    )
+    print(
+        f"running at {config.speed:g} m/s: c_T = {result.cost_of_transport:.5f}, flight "
+        f"{s['flight_time']:.3f} s, stance {s['stance_time']:.3f} s, step {s['step_length']:.3f} m"
+        f", {verdict}; {result.iterations} iterations, {result.wall_time:.1f} s -> {path}"
+    )
+    if result.simulation is not None:
+        deviation = s["simulation"]["deviation"]
+        print(
+            f"  full-order simulation ({len(deviation)} strides from 1 % off the orbit): "
+            f"deviation {deviation[0]:.2g} -> {deviation[-1]:.2g}, x {result.contraction:.3f} "
+            "per stride"
+        )
+    return 0 if good else 1
 
 
 def run_springs(args: argparse.Namespace) -> int:
@@ -122,6 +169,13 @@ def add_commands(subparsers: argparse._SubParsersAction) -> None:
         action="append",
         metavar="NAME=VALUE",
         help="spring parameter, e.g. k_ll=940 (repeatable)",
+    )
+    opt.add_argument(
+        "--gait",
+        choices=("walk", "run"),
+        default="walk",
+        help="walk (default) or run: single support, flight, touchdown (rabbit5 or any "
+        "robot with knees)",
     )
     opt.add_argument("--no-verify", action="store_true", help="skip the full-order simulation")
     add_model_options(opt)

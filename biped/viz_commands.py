@@ -20,6 +20,8 @@ def run_replay(args: argparse.Namespace) -> int:
     if args.html is None:  # beside nothing the user did not name: GAIT.html here
         args.html = Path(args.gait).with_suffix(".html").name
     check_output_path(args.html, inputs=[args.gait])  # before the work
+    if _is_running(args.gait):
+        return _replay_running(args)
     case = GaitCase.from_file(args.gait)
     evaluation = case.evaluate()
     if not evaluation.orbit_exists:
@@ -45,6 +47,52 @@ def run_replay(args: argparse.Namespace) -> int:
         "no server needed"
     )
     return 0
+
+
+def _is_running(path: str) -> bool:
+    """Whether ``path`` is a running gait file (``biped optimize --gait run``)."""
+    import json
+
+    try:
+        data = json.loads(Path(path).read_text())
+    except (OSError, ValueError):
+        return False  # the walking loader says what is wrong
+    return isinstance(data, dict) and data.get("kind") == "running_gait"
+
+
+def _replay_running(args: argparse.Namespace) -> int:
+    """Animate a running gait file: its full-order simulation, flight visible."""
+    import json
+
+    from hzdwalk.hzd.gait_evaluator import ModelSettings
+    from hzdwalk.hzd.gait_file import coupling_from_dict
+    from hzdwalk.hzd.running_gait import RunningGait
+    from hzdwalk.hzd.running_simulation import simulate_running
+    from hzdwalk.optim.run_settings import cached_biped
+    from hzdwalk.viz.running_playback import running_playback
+
+    data = json.loads(Path(args.gait).read_text())
+    robot = data["robot"]
+    if robot.endswith(".urdf") and not Path(robot).is_absolute():
+        robot = str(Path(args.gait).parent / robot)
+    biped = cached_biped(robot)
+    gait = RunningGait.from_dict(data["gait"])
+    couplings = tuple(coupling_from_dict(c, args.gait) for c in data.get("couplings", []))
+    settings = ModelSettings(couplings=couplings, **data.get("settings", {}))
+    run = simulate_running(biped, gait, settings, args.steps)
+    result = data.get("result", {})
+    caption = (
+        f"{Path(robot).stem}: running at {result.get('speed', float('nan')):g} m/s, c_T "
+        f"{result.get('cost_of_transport', float('nan')):.4f}, flight "
+        f"{gait.flight_time:.3f} s, {len(run.strides)} strides (full-order simulation)"
+    )
+    path = running_playback(biped, robot, run, args.html, caption, trace=not args.no_trace)
+    verdict = "OK" if run.success else run.reason or "contact violated"
+    print(
+        f"wrote {Path(path).resolve()} ({len(run.strides)} strides of the full-order "
+        f"simulation: {verdict}); open it in a browser, no server needed"
+    )
+    return 0 if run.success else 1
 
 
 def run_show(args: argparse.Namespace) -> int:
