@@ -156,6 +156,84 @@ class RunningLayout:
         )
 
 
+def _stacked(value: Any) -> Any:
+    return ca.vertcat(*value) if isinstance(value, list) else value
+
+
+class _Wrapped:
+    """A model method of dict output as one CasADi function of symbols of ``shapes``: the
+    program calls it per sample, and CasADi builds the expression graph in C++ rather
+    than Python repeating the method's scalar arithmetic (12 s -> about 1 s for rabbit5)."""
+
+    def __init__(self, name: str, method: Any, shapes: list[tuple[int, int]]) -> None:
+        symbols = [ca.SX.sym(f"{name}_{i}", *shape) for i, shape in enumerate(shapes)]
+        out = method(*symbols)
+        self.names = list(out)
+        self.lists = {k: isinstance(out[k], list) for k in self.names}
+        self.function = ca.Function(name, symbols, [_stacked(out[k]) for k in self.names])
+
+    def __call__(self, *args: Any) -> dict[str, Any]:
+        values = self.function(*args)
+        values = values if isinstance(values, (list, tuple)) else [values]
+        return {
+            k: [v[i] for i in range(v.shape[0])] if self.lists[k] else v
+            for k, v in zip(self.names, values, strict=True)
+        }
+
+
+class _SampleFunctions:
+    """The model's per-sample methods, each wrapped once (:class:`_Wrapped`); physics
+    inputs are ``springs`` (C, 5), ``damping``, ``c_stat`` (the couplings' weights and
+    level gravity are constants)."""
+
+    def __init__(self, model: RunningModel, weights: Any, gravity: Any) -> None:
+        n, A, C = model.n, model.n_J, len(model.c.spring_weights)
+        self.model, self.weights, self.gravity = model, weights, gravity
+
+        def physics(springs: Any, damping: Any, c_stat: Any) -> dict[str, Any]:
+            return {"springs": springs, "weights": weights, "damping": damping,
+                    "c_stat": c_stat, "gravity": gravity}  # fmt: skip
+
+        vector = [(n, 1)] * 3
+        self._stance = _Wrapped("stance", lambda q, s, sp: model.stance(q, s, sp, gravity), vector)
+        self._forces = _Wrapped(
+            "forces",
+            lambda q, s, sp, td, k, d, cs: model.sample_forces(q, s, sp, td, physics(k, d, cs)),
+            [*vector, (1, 1), (C, 5), (1, 1), (1, 1)],
+        )
+        self._relative = _Wrapped("relative", model.relative, [(n, 1), (n, 1)])
+        self._pitch = _Wrapped(
+            "pitch_rate", lambda q, dq, L: {"rate": model.pitch_rate(q, dq, L)},
+            [(A, 1), (A, 1), (1, 1)],
+        )  # fmt: skip
+        self._flight = _Wrapped(
+            "flight_forces",
+            lambda q, dq, a, k, d, cs: model.flight_forces(q, dq, a, physics(k, d, cs)),
+            [(n, 1), (n, 1), (A, 1), (C, 5), (1, 1), (1, 1)],
+        )
+
+    def stance(self, q: Any, sigma: Any, sigma_prime: Any, _: Any) -> dict[str, Any]:
+        return self._stance(q, sigma, sigma_prime)
+
+    def sample_forces(self, q: Any, sigma: Any, sigma_prime: Any, theta_dot: Any,
+                      physics: dict[str, Any], _: Any = None) -> dict[str, Any]:  # fmt: skip
+        return self._forces(q, sigma, sigma_prime, theta_dot, physics["springs"],
+                            physics["damping"], physics["c_stat"])  # fmt: skip
+
+    def relative(self, q: Any, dq: Any) -> dict[str, Any]:
+        return self._relative(q, dq)
+
+    def pitch_rate(self, q_J: Any, dq_J: Any, momentum: Any) -> Any:
+        return self._pitch(q_J, dq_J, momentum)["rate"]
+
+    def flight_forces(self, q: Any, dq: Any, ddq_J: Any, physics: dict[str, Any]) -> dict:
+        return self._flight(q, dq, ddq_J, physics["springs"], physics["damping"],
+                            physics["c_stat"])  # fmt: skip
+
+    def __getattr__(self, name: str) -> Any:  # the cheap ones: the model's own
+        return getattr(self.model, name)
+
+
 def _bases(degree: int, s: np.ndarray) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
     """Bernstein rows of a curve, its first and its second s-derivative, (len(s), d + 1)."""
     n = degree
@@ -182,8 +260,10 @@ class RunningProgram:
             )
         self.c, self.grid = c, grid
         self.model = RunningModel(c)
-        self.layout = RunningLayout(c.n_J, grid.stance_degree, grid.flight_degree)
         self.n_couplings = len(c.spring_weights)
+        weights = ca.DM(padded_weights(c)) if self.n_couplings else ca.SX(0, 0)
+        self.samples = _SampleFunctions(self.model, weights, ca.DM([0.0, -c.gravity]))
+        self.layout = RunningLayout(c.n_J, grid.stance_degree, grid.flight_degree)
         self.n_parameters = 5 * self.n_couplings + 4
         x = ca.SX.sym("x", self.layout.size)
         p = ca.SX.sym("p", self.n_parameters)
@@ -222,7 +302,7 @@ class RunningProgram:
     # ------------------------------------------------------------ the step
     def _stance(self, v: dict[str, Any], physics: dict[str, Any]) -> dict[str, Any]:
         """Stance samples from theta+ to the takeoff phase."""
-        c, m, N = self.c, self.model, self.c.n_theta
+        c, m, N = self.c, self.samples, self.c.n_theta
         span = v["theta_takeoff"] - v["theta_plus"]
         dtheta = span / (N - 1)
         samples = []
@@ -253,7 +333,7 @@ class RunningProgram:
 
     def _flight(self, v: dict[str, Any], takeoff: tuple[Any, Any], physics: dict) -> dict:
         """Flight samples from takeoff (q, dq) to the touchdown pose."""
-        c, m, g = self.c, self.model, self.grid
+        c, m, g = self.c, self.samples, self.grid
         n_J, F, T = c.n_J, g.flight_degree, v["flight_time"]
         q0, dq0 = takeoff
         start = m.relative(q0, dq0)

@@ -73,3 +73,36 @@ def test_flight_torques_and_touchdown_match_pinocchio(step):
     impact = biped.touchdown_impact(*states[-1])
     assert_allclose(values["dq_plus"], impact.dq_plus, rtol=1e-6, atol=1e-6)
     assert_allclose(values["impulse"], impact.impulse, rtol=1e-6, atol=1e-6)
+
+
+def test_flight_torques_with_a_spring_are_the_motors_share():
+    """With a leg-leg spring and damping, u = (free-floating torque) - spring - damper,
+    the spring by the robot's own passive elements (Pinocchio path)."""
+    from hzdwalk.hzd import ModelSettings
+    from hzdwalk.optim import get_topology
+
+    biped = cached_biped("rabbit5")
+    couplings = get_topology("lin-ll").couplings(np.array([120.0]))
+    settings = ModelSettings(couplings=couplings, damping=0.7)
+    evaluator = GaitEvaluator(biped, settings, GRID.stance_samples, GRID.stance_degree)
+    program = RunningProgram(evaluator.constants(), GRID)
+    rng = np.random.default_rng(5)
+    standing, n_J = biped.standing_pose(), program.c.n_J
+    theta = biped.theta(standing)
+    alpha = standing[:n_J, None] + rng.normal(0.0, 0.1, (n_J, GRID.stance_degree + 1))
+    beta = standing[:n_J, None] + rng.normal(0.0, 0.2, (n_J, GRID.flight_degree - 2))
+    x = program.layout.join(alpha, theta + 0.2, theta - 0.2, -25.0, beta, 0.1)
+    springs = evaluator.physics().springs
+    values = program.evaluate(x, program.parameters(springs, 0.7, 0.5, 0.6, 1.0))
+    path, states = _reference(biped, values)
+    passive = biped.passive_elements(couplings, 0.7)
+    base, J = [biped.base_x_index, biped.base_z_index, biped.pitch_index], biped.actuated_index
+    for k in (3, 12):
+        q, v = states[k]
+        M, h = biped.mass_matrix_full(q), biped.bias_full(q, v)
+        a = np.zeros(len(v))
+        a[J] = path(float(values["flight_time_samples"][k]))[2]
+        a[base] = np.linalg.solve(M[np.ix_(base, base)], -h[base] - M[np.ix_(base, J)] @ a[J])
+        motor = (M @ a + h)[J] - passive.torque(q[J], v[J])
+        assert np.abs(passive.torque(q[J], v[J])).max() > 1.0  # the spring acts
+        assert_allclose(values["flight_u"][k], motor, rtol=1e-6, atol=1e-5)
