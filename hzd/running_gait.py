@@ -27,6 +27,10 @@ class RunningGait:
         beta: Flight Bezier coefficients of the joints, (n_J, F + 1) [rad].
         flight_time: T [s].
         q_plus, dq_plus: The orbit's stance state after touchdown [rad, rad/s].
+        takeoff_gain: The event-based controller's gain [s]: a stride takes off at
+            ``theta_takeoff + gain (dtheta+ - dtheta+*)`` (its post-touchdown phase
+            rate's error; :func:`hzd.running_simulation.stabilizing_gain`); on the orbit
+            the correction is zero.
     """
 
     alpha: np.ndarray
@@ -36,6 +40,7 @@ class RunningGait:
     flight_time: float
     q_plus: np.ndarray
     dq_plus: np.ndarray
+    takeoff_gain: float = 0.0
 
     def __post_init__(self) -> None:
         for name in ("alpha", "beta", "q_plus", "dq_plus"):
@@ -62,12 +67,14 @@ class RunningGait:
             "flight_time": self.flight_time,
             "q_plus": self.q_plus.tolist(),
             "dq_plus": self.dq_plus.tolist(),
+            "takeoff_gain": self.takeoff_gain,
         }
 
     @classmethod
     def from_dict(cls, data: dict[str, Any]) -> RunningGait:
         """The inverse of :meth:`to_dict`."""
         try:
-            return cls(**{k: data[k] for k in cls.__dataclass_fields__})
+            fields = {k: data[k] for k in cls.__dataclass_fields__ if k != "takeoff_gain"}
+            return cls(**fields, takeoff_gain=float(data.get("takeoff_gain", 0.0)))
         except KeyError as missing:
             raise InvalidGaitError("running gait", f"no {missing}", "every field") from None

@@ -5,6 +5,10 @@ The independent check of a running gait (nothing of the optimizer's quadrature i
 * stance: foot 1 pinned, Pinocchio's stance dynamics under the input-output linearizing
   controller of the walking simulation (:class:`hzd.full_order_simulation.ClosedLoopBiped`)
   on the stance constraints, until ``theta = theta_takeoff``;
+* event-based control (Chevallereau et al. 2005; Morris et al. 2006): each stride takes
+  off at the gait's theta_takeoff shifted by a gain times its post-touchdown phase-rate
+  error (:func:`stabilizing_gain`); without it the faster orbits of rabbit5 are unstable
+  (x 1.01-1.05 per stride at 2.2-2.6 m/s, x 0.62-0.67 with it);
 * flight: Pinocchio's free-floating dynamics ``M dv/dt + b = S^T (u + tau_passive)`` (CRBA,
   RNEA), the joints driven onto the flight path by the computed torque
   ``(S M^-1 S^T)^-1 (a + S M^-1 b)`` with PD output dynamics, until foot 2 reaches the
@@ -25,6 +29,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
+from hzdwalk.hzd.exceptions import InvalidGaitError
 from hzdwalk.hzd.flight_phase import bezier_joint_path
 from hzdwalk.hzd.full_order_simulation import KD, KP, ClosedLoopBiped, contact_violations
 from hzdwalk.hzd.gait_evaluator import ModelSettings
@@ -105,6 +110,7 @@ def simulate_running(
     rtol: float = 1e-10,
     atol: float = 1e-10,
     contact_tolerance: float = 1e-3,
+    takeoff_gain: float | None = None,
 ) -> RunningSimulation:
     """Simulate strides of the full-order closed loop.
 
@@ -117,6 +123,9 @@ def simulate_running(
         samples: Dense samples per phase for forces and energy.
         rtol, atol: Integrator tolerances.
         contact_tolerance: As :func:`hzd.full_order_simulation.simulate`.
+        takeoff_gain: Event-based control [s]: each stride takes off at ``theta_takeoff +
+            gain (dtheta+ - dtheta+*)``, the post-touchdown phase rate's error against
+            the orbit's (None: the gait's ``takeoff_gain``; 0: always at theta_takeoff).
     """
     from scipy.integrate import solve_ivp
 
@@ -136,8 +145,10 @@ def simulate_running(
         _, ddq = stance_loop.accelerations(x[:n], x[n:], *biped.stance_dynamics(x[:n], x[n:]))
         return np.concatenate([x[n:], ddq])
 
+    theta_takeoff = [gait.theta_takeoff]  # this stride's, with the event-based correction
+
     def takeoff(_t: float, x: np.ndarray) -> float:
-        return float(c_theta @ x[:n] - gait.theta_takeoff)
+        return float(c_theta @ x[:n] - theta_takeoff[0])
 
     takeoff.terminal = True  # type: ignore[attr-defined]
     takeoff.direction = float(np.sign(gait.theta_takeoff - gait.theta_plus))  # type: ignore[attr-defined]
@@ -169,8 +180,11 @@ def simulate_running(
     q, dq = start if start is not None else (gait.q_plus, gait.dq_plus)
     foot_x, records, trajectory, states, reason = 0.0, [], [], [], ""
     longest = 10.0 * (gait.flight_time + 1.0)
+    rate_plus = float(c_theta @ gait.dq_plus)
+    gain = gait.takeoff_gain if takeoff_gain is None else takeoff_gain
     for index in range(strides):
         budget[0] = 0
+        theta_takeoff[0] = gait.theta_takeoff + gain * (float(c_theta @ dq) - rate_plus)
         try:
             st = solve_ivp(stance_rhs, (0.0, 5.0), np.concatenate([q, dq]), method="DOP853",
                            rtol=rtol, atol=atol, events=takeoff, dense_output=True)  # fmt: skip
@@ -241,3 +255,34 @@ def simulate_running(
             reason = f"stride {index}: the state became non-finite"
             break
     return RunningSimulation(tuple(records), tuple(trajectory), np.array(states), reason)
+
+
+def stabilizing_gain(
+    biped: PlanarBiped,
+    gait: RunningGait,
+    settings: ModelSettings,
+    target: float = 0.5,
+    probe: float = -0.01,
+) -> float:
+    """The event-based takeoff gain [s] (:func:`simulate_running`) that makes one stride
+    shrink a phase-rate error to ``target`` times itself, to first order.
+
+    From two one-stride simulations started 1 % off the orbit's rates: without the gain the
+    error ``e`` after touchdown becomes ``a e``, a takeoff shift ``K e`` adds ``b K e``; the
+    gain is ``(target - a) / b``. The slow mode of the stride map is this phase-rate (energy)
+    mode: the output errors decay within the stance under the PD output dynamics.
+    """
+    c_theta = np.asarray(biped.description.theta)
+    start = (gait.q_plus, gait.dq_plus * 1.01)
+    rate = float(c_theta @ gait.dq_plus)
+    error = 0.01 * rate
+
+    def after(gain: float) -> float:
+        run = simulate_running(biped, gait, settings, 1, start=start, takeoff_gain=gain)
+        if not run.strides or not run.strides[0].completed:
+            raise InvalidGaitError("running gait", "a probe stride failed", "a stride that lands")
+        return float(c_theta @ run.states[0][biped.n :]) - rate
+
+    a, shifted = after(0.0) / error, after(probe) / error
+    b = (shifted - a) / probe
+    return float((target - a) / b) if abs(b) > 1e-12 else 0.0

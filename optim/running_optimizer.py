@@ -5,9 +5,10 @@ subject to the rows of :data:`hzd.running_program.RUNNING_BLOCKS` (the periodic 
 equalities, contact, flight and limits as inequalities) with SciPy's SLSQP and the exact
 derivatives CasADi generates from :mod:`hzd.running_model`. A result is ``success`` only
 after (1) its re-evaluation meets every row within ``tol_con`` and (2) the full-order
-simulation with contact switching (:func:`hzd.running_simulation.simulate_running`),
-started 1 % off the orbit's speed, comes back to it: the stride-to-stride change shrinks
-and the strides end near the orbit.
+simulation with contact switching (:func:`hzd.running_simulation.simulate_running`)
+reproduces one stride from the orbit's start and, with the event-based takeoff gain of
+:func:`hzd.running_simulation.stabilizing_gain` (stored in the gait), comes back to the
+orbit from 1 % off its speed: the stride-to-stride change shrinks.
 
 Without a start, the walking gait at the speed (or at ``walking_speed`` when the speed is
 beyond walking) is the first guess: its stance constraints refitted to the running degree,
@@ -17,16 +18,21 @@ takeoff shortly before its impact, a short flight; from there a continuation in 
 from __future__ import annotations
 
 import time
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from typing import Any
 
 import numpy as np
 
 from hzdwalk.hzd import GaitEvaluator
 from hzdwalk.hzd.bezier import bernstein
+from hzdwalk.hzd.exceptions import InvalidGaitError
 from hzdwalk.hzd.running_gait import RunningGait
 from hzdwalk.hzd.running_program import RUNNING_BLOCKS, RunningGrid, RunningProgram
-from hzdwalk.hzd.running_simulation import RunningSimulation, simulate_running
+from hzdwalk.hzd.running_simulation import (
+    RunningSimulation,
+    simulate_running,
+    stabilizing_gain,
+)
 
 #: Relative change of the orbit's post-touchdown rates the verification starts from.
 PERTURBATION = 0.01
@@ -103,6 +109,7 @@ class RunningOptimizationResult:
             "flight_time": self.gait.flight_time, "energy": float(v["energy"]),
             "max_violation": self.max_violation, "iterations": self.iterations,
             "wall_time": round(self.wall_time, 3), "contraction": self.contraction,
+            "takeoff_gain": self.gait.takeoff_gain,
         }  # fmt: skip
         if self.simulation is not None:
             out["simulation"] = {
@@ -252,6 +259,12 @@ def optimize_running(
     simulation, ratio = None, float("nan")
     if success and options.strides:
         failed = _reproduction_error(evaluator, gait, values)
+        if not failed:
+            try:
+                gain = stabilizing_gain(evaluator.biped, gait, evaluator.settings)
+                gait = replace(gait, takeoff_gain=gain)
+            except InvalidGaitError as error:
+                failed = f"full-order simulation: {error}"
         perturbed = (gait.q_plus, gait.dq_plus * (1 + PERTURBATION))
         simulation = simulate_running(
             evaluator.biped, gait, evaluator.settings, options.strides, start=perturbed

@@ -64,3 +64,37 @@ def test_a_running_gait_file_replays_with_its_flight(solved, tmp_path):
     assert main(["replay", str(gait_file), "--steps", "2", "--html", str(html)]) == 0
     text = html.read_text()
     assert "running at 1.2 m/s" in text and "2 strides" in text
+
+
+def test_the_running_spring_search_improves_on_no_spring(solved):
+    from hzdwalk.optim.running_springs import optimize_running_springs
+    from hzdwalk.optim.spring_topologies import robot_topology
+
+    evaluator, result = solved
+    topology = robot_topology("lin-ll", "rabbit5")
+    options = RunningOptions(grid=OPTIONS.grid, strides=OPTIONS.strides)
+    search = optimize_running_springs(
+        evaluator, topology, [1.2], options=options, mesh=0.0625, tol_mesh=0.03,
+        starts={1.2: result.x},
+    )  # fmt: skip
+    assert search.success, search.message
+    assert 0.0 < search.beta["k_ll"] <= topology.upper[0]
+    assert search.mean_cost_of_transport < 0.95 * result.cost_of_transport
+    assert all(g.success for g in search.gaits)
+    assert search.gaits[0].cost_of_transport == pytest.approx(search.mean_cost_of_transport)
+
+
+def test_the_event_based_takeoff_gain_speeds_up_convergence(solved):
+    from hzdwalk.optim.running_optimizer import contraction
+
+    evaluator, result = solved
+    gait = result.gait
+    assert gait.takeoff_gain < 0.0  # a faster stride takes off earlier
+    start = (gait.q_plus, gait.dq_plus * 1.01)
+    runs = [
+        simulate_running(evaluator.biped, gait, evaluator.settings, 8, start=start,
+                         takeoff_gain=gain)
+        for gain in (0.0, gait.takeoff_gain)
+    ]  # fmt: skip
+    without, with_gain = (contraction(run) for run in runs)
+    assert with_gain < 0.8 < without < 1.0
