@@ -212,21 +212,26 @@ class _SampleFunctions:
             [(n, 1), (n, 1), (A, 1), (C, 5), (1, 1), (1, 1)],
         )
 
-    def stance(self, q: Any, sigma: Any, sigma_prime: Any, _: Any) -> dict[str, Any]:
+    def stance_at(self, q: Any, sigma: Any, sigma_prime: Any) -> dict[str, Any]:
+        """:meth:`OrbitModel.stance` on level ground."""
         return self._stance(q, sigma, sigma_prime)
 
-    def sample_forces(self, q: Any, sigma: Any, sigma_prime: Any, theta_dot: Any,
-                      physics: dict[str, Any], _: Any = None) -> dict[str, Any]:  # fmt: skip
+    def forces_at(self, q: Any, sigma: Any, sigma_prime: Any, theta_dot: Any,
+                  physics: dict[str, Any]) -> dict[str, Any]:  # fmt: skip
+        """:meth:`OrbitModel.sample_forces`."""
         return self._forces(q, sigma, sigma_prime, theta_dot, physics["springs"],
                             physics["damping"], physics["c_stat"])  # fmt: skip
 
     def relative(self, q: Any, dq: Any) -> dict[str, Any]:
+        """:meth:`RunningModel.relative`."""
         return self._relative(q, dq)
 
     def pitch_rate(self, q_J: Any, dq_J: Any, momentum: Any) -> Any:
+        """:meth:`RunningModel.pitch_rate`."""
         return self._pitch(q_J, dq_J, momentum)["rate"]
 
     def flight_forces(self, q: Any, dq: Any, ddq_J: Any, physics: dict[str, Any]) -> dict:
+        """:meth:`RunningModel.flight_forces`."""
         return self._flight(q, dq, ddq_J, physics["springs"], physics["damping"],
                             physics["c_stat"])  # fmt: skip
 
@@ -312,7 +317,7 @@ class RunningProgram:
                 float(c.s[k]), bases, v["alpha"], v["theta_plus"], v["theta_takeoff"]
             )
             samples.append(
-                (q, sigma, sigma_prime, m.stance(q, sigma, sigma_prime, physics["gravity"]))
+                (q, sigma, sigma_prime, m.stance_at(q, sigma, sigma_prime))
             )
         V0, time = [ca.SX(0.0)], [ca.SX(0.0)]
         for k in range(1, N):
@@ -324,7 +329,7 @@ class RunningProgram:
             q, sigma, sigma_prime, st = samples[k]
             rate = m.phase_rate(st["momentum_gain"], V0[k], v["L1_plus"])
             rates.append(rate)
-            forces.append(m.sample_forces(q, sigma, sigma_prime, rate["theta_dot"], physics, st))
+            forces.append(m.forces_at(q, sigma, sigma_prime, rate["theta_dot"], physics))
         for k in range(1, N):
             time.append(
                 m.time_step(time[-1], rates[k - 1]["theta_dot"], rates[k]["theta_dot"], dtheta)
