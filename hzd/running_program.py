@@ -316,9 +316,7 @@ class RunningProgram:
             _, q, sigma, sigma_prime = m.sample_input(
                 float(c.s[k]), bases, v["alpha"], v["theta_plus"], v["theta_takeoff"]
             )
-            samples.append(
-                (q, sigma, sigma_prime, m.stance_at(q, sigma, sigma_prime))
-            )
+            samples.append((q, sigma, sigma_prime, m.stance_at(q, sigma, sigma_prime)))
         V0, time = [ca.SX(0.0)], [ca.SX(0.0)]
         for k in range(1, N):
             left, right = samples[k - 1][3]["potential_rate"], samples[k][3]["potential_rate"]
@@ -410,9 +408,19 @@ class RunningProgram:
         power_stance = ca.horzcat(*[f["electric"] for f in st["forces"]])
         power_flight = ca.horzcat(*[s["electric"] for s in fl["samples"]])
         flight_t = ca.vertcat(*[s["t"] for s in fl["samples"]])
-        energy = m.step_energy(power_stance, ca.vertcat(*st["time"])) + m.step_energy(
-            power_flight, flight_t
+        stance_t = ca.vertcat(*st["time"])
+        energy_stance = m.step_energy(power_stance, stance_t)
+        energy_flight = m.step_energy(power_flight, flight_t)
+        energy = energy_stance + energy_flight
+        mechanical = (
+            ca.horzcat(*[f["mechanical"] for f in st["forces"]]),
+            ca.horzcat(*[s["mechanical"] for s in fl["samples"]]),
         )
+        work = {
+            sign: m.step_energy(factor * mechanical[0], stance_t)
+            + m.step_energy(factor * mechanical[1], flight_t)
+            for sign, factor in (("positive", 1.0), ("negative", -1.0))
+        }
         cost = energy / (c.weight * step_length)
         speed = step_length / step_time
         W, mu0 = c.weight, physics["mu0"]
@@ -470,6 +478,10 @@ class RunningProgram:
             "step_length": step_length,
             "stance_time": stance_time,
             "energy": energy,
+            "energy_stance": energy_stance,
+            "energy_flight": energy_flight,
+            "mechanical_positive": work["positive"],
+            "mechanical_negative": work["negative"],
             "impulse": impulse,
             "theta_dot_plus": theta_dot_plus,
             "stance_q": ca.horzcat(*[smp[0] for smp in st["samples"]]).T,

@@ -79,7 +79,8 @@ class RunningOptimizationResult:
         iterations: SLSQP iterations (all solves); wall_time: seconds.
         simulation: The full-order verification (None: not run).
         contraction: Stride-to-stride change of the state, last over first, per stride
-            (< 1: the strides converge) [-].
+            (< 1: the strides converge): the full-order estimate of the stride map's
+            dominant Floquet multiplier [-].
     """
 
     success: bool
@@ -107,6 +108,10 @@ class RunningOptimizationResult:
             "cost_of_transport": self.cost_of_transport,
             "step_length": float(v["step_length"]), "stance_time": float(v["stance_time"]),
             "flight_time": self.gait.flight_time, "energy": float(v["energy"]),
+            "energy_stance": float(v["energy_stance"]),
+            "energy_flight": float(v["energy_flight"]),
+            "mechanical_positive": float(v["mechanical_positive"]),
+            "mechanical_negative": float(v["mechanical_negative"]),
             "max_violation": self.max_violation, "iterations": self.iterations,
             "wall_time": round(self.wall_time, 3), "contraction": self.contraction,
             "takeoff_gain": self.gait.takeoff_gain,
@@ -199,6 +204,11 @@ def _solve(program: RunningProgram, x0: np.ndarray, p: np.ndarray,
     return result, int(result.nit)
 
 
+def _valid(program: RunningProgram, x: np.ndarray) -> bool:
+    """Finite variables with a positive flight time."""
+    return bool(np.all(np.isfinite(x)) and program.layout.split(x)["flight_time"] > 0)
+
+
 def _gait(program: RunningProgram, x: np.ndarray, values: dict[str, Any]) -> RunningGait:
     v = program.layout.split(x)
     return RunningGait(v["alpha"], float(v["theta_plus"]), float(v["theta_takeoff"]),
@@ -242,18 +252,21 @@ def optimize_running(
         speeds = list(np.linspace(first, speed, count))
         for step_speed in speeds[:-1]:
             solved, n = _solve(program, x, _parameters(evaluator, program, step_speed), options)
-            x, iterations = solved.x, iterations + n
+            x = solved.x if _valid(program, solved.x) else x
+            iterations += n
     else:
         x = np.asarray(initial, dtype=float)
     p = _parameters(evaluator, program, speed)
     solved, n = _solve(program, x, p, options)
     iterations += n
-    values = program.evaluate(solved.x, p)
+    final, message = solved.x, str(solved.message)
+    if not _valid(program, final):  # a diverged step: report the start, as failed
+        final, message = x, f"{message}; the solver left the valid region (the start returned)"
+    values = program.evaluate(final, p)
     violation = _violation(program, values)
-    gait = _gait(program, solved.x, values)
-    message = str(solved.message)
-    success = bool(violation <= options.tol_con)
-    if not success:
+    gait = _gait(program, final, values)
+    success = bool(violation <= options.tol_con) and _valid(program, solved.x)
+    if not success and violation > options.tol_con:
         worst = _worst_block(program, values)
         message = f"{message}; re-evaluation: {worst} violated by {violation:.2g}"
     simulation, ratio = None, float("nan")
@@ -284,7 +297,7 @@ def optimize_running(
                        f"stride change x {ratio:.3g} per stride, deviation {deviation[0]:.2g} -> "
                        f"{deviation[-1]:.2g})")  # fmt: skip
     return RunningOptimizationResult(
-        success, message, float(speed), gait, solved.x, values, violation, iterations,
+        success, message, float(speed), gait, final, values, violation, iterations,
         time.perf_counter() - start, simulation, ratio,
     )  # fmt: skip
 

@@ -98,3 +98,31 @@ def test_the_event_based_takeoff_gain_speeds_up_convergence(solved):
     ]  # fmt: skip
     without, with_gain = (contraction(run) for run in runs)
     assert with_gain < 0.8 < without < 1.0
+
+
+def test_a_periodic_stride_spends_on_the_touchdown_what_the_motors_do(solved):
+    """Energy balance of the orbit (no damping, no spring): the motors' net work over a
+    stride is the kinetic energy the touchdown impact takes, computed with Pinocchio from
+    the program's flight end (the CoM velocity ballistic from takeoff). On the default
+    grid; the trapezoids of the power converge to it (measured at 1.2 m/s: 13 %, 1.7 %,
+    0.35 %, 0.08 % off on 41/11, 61/21, 121/41, 241/81 stance/flight samples)."""
+    evaluator, coarse = solved
+    options = RunningOptions(strides=0)
+    result = optimize_running(evaluator, 1.2, initial=coarse.x, options=options)
+    assert result.success, result.message
+    b, v = evaluator.biped, result.values
+    summary = result.summary()
+    assert summary["energy"] == pytest.approx(summary["energy_stance"] + summary["energy_flight"])
+    net = summary["mechanical_positive"] - summary["mechanical_negative"]
+    q_to, dq_to = v["stance_q"][-1], v["stance_dq"][-1]
+    com_rate = b.com_jacobian(b.full_configuration(q_to)) @ b.full_velocity(q_to, dq_to)
+    com_rate = com_rate + np.array([0.0, -b.gravity]) * result.gait.flight_time
+    q_td, dq_td = v["flight_q"][-1], v["flight_dq"][-1]
+    q_full = b.full_configuration(q_td, v["flight_foot_1"][-1])
+    v_full = b.full_velocity(q_td, dq_td)
+    v_full[[b.base_x_index, b.base_z_index]] += com_rate - b.com_jacobian(q_full) @ v_full
+    M = b.mass_matrix_full(q_full)
+    after = b.touchdown_impact(q_full, v_full).v_full_plus
+    loss = 0.5 * v_full @ M @ v_full - 0.5 * after @ M @ after
+    assert loss > 1.0  # joules: a real impact
+    assert net == pytest.approx(loss, rel=2.5e-2)
