@@ -69,26 +69,30 @@ def run_running(config: RunConfig, out: str, no_verify: bool) -> int:
         result = optimize_running(
             evaluator, config.speed, options=RunningOptions(strides=0 if no_verify else 12)
         )
-        good = result.success and not no_verify
+        good = result.success  # with --no-verify: the re-evaluation only, as for walking
         path = Path(out) if good else failed_result_path(out)
         write_json_atomic(path, running_gait_file(result, config.robot, evaluator, path.parent))
-    s = result.summary()
-    verdict = (
-        "verified"
-        if good
-        else "NOT verified: " + ("--no-verify" if result.success else result.message)
-    )
+    if not good:
+        verdict = "NOT verified: " + result.message
+    else:
+        verdict = "feasible, not simulated (--no-verify)" if no_verify else "verified"
+    v = result.values
     print(
         f"running at {config.speed:g} m/s: c_T = {result.cost_of_transport:.5f}, flight "
-        f"{s['flight_time']:.3f} s, stance {s['stance_time']:.3f} s, step {s['step_length']:.3f} m"
-        f", {verdict}; {result.iterations} iterations, {result.wall_time:.1f} s -> {path}"
+        f"{result.gait.flight_time:.3f} s, stance {float(v['stance_time']):.3f} s, step "
+        f"{float(v['step_length']):.3f} m, {verdict}; {result.iterations} iterations, "
+        f"{result.wall_time:.1f} s -> {path}"
     )
-    if result.simulation is not None:
-        deviation = s["simulation"]["deviation"]
+    if result.simulation is not None and result.simulation.strides:
+        deviation = [stride.deviation for stride in result.simulation.strides]
         print(
             f"  full-order simulation ({len(deviation)} strides from 1 % off the orbit): "
-            f"deviation {deviation[0]:.2g} -> {deviation[-1]:.2g}, x {result.contraction:.3f} "
-            "per stride"
+            f"deviation {deviation[0]:.2g} -> {deviation[-1]:.2g}"
+            + (
+                f", x {result.contraction:.3f} per stride"
+                if result.contraction == result.contraction
+                else ""
+            )
         )
     return 0 if good else 1
 

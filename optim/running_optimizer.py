@@ -101,7 +101,10 @@ class RunningOptimizationResult:
         return float(self.values["cost_of_transport"])
 
     def summary(self) -> dict[str, Any]:
-        """JSON-ready figures of the result."""
+        """JSON-ready figures of the result (a figure that is not finite is None)."""
+        return _json_ready(self._summary())
+
+    def _summary(self) -> dict[str, Any]:
         v = self.values
         out = {
             "success": self.success, "message": self.message, "speed": self.speed,
@@ -127,6 +130,17 @@ class RunningOptimizationResult:
                 "energy": [s.energy for s in self.simulation.strides],
             }
         return out
+
+
+def _json_ready(value: Any) -> Any:
+    """``value`` with every non-finite float replaced by None (JSON has no NaN)."""
+    if isinstance(value, dict):
+        return {k: _json_ready(v) for k, v in value.items()}
+    if isinstance(value, (list, tuple)):
+        return [_json_ready(v) for v in value]
+    if isinstance(value, float) and not np.isfinite(value):
+        return None
+    return value
 
 
 def running_program(evaluator: GaitEvaluator, grid: RunningGrid) -> RunningProgram:

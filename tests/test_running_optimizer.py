@@ -126,3 +126,19 @@ def test_a_periodic_stride_spends_on_the_touchdown_what_the_motors_do(solved):
     loss = 0.5 * v_full @ M @ v_full - 0.5 * after @ M @ after
     assert loss > 1.0  # joules: a real impact
     assert net == pytest.approx(loss, rel=2.5e-2)
+
+
+def test_an_unverified_run_goes_beside_the_file(tmp_path, capsys):
+    """bauer2015 has no knees: an orbit is found, its full-order strides fail; the CLI says
+    so in one line, exits 1 and writes NAME.failed.json, never NAME."""
+    import json
+
+    from hzdwalk.biped.cli import main
+
+    out = tmp_path / "run.json"
+    code = main(["optimize", "--gait", "run", "--speed", "1.5", "--out", str(out)])
+    printed = capsys.readouterr()
+    assert code == 1 and not out.exists()
+    failed = json.loads((tmp_path / "run.failed.json").read_text())
+    assert failed["kind"] == "running_gait" and failed["result"]["success"] is False
+    assert "NOT verified" in printed.out and "Traceback" not in printed.err
