@@ -46,6 +46,10 @@ MIN_FOOT_HEIGHT = 0.0
 MIN_TRAILING_HEIGHT = 0.01
 #: The least downward speed of foot 2 at touchdown [m/s].
 MIN_TOUCHDOWN_SPEED = 0.01
+#: The step's scalar outputs besides the objective and the rows.
+SCALAR_OUTPUTS = ("cost_of_transport", "speed", "step_length", "stance_time", "energy",
+                  "energy_stance", "energy_flight", "mechanical_positive",
+                  "mechanical_negative", "theta_dot_plus")  # fmt: skip
 #: Least L1^2 along the stance (dtheta/dt keeps its sign) [kg^2 m^4/s^2].
 MIN_L1_SQUARED = 1e-2
 
@@ -380,7 +384,7 @@ class RunningProgram:
                 "foot_2": foot_1 + rel["foot"], "foot_2_rate": foot_1_rate + rel["foot_rate"],
                 **forces,
             })  # fmt: skip
-        return {"samples": samples, "pose": q_touchdown}
+        return {"samples": samples, "pose": q_touchdown, "beta": beta}
 
     def _touchdown_pose(self, v: dict[str, Any]) -> Any:
         """The configuration at touchdown in the flight's labels: the next stance's start
@@ -391,129 +395,128 @@ class RunningProgram:
         return q_plus[[int(i) for i in back]]
 
     def _build(self, x: Any, p: Any) -> tuple[dict[str, Any], dict[str, slice]]:
-        c, m = self.c, self.model
+        """Every output of the step as expressions of x and p, and the rows' slices."""
         v = self.layout.split(x)
         physics = self._physics(p)
+        step = self._step(v, physics)
+        equalities, inequalities, slices = self._stacked_rows(self._blocks(v, physics, step))
+        outputs = {
+            "objective": step["cost_of_transport"],
+            "equalities": equalities,
+            "inequalities": inequalities,
+            **{k: step[k] for k in SCALAR_OUTPUTS},
+            **self._arrays(step),
+        }
+        return outputs, slices
+
+    def _step(self, v: dict[str, Any], physics: dict[str, Any]) -> dict[str, Any]:
+        """Stance, flight, touchdown and the step's figures."""
+        c, m = self.c, self.model
         st = self._stance(v, physics)
         q_to, sigma_to, _, _ = st["samples"][-1]
-        theta_dot_to = st["rates"][-1]["theta_dot"]
-        fl = self._flight(v, (q_to, sigma_to * theta_dot_to), physics)
+        fl = self._flight(v, (q_to, sigma_to * st["rates"][-1]["theta_dot"]), physics)
         end = fl["samples"][-1]
         dq_plus, impulse = m.impact(end["q"], end["dq"], end["foot_1_rate"])
-        sigma_plus = st["samples"][0][1]
-        theta_dot_plus = st["rates"][0]["theta_dot"]
-        step_length = end["foot_2"][0]
-        stance_time = st["time"][-1]
-        step_time = stance_time + v["flight_time"]
-        power_stance = ca.horzcat(*[f["electric"] for f in st["forces"]])
-        power_flight = ca.horzcat(*[s["electric"] for s in fl["samples"]])
-        flight_t = ca.vertcat(*[s["t"] for s in fl["samples"]])
-        stance_t = ca.vertcat(*st["time"])
-        energy_stance = m.step_energy(power_stance, stance_t)
-        energy_flight = m.step_energy(power_flight, flight_t)
+        step_length, stance_time = end["foot_2"][0], st["time"][-1]
+        times = (ca.vertcat(*st["time"]), ca.vertcat(*[s["t"] for s in fl["samples"]]))
+
+        def integral(key: str, factor: float = 1.0) -> tuple[Any, Any]:
+            rows = (ca.horzcat(*[f[key] for f in st["forces"]]),
+                    ca.horzcat(*[s[key] for s in fl["samples"]]))  # fmt: skip
+            return tuple(m.step_energy(factor * r, t) for r, t in zip(rows, times, strict=True))
+
+        energy_stance, energy_flight = integral("electric")
         energy = energy_stance + energy_flight
-        mechanical = (
-            ca.horzcat(*[f["mechanical"] for f in st["forces"]]),
-            ca.horzcat(*[s["mechanical"] for s in fl["samples"]]),
-        )
-        work = {
-            sign: m.step_energy(factor * mechanical[0], stance_t)
-            + m.step_energy(factor * mechanical[1], flight_t)
-            for sign, factor in (("positive", 1.0), ("negative", -1.0))
-        }
-        cost = energy / (c.weight * step_length)
-        speed = step_length / step_time
+        return {
+            "st": st, "fl": fl, "end": end, "dq_plus": dq_plus, "impulse": impulse,
+            "flight_times": times[1],
+            "cost_of_transport": energy / (c.weight * step_length),
+            "speed": step_length / (stance_time + v["flight_time"]),
+            "step_length": step_length, "stance_time": stance_time, "energy": energy,
+            "energy_stance": energy_stance, "energy_flight": energy_flight,
+            "mechanical_positive": sum(integral("mechanical")),
+            "mechanical_negative": sum(integral("mechanical", -1.0)),
+            "theta_dot_plus": st["rates"][0]["theta_dot"],
+        }  # fmt: skip
+
+    def _joint_limit_rows(self, st: dict[str, Any], fl: dict[str, Any]) -> Any:
+        c, rows = self.c, []
+        configurations = [smp[0] for smp in st["samples"]] + [s["q"] for s in fl["samples"]]
+        for col, low, high in zip(c.limit_columns, c.limit_lower, c.limit_upper, strict=True):
+            for q in configurations:
+                rows += [q[int(col)] - low, high - q[int(col)]]
+        return ca.vertcat(*rows) if rows else ca.SX(0, 1)
+
+    def _blocks(self, v: dict[str, Any], physics: dict[str, Any], step: dict) -> dict:
+        """The rows of each block of :data:`RUNNING_BLOCKS`."""
+        c, st, fl, end, impulse = self.c, step["st"], step["fl"], step["end"], step["impulse"]
         W, mu0 = c.weight, physics["mu0"]
         force = [f["ground_force"] for f in st["forces"]]
         swing_z = [smp[3]["swing_foot"][1] for smp in st["samples"]]
-        joint_rows = []
-        for col, low, high in zip(c.limit_columns, c.limit_lower, c.limit_upper, strict=True):
-            for q in [smp[0] for smp in st["samples"]] + [s["q"] for s in fl["samples"]]:
-                joint_rows += [q[int(col)] - low, high - q[int(col)]]
-        K = len(fl["samples"])
-        blocks = {
-            "speed": speed - physics["speed"],
-            "periodic_velocity": dq_plus - sigma_plus * theta_dot_plus,
+        flight = fl["samples"]
+        return {
+            "speed": step["speed"] - physics["speed"],
+            "periodic_velocity": step["dq_plus"] - st["samples"][0][1] * step["theta_dot_plus"],
             "periodic_pitch": end["q"][c.n_J] - fl["pose"][c.n_J],
             "touchdown_height": end["foot_2"][1],
             "unilateral_stance": ca.vertcat(*[f[1] / W for f in force]),
-            "stiction_stance": ca.vertcat(
-                *[(mu0 * f[1] - f[0]) / W for f in force],
-                *[(mu0 * f[1] + f[0]) / W for f in force],
-            ),
+            "stiction_stance": ca.vertcat(*[(mu0 * f[1] - f[0]) / W for f in force],
+                                          *[(mu0 * f[1] + f[0]) / W for f in force]),
             "orbit_exists": ca.vertcat(*[r["L1_squared"] - MIN_L1_SQUARED for r in st["rates"]]),
-            "stance_time": stance_time - MIN_STANCE_TIME,
+            "stance_time": step["stance_time"] - MIN_STANCE_TIME,
             "swing_height": ca.vertcat(*swing_z) - MIN_FOOT_HEIGHT,
             "clearance": swing_z[c.mid_index] - c.foot_clearance,
             "trailing_height": end["foot_1"][1] - MIN_TRAILING_HEIGHT,
             "flight_time": v["flight_time"] - MIN_FLIGHT_TIME,
-            "takeoff_foot_height": ca.vertcat(*[s["foot_1"][1] for s in fl["samples"][1:]])
+            "takeoff_foot_height": ca.vertcat(*[s["foot_1"][1] for s in flight[1:]])
             - MIN_FOOT_HEIGHT,
-            "flight_foot_height": ca.vertcat(*[s["foot_2"][1] for s in fl["samples"][: K - 1]])
+            "flight_foot_height": ca.vertcat(*[s["foot_2"][1] for s in flight[:-1]])
             - MIN_FOOT_HEIGHT,
             "touchdown_velocity": -end["foot_2_rate"][1] - MIN_TOUCHDOWN_SPEED,
             "unilateral_impact": impulse[1] / c.mass,
-            "stiction_impact": ca.vertcat(
-                mu0 * impulse[1] - impulse[0], mu0 * impulse[1] + impulse[0]
-            )
-            / c.mass,
-            "joint_limits": ca.vertcat(*joint_rows) if joint_rows else ca.SX(0, 1),
-        }
+            "stiction_impact": ca.vertcat(mu0 * impulse[1] - impulse[0],
+                                          mu0 * impulse[1] + impulse[0]) / c.mass,
+            "joint_limits": self._joint_limit_rows(st, fl),
+        }  # fmt: skip
+
+    @staticmethod
+    def _stacked_rows(blocks: dict[str, Any]) -> tuple[Any, Any, dict[str, slice]]:
+        """(equalities, inequalities, block -> slice) in :data:`RUNNING_BLOCKS` order."""
         slices: dict[str, slice] = {}
-        equalities: list[Any] = []
-        inequalities: list[Any] = []
+        stacks: dict[bool, list[Any]] = {True: [], False: []}
         at = {True: 0, False: 0}
         for block in RUNNING_BLOCKS:
             rows = ca.vec(blocks[block.name])
             start = at[block.equality]
             at[block.equality] += rows.shape[0]
             slices[block.name] = slice(start, at[block.equality])
-            (equalities if block.equality else inequalities).append(rows)
-        outputs = {
-            "objective": cost,
-            "equalities": ca.vertcat(*equalities),
-            "inequalities": ca.vertcat(*inequalities),
-            "cost_of_transport": cost,
-            "speed": speed,
-            "step_length": step_length,
-            "stance_time": stance_time,
-            "energy": energy,
-            "energy_stance": energy_stance,
-            "energy_flight": energy_flight,
-            "mechanical_positive": work["positive"],
-            "mechanical_negative": work["negative"],
-            "impulse": impulse,
-            "theta_dot_plus": theta_dot_plus,
-            "stance_q": ca.horzcat(*[smp[0] for smp in st["samples"]]).T,
-            "stance_dq": ca.horzcat(
-                *[
-                    smp[1] * r["theta_dot"]
-                    for smp, r in zip(st["samples"], st["rates"], strict=True)
-                ]
-            ).T,
+            stacks[block.equality].append(rows)
+        return ca.vertcat(*stacks[True]), ca.vertcat(*stacks[False]), slices
+
+    @staticmethod
+    def _arrays(step: dict[str, Any]) -> dict[str, Any]:
+        """The step's samples as (samples, components) arrays."""
+        st, flight = step["st"], step["fl"]["samples"]
+
+        def rows(items: list[Any]) -> Any:
+            return ca.horzcat(*items).T
+
+        return {
+            "impulse": step["impulse"],
+            "dq_plus": step["dq_plus"],
+            "beta": step["fl"]["beta"],
+            "stance_q": rows([smp[0] for smp in st["samples"]]),
+            "stance_dq": rows([smp[1] * r["theta_dot"]
+                               for smp, r in zip(st["samples"], st["rates"], strict=True)]),
             "stance_time_samples": ca.vertcat(*st["time"]),
-            "ground_force": ca.horzcat(*force).T,
-            "swing_foot": ca.horzcat(
-                *[ca.vertcat(*smp[3]["swing_foot"]) for smp in st["samples"]]
-            ).T,
-            "flight_q": ca.horzcat(*[s["q"] for s in fl["samples"]]).T,
-            "flight_dq": ca.horzcat(*[s["dq"] for s in fl["samples"]]).T,
-            "flight_time_samples": flight_t,
-            "flight_foot_1": ca.horzcat(*[s["foot_1"] for s in fl["samples"]]).T,
-            "flight_foot_2": ca.horzcat(*[s["foot_2"] for s in fl["samples"]]).T,
-            "flight_u": ca.horzcat(*[s["u"] for s in fl["samples"]]).T,
-            "stance_u": ca.horzcat(*[f["u"] for f in st["forces"]]).T,
-            "flight_ddq_u": ca.vertcat(*[s["ddq_u"] for s in fl["samples"]]),
-            "dq_plus": dq_plus,
-            "beta": ca.horzcat(
-                q_to[: c.n_J],
-                q_to[: c.n_J]
-                + sigma_to[: c.n_J] * theta_dot_to * v["flight_time"] / self.grid.flight_degree,
-                v["beta"],
-                fl["pose"][: c.n_J],
-            ),
-        }
-        return outputs, slices
+            "ground_force": rows([f["ground_force"] for f in st["forces"]]),
+            "swing_foot": rows([ca.vertcat(*smp[3]["swing_foot"]) for smp in st["samples"]]),
+            "stance_u": rows([f["u"] for f in st["forces"]]),
+            "flight_time_samples": step["flight_times"],
+            **{f"flight_{key}": rows([s[key] for s in flight])
+               for key in ("q", "dq", "foot_1", "foot_2", "u")},
+            "flight_ddq_u": ca.vertcat(*[s["ddq_u"] for s in flight]),
+        }  # fmt: skip
 
     # ------------------------------------------------------------ evaluation
     def evaluate(self, x: np.ndarray, p: np.ndarray) -> dict[str, Any]:
