@@ -8,6 +8,7 @@ from typing import Any
 import numpy as np
 
 from hzdwalk.hzd import GaitCase, GaitEvaluation, SimulationResult, write_text_atomic
+from hzdwalk.robot import PlanarBiped
 from hzdwalk.viz.playback import animation_document, animation_html
 from hzdwalk.viz.robot_scene import RobotScene
 
@@ -31,29 +32,36 @@ def _frames(
     stance_x: list[float],
     fps: float,
 ) -> tuple[list[np.ndarray], dict[str, np.ndarray]]:
-    configurations: list[np.ndarray] = []
-    hip: list[np.ndarray] = []
-    feet: tuple[list[np.ndarray], list[np.ndarray]] = ([], [])
-    biped = case.biped
-    total = sum(float(t[-1]) for t in step_times)
-    times = np.arange(0.0, total + 0.5 / fps, 1.0 / fps)
+    configurations = [
+        _full(case, q, k % 2 == 1, stance_x[k])
+        for k, q in resampled_steps(step_times, step_states, fps)
+    ]
+    return configurations, frame_traces(case.biped, configurations)
+
+
+def resampled_steps(
+    step_times: list[np.ndarray], step_states: list[np.ndarray], fps: float
+) -> list[tuple[int, np.ndarray]]:
+    """``(step index, state)`` at ``fps`` frames per second over consecutive steps, each
+    step's samples ``step_states[k]`` (K, m) at its times from its start, interpolated."""
     starts = np.cumsum([0.0] + [float(t[-1]) for t in step_times])
-    for t in times:
+    frames = []
+    for t in np.arange(0.0, starts[-1] + 0.5 / fps, 1.0 / fps):
         k = min(int(np.searchsorted(starts, t, side="right")) - 1, len(step_times) - 1)
-        local = min(t - starts[k], float(step_times[k][-1]))
-        q = np.array(
-            [
-                np.interp(local, step_times[k], step_states[k][:, i])
-                for i in range(step_states[k].shape[1])
-            ]
-        )
-        q_full = _full(case, q, k % 2 == 1, stance_x[k])
-        configurations.append(q_full)
-        hip.append(q_full[[biped.base_x_index, biped.base_z_index]])
-        for i in (0, 1):
-            feet[i].append(biped.frame_position(q_full, biped.foot_frame_ids[i]))
-    traces = {"hip": np.array(hip), "foot_1": np.array(feet[0]), "foot_2": np.array(feet[1])}
-    return configurations, traces
+        times, states = step_times[k], step_states[k]
+        local = min(t - starts[k], float(times[-1]))
+        frames.append((k, np.array([np.interp(local, times, states[:, i])
+                                    for i in range(states.shape[1])])))  # fmt: skip
+    return frames
+
+
+def frame_traces(biped: PlanarBiped, configurations: list[np.ndarray]) -> dict[str, np.ndarray]:
+    """The hip's and the feet's world (x, z) over world configurations (the traces of a
+    playback) [m]."""
+    hip = [q[[biped.base_x_index, biped.base_z_index]] for q in configurations]
+    feet = [[biped.frame_position(q, biped.foot_frame_ids[i]) for q in configurations]
+            for i in (0, 1)]  # fmt: skip
+    return {"hip": np.array(hip), "foot_1": np.array(feet[0]), "foot_2": np.array(feet[1])}
 
 
 def caption(case: GaitCase, evaluation: GaitEvaluation, steps: int, name: str = "") -> str:

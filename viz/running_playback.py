@@ -9,6 +9,7 @@ import numpy as np
 
 from hzdwalk.hzd.running_simulation import RunningSimulation
 from hzdwalk.robot import PlanarBiped
+from hzdwalk.viz.gait_playback import frame_traces, resampled_steps
 from hzdwalk.viz.playback import animation_html
 from hzdwalk.viz.robot_scene import RobotScene
 
@@ -19,21 +20,14 @@ def _frames(
     """World configurations at ``fps`` and the hip and feet traces; every other stride's
     legs relabeled back (the simulation's stance leg is always leg 1)."""
     swap = list(biped.description.swap)
-    starts = np.cumsum([0.0] + [float(t[-1]) for t, _ in run.trajectory])
-    frames, hip, feet = [], [], ([], [])  # type: ignore[var-annotated]
-    for t in np.arange(0.0, starts[-1] + 0.5 / fps, 1.0 / fps):
-        k = min(int(np.searchsorted(starts, t, side="right")) - 1, len(run.trajectory) - 1)
-        times, states = run.trajectory[k]
-        local = min(t - starts[k], float(times[-1]))
-        q = np.array([np.interp(local, times, states[:, i]) for i in range(states.shape[1])])
+    times = [t for t, _ in run.trajectory]
+    states = [q for _, q in run.trajectory]
+    frames = []
+    for k, q in resampled_steps(times, states, fps):
         if k % 2:
             q[biped.stance_index] = q[biped.stance_index][swap]
         frames.append(q)
-        hip.append(q[[biped.base_x_index, biped.base_z_index]])
-        for i in (0, 1):
-            feet[i].append(biped.frame_position(q, biped.foot_frame_ids[i]))
-    traces = {"hip": np.array(hip), "foot_1": np.array(feet[0]), "foot_2": np.array(feet[1])}
-    return frames, traces
+    return frames, frame_traces(biped, frames)
 
 
 def running_playback(
