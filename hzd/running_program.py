@@ -282,6 +282,12 @@ class RunningProgram:
         self.function = ca.Function(
             "running", [x, p], [outputs[k] for k in names], ["x", "p"], names
         )
+        #: d c_T / d p at fixed x: no row depends on the springs, damping or c_stat, so at an
+        #: optimum this is d c_T* / d p (the envelope theorem) for those parameters.
+        self.cost_gradient = ca.Function(
+            "running_cost_gradient", [x, p], [ca.gradient(outputs["objective"], p)], ["x", "p"],
+            ["gradient"],
+        )  # fmt: skip
         rows = ca.vertcat(outputs["objective"], outputs["equalities"], outputs["inequalities"])
         self.derivatives = ca.Function(
             "running_jacobian", [x, p], [rows, ca.jacobian(rows, x)], ["x", "p"], ["rows", "jac"]
@@ -524,6 +530,11 @@ class RunningProgram:
         out = self.function(x=ca.DM(x), p=ca.DM(p))
         return {k: np.array(out[k]).squeeze() if out[k].numel() != 1 else float(out[k])
                 for k in self.names}  # fmt: skip
+
+    def spring_gradient(self, x: np.ndarray, p: np.ndarray) -> np.ndarray:
+        """d c_T / d (each coupling's k+, k-, nu+, nu-, phi_0) at fixed x, shape (5 C,)."""
+        gradient = np.array(self.cost_gradient(x=ca.DM(x), p=ca.DM(p))["gradient"]).ravel()
+        return gradient[: 5 * self.n_couplings]
 
     def rows_and_jacobian(self, x: np.ndarray, p: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
         """``[objective, equalities, inequalities]`` and their Jacobian in x."""

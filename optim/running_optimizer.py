@@ -78,6 +78,7 @@ class RunningOptimizationResult:
         max_violation: Largest row violation of the re-evaluation.
         iterations: SLSQP iterations (all solves); wall_time: seconds.
         simulation: The full-order verification (None: not run).
+        grid: The grid it was solved on.
         contraction: Stride-to-stride change of the state, last over first, per stride
             (< 1: the strides converge): the full-order estimate of the stride map's
             dominant Floquet multiplier [-].
@@ -94,11 +95,22 @@ class RunningOptimizationResult:
     wall_time: float
     simulation: RunningSimulation | None = field(default=None, repr=False)
     contraction: float = float("nan")
+    grid: RunningGrid = field(default_factory=RunningGrid, repr=False)
 
     @property
     def cost_of_transport(self) -> float:
         """c_T of the step [-]."""
         return float(self.values["cost_of_transport"])
+
+    def spring_gradient(self, evaluator: GaitEvaluator) -> np.ndarray:
+        """d c_T* / d (each coupling's k+, k-, nu+, nu-, phi_0) of this optimum, shape
+        (5 C,): the envelope theorem with constraints that do not depend on the springs.
+
+        Args:
+            evaluator: The evaluator it was solved with (its program and springs).
+        """
+        program = running_program(evaluator, self.grid)
+        return program.spring_gradient(self.x, _parameters(evaluator, program, self.speed))
 
     def summary(self) -> dict[str, Any]:
         """JSON-ready figures of the result (a figure that is not finite is None)."""
@@ -312,7 +324,7 @@ def optimize_running(
                        f"{deviation[-1]:.2g})")  # fmt: skip
     return RunningOptimizationResult(
         success, message, float(speed), gait, final, values, violation, iterations,
-        time.perf_counter() - start, simulation, ratio,
+        time.perf_counter() - start, simulation, ratio, options.grid,
     )  # fmt: skip
 
 

@@ -7,6 +7,12 @@ where that start fails, from a continuation in the spring parameters (``CONTINUA
 steps from that point). The search reads the re-evaluated gaits (``strides = 0``); the
 best parameters' gaits are solved again with the full-order verification at the end, and
 only a result whose every gait is verified is ``success``.
+
+No row of a running step depends on the springs (they change the torques the motors
+give, not the motion), so the slope of each gait's optimal c_T in the spring parameters is
+the program's partial derivative at the optimum (the envelope theorem); the search orders
+and prunes its polls by the mean slope as the walking search does (Custodio and Vicente
+2007).
 """
 
 from __future__ import annotations
@@ -29,6 +35,11 @@ from hzdwalk.optim.spring_topologies import Topology
 
 #: Intermediate spring parameters of the continuation when a direct start fails.
 CONTINUATION = 4
+#: A poll point improves only if it lowers the mean c_T by more than this [-] (as the
+#: walking search's :data:`optim.spring_optimizer.MIN_DECREASE`).
+MIN_DECREASE = 1e-6
+#: Meshes at or below this poll only where the slope predicts a decrease (scaled units).
+PRUNE_MESH = 1.0 / 64
 
 
 @dataclass(frozen=True)
@@ -108,6 +119,17 @@ class _Solves:
             x = result.x
         return result
 
+    def slope(self, beta: np.ndarray) -> np.ndarray | None:
+        """d mean c_T* / d beta at a solved point (None where a speed failed): each gait's
+        spring gradient (the envelope theorem) times d springs / d beta."""
+        results = self.solved.get(tuple(float(b) for b in beta))
+        if results is None or any(r is None for r in results):
+            return None
+        evaluator = self.evaluator(beta)
+        jacobian = self.topology.physics_jacobian(np.asarray(beta, dtype=float))
+        gradients = [r.spring_gradient(evaluator) @ jacobian for r in results if r is not None]
+        return np.mean(gradients, axis=0)
+
     def mean(self, beta: np.ndarray) -> float:
         """Mean c_T over the speeds (inf when a speed has no feasible gait)."""
         key = tuple(float(b) for b in beta)
@@ -170,6 +192,7 @@ def optimize_running_springs(
     search = pattern_search(
         lambda points: [solves.mean(p) for p in points],
         beta0, topology.lower, topology.upper, mesh=mesh, tol_mesh=tol_mesh, callback=report,
+        slope=solves.slope, min_decrease=MIN_DECREASE, prune_mesh=PRUNE_MESH, prune_ascent=True,
     )  # fmt: skip
     best = search.x
     gaits, failed = [], ""

@@ -142,3 +142,29 @@ def test_an_unverified_run_goes_beside_the_file(tmp_path, capsys):
     failed = json.loads((tmp_path / "run.failed.json").read_text())
     assert failed["kind"] == "running_gait" and failed["result"]["success"] is False
     assert "NOT verified" in printed.out and "Traceback" not in printed.err
+
+
+def test_the_spring_gradient_is_the_slope_of_the_optimal_cost(solved):
+    """Envelope theorem (no row depends on the springs): d c_T* / d k_ll from the program
+    at the optimum equals central differences of re-optimized c_T."""
+    from hzdwalk.hzd import ModelSettings
+    from hzdwalk.optim.spring_topologies import robot_topology
+
+    evaluator, result = solved
+    topology = robot_topology("lin-ll", "rabbit5")
+    options = RunningOptions(grid=OPTIONS.grid, strides=0, ftol=1e-12)
+
+    def solve(k):
+        settings = ModelSettings(couplings=topology.couplings(np.array([k])))
+        spring = evaluator.with_settings(settings)
+        return spring, optimize_running(spring, 1.2, initial=result.x, options=options)
+
+    spring, center = solve(100.0)
+    jacobian = topology.physics_jacobian(np.array([100.0]))
+    slope = float(center.spring_gradient(spring) @ jacobian[:, 0])
+    step = 5.0
+    (_, up), (_, down) = solve(100.0 + step), solve(100.0 - step)
+    assert center.success and up.success and down.success
+    difference = (up.cost_of_transport - down.cost_of_transport) / (2 * step)
+    assert abs(slope) > 1e-5  # the spring matters at this stiffness
+    assert slope == pytest.approx(difference, rel=2e-2)
