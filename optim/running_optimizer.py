@@ -6,9 +6,11 @@ equalities, contact, flight and limits as inequalities) with SciPy's SLSQP and t
 derivatives CasADi generates from :mod:`hzd.running_model`. A result is ``success`` only
 after (1) its re-evaluation meets every row within ``tol_con`` and (2) the full-order
 simulation with contact switching (:func:`hzd.running_simulation.simulate_running`)
-reproduces one stride from the orbit's start and, with the event-based takeoff gain of
-:func:`hzd.running_simulation.stabilizing_gain` (stored in the gait), comes back to the
-orbit from 1 % off its speed: the stride-to-stride change shrinks.
+runs three strides from the orbit's start meeting every contact condition, the first
+reproducing the step's times, length and energy, and, with the event-based takeoff gain
+of :func:`hzd.running_simulation.stabilizing_gain` (stored in the gait), comes back to
+the orbit from 1 % off its speed: every stride lands and the stride-to-stride change
+shrinks.
 
 Without a start, the walking gait at the speed (or at ``walking_speed`` when the speed is
 beyond walking) is the first guess: its stance constraints refitted to the running degree,
@@ -40,6 +42,11 @@ PERTURBATION = 0.01
 #: time, flight time, step length and energy within this, relative [-] (the orbit is
 #: computed on the stance grid, the simulation is exact: 61 samples give about 2e-3).
 REPRODUCTION_TOLERANCE = 1e-2
+#: Strides simulated from the orbit's own start, each meeting every contact condition
+#: (the strides from 1 % off it must converge; where a contact condition is active on the
+#: orbit, as the friction cone before takeoff often is, a perturbed stride may cross it
+#: by a little, which :attr:`RunningOptimizationResult.summary` reports).
+REPRODUCTION_STRIDES = 3
 
 
 @dataclass(frozen=True)
@@ -140,6 +147,9 @@ class RunningOptimizationResult:
                 "step_length": [s.step_length for s in self.simulation.strides],
                 "flight_time": [s.flight_time for s in self.simulation.strides],
                 "energy": [s.energy for s in self.simulation.strides],
+                "perturbed_contacts": sorted(
+                    {v for s in self.simulation.strides for v in s.violations}
+                ),
             }
         return out
 
@@ -312,11 +322,8 @@ def optimize_running(
         deviation = [s.deviation for s in simulation.strides]
         if failed:
             success, message = False, failed
-        elif not simulation.success:
-            success, message = (
-                False,
-                f"full-order simulation: {simulation.reason or 'contact violated'}",
-            )
+        elif simulation.reason or not all(s.completed for s in simulation.strides):
+            success, message = False, f"full-order simulation: {_simulation_failure(simulation)}"
         elif not (ratio < 1.0 and deviation[-1] < deviation[0]):
             success = False
             message = (f"the full-order simulation does not converge to the orbit (stride-to-"
@@ -328,14 +335,26 @@ def optimize_running(
     )  # fmt: skip
 
 
+def _simulation_failure(simulation: RunningSimulation) -> str:
+    """Why a simulation failed: its reason, or the first stride's violated contacts."""
+    if simulation.reason:
+        return simulation.reason
+    bad = next(
+        (s for s in simulation.strides if s.violations or not s.completed), simulation.strides[0]
+    )
+    return f"stride {bad.index}: {', '.join(bad.violations) or 'not completed'}"
+
+
 def _reproduction_error(
     evaluator: GaitEvaluator, gait: RunningGait, values: dict[str, Any]
 ) -> str:
-    """What one simulated stride from the orbit's start does not reproduce ("" if all)."""
-    stride = simulate_running(evaluator.biped, gait, evaluator.settings, 1).strides
-    if not stride:
-        return "full-order simulation: the first stride did not complete"
-    s = stride[0]
+    """What the simulated strides from the orbit's start do not reproduce ("" if all):
+    every contact condition in each of :data:`REPRODUCTION_STRIDES`, the first one's
+    figures within :data:`REPRODUCTION_TOLERANCE`."""
+    run = simulate_running(evaluator.biped, gait, evaluator.settings, REPRODUCTION_STRIDES)
+    if not run.success:
+        return f"full-order simulation from the orbit: {_simulation_failure(run)}"
+    s = run.strides[0]
     pairs = {"stance time": (s.stance_time, values["stance_time"]),
              "flight time": (s.flight_time, gait.flight_time),
              "step length": (s.step_length, values["step_length"]),
