@@ -25,7 +25,7 @@ import numpy as np
 
 from hzdwalk.hzd.gait_file import write_json_atomic, write_text_atomic
 from hzdwalk.optim import RunSettings, get_topology, optimize_gait, optimize_springs
-from hzdwalk.optim.running_optimizer import optimize_running
+from hzdwalk.optim.running_optimizer import json_ready, optimize_running
 from hzdwalk.optim.running_springs import optimize_running_springs
 from hzdwalk.optim.spring_topologies import robot_topology
 
@@ -87,7 +87,7 @@ def main(argv: list[str] | None = None) -> int:
         "--speeds",
         type=float,
         nargs="+",
-        default=[0.8, 1.0, 1.2, 1.4, 1.6, 1.8, 2.0],
+        default=[0.8, 1.1, 1.4, 1.7, 2.0, 2.3, 2.6],
         help="speeds [m/s]",
     )
     args = parser.parse_args(argv)
@@ -119,7 +119,7 @@ def main(argv: list[str] | None = None) -> int:
             "lin-ll": [_running_row(g) for g in run_springs.gaits],
             "k_ll": run_k,
             "search": {
-                "success": run_springs.success,
+                "success": bool(run_springs.success),
                 "message": run_springs.message,
                 "evaluations": run_springs.evaluations,
                 "inner_solves": run_springs.inner_solves,
@@ -127,6 +127,7 @@ def main(argv: list[str] | None = None) -> int:
         },
         "wall_time": round(time.perf_counter() - began, 1),
     }
+    result = json_ready(result)
     write_json_atomic(out / "walk_run.json", result)
     write_text_atomic(out / "walk_run.md", markdown(result))
     figure(result).savefig(out / "walk_run.png", dpi=110)
@@ -148,19 +149,32 @@ def transition(walk: list[dict], run: list[dict]) -> float | None:
 
 
 def markdown(result: dict) -> str:
-    """The comparison as a markdown table."""
+    """The comparison as a markdown table, its means and the transition speeds."""
     w, r = result["walk"], result["run"]
+    columns = [w["none"], w["lin-ll"], r["none"], r["lin-ll"]]
     lines = [
         f"| speed [m/s] | walk | walk, k_ll = {w['k_ll']:.0f} | run | run, k_ll = {r['k_ll']:.0f}"
-        " | flight [s] |",
-        "|---|---|---|---|---|---|",
+        " | flight [s] | flight, k_ll [s] |",
+        "|---|---|---|---|---|---|---|",
     ]
     for i, speed in enumerate(result["speeds"]):
+        cells = " | ".join(_cell(column[i]) for column in columns)
         lines.append(
-            f"| {speed:.1f} | {_cell(w['none'][i])} | {_cell(w['lin-ll'][i])} | "
-            f"{_cell(r['none'][i])} | {_cell(r['lin-ll'][i])} | "
-            f"{r['none'][i]['flight_time']:.3f} |"
+            f"| {speed:.1f} | {cells} | {r['none'][i]['flight_time']:.3f} | "
+            f"{r['lin-ll'][i]['flight_time']:.3f} |"
         )
+    means = [_mean(column) for column in columns]
+    lines.append(
+        "| mean | " + " | ".join("-" if m is None else f"{m:.4f}" for m in means) + " | | |"
+    )
+    lines.append("")
+    for gait, (plain, sprung) in (("walking", means[:2]), ("running", means[2:])):
+        saving = (
+            f"{100 * (1 - sprung / plain):.1f} %"
+            if plain is not None and sprung is not None
+            else "-"
+        )
+        lines.append(f"Mean c_T saved by the leg-leg spring, {gait}: {saving}")
     for label, walk_rows, run_rows in (
         ("without spring", w["none"], r["none"]),
         ("with springs", w["lin-ll"], r["lin-ll"]),

@@ -121,7 +121,7 @@ class RunningOptimizationResult:
 
     def summary(self) -> dict[str, Any]:
         """JSON-ready figures of the result (a figure that is not finite is None)."""
-        return _json_ready(self._summary())
+        return json_ready(self._summary())
 
     def _summary(self) -> dict[str, Any]:
         v = self.values
@@ -154,12 +154,15 @@ class RunningOptimizationResult:
         return out
 
 
-def _json_ready(value: Any) -> Any:
-    """``value`` with every non-finite float replaced by None (JSON has no NaN)."""
+def json_ready(value: Any) -> Any:
+    """``value`` with numpy scalars as Python numbers and every non-finite float as None
+    (JSON has neither)."""
+    if isinstance(value, np.generic):
+        value = value.item()
     if isinstance(value, dict):
-        return {k: _json_ready(v) for k, v in value.items()}
+        return {k: json_ready(v) for k, v in value.items()}
     if isinstance(value, (list, tuple)):
-        return [_json_ready(v) for v in value]
+        return [json_ready(v) for v in value]
     if isinstance(value, float) and not np.isfinite(value):
         return None
     return value

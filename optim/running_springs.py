@@ -203,7 +203,7 @@ def optimize_running_springs(
             failed = f"{speed:g} m/s: {result.message}"
     costs = [g.cost_of_transport for g in gaits]
     return RunningSpringResult(
-        success=not failed and search.success,
+        success=bool(not failed and search.success),
         message=failed or search.message,
         beta=dict(zip(topology.parameters, best.tolist(), strict=True)),
         mean_cost_of_transport=float(np.mean(costs)),
