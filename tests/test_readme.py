@@ -179,3 +179,33 @@ def test_inertia_reading_numbers_are_the_models():
     assert f"by {inertia[0]} / {inertia[1]} (r_l) and {inertia[2]} / {inertia[3]} (i_l)" in text
     assert f"by {eigen[0]} / {eigen[1]} (r_l:" in text
     assert f"{eigen[2]} / {eigen[3]} (i_l)" in text
+
+
+def test_walk_run_comparison_is_the_committed_run():
+    """docs/running.md quotes results/walk_run/walk_run.md line by line, that table is the
+    example's rendering of the committed walk_run.json, and every c_T in it is of a
+    verified gait."""
+    import importlib.util
+    import json
+
+    folder = README.parent / "results" / "walk_run"
+    spec = importlib.util.spec_from_file_location(
+        "walk_run_comparison", README.parent / "examples" / "walk_run_comparison.py"
+    )
+    assert spec is not None and spec.loader is not None
+    example = importlib.util.module_from_spec(spec)
+    spec.loader.exec_module(example)
+    data = json.loads((folder / "walk_run.json").read_text())
+    table = (folder / "walk_run.md").read_text()
+    assert example.markdown(data) == table
+    text = (DOCS / "running.md").read_text()
+    for line in table.strip().splitlines():
+        assert line in text, f"running.md lacks the committed line: {line}"
+    readme = README.read_text()
+    for line in table.splitlines():
+        if line.startswith(("Walk-run transition", "Mean c_T saved")):
+            assert line in readme, f"the README lacks the committed line: {line}"
+    for gait in ("walk", "run"):
+        for key in ("none", "lin-ll"):
+            for row in data[gait][key]:
+                assert (row["cost_of_transport"] is not None) == row["success"]
