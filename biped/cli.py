@@ -21,10 +21,14 @@ import typing
 from collections.abc import Sequence
 
 from hzdwalk.hzd import HzdError
-from hzdwalk.optim.exceptions import OptimError
+from hzdwalk.optim.exceptions import OptimError, WorkerLostError
 from hzdwalk.robot import RobotError
 
 USER_ERRORS: tuple[type[Exception], ...] = (RobotError, HzdError, OptimError)
+#: Set when the process must not wait in interpreter shutdown (a broken worker pool's
+#: manager thread can fail there on its closed pipe, printing a traceback after the one
+#: line that said what happened).
+_LEAVE_AT_ONCE = threading.Event()
 #: Optional packages by import name -> the extra of pyproject.toml that installs them.
 EXTRAS = {"meshcat": "viz", "umsgpack": "viz", "matplotlib": "viz", "distributed": "dist",
           "dask": "dist", "hypothesis": "dev"}  # fmt: skip
@@ -278,6 +282,8 @@ def _dispatch(args: argparse.Namespace) -> int:
         if args.debug:  # the traceback too, but the same exit code
             traceback.print_exc()
         print(f"biped: error: {error}", file=sys.stderr)
+        if isinstance(error, WorkerLostError):  # the broken pool's threads: leave at once
+            _LEAVE_AT_ONCE.set()
         return 2
     except ModuleNotFoundError as error:
         package = (error.name or "").split(".")[0]
@@ -310,12 +316,12 @@ def _dispatch(args: argparse.Namespace) -> int:
 def entry() -> None:
     """The ``biped`` program: :func:`main`, then exit with its code.
 
-    After Ctrl-C everything finished is already on disk (checkpoint fsynced, partial result
-    written atomically), so the process leaves at once instead of waiting in interpreter
-    shutdown for the worker pool's threads and queues.
+    After Ctrl-C or a lost worker everything finished is already on disk (checkpoint
+    fsynced, partial result written atomically), so the process leaves at once instead of
+    waiting in interpreter shutdown for the worker pool's threads and queues.
     """
     code = main()
-    if code in (130, 143):
+    if code in (130, 143) or _LEAVE_AT_ONCE.is_set():
         sys.stdout.flush()
         sys.stderr.flush()
         os._exit(code)
