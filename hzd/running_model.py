@@ -90,10 +90,12 @@ class RunningModel(OrbitModel):
             power per joint (n_J,) [W].
         """
         A = self.n_J
-        rest = self._torques(q, dq, ca.vertcat(ddq_J, 0.0))[A]
-        unit = self._torques(q, ca.SX.zeros(self.n), ca.vertcat(ca.SX.zeros(A), 1.0))[A]
-        ddq_u = -rest / unit
-        tau = self._torques(q, dq, ca.vertcat(ddq_J, ddq_u))
+        # the torques are affine in the accelerations: those with q_u'' = 0 plus q_u'' times
+        # the column of q_u'' (the velocity terms vanish with dq = 0)
+        rest = self._torques(q, dq, ca.vertcat(ddq_J, 0.0))
+        unit = self._torques(q, ca.SX.zeros(self.n), ca.vertcat(ca.SX.zeros(A), 1.0))
+        ddq_u = -rest[A] / unit[A]
+        tau = rest + ddq_u * unit
         springs = self.spring_torque(physics["springs"], physics["weights"], q[:A])
         u = tau[:A] - (springs - physics["damping"] * dq[:A])
         return {
